@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.25)
+project(dqp VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Which board this tree is built for: selects targets/<board>/board.cmake
+# (capacities, budgets) and whether the host-only simulator is built.
+set(DQP_BOARD "host" CACHE STRING "Board composition root: host or jetson")
+set_property(CACHE DQP_BOARD PROPERTY STRINGS host jetson)
+option(DQP_BUILD_SIM "Build the host simulator dqp-sim (needs yaml-cpp, nlohmann-json, CLI11)" ON)
+option(DQP_BUILD_BENCH "Build Google Benchmark benchmarks" ON)
+option(DQP_SANITIZE "Build everything with ASan + UBSan" OFF)
+
+if(DQP_SANITIZE)
+  # vptr checks need RTTI, which the core is built without.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(targets/${DQP_BOARD}/board.cmake)
+
+# Eigen is header-only and architecture independent: the host copy serves the
+# cross builds too, so look outside the cross sysroot.
+find_path(EIGEN3_INCLUDE_DIR signature_of_eigen3_matrix_library
+  PATHS /usr/include/eigen3 PATH_SUFFIXES eigen3 NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+add_library(dqp_eigen INTERFACE)
+target_include_directories(dqp_eigen SYSTEM INTERFACE ${EIGEN3_INCLUDE_DIR})
+
+enable_testing()
+
+add_subdirectory(core)
+add_subdirectory(hal)
+add_subdirectory(targets)
+if(DQP_BUILD_SIM)
+  add_subdirectory(sim_host)
+endif()
+add_subdirectory(tests)

@@ -1,0 +1,12 @@
+#include <chrono>
+
+#include "dqp/hal/clock.hpp"
+
+namespace dqp::hal {
+
+std::int64_t SteadyClock::now_ns() const {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace dqp::hal
