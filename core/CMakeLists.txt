@@ -1,0 +1,28 @@
+# The planner core: no heap, no exceptions, no RTTI, no OS headers; Eigen
+# fixed-size types only. tests/budget checks the built library for allocator
+# and exception symbols.
+add_library(dqp_core STATIC
+  src/grid_map.cpp
+  src/refine.cpp
+  src/complexity.cpp
+  src/q_planner.cpp
+  src/planning.cpp
+)
+target_include_directories(dqp_core PUBLIC include)
+target_link_libraries(dqp_core PUBLIC dqp_eigen)
+target_compile_definitions(dqp_core PUBLIC
+  EIGEN_NO_MALLOC
+  DQP_MAX_CELLS=${DQP_MAX_CELLS}
+  DQP_MAX_PATH=${DQP_MAX_PATH}
+  DQP_MAX_EPISODES=${DQP_MAX_EPISODES}
+  DQP_MAX_TREE=${DQP_MAX_TREE}
+)
+target_compile_options(dqp_core PRIVATE
+  -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic -Wshadow -Werror
+  -Wframe-larger-than=${DQP_CORE_FRAME_LIMIT}
+  # Same floating-point results on x86_64 and aarch64: no fused multiply-add.
+  -ffp-contract=off
+)
+# Users of the core (tests, simulator) must round the same way when they
+# recompute core results inline.
+target_compile_options(dqp_core INTERFACE -ffp-contract=off)

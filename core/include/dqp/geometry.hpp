@@ -1,0 +1,19 @@
+#pragma once
+// Geometry types shared by every planner: world-frame points in metres
+// (x east, y north, z up), fixed-size Eigen only.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "dqp/capacity.hpp"
+#include "dqp/static_vector.hpp"
+
+namespace dqp {
+
+using Vec3 = Eigen::Vector3d;
+
+// A polyline of world points (a raw planner path, or its pruned version).
+using Polyline = StaticVector<Vec3, kMaxPath>;
+
+double polyline_length(const Polyline& p);
+
+}  // namespace dqp

@@ -1,0 +1,49 @@
+#pragma once
+// One plan, start to finish, for any planner: validate the endpoints, run the
+// planner, then the shared refinement (refine.hpp). And the one table that maps
+// planner names (the CLI's --planner values) to planners.
+#include <cstdint>
+
+#include "dqp/planner.hpp"
+#include "dqp/q_planner.hpp"
+#include "dqp/refine.hpp"
+
+namespace dqp {
+
+enum class PlannerKind { kDynamicQ, kFixedQ };
+
+struct PlannerSpec {
+  PlannerKind kind = PlannerKind::kDynamicQ;
+  int episodes = 0;  // fixed-q:N
+};
+
+// Parses "dynamic-q", "fixed-q:300", ... False for anything else.
+bool parse_planner(const char* text, PlannerSpec& out);
+// The accepted names, comma separated, for error messages and --help.
+const char* planner_names();
+
+struct PlanOutput {
+  Polyline raw;
+  Polyline pruned;
+  Trajectory trajectory;
+  PlanReport report;
+};
+
+// One instance of every planner plus the refiner: the storage a caller owns
+// (a static object on the vehicle; the simulator allocates it once).
+class PlannerSet {
+ public:
+  // The planner for spec, configured for it (fixed/dynamic policy, episodes).
+  Planner& select(const PlannerSpec& spec);
+
+  QPlanner q;
+  PathRefiner refiner;
+};
+
+// kStartInvalid / kGoalInvalid when an endpoint is outside the map or closer to
+// an obstacle than the robot radius; kInvalidArgument when the map's layers are
+// stale. 2D maps plan at the map's z (the mission adds the flight height).
+Status plan_path(Planner& planner, PathRefiner& refiner, const GridMap& map, const Vec3& start, const Vec3& goal,
+                 std::uint64_t seed, const RefineParams& refine, PlanOutput& out);
+
+}  // namespace dqp

@@ -1,0 +1,120 @@
+#pragma once
+// Tabular Q-learning path planner (paper Sec. 3.3 and 4.2; Plannie rl.py):
+// state = grid cell, 4 actions in 2D (+x -x +y -y), 6 in 3D (+z -z).
+#include <cstdint>
+
+#include "dqp/capacity.hpp"
+#include "dqp/planner.hpp"
+
+namespace dqp {
+
+enum class IterationPolicy { kFixed, kDynamic };
+enum class QInit {
+  kUniform,    // paper: uniform noise in [0, 1)
+  kPotential,  // beyond the paper: obstacle-blind goal-distance potential
+};
+
+struct QParams {
+  double alpha = 0.9;            // learning rate
+  double gamma = 0.9;            // discount
+  double epsilon = 0.9;          // initial exploration probability
+  double epsilon_decay = 0.9;    // multiplied in at every action (Plannie), not every episode
+  double max_reward = 100.0;     // goal reward = max_reward / steps of the episode
+  double collision_reward = -1.0;  // obstacle, inflated zone or map edge; the agent stays
+  // Risk zone: stepping into a risk-zone cell discounts the future as if the
+  // step were 1 + risk_extra_steps steps long. A penalty by discount, not a
+  // negative reward: a negative reward would make an endless loop in open
+  // space (value 0) look better than a long route to the goal.
+  double risk_extra_steps = 1.0;
+  int max_steps_per_episode = 100000;  // Plannie
+  int max_episodes = 3000;       // hard cap: every plan ends (Plannie caps training at 3000)
+  int max_rollout_steps = 10000;  // greedy rollout after training (Plannie)
+  IterationPolicy policy = IterationPolicy::kDynamic;
+  int fixed_episodes = 300;      // for IterationPolicy::kFixed
+  int window_min = 10;           // clamp of W, see docs/dynamic-iterations.md
+  int window_max = 500;
+  double reward_tolerance = 1e-6;  // rewards within this (relative) count as equal
+  QInit init = QInit::kUniform;
+  bool warm_start = false;       // replans reuse the table, re-initialising what changed
+  // After each episode, apply the same one-step updates once more in reverse
+  // order (Lin 1992), so the goal reward reaches the start in one episode
+  // instead of creeping back one state per episode.
+  bool backward_replay = false;
+  // Among actions whose values are equal (within reward_tolerance), take the
+  // one whose next cell is nearest the goal in a straight line instead of the
+  // first one. With 4 or 6 actions every staircase inside the start-goal box
+  // has the same number of steps, so a converged table ties them all; the
+  // first-index rule (Plannie's argmax) turns that into an L-shaped route.
+  bool tie_break_toward_goal = false;
+
+  // Exactly the paper / Plannie algorithm.
+  static QParams paper() { return QParams{}; }
+  // The mode that measures best (docs/results.md): informed potential + warm start.
+  static QParams recommended() {
+    QParams p;
+    p.init = QInit::kPotential;
+    p.warm_start = true;
+    p.backward_replay = true;
+    p.tie_break_toward_goal = true;
+    return p;
+  }
+};
+
+class QPlanner final : public Planner {
+ public:
+  static constexpr int kMaxActions = 6;
+
+  QParams& params() { return params_; }
+  const QParams& params() const { return params_; }
+  const char* name() const override { return params_.policy == IterationPolicy::kDynamic ? "dynamic-q" : "fixed-q"; }
+  Status find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) override;
+  std::size_t static_bytes() const override { return sizeof(*this); }
+
+  // Forget the table: the next plan starts from scratch even with warm start.
+  void reset() { table_valid_ = false; }
+  float q(int state, int action) const { return q_[state][action]; }
+
+  // One standard one-step Q-learning update (exposed for hand-checked tests):
+  // Q(s,a) += alpha * (r + g * max_a' Q(s',a') - Q(s,a)); terminal: no future
+  // term; g = gamma, or gamma^(1 + risk_extra_steps) when s' is in the risk zone.
+  void update(int state, int action, double reward, int next_state, bool terminal, bool risky_next = false);
+  void set_q(int state, int action, float value) { q_[state][action] = value; }
+  void configure_for(const GridMap& map);
+
+ private:
+  int best_action(int state) const;  // argmax, first index wins ties (Plannie)
+  // The action the agent takes greedily: best_action, or the tie-break rule.
+  int greedy_action(const GridMap& map, int state) const;
+  double max_q(int state) const;
+  // The cell reached by `action` from `state`, or -1 when the move leaves the map.
+  int neighbour(const GridMap& map, int state, int action) const;
+  void initialise(const GridMap& map, const PlanInput& in, Rng& rng, int x0, int y0, int z0, int x1, int y1, int z1);
+  bool warm_start_possible(const GridMap& map, const PlanInput& in) const;
+  Status rollout(const GridMap& map, const PlanInput& in, Polyline& raw);
+  // The move the agent makes from `state` with `action`: the next state (the
+  // same one after a collision) and the reward, exactly as in training.
+  struct Transition {
+    int next;
+    double reward;
+    bool terminal;
+  };
+  Transition step(const GridMap& map, int state, int action, int goal, int steps) const;
+  void replay_backward(const GridMap& map, int goal, int steps);
+
+  QParams params_{};
+  int actions_ = 4;
+  double risky_gamma_ = 0.81;  // gamma^(1 + risk_extra_steps), set per plan
+  CellCoord goal_{};           // of the current plan, for the tie-break
+  float q_[kMaxCells][kMaxActions]{};
+  // Warm start: the map the table was trained on.
+  bool table_valid_ = false;
+  GridGeometry table_geometry_{};
+  int table_goal_ = -1;
+  std::uint8_t table_flags_[kMaxCells]{};
+  std::uint8_t visited_[kMaxCells]{};
+  // The last kMaxEpisodeTrace (state, action) pairs of the current episode,
+  // packed as state * 8 + action, in a ring.
+  std::uint32_t trace_[kMaxEpisodeTrace]{};
+};
+
+}  // namespace dqp

@@ -1,0 +1,74 @@
+#pragma once
+// Post-processing shared by every planner (paper Algorithm 2 and Sec. 4.3):
+//  1. line-of-sight pruning of the raw path against the inflated map,
+//  2. tightening: densify the pruned path and prune again until it stops
+//     getting shorter (brings vertices onto obstacle corners),
+//  3. a natural cubic spline through the kept nodes, parametrised by chord
+//     length and sampled at a fixed arc length with heading and curvature,
+//  4. verification: a spline piece that comes closer to an obstacle than the
+//     robot radius gets more knots; after the last repair round it falls back
+//     to the pruned polyline. The returned trajectory never collides.
+#include "dqp/geometry.hpp"
+#include "dqp/grid_map.hpp"
+#include "dqp/planner.hpp"
+#include "dqp/status.hpp"
+
+namespace dqp {
+
+// Natural cubic spline through knots, parametrised by cumulative chord length;
+// one cubic per interval, C2 at the interior knots, zero curvature at the ends.
+class CubicSpline {
+ public:
+  // False when there are more knots than the capacity or fewer than two, or
+  // two consecutive knots coincide.
+  bool fit(const Polyline& knots);
+  std::size_t intervals() const { return knots_.size() - 1; }
+  double interval_length(std::size_t i) const { return s_[i + 1] - s_[i]; }
+  // Point at parameter t in [0, interval_length(i)] of interval i, with the
+  // first and second derivatives with respect to the parameter.
+  Vec3 eval(std::size_t i, double t, Vec3* d1 = nullptr, Vec3* d2 = nullptr) const;
+
+ private:
+  Polyline knots_;
+  StaticVector<double, kMaxPath> s_;
+  StaticVector<Vec3, kMaxPath> m_;      // second derivatives at the knots
+  StaticVector<double, kMaxPath> c_;    // Thomas algorithm scratch
+  StaticVector<Vec3, kMaxPath> d_;
+};
+
+struct RefineParams {
+  double sample_spacing_m = 0.1;  // arc length between trajectory samples
+  double prune_margin_m = 0.05;   // extra clearance asked of shortcuts, so the spline has room
+  double risk_weight = 1.0;       // a metre inside the risk zone costs 1 + risk_weight metres
+  int tighten_rounds = 8;
+  int spline_repair_rounds = 6;
+  bool smooth = true;             // false: the trajectory is the pruned polyline
+};
+
+class PathRefiner {
+ public:
+  // raw: start..goal, every edge collision-free at the robot radius.
+  Status refine(const GridMap& map, const Polyline& raw, const RefineParams& params, Polyline& pruned,
+                Trajectory& trajectory, PlanReport& report);
+
+  // Single steps, public for tests and for planners that need them.
+  void prune(const GridMap& map, const Polyline& in, const RefineParams& params, Polyline& out);
+  // Cost used by pruning: length plus risk_weight times the length in the risk zone.
+  static double segment_cost(const GridMap& map, const Vec3& a, const Vec3& b, const RefineParams& params);
+
+ private:
+  bool densify(const Polyline& in, double spacing, Polyline& out) const;
+  bool sample(const GridMap& map, const Polyline& knots, const bool* straight, double spacing, Trajectory& out,
+              StaticVector<int, kMaxPath>& interval_of_sample) const;
+
+  Polyline scratch_a_;
+  Polyline scratch_b_;
+  Polyline knots_;
+  StaticVector<double, kMaxPath> cost_prefix_;
+  CubicSpline spline_;
+  StaticVector<int, kMaxPath> sample_interval_;
+  bool straight_[kMaxPath]{};
+  bool interval_bad_[kMaxPath]{};
+};
+
+}  // namespace dqp

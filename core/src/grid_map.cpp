@@ -1,0 +1,254 @@
+#include "dqp/grid_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dqp {
+
+namespace {
+
+int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+}  // namespace
+
+void GridMap::Box::add(const CellCoord& c) {
+  if (!valid) {
+    lo = hi = c;
+    valid = true;
+    return;
+  }
+  lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
+  hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
+}
+
+Status GridMap::configure(const GridGeometry& geometry, const SafetyParams& safety) {
+  if (geometry.nx <= 0 || geometry.ny <= 0 || geometry.nz <= 0 || !(geometry.resolution > 0.0) ||
+      !(safety.robot_radius >= 0.0) || !(safety.risk_zone >= 0.0) || !geometry.origin.allFinite()) {
+    return Status::kInvalidArgument;
+  }
+  const long long cells = static_cast<long long>(geometry.nx) * geometry.ny * geometry.nz;
+  if (cells > static_cast<long long>(kMaxCells)) return Status::kCapacityExceeded;
+  geo_ = geometry;
+  safety_ = safety;
+  count_ = static_cast<int>(cells);
+  fill(CellState::kUnknown);
+  return Status::kOk;
+}
+
+void GridMap::fill(CellState s) {
+  std::fill(state_, state_ + count_, static_cast<std::uint8_t>(s));
+  occupied_ = s == CellState::kOccupied ? count_ : 0;
+  stale_ = Box{};
+  stale_.add({0, 0, 0});
+  stale_.add({geo_.nx - 1, geo_.ny - 1, geo_.nz - 1});
+}
+
+bool GridMap::contains(const Vec3& p) const {
+  CellCoord c;
+  return world_to_cell(p, c);
+}
+
+bool GridMap::world_to_cell(const Vec3& p, CellCoord& out) const {
+  if (!p.allFinite()) return false;
+  const Vec3 local = (p - geo_.origin) / geo_.resolution;
+  const double fx = std::floor(local.x());
+  const double fy = std::floor(local.y());
+  const double fz = is_3d() ? std::floor(local.z()) : 0.0;
+  if (fx < 0 || fy < 0 || fz < 0 || fx >= geo_.nx || fy >= geo_.ny || fz >= geo_.nz) return false;
+  out = {static_cast<int>(fx), static_cast<int>(fy), static_cast<int>(fz)};
+  return true;
+}
+
+Vec3 GridMap::cell_center(const CellCoord& c) const {
+  const double r = geo_.resolution;
+  return {geo_.origin.x() + (c.x + 0.5) * r, geo_.origin.y() + (c.y + 0.5) * r,
+          is_3d() ? geo_.origin.z() + (c.z + 0.5) * r : geo_.origin.z()};
+}
+
+void GridMap::set_state(const CellCoord& c, CellState s) {
+  if (!in_bounds(c)) return;
+  std::uint8_t& cell = state_[index(c)];
+  const auto v = static_cast<std::uint8_t>(s);
+  if (cell == v) return;
+  const bool was_occupied = cell == static_cast<std::uint8_t>(CellState::kOccupied);
+  const bool now_occupied = s == CellState::kOccupied;
+  cell = v;
+  if (was_occupied != now_occupied) {
+    occupied_ += now_occupied ? 1 : -1;
+    stale_.add(c);
+  }
+}
+
+double GridMap::clearance_cap() const {
+  return std::max(safety_.robot_radius, safety_.risk_zone) + geo_.resolution;
+}
+
+int GridMap::window_cells() const {
+  return static_cast<int>(std::ceil(clearance_cap() / geo_.resolution));
+}
+
+// Squared distance from p to the cube of `cell` (a column of infinite height in 2D).
+double GridMap::box_sqdist(const CellCoord& cell, const Vec3& p) const {
+  const double r = geo_.resolution;
+  auto axis = [r](double v, double lo) {
+    const double hi = lo + r;
+    return v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+  };
+  const double dx = axis(p.x(), geo_.origin.x() + cell.x * r);
+  const double dy = axis(p.y(), geo_.origin.y() + cell.y * r);
+  const double dz = is_3d() ? axis(p.z(), geo_.origin.z() + cell.z * r) : 0.0;
+  return dx * dx + dy * dy + dz * dz;
+}
+
+void GridMap::update_layers() {
+  if (!stale_.valid) return;
+  const int k = window_cells();
+  const int kz = is_3d() ? k : 0;
+  const double cap = clearance_cap();
+  // Cells whose clearance can change: the stale box grown by the search window.
+  const CellCoord lo{clampi(stale_.lo.x - k, 0, geo_.nx - 1), clampi(stale_.lo.y - k, 0, geo_.ny - 1),
+                     clampi(stale_.lo.z - kz, 0, geo_.nz - 1)};
+  const CellCoord hi{clampi(stale_.hi.x + k, 0, geo_.nx - 1), clampi(stale_.hi.y + k, 0, geo_.ny - 1),
+                     clampi(stale_.hi.z + kz, 0, geo_.nz - 1)};
+  for (int z = lo.z; z <= hi.z; ++z) {
+    for (int y = lo.y; y <= hi.y; ++y) {
+      for (int x = lo.x; x <= hi.x; ++x) {
+        const CellCoord c{x, y, z};
+        const int i = index(c);
+        double best = cap * cap;
+        if (state(i) == CellState::kOccupied) {
+          best = 0.0;
+        } else {
+          const Vec3 centre = cell_center(c);
+          for (int wz = std::max(0, z - kz); wz <= std::min(geo_.nz - 1, z + kz); ++wz) {
+            for (int wy = std::max(0, y - k); wy <= std::min(geo_.ny - 1, y + k); ++wy) {
+              for (int wx = std::max(0, x - k); wx <= std::min(geo_.nx - 1, x + k); ++wx) {
+                const CellCoord w{wx, wy, wz};
+                if (state(index(w)) != CellState::kOccupied) continue;
+                best = std::min(best, box_sqdist(w, centre));
+              }
+            }
+          }
+        }
+        const double d = std::min(std::sqrt(best), cap);
+        clearance_[i] = static_cast<float>(d);
+        std::uint8_t f = 0;
+        if (d < safety_.robot_radius) f |= kForbidden;
+        else if (d < safety_.risk_zone) f |= kRisky;
+        flags_[i] = f;
+      }
+    }
+  }
+  stale_ = Box{};
+}
+
+double GridMap::point_clearance(const Vec3& p, double cap) const {
+  const double r = geo_.resolution;
+  const Vec3 local = (p - geo_.origin) / r;
+  const int k = static_cast<int>(std::ceil(cap / r)) + 1;
+  const int cx = static_cast<int>(std::floor(local.x()));
+  const int cy = static_cast<int>(std::floor(local.y()));
+  const int cz = is_3d() ? static_cast<int>(std::floor(local.z())) : 0;
+  const int kz = is_3d() ? k : 0;
+  double best = cap * cap;
+  for (int z = std::max(0, cz - kz); z <= std::min(geo_.nz - 1, cz + kz); ++z) {
+    for (int y = std::max(0, cy - k); y <= std::min(geo_.ny - 1, cy + k); ++y) {
+      for (int x = std::max(0, cx - k); x <= std::min(geo_.nx - 1, cx + k); ++x) {
+        const CellCoord c{x, y, z};
+        if (state(index(c)) != CellState::kOccupied) continue;
+        best = std::min(best, box_sqdist(c, p));
+      }
+    }
+  }
+  return std::sqrt(best);
+}
+
+bool GridMap::segment_clear(const Vec3& a, const Vec3& b, double radius) const {
+  if (!contains(a) || !contains(b)) return false;  // the map is a box: inside at both ends is inside throughout
+  const double r = geo_.resolution;
+  const double r2 = radius * radius;
+  const Vec3 d = b - a;
+  // Pieces of at most two cells keep each piece's search box small.
+  const int pieces = std::max(1, static_cast<int>(std::ceil(d.norm() / (2.0 * r))));
+  for (int piece = 0; piece < pieces; ++piece) {
+    const double t0 = static_cast<double>(piece) / pieces;
+    const double t1 = static_cast<double>(piece + 1) / pieces;
+    const Vec3 pa = a + d * t0;
+    const Vec3 pb = a + d * t1;
+    const Vec3 lo = (pa.cwiseMin(pb) - geo_.origin).array() - radius;
+    const Vec3 hi = (pa.cwiseMax(pb) - geo_.origin).array() + radius;
+    const int x0 = std::max(0, static_cast<int>(std::floor(lo.x() / r)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(lo.y() / r)));
+    const int x1 = std::min(geo_.nx - 1, static_cast<int>(std::floor(hi.x() / r)));
+    const int y1 = std::min(geo_.ny - 1, static_cast<int>(std::floor(hi.y() / r)));
+    const int z0 = is_3d() ? std::max(0, static_cast<int>(std::floor(lo.z() / r))) : 0;
+    const int z1 = is_3d() ? std::min(geo_.nz - 1, static_cast<int>(std::floor(hi.z() / r))) : 0;
+    for (int z = z0; z <= z1; ++z) {
+      for (int y = y0; y <= y1; ++y) {
+        for (int x = x0; x <= x1; ++x) {
+          const CellCoord c{x, y, z};
+          if (state(index(c)) != CellState::kOccupied) continue;
+          // Squared distance to a box is convex along a line: a ternary search
+          // on the piece finds its minimum.
+          double lo_t = t0;
+          double hi_t = t1;
+          for (int it = 0; it < 48; ++it) {
+            const double m1 = lo_t + (hi_t - lo_t) / 3.0;
+            const double m2 = hi_t - (hi_t - lo_t) / 3.0;
+            if (box_sqdist(c, a + d * m1) < box_sqdist(c, a + d * m2)) hi_t = m2;
+            else lo_t = m1;
+          }
+          if (box_sqdist(c, a + d * (0.5 * (lo_t + hi_t))) < r2) return false;
+        }
+      }
+    }
+  }
+  return true;
+}
+
+double GridMap::interpolated_clearance(const Vec3& p) const {
+  const double r = geo_.resolution;
+  const Vec3 local = (p - geo_.origin) / r - Vec3::Constant(0.5);
+  auto split = [](double v, int n, int& i0, double& f) {
+    const double fl = std::floor(v);
+    i0 = clampi(static_cast<int>(fl), 0, n - 1);
+    f = std::clamp(v - fl, 0.0, 1.0);
+    if (i0 == n - 1) f = 0.0;
+  };
+  int x0, y0, z0 = 0;
+  double fx, fy, fz = 0.0;
+  split(local.x(), geo_.nx, x0, fx);
+  split(local.y(), geo_.ny, y0, fy);
+  if (is_3d()) split(local.z(), geo_.nz, z0, fz);
+  const int x1 = std::min(x0 + 1, geo_.nx - 1);
+  const int y1 = std::min(y0 + 1, geo_.ny - 1);
+  const int z1 = std::min(z0 + 1, geo_.nz - 1);
+  auto at = [&](int x, int y, int z) { return static_cast<double>(clearance_[index({x, y, z})]); };
+  auto plane = [&](int z) {
+    const double a = at(x0, y0, z) * (1 - fx) + at(x1, y0, z) * fx;
+    const double b = at(x0, y1, z) * (1 - fx) + at(x1, y1, z) * fx;
+    return a * (1 - fy) + b * fy;
+  };
+  return plane(z0) * (1 - fz) + plane(z1) * fz;
+}
+
+double GridMap::segment_risk_length(const Vec3& a, const Vec3& b) const {
+  const double len = (b - a).norm();
+  if (len <= 0.0) return 0.0;
+  const int steps = std::max(1, static_cast<int>(std::ceil(len / (0.25 * geo_.resolution))));
+  const double step_len = len / steps;
+  double risk = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    const Vec3 mid = a + (b - a) * ((i + 0.5) / steps);
+    if (interpolated_clearance(mid) < safety_.risk_zone) risk += step_len;
+  }
+  return risk;
+}
+
+double polyline_length(const Polyline& p) {
+  double len = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) len += (p[i] - p[i - 1]).norm();
+  return len;
+}
+
+}  // namespace dqp

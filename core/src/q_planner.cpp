@@ -1,0 +1,231 @@
+#include "dqp/q_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dqp/complexity.hpp"
+#include "dqp/detmath.hpp"
+
+namespace dqp {
+
+namespace {
+
+// Action order: +x, -x, +y, -y, +z, -z.
+constexpr int kStep[QPlanner::kMaxActions][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+
+bool same_geometry(const GridGeometry& a, const GridGeometry& b) {
+  return a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.resolution == b.resolution && a.origin == b.origin;
+}
+
+}  // namespace
+
+int QPlanner::neighbour(const GridMap& map, int state, int action) const {
+  const CellCoord c = map.coord(state);
+  const CellCoord n{c.x + kStep[action][0], c.y + kStep[action][1], c.z + kStep[action][2]};
+  return map.in_bounds(n) ? map.index(n) : -1;
+}
+
+int QPlanner::best_action(int state) const {
+  int best = 0;
+  for (int a = 1; a < actions_; ++a) {
+    if (q_[state][a] > q_[state][best]) best = a;
+  }
+  return best;
+}
+
+int QPlanner::greedy_action(const GridMap& map, int state) const {
+  const int best = best_action(state);
+  if (!params_.tie_break_toward_goal) return best;
+  const double top = q_[state][best];
+  const double tol = params_.reward_tolerance * std::fabs(top);
+  const CellCoord c = map.coord(state);
+  int chosen = -1;
+  double chosen_d2 = 0.0;
+  for (int a = 0; a < actions_; ++a) {
+    if (std::fabs(q_[state][a] - top) > tol) continue;  // `best` itself always qualifies
+    const double dx = c.x + kStep[a][0] - goal_.x, dy = c.y + kStep[a][1] - goal_.y, dz = c.z + kStep[a][2] - goal_.z;
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    if (chosen < 0 || d2 < chosen_d2) {
+      chosen = a;
+      chosen_d2 = d2;
+    }
+  }
+  return chosen;
+}
+
+double QPlanner::max_q(int state) const { return q_[state][best_action(state)]; }
+
+void QPlanner::configure_for(const GridMap& map) {
+  actions_ = map.is_3d() ? 6 : 4;
+  risky_gamma_ = detmath::pow(params_.gamma, 1.0 + params_.risk_extra_steps);
+}
+
+void QPlanner::update(int state, int action, double reward, int next_state, bool terminal, bool risky_next) {
+  const double discount = risky_next ? risky_gamma_ : params_.gamma;
+  const double future = terminal ? 0.0 : discount * max_q(next_state);
+  const double old = q_[state][action];
+  q_[state][action] = static_cast<float>(old + params_.alpha * (reward + future - old));
+}
+
+void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, int x0, int y0, int z0, int x1, int y1,
+                          int z1) {
+  const int goal = map.index(in.goal_cell);
+  // Potential: what the goal reward would be worth from a cell if no obstacle
+  // stood in the way, R0 * gamma^(straight distance in cells). Optimistic, so
+  // greedy training still explores; never aware of obstacles (that would be a
+  // graph search in disguise).
+  const CellCoord s = in.start_cell, g = in.goal_cell;
+  const int manhattan = std::abs(s.x - g.x) + std::abs(s.y - g.y) + std::abs(s.z - g.z);
+  const double r0 = params_.max_reward / std::max(1, manhattan);
+  const double log_gamma = detmath::log(params_.gamma);
+  auto potential = [&](int cell) {
+    const CellCoord c = map.coord(cell);
+    const double dx = c.x - g.x, dy = c.y - g.y, dz = c.z - g.z;
+    return r0 * detmath::exp(std::sqrt(dx * dx + dy * dy + dz * dz) * log_gamma);
+  };
+  for (int z = z0; z <= z1; ++z) {
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const int cell = map.index({x, y, z});
+        for (int a = 0; a < actions_; ++a) {
+          if (params_.init == QInit::kUniform) {
+            q_[cell][a] = static_cast<float>(rng.uniform());
+          } else {
+            const int next = neighbour(map, cell, a);
+            q_[cell][a] = next < 0 ? 0.0f : static_cast<float>(next == goal ? r0 : potential(next));
+          }
+        }
+      }
+    }
+  }
+}
+
+QPlanner::Transition QPlanner::step(const GridMap& map, int state, int action, int goal, int steps) const {
+  const int next = neighbour(map, state, action);
+  if (next < 0 || map.forbidden(next)) return {state, params_.collision_reward, false};
+  if (next == goal) return {next, params_.max_reward / steps, true};
+  return {next, 0.0, false};
+}
+
+void QPlanner::replay_backward(const GridMap& map, int goal, int steps) {
+  const int kept = std::min(steps, static_cast<int>(kMaxEpisodeTrace));
+  for (int k = steps - 1; k >= steps - kept; --k) {
+    const std::uint32_t packed = trace_[static_cast<std::size_t>(k) % kMaxEpisodeTrace];
+    const int s = static_cast<int>(packed >> 3);
+    const int a = static_cast<int>(packed & 7u);
+    // The reward depends on the episode's length only at the goal, which is
+    // always the last step: replayed with the length the episode had.
+    const Transition t = step(map, s, a, goal, steps);
+    update(s, a, t.reward, t.next, t.terminal, map.risky(t.next));
+  }
+}
+
+bool QPlanner::warm_start_possible(const GridMap& map, const PlanInput& in) const {
+  return params_.warm_start && table_valid_ && same_geometry(table_geometry_, map.geometry()) &&
+         table_goal_ == map.index(in.goal_cell);
+}
+
+Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) {
+  const GridMap& map = in.map;
+  configure_for(map);
+  goal_ = in.goal_cell;
+  const GridGeometry& g = map.geometry();
+  const int start = map.index(in.start_cell);
+  const int goal = map.index(in.goal_cell);
+
+  if (warm_start_possible(map, in)) {
+    // Re-initialise only the cells whose safety flags changed, and the cells
+    // next to them (their actions lead into the changed cells).
+    for (int cell = 0; cell < map.cell_count(); ++cell) {
+      if (map.flags(cell) == table_flags_[cell]) continue;
+      const CellCoord c = map.coord(cell);
+      const int kz = map.is_3d() ? 1 : 0;
+      initialise(map, in, rng, std::max(0, c.x - 1), std::max(0, c.y - 1), std::max(0, c.z - kz),
+                 std::min(g.nx - 1, c.x + 1), std::min(g.ny - 1, c.y + 1), std::min(g.nz - 1, c.z + kz));
+    }
+  } else {
+    initialise(map, in, rng, 0, 0, 0, g.nx - 1, g.ny - 1, g.nz - 1);
+  }
+
+  int episode_budget;
+  if (params_.policy == IterationPolicy::kDynamic) {
+    const ComplexityTerms terms = compute_complexity(map, in.start, in.goal);
+    report.complexity = terms.complexity;
+    report.window = stability_window(terms.complexity, params_.window_min, params_.window_max);
+    episode_budget = params_.max_episodes;
+  } else {
+    report.window = 0;
+    episode_budget = params_.fixed_episodes;
+  }
+  episode_budget = std::clamp(episode_budget, 0, static_cast<int>(kMaxEpisodes));
+
+  double epsilon = params_.epsilon;
+  int stable_run = 0;
+  double stable_value = 0.0;
+  report.rewards.clear();
+  report.converged = false;
+  for (int episode = 0; episode < episode_budget; ++episode) {
+    int s = start;
+    double total = 0.0;
+    bool reached = false;
+    int episode_steps = 0;
+    for (int steps = 1; steps <= params_.max_steps_per_episode; ++steps) {
+      int a;
+      if (rng.uniform() < epsilon) a = static_cast<int>(rng.below(static_cast<std::uint32_t>(actions_)));
+      else a = greedy_action(map, s);
+      epsilon *= params_.epsilon_decay;
+      const Transition t = step(map, s, a, goal, steps);
+      update(s, a, t.reward, t.next, t.terminal, map.risky(t.next));
+      trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
+      episode_steps = steps;
+      total += t.reward;
+      s = t.next;
+      reached = t.terminal;
+      if (reached) break;
+    }
+    if (params_.backward_replay) replay_backward(map, goal, episode_steps);
+    report.rewards.push_back(static_cast<float>(total));
+    report.episodes = episode + 1;
+    if (params_.policy != IterationPolicy::kDynamic) continue;
+    const double tol = params_.reward_tolerance * std::max(1.0, std::fabs(stable_value));
+    if (stable_run > 0 && std::fabs(total - stable_value) <= tol) {
+      ++stable_run;
+    } else {
+      stable_run = 1;
+      stable_value = total;
+    }
+    if (reached && stable_run >= report.window) {
+      report.converged = true;
+      break;
+    }
+  }
+
+  table_valid_ = true;
+  table_geometry_ = g;
+  table_goal_ = goal;
+  for (int cell = 0; cell < map.cell_count(); ++cell) table_flags_[cell] = map.flags(cell);
+  return rollout(map, in, raw);
+}
+
+Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Polyline& raw) {
+  raw.clear();
+  const int goal = map.index(in.goal_cell);
+  std::fill(visited_, visited_ + map.cell_count(), std::uint8_t{0});
+  int s = map.index(in.start_cell);
+  if (!raw.push_back(in.start) || !raw.push_back(map.cell_center(s))) return Status::kCapacityExceeded;
+  visited_[s] = 1;
+  const int limit = std::min(params_.max_rollout_steps, map.cell_count());
+  for (int step = 0; step < limit && s != goal; ++step) {
+    const int next = neighbour(map, s, greedy_action(map, s));
+    // A greedy step into an obstacle or back onto the path would repeat forever.
+    if (next < 0 || map.forbidden(next) || visited_[next]) return Status::kNoPath;
+    visited_[next] = 1;
+    s = next;
+    if (!raw.push_back(map.cell_center(s))) return Status::kCapacityExceeded;
+  }
+  if (s != goal) return Status::kNoPath;
+  if (!raw.push_back(in.goal)) return Status::kCapacityExceeded;
+  return Status::kOk;
+}
+
+}  // namespace dqp

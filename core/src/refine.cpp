@@ -1,0 +1,293 @@
+#include "dqp/refine.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dqp {
+
+namespace {
+
+constexpr double kCostEpsilon = 1e-9;
+constexpr int kPruneLookahead = 8;  // nodes probed past a blocked shortcut (Algorithm 2 keeps scanning j)
+
+void reverse(Polyline& p) {
+  for (std::size_t i = 0, j = p.size(); i + 1 < j; ++i, --j) {
+    const Vec3 t = p[i];
+    p[i] = p[j - 1];
+    p[j - 1] = t;
+  }
+}
+
+double polyline_cost(const GridMap& map, const Polyline& p, const RefineParams& params) {
+  double c = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) c += PathRefiner::segment_cost(map, p[i - 1], p[i], params);
+  return c;
+}
+
+}  // namespace
+
+double PathRefiner::segment_cost(const GridMap& map, const Vec3& a, const Vec3& b, const RefineParams& params) {
+  const double len = (b - a).norm();
+  if (params.risk_weight <= 0.0) return len;
+  return len + params.risk_weight * map.segment_risk_length(a, b);
+}
+
+void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefineParams& params, Polyline& out) {
+  out.clear();
+  const std::size_t n = in.size();
+  if (n <= 2) {
+    for (const Vec3& p : in) out.push_back(p);
+    return;
+  }
+  cost_prefix_.clear();
+  cost_prefix_.push_back(0.0);
+  for (std::size_t k = 1; k < n; ++k) cost_prefix_.push_back(cost_prefix_[k - 1] + segment_cost(map, in[k - 1], in[k], params));
+
+  const double radius = map.safety().robot_radius + params.prune_margin_m;
+  auto shortcut_ok = [&](std::size_t from, std::size_t to) {
+    if (!map.segment_clear(in[from], in[to], radius)) return false;
+    return segment_cost(map, in[from], in[to], params) <= cost_prefix_[to] - cost_prefix_[from] + kCostEpsilon;
+  };
+
+  out.push_back(in[0]);
+  std::size_t anchor = 0;
+  while (anchor + 1 < n) {
+    std::size_t keep = anchor + 1;
+    std::size_t probe = keep + 1;
+    std::size_t misses = 0;
+    while (probe < n && misses <= static_cast<std::size_t>(kPruneLookahead)) {
+      if (shortcut_ok(anchor, probe)) {
+        keep = probe;
+        misses = 0;
+      } else {
+        ++misses;
+      }
+      ++probe;
+    }
+    out.push_back(in[keep]);
+    anchor = keep;
+  }
+}
+
+bool PathRefiner::densify(const Polyline& in, double spacing, Polyline& out) const {
+  out.clear();
+  if (in.empty()) return true;
+  out.push_back(in[0]);
+  for (std::size_t i = 1; i < in.size(); ++i) {
+    const Vec3 d = in[i] - in[i - 1];
+    const int steps = std::max(1, static_cast<int>(std::ceil(d.norm() / spacing)));
+    for (int k = 1; k <= steps; ++k) {
+      if (!out.push_back(in[i - 1] + d * (static_cast<double>(k) / steps))) return false;
+    }
+  }
+  return true;
+}
+
+bool CubicSpline::fit(const Polyline& knots) {
+  const std::size_t n = knots.size();
+  if (n < 2) return false;
+  knots_.clear();
+  s_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    knots_.push_back(knots[i]);
+    s_.push_back(i == 0 ? 0.0 : s_[i - 1] + (knots[i] - knots[i - 1]).norm());
+    if (i > 0 && !(s_[i] > s_[i - 1])) return false;
+  }
+  m_.resize(n);
+  c_.resize(n);
+  d_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) m_[i] = Vec3::Zero();
+  if (n < 3) return true;
+  // Interior rows i = 1..n-2 of  h0 M[i-1] + 2 (h0 + h1) M[i] + h1 M[i+1] = rhs,
+  // with M[0] = M[n-1] = 0 (natural ends), solved by the Thomas algorithm.
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    const double h0 = s_[i] - s_[i - 1];
+    const double h1 = s_[i + 1] - s_[i];
+    const Vec3 rhs = 6.0 * ((knots_[i + 1] - knots_[i]) / h1 - (knots_[i] - knots_[i - 1]) / h0);
+    const double sub = i == 1 ? 0.0 : h0;
+    const double denom = 2.0 * (h0 + h1) - sub * (i == 1 ? 0.0 : c_[i - 1]);
+    c_[i] = h1 / denom;
+    d_[i] = (rhs - sub * (i == 1 ? Vec3::Zero() : d_[i - 1])) / denom;
+  }
+  for (std::size_t i = n - 2; i >= 1; --i) {
+    m_[i] = d_[i] - c_[i] * m_[i + 1];
+    if (i == 1) break;
+  }
+  return true;
+}
+
+Vec3 CubicSpline::eval(std::size_t i, double t, Vec3* d1, Vec3* d2) const {
+  const double h = s_[i + 1] - s_[i];
+  const Vec3& m0 = m_[i];
+  const Vec3& m1 = m_[i + 1];
+  const double u = h - t;
+  const Vec3 a = knots_[i] / h - m0 * (h / 6.0);
+  const Vec3 b = knots_[i + 1] / h - m1 * (h / 6.0);
+  if (d1) *d1 = -m0 * (u * u / (2.0 * h)) + m1 * (t * t / (2.0 * h)) - a + b;
+  if (d2) *d2 = m0 * (u / h) + m1 * (t / h);
+  return m0 * (u * u * u / (6.0 * h)) + m1 * (t * t * t / (6.0 * h)) + a * u + b * t;
+}
+
+bool PathRefiner::sample(const GridMap& map, const Polyline& knots, const bool* straight, double spacing,
+                         Trajectory& out, StaticVector<int, kMaxPath>& interval_of_sample) const {
+  out.clear();
+  interval_of_sample.clear();
+  auto emit = [&](const Vec3& p, const Vec3& d1, const Vec3& d2, double s, int interval) {
+    TrajectorySample smp;
+    smp.position = p;
+    smp.s = s;
+    smp.heading = std::atan2(d1.y(), d1.x());
+    const double speed = d1.norm();
+    smp.curvature = speed > 1e-12 ? d1.cross(d2).norm() / (speed * speed * speed) : 0.0;
+    CellCoord c;
+    smp.known = !map.world_to_cell(p, c) || map.state(map.index(c)) != CellState::kUnknown;
+    return out.push_back(smp) && interval_of_sample.push_back(interval);
+  };
+  double arc = 0.0;
+  double next_target = spacing;
+  {
+    Vec3 d1, d2;
+    if (straight[0]) {
+      d1 = knots[1] - knots[0];
+      d2 = Vec3::Zero();
+    } else {
+      spline_.eval(0, 0.0, &d1, &d2);
+    }
+    if (!emit(knots[0], d1, d2, 0.0, 0)) return false;
+  }
+  for (std::size_t i = 0; i + 1 < knots.size(); ++i) {
+    const double h = spline_.interval_length(i);
+    const int sub = std::max(4, static_cast<int>(std::ceil(4.0 * h / spacing)));
+    Vec3 prev = knots[i];
+    for (int k = 1; k <= sub; ++k) {
+      const double t = h * k / sub;
+      Vec3 d1, d2;
+      Vec3 p;
+      if (straight[i]) {
+        p = knots[i] + (knots[i + 1] - knots[i]) * (static_cast<double>(k) / sub);
+        d1 = knots[i + 1] - knots[i];
+        d2 = Vec3::Zero();
+      } else {
+        p = spline_.eval(i, t, &d1, &d2);
+      }
+      const double step = (p - prev).norm();
+      while (arc + step >= next_target && step > 0.0) {
+        const double f = (next_target - arc) / step;
+        const Vec3 q = prev + (p - prev) * f;
+        if (!emit(q, d1, d2, next_target, static_cast<int>(i))) return false;
+        next_target += spacing;
+      }
+      arc += step;
+      prev = p;
+    }
+  }
+  // The goal itself closes the trajectory (replacing a sample that fell on top of it).
+  if (out.size() > 1 && arc - out.back().s < 0.25 * spacing) {
+    out.pop_back();
+    interval_of_sample.pop_back();
+  }
+  Vec3 d1 = knots.back() - knots[knots.size() - 2];
+  return emit(knots.back(), d1, Vec3::Zero(), arc, static_cast<int>(knots.size()) - 2);
+}
+
+Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const RefineParams& params, Polyline& pruned,
+                           Trajectory& trajectory, PlanReport& report) {
+  if (raw.size() < 2 || !(params.sample_spacing_m > 0.0)) return Status::kInvalidArgument;
+  const double radius = map.safety().robot_radius;
+  report.raw_length_m = polyline_length(raw);
+
+  // 1 + 2: prune, then densify and prune again while the cost keeps falling.
+  // Passes alternate direction: a forward pass leaves a vertex past an
+  // obstacle corner (the furthest point the anchor sees), the backward pass
+  // then pulls it back onto the corner.
+  prune(map, raw, params, pruned);
+  double best_cost = polyline_cost(map, pruned, params);
+  const double dense_spacing = std::max(0.5 * map.resolution(), report.raw_length_m / (0.5 * kMaxPath));
+  int idle_rounds = 0;
+  for (int round = 0; round < params.tighten_rounds && idle_rounds < 2; ++round) {
+    const bool backward = round % 2 == 0;
+    if (!densify(pruned, dense_spacing, scratch_a_)) break;
+    if (backward) reverse(scratch_a_);
+    prune(map, scratch_a_, params, scratch_b_);
+    if (backward) reverse(scratch_b_);
+    const double cost = polyline_cost(map, scratch_b_, params);
+    if (cost >= best_cost - 1e-4) {
+      ++idle_rounds;
+      continue;
+    }
+    idle_rounds = 0;
+    best_cost = cost;
+    pruned.clear();
+    for (const Vec3& p : scratch_b_) pruned.push_back(p);
+  }
+  report.pruned_length_m = polyline_length(pruned);
+
+  // 3 + 4: spline through the kept nodes; repair pieces that come too close.
+  knots_.clear();
+  for (const Vec3& p : pruned) {
+    if (knots_.empty() || (p - knots_.back()).norm() > 1e-9) knots_.push_back(p);
+  }
+  if (knots_.size() < 2) {  // start == goal: a single sample
+    trajectory.clear();
+    TrajectorySample only;
+    only.position = knots_[0];
+    trajectory.push_back(only);
+    report.path_length_m = 0.0;
+    return Status::kOk;
+  }
+  const double spacing = std::max(params.sample_spacing_m, report.pruned_length_m * 1.5 / (kMaxPath - 4));
+  for (std::size_t i = 0; i < kMaxPath; ++i) straight_[i] = !params.smooth;
+  bool clean = false;
+  for (int round = 0;; ++round) {
+    if (!spline_.fit(knots_)) return Status::kCapacityExceeded;
+    if (!sample(map, knots_, straight_, spacing, trajectory, sample_interval_)) return Status::kCapacityExceeded;
+    std::fill(interval_bad_, interval_bad_ + knots_.size(), false);
+    bool any_bad = false;
+    for (std::size_t k = 1; k < trajectory.size(); ++k) {
+      if (map.segment_clear(trajectory[k - 1].position, trajectory[k].position, radius)) continue;
+      interval_bad_[sample_interval_[k - 1]] = true;
+      interval_bad_[sample_interval_[k]] = true;
+      any_bad = true;
+    }
+    if (!any_bad) {
+      clean = true;
+      break;
+    }
+    const bool any_straight = std::any_of(straight_, straight_ + knots_.size() - 1, [](bool s) { return s; });
+    if (round < params.spline_repair_rounds && !any_straight) {
+      // More knots where the spline strays: the midpoints of the offending
+      // intervals, which lie on the collision-free pruned polyline.
+      scratch_a_.clear();
+      for (std::size_t i = 0; i + 1 < knots_.size(); ++i) {
+        scratch_a_.push_back(knots_[i]);
+        if (interval_bad_[i] && !scratch_a_.push_back(0.5 * (knots_[i] + knots_[i + 1]))) {
+          return Status::kCapacityExceeded;
+        }
+      }
+      scratch_a_.push_back(knots_.back());
+      knots_.clear();
+      for (const Vec3& p : scratch_a_) knots_.push_back(p);
+      continue;
+    }
+    // Last resort, piece by piece: the pruned polyline itself.
+    bool changed = false;
+    for (std::size_t i = 0; i + 1 < knots_.size(); ++i) {
+      if (interval_bad_[i] && !straight_[i]) {
+        straight_[i] = true;
+        changed = true;
+      }
+    }
+    if (!changed) break;  // straight pieces collide: the raw path was not collision-free
+  }
+  if (!clean) return Status::kNoPath;
+  for (std::size_t i = 0; i + 1 < knots_.size(); ++i) report.spline_fallback_segments += straight_[i] ? 1 : 0;
+  if (!params.smooth) report.spline_fallback_segments = 0;
+  report.path_length_m = trajectory.back().s;
+  report.unknown_length_m = 0.0;
+  for (std::size_t k = 1; k < trajectory.size(); ++k) {
+    if (!trajectory[k].known) report.unknown_length_m += trajectory[k].s - trajectory[k - 1].s;
+  }
+  return Status::kOk;
+}
+
+}  // namespace dqp

@@ -1,0 +1,36 @@
+# GoogleTest from Debian's sources, built with the same compiler and flags as
+# the code under test (host, sanitized host, aarch64 cross).
+set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+include(GoogleTest)
+
+# Unit tests: core only, so they run on every board (aarch64 under qemu-user).
+add_executable(dqp_unit_tests
+  unit/test_static_vector_rng.cpp
+  unit/test_grid_map.cpp
+  unit/test_refine.cpp
+  unit/test_q_planner.cpp
+  unit/test_complexity.cpp
+  unit/test_planning.cpp
+)
+target_link_libraries(dqp_unit_tests PRIVATE dqp_core GTest::gtest_main)
+gtest_discover_tests(dqp_unit_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit)
+
+# Prints a digest of plans on seeded random maps: compared across architectures.
+add_executable(dqp-digest digest/digest_main.cpp)
+target_link_libraries(dqp-digest PRIVATE dqp_core)
+
+# Budget: the core library must not reference the heap or exceptions.
+add_library(dqp_planted_allocation OBJECT budget/planted_allocation.cpp)
+add_test(NAME budget.core_has_no_heap
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DFILES=$<TARGET_FILE:dqp_core> -DEXPECT=clean
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/budget/check_no_heap.cmake)
+add_test(NAME budget.no_heap_check_catches_planted_allocation
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DFILES=$<TARGET_OBJECTS:dqp_planted_allocation>" -DEXPECT=violation
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/budget/check_no_heap.cmake)
+set_tests_properties(budget.core_has_no_heap budget.no_heap_check_catches_planted_allocation PROPERTIES LABELS "budget;unit")
+
+if(DQP_BUILD_SIM)
+  add_subdirectory(integration)
+endif()

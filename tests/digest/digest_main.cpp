@@ -1,0 +1,66 @@
+// Prints one line per plan on seeded random maps: status, episodes, window and
+// an FNV-1a hash of the trajectory's positions. The cross-architecture test
+// runs this on x86_64 and on aarch64 (qemu-user) and requires equal output.
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+
+#include "dqp/planning.hpp"
+
+namespace {
+
+std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
+  return h;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int maps = 6;
+  if (argc > 1 && (std::strcmp(argv[1], "--help") == 0 || std::sscanf(argv[1], "%d", &maps) != 1 || maps < 1)) {
+    std::printf("usage: dqp-digest [MAPS]\n  plans on MAPS seeded random maps and prints a digest line per plan\n");
+    return argc > 1 && std::strcmp(argv[1], "--help") == 0 ? 0 : 2;
+  }
+  auto map = std::make_unique<dqp::GridMap>();
+  auto planners = std::make_unique<dqp::PlannerSet>();
+  auto out = std::make_unique<dqp::PlanOutput>();
+  const char* names[] = {"dynamic-q", "fixed-q:200"};
+  for (int m = 0; m < maps; ++m) {
+    dqp::Rng rng(1000 + m);
+    dqp::GridGeometry g;
+    g.nx = 24 + static_cast<int>(rng.below(16));
+    g.ny = 24 + static_cast<int>(rng.below(16));
+    g.resolution = m % 2 == 0 ? 1.0 : 0.5;
+    map->configure(g, {});
+    map->fill(dqp::CellState::kFree);
+    for (int b = 0; b < 30; ++b) {
+      const int x0 = static_cast<int>(rng.below(g.nx)), y0 = static_cast<int>(rng.below(g.ny));
+      const int w = 1 + static_cast<int>(rng.below(5)), h = 1 + static_cast<int>(rng.below(5));
+      for (int y = y0; y < y0 + h; ++y)
+        for (int x = x0; x < x0 + w; ++x)
+          if (!(x < 4 && y < 4) && !(x >= g.nx - 4 && y >= g.ny - 4)) map->set_state({x, y, 0}, dqp::CellState::kOccupied);
+    }
+    map->update_layers();
+    const dqp::Vec3 start = map->cell_center(dqp::CellCoord{1, 1, 0});
+    const dqp::Vec3 goal = map->cell_center(dqp::CellCoord{g.nx - 2, g.ny - 2, 0});
+    for (const char* name : names) {
+      for (int paper = 0; paper < 2; ++paper) {
+        dqp::PlannerSpec spec;
+        dqp::parse_planner(name, spec);
+        planners->q.params() = paper ? dqp::QParams::paper() : dqp::QParams::recommended();
+        planners->q.reset();
+        dqp::Planner& planner = planners->select(spec);
+        const dqp::Status st = dqp::plan_path(planner, planners->refiner, *map, start, goal, 7 + m, {}, *out);
+        std::uint64_t h = 1469598103934665603ULL;
+        for (const auto& s : out->trajectory) h = fnv1a(s.position.data(), sizeof(double) * 3, h);
+        std::printf("map %d %-12s %-11s status=%d episodes=%d window=%d samples=%zu hash=%016llx\n", m, name,
+                    paper ? "paper" : "recommended", static_cast<int>(st), out->report.episodes, out->report.window,
+                    out->trajectory.size(), static_cast<unsigned long long>(h));
+      }
+    }
+  }
+  return 0;
+}

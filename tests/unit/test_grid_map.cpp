@@ -1,0 +1,106 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "test_helpers.hpp"
+
+namespace dqp {
+
+using test::make_map;
+using test::occupy;
+
+TEST(GridMap, RejectsSizesBeyondCapacityOrNonsense) {
+  auto map = std::make_unique<GridMap>();
+  GridGeometry g;
+  g.nx = static_cast<int>(kMaxCells);
+  g.ny = 2;
+  EXPECT_EQ(map->configure(g, {}), Status::kCapacityExceeded);
+  g.ny = 1;
+  EXPECT_EQ(map->configure(g, {}), Status::kOk);
+  g.nx = 0;
+  EXPECT_EQ(map->configure(g, {}), Status::kInvalidArgument);
+  g.nx = 4;
+  g.resolution = -1.0;
+  EXPECT_EQ(map->configure(g, {}), Status::kInvalidArgument);
+}
+
+TEST(GridMap, WorldToCellAndBack) {
+  auto map = make_map(10, 8, 1, 0.5);
+  CellCoord c;
+  ASSERT_TRUE(map->world_to_cell({1.26, 0.1, 7.0}, c));  // 2D: z ignored
+  EXPECT_EQ(c, (CellCoord{2, 0, 0}));
+  EXPECT_TRUE(map->cell_center(c).isApprox(Vec3(1.25, 0.25, 0.0)));
+  EXPECT_FALSE(map->world_to_cell({5.0, 1.0, 0.0}, c));   // x == 5 is the outer edge
+  EXPECT_FALSE(map->world_to_cell({-0.01, 1.0, 0.0}, c));
+  EXPECT_FALSE(map->world_to_cell({NAN, 1.0, 0.0}, c));
+}
+
+TEST(GridMap, ClearanceIsExactDistanceToOccupiedCells) {
+  auto map = make_map(9, 9, 1, 1.0, 0.6, 1.2);
+  occupy(*map, 4, 4);
+  map->update_layers();
+  EXPECT_FLOAT_EQ(map->clearance(map->index({4, 4, 0})), 0.0f);
+  EXPECT_FLOAT_EQ(map->clearance(map->index({5, 4, 0})), 0.5f);                         // face neighbour
+  EXPECT_NEAR(map->clearance(map->index({5, 5, 0})), std::sqrt(0.5), 1e-6);             // corner neighbour
+  EXPECT_FLOAT_EQ(map->clearance(map->index({6, 4, 0})), 1.5f);
+  EXPECT_TRUE(map->forbidden(map->index({5, 4, 0})));   // 0.5 < radius 0.6
+  EXPECT_FALSE(map->forbidden(map->index({5, 5, 0})));  // 0.707 >= 0.6 ...
+  EXPECT_TRUE(map->risky(map->index({5, 5, 0})));       // ... but inside the 1.2 m risk zone
+  EXPECT_FALSE(map->risky(map->index({6, 4, 0})));
+  EXPECT_NEAR(map->point_clearance({4.5, 6.0, 0.0}, 5.0), 1.0, 1e-12);
+  EXPECT_NEAR(map->point_clearance({6.0, 6.0, 0.0}, 5.0), std::sqrt(2.0), 1e-12);
+}
+
+TEST(GridMap, LayersFollowIncrementalChanges) {
+  auto map = make_map(20, 20);
+  map->update_layers();
+  EXPECT_TRUE(map->layers_current());
+  occupy(*map, 10, 10);
+  EXPECT_FALSE(map->layers_current());
+  map->update_layers();
+  EXPECT_TRUE(map->risky(map->index({11, 10, 0})));
+  map->set_state({10, 10, 0}, CellState::kFree);
+  map->update_layers();
+  EXPECT_FALSE(map->risky(map->index({11, 10, 0})));
+  EXPECT_EQ(map->occupied_count(), 0);
+}
+
+TEST(GridMap, SegmentClearIsExactNotSampled) {
+  auto map = make_map(10, 10, 1, 1.0, 0.4);
+  occupy(*map, 5, 5);  // box [5,6] x [5,6]
+  map->update_layers();
+  // Passes 0.3 m below the box: too close for radius 0.4.
+  EXPECT_FALSE(map->segment_clear({1.0, 4.7, 0}, {9.0, 4.7, 0}, 0.4));
+  // 0.45 m below: clear.
+  EXPECT_TRUE(map->segment_clear({1.0, 4.55, 0}, {9.0, 4.55, 0}, 0.4));
+  // A diagonal that grazes the corner (5,5) at 0.35 m.
+  const double off = 0.35 * std::sqrt(2.0);
+  EXPECT_FALSE(map->segment_clear({2.0, 8.0 - off, 0}, {8.0, 2.0 - off, 0}, 0.4));
+  EXPECT_TRUE(map->segment_clear({2.0, 8.0 - 2 * off, 0}, {8.0, 2.0 - 2 * off, 0}, 0.4));
+  // Leaving the map is never clear.
+  EXPECT_FALSE(map->segment_clear({1.0, 1.0, 0}, {11.0, 1.0, 0}, 0.1));
+}
+
+TEST(GridMap, RiskLengthCountsOnlyTheRiskZone) {
+  auto map = make_map(20, 10, 1, 0.5, 0.4, 1.0);
+  for (int x = 8; x <= 11; ++x) occupy(*map, x, 4);  // wall piece x in [4,6), y in [2,2.5)
+  map->update_layers();
+  const double far = map->segment_risk_length({0.5, 4.75, 0}, {9.5, 4.75, 0});  // 2.25 m from it
+  const double near = map->segment_risk_length({0.5, 3.0, 0}, {9.5, 3.0, 0});   // 0.5 m from it
+  EXPECT_DOUBLE_EQ(far, 0.0);
+  EXPECT_GT(near, 2.0);   // at least the wall's own length
+  EXPECT_LT(near, 5.5);   // wall plus a metre either side, with interpolation slack
+}
+
+TEST(GridMap, ThreeDimensionalClearanceUsesHeight) {
+  auto map = make_map(6, 6, 6, 1.0, 0.4);
+  occupy(*map, 2, 2, 0);
+  map->update_layers();
+  EXPECT_FLOAT_EQ(map->clearance(map->index({2, 2, 1})), 0.5f);
+  EXPECT_FLOAT_EQ(map->clearance(map->index({2, 2, 3})), 2.0f);  // 2.5 m, saturated at risk zone + one cell
+  EXPECT_NEAR(map->point_clearance({2.5, 2.5, 3.0}, 5.0), 2.0, 1e-12);
+  EXPECT_TRUE(map->segment_clear({0.5, 2.5, 1.6}, {5.5, 2.5, 1.6}, 0.4));
+  EXPECT_FALSE(map->segment_clear({0.5, 2.5, 0.5}, {5.5, 2.5, 0.5}, 0.4));
+}
+
+}  // namespace dqp

@@ -1,0 +1,186 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dqp/planning.hpp"
+#include "dqp/q_planner.hpp"
+#include "test_helpers.hpp"
+
+namespace dqp {
+
+using test::make_map;
+using test::occupy;
+
+namespace {
+
+struct Fixture {
+  std::unique_ptr<PlannerSet> planners = std::make_unique<PlannerSet>();
+  std::unique_ptr<PlanOutput> out = std::make_unique<PlanOutput>();
+  Status plan(const GridMap& map, const Vec3& s, const Vec3& g, std::uint64_t seed, const RefineParams& r = {}) {
+    return plan_path(planners->q, planners->refiner, map, s, g, seed, r, *out);
+  }
+};
+
+}  // namespace
+
+TEST(QPlanner, OneStepUpdateMatchesHandComputation) {
+  auto map = make_map(3, 1);
+  map->update_layers();
+  auto q = std::make_unique<QPlanner>();
+  q->configure_for(*map);
+  for (int s = 0; s < 3; ++s)
+    for (int a = 0; a < 4; ++a) q->set_q(s, a, 0.0f);
+  q->set_q(0, 0, 0.5f);
+  q->set_q(1, 2, 0.8f);  // max over next state's actions is 0.8
+  q->set_q(1, 1, 0.3f);
+  // Q = 0.5 + 0.9 * (0 + 0.9 * 0.8 - 0.5) = 0.698
+  q->update(0, 0, 0.0, 1, false);
+  EXPECT_NEAR(q->q(0, 0), 0.698, 1e-6);
+  // Collision: r = -1, the agent stays: Q = 0.698 + 0.9 * (-1 + 0.9 * 0.698 - 0.698) = 0.0351...
+  q->update(0, 0, -1.0, 0, false);
+  EXPECT_NEAR(q->q(0, 0), 0.698 + 0.9 * (-1.0 + 0.9 * 0.698 - 0.698), 1e-6);
+  // Terminal (goal reached in 4 steps): no future term, Q = 0.8 + 0.9 * (25 - 0.8).
+  q->update(1, 2, 100.0 / 4, 2, true);
+  EXPECT_NEAR(q->q(1, 2), 0.8 + 0.9 * (25.0 - 0.8), 1e-5);
+}
+
+TEST(QPlanner, GoalRewardIsMaxRewardOverSteps) {
+  auto map = make_map(5, 1);
+  map->update_layers();
+  Fixture f;
+  QParams& p = f.planners->q.params();
+  p = QParams::paper();
+  p.epsilon = 0.0;  // greedy from the first step
+  p.init = QInit::kPotential;
+  p.policy = IterationPolicy::kFixed;
+  p.fixed_episodes = 1;
+  ASSERT_EQ(f.plan(*map, {0.5, 0.5, 0}, {4.5, 0.5, 0}, 1), Status::kOk);
+  ASSERT_EQ(f.out->report.rewards.size(), 1u);
+  EXPECT_FLOAT_EQ(f.out->report.rewards[0], 100.0f / 4);
+}
+
+TEST(QPlanner, CollisionCostsOneAndTheAgentStays) {
+  auto map = make_map(3, 3, 1, 1.0, 0.4, 0.0);
+  occupy(*map, 1, 1);
+  map->update_layers();
+  Fixture f;
+  QParams& p = f.planners->q.params();
+  p.epsilon = 0.0;
+  p.init = QInit::kPotential;  // points straight at the obstacle first
+  p.policy = IterationPolicy::kFixed;
+  p.fixed_episodes = 1;
+  ASSERT_EQ(f.plan(*map, {0.5, 1.5, 0}, {2.5, 1.5, 0}, 3), Status::kOk);
+  const float r = f.out->report.rewards[0];
+  // k bumps (-1 each, no progress) then the 4-step detour: -k + 100 / (k + 4).
+  bool matches = false;
+  for (int k = 1; k < 10; ++k) matches = matches || std::fabs(r - (-k + 100.0f / (k + 4))) < 1e-4f;
+  EXPECT_TRUE(matches) << r;
+  for (const Vec3& v : f.out->raw) {
+    CellCoord c;
+    ASSERT_TRUE(map->world_to_cell(v, c));
+    EXPECT_FALSE(c == (CellCoord{1, 1, 0}));
+  }
+}
+
+TEST(QPlanner, SameSeedSamePathOtherSeedOtherTraining) {
+  auto map = make_map(15, 15);
+  Rng rng(5);
+  test::scatter_boxes(*map, rng, 12, {1, 1, 0}, {13, 13, 0});
+  Fixture a, b, c;
+  for (Fixture* f : {&a, &b, &c}) f->planners->q.params() = QParams::paper();
+  ASSERT_EQ(a.plan(*map, {1.5, 1.5, 0}, {13.5, 13.5, 0}, 11), Status::kOk);
+  ASSERT_EQ(b.plan(*map, {1.5, 1.5, 0}, {13.5, 13.5, 0}, 11), Status::kOk);
+  ASSERT_EQ(c.plan(*map, {1.5, 1.5, 0}, {13.5, 13.5, 0}, 12), Status::kOk);
+  ASSERT_EQ(a.out->raw.size(), b.out->raw.size());
+  for (std::size_t i = 0; i < a.out->raw.size(); ++i) EXPECT_EQ(a.out->raw[i], b.out->raw[i]);
+  EXPECT_EQ(a.out->report.episodes, b.out->report.episodes);
+  bool rewards_differ = a.out->report.episodes != c.out->report.episodes;
+  for (std::size_t i = 0; i < std::min(a.out->report.rewards.size(), c.out->report.rewards.size()); ++i)
+    rewards_differ = rewards_differ || a.out->report.rewards[i] != c.out->report.rewards[i];
+  EXPECT_TRUE(rewards_differ);
+}
+
+TEST(QPlanner, DynamicStopsAfterWStableEpisodesWithinTheCap) {
+  auto map = make_map(20, 20);
+  Rng rng(9);
+  test::scatter_boxes(*map, rng, 20, {1, 1, 0}, {18, 18, 0});
+  Fixture f;
+  f.planners->q.params() = QParams::paper();
+  ASSERT_EQ(f.plan(*map, {1.5, 1.5, 0}, {18.5, 18.5, 0}, 2), Status::kOk);
+  const PlanReport& r = f.out->report;
+  const QParams& p = f.planners->q.params();
+  EXPECT_GE(r.window, p.window_min);
+  EXPECT_LE(r.window, p.window_max);
+  EXPECT_LE(r.episodes, p.max_episodes);
+  ASSERT_TRUE(r.converged);
+  ASSERT_GE(r.episodes, r.window);
+  for (int i = r.episodes - r.window; i < r.episodes; ++i) EXPECT_FLOAT_EQ(r.rewards[i], r.rewards[r.episodes - 1]);
+  // Stable means the greedy path: the final reward is 100 / steps of a real path.
+  const double steps = 100.0 / r.rewards[r.episodes - 1];
+  EXPECT_NEAR(steps, std::round(steps), 1e-3);
+  EXPECT_GE(steps, 34.0);  // Manhattan distance from (1,1) to (18,18)
+}
+
+TEST(QPlanner, FixedRunsExactlyNEpisodes) {
+  auto map = make_map(10, 10);
+  map->update_layers();
+  Fixture f;
+  PlannerSpec spec;
+  ASSERT_TRUE(parse_planner("fixed-q:37", spec));
+  Planner& planner = f.planners->select(spec);
+  ASSERT_EQ(plan_path(planner, f.planners->refiner, *map, {1.5, 1.5, 0}, {8.5, 8.5, 0}, 4, {}, *f.out), Status::kOk);
+  EXPECT_EQ(f.out->report.episodes, 37);
+  EXPECT_EQ(f.out->report.rewards.size(), 37u);
+}
+
+TEST(QPlanner, WalledOffGoalIsReportedAsNoPath) {
+  auto map = make_map(12, 12);
+  for (int i = 6; i <= 10; ++i) {
+    occupy(*map, i, 6);
+    occupy(*map, i, 10);
+    occupy(*map, 6, i);
+    occupy(*map, 10, i);
+  }
+  map->update_layers();
+  Fixture f;
+  f.planners->q.params().max_episodes = 50;
+  f.planners->q.params().max_steps_per_episode = 2000;
+  EXPECT_EQ(f.plan(*map, {1.5, 1.5, 0}, {8.5, 8.5, 0}, 1), Status::kNoPath);
+  EXPECT_EQ(f.out->trajectory.size(), 0u);
+}
+
+TEST(QPlanner, ThreeDimensionsFliesOverAWall) {
+  // 12 x 6 x 6 m; a wall across the whole width at x = 6, 4 m high.
+  auto map = make_map(12, 6, 6);
+  for (int y = 0; y < 6; ++y)
+    for (int z = 0; z < 4; ++z) occupy(*map, 6, y, z);
+  map->update_layers();
+  Fixture f;
+  f.planners->q.params() = QParams::recommended();
+  ASSERT_EQ(f.plan(*map, {1.5, 2.5, 1.5}, {10.5, 2.5, 1.5}, 7), Status::kOk);
+  double top = 0.0;
+  for (const TrajectorySample& s : f.out->trajectory) top = std::max(top, s.position.z());
+  EXPECT_GE(top, 4.4);  // over the wall with the robot radius
+  for (std::size_t k = 1; k < f.out->trajectory.size(); ++k)
+    ASSERT_TRUE(map->segment_clear(f.out->trajectory[k - 1].position, f.out->trajectory[k].position, 0.4));
+}
+
+TEST(QPlanner, WarmStartReplansAfterANewObstacle) {
+  auto map = make_map(20, 12);
+  map->update_layers();
+  Fixture f;
+  f.planners->q.params() = QParams::recommended();
+  const Vec3 s{1.5, 5.5, 0}, g{18.5, 5.5, 0};
+  ASSERT_EQ(f.plan(*map, s, g, 3), Status::kOk);
+  // A wall across the straight line, open at the top.
+  for (int y = 0; y < 9; ++y) occupy(*map, 10, y);
+  map->update_layers();
+  ASSERT_EQ(f.plan(*map, s, g, 3), Status::kOk);
+  for (std::size_t k = 1; k < f.out->trajectory.size(); ++k)
+    ASSERT_TRUE(map->segment_clear(f.out->trajectory[k - 1].position, f.out->trajectory[k].position, 0.4));
+  double top = 0.0;
+  for (const TrajectorySample& t : f.out->trajectory) top = std::max(top, t.position.y());
+  EXPECT_GT(top, 9.0);
+}
+
+}  // namespace dqp

@@ -1,0 +1,180 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dqp/refine.hpp"
+#include "test_helpers.hpp"
+
+namespace dqp {
+
+using test::make_map;
+using test::occupy;
+
+namespace {
+
+Polyline line(std::initializer_list<Vec3> pts) {
+  Polyline p;
+  for (const Vec3& v : pts) p.push_back(v);
+  return p;
+}
+
+// A staircase through free cells of `map` from a to b (x first, then y).
+Polyline staircase(const GridMap& map, CellCoord a, CellCoord b) {
+  Polyline p;
+  CellCoord c = a;
+  p.push_back(map.cell_center(c));
+  while (c.x != b.x) { c.x += b.x > c.x ? 1 : -1; p.push_back(map.cell_center(c)); }
+  while (c.y != b.y) { c.y += b.y > c.y ? 1 : -1; p.push_back(map.cell_center(c)); }
+  return p;
+}
+
+}  // namespace
+
+TEST(CubicSpline, PassesThroughKnotsWithContinuousFirstAndSecondDerivatives) {
+  const Polyline knots = line({{0, 0, 0}, {2, 1, 0}, {3, 4, 1}, {6, 4, 0}, {7, 0, 2}});
+  auto spline = std::make_unique<CubicSpline>();
+  ASSERT_TRUE(spline->fit(knots));
+  ASSERT_EQ(spline->intervals(), 4u);
+  for (std::size_t i = 0; i < spline->intervals(); ++i) {
+    EXPECT_TRUE(spline->eval(i, 0.0).isApprox(knots[i], 1e-12));
+    EXPECT_TRUE(spline->eval(i, spline->interval_length(i)).isApprox(knots[i + 1], 1e-12));
+  }
+  for (std::size_t i = 0; i + 1 < spline->intervals(); ++i) {
+    Vec3 l1, l2, r1, r2;
+    spline->eval(i, spline->interval_length(i), &l1, &l2);
+    spline->eval(i + 1, 0.0, &r1, &r2);
+    EXPECT_LT((l1 - r1).norm(), 1e-9) << "first derivative jumps at knot " << i + 1;
+    EXPECT_LT((l2 - r2).norm(), 1e-9) << "second derivative jumps at knot " << i + 1;
+  }
+  Vec3 d1, d2;
+  spline->eval(0, 0.0, &d1, &d2);
+  EXPECT_LT(d2.norm(), 1e-12);  // natural end
+}
+
+TEST(CubicSpline, RejectsRepeatedKnots) {
+  auto spline = std::make_unique<CubicSpline>();
+  EXPECT_FALSE(spline->fit(line({{0, 0, 0}, {0, 0, 0}, {1, 0, 0}})));
+  EXPECT_FALSE(spline->fit(line({{0, 0, 0}})));
+}
+
+TEST(Prune, StaircaseInFreeSpaceBecomesOneSegment) {
+  auto map = make_map(12, 12);
+  map->update_layers();
+  auto refiner = std::make_unique<PathRefiner>();
+  Polyline out;
+  refiner->prune(*map, staircase(*map, {1, 1, 0}, {10, 8, 0}), RefineParams{}, out);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_TRUE(out[0].isApprox(map->cell_center({1, 1, 0})));
+  EXPECT_TRUE(out[1].isApprox(map->cell_center({10, 8, 0})));
+}
+
+TEST(Prune, KeepsTheCornerAroundAnObstacle) {
+  auto map = make_map(12, 12);
+  for (int y = 0; y <= 8; ++y) occupy(*map, 5, y);  // wall x in [5,6), y in [0,9)
+  map->update_layers();
+  // Up the left side, over the top, down the right side.
+  Polyline raw;
+  for (int y = 1; y <= 10; ++y) raw.push_back(map->cell_center({2, y, 0}));
+  for (int x = 3; x <= 9; ++x) raw.push_back(map->cell_center({x, 10, 0}));
+  for (int y = 9; y >= 1; --y) raw.push_back(map->cell_center({9, y, 0}));
+  RefineParams params;
+  params.risk_weight = 0.0;
+  auto refiner = std::make_unique<PathRefiner>();
+  Polyline out;
+  refiner->prune(*map, raw, params, out);
+  ASSERT_GE(out.size(), 3u);
+  EXPECT_LT(out.size(), raw.size() / 3);
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    EXPECT_TRUE(map->segment_clear(out[i - 1], out[i], map->safety().robot_radius + params.prune_margin_m));
+  }
+  EXPECT_LT(polyline_length(out), polyline_length(raw));
+}
+
+TEST(Refine, TightensToNearTheShortestPathAndNeverCollides) {
+  auto map = make_map(40, 20, 1, 0.5, 0.4, 1.0);   // 20 m x 10 m
+  for (int y = 0; y < 14; ++y) occupy(*map, 20, y);  // wall x in [10, 10.5), y in [0, 7)
+  map->update_layers();
+  // A wasteful raw path: up to the top edge, across, back down.
+  Polyline raw;
+  CellCoord c{4, 4, 0};
+  raw.push_back(map->cell_center(c));
+  while (c.y < 19) { ++c.y; raw.push_back(map->cell_center(c)); }
+  while (c.x < 36) { ++c.x; raw.push_back(map->cell_center(c)); }
+  while (c.y > 4) { --c.y; raw.push_back(map->cell_center(c)); }
+  RefineParams params;
+  params.risk_weight = 0.0;
+  auto refiner = std::make_unique<PathRefiner>();
+  auto pruned = std::make_unique<Polyline>();
+  auto traj = std::make_unique<Trajectory>();
+  PlanReport report;
+  ASSERT_EQ(refiner->refine(*map, raw, params, *pruned, *traj, report), Status::kOk);
+  // Any path with clearance 0.4 crosses x = 10 and x = 10.5 at y >= 7.4.
+  const Vec3 s = raw[0], g = raw.back();
+  const Vec3 left(10.0, 7.4, 0), right(10.5, 7.4, 0);
+  const double lower_bound = (left - s).norm() + (right - left).norm() + (g - right).norm();
+  EXPECT_GE(report.pruned_length_m, lower_bound);
+  EXPECT_LT(report.pruned_length_m, lower_bound * 1.03);
+  EXPECT_LT(report.path_length_m, lower_bound * 1.05);
+  EXPECT_LT(report.path_length_m, report.raw_length_m * 0.8);
+  for (std::size_t k = 1; k < traj->size(); ++k) {
+    ASSERT_TRUE(map->segment_clear((*traj)[k - 1].position, (*traj)[k].position, 0.4)) << "sample " << k;
+    if (k + 1 < traj->size()) {  // the goal closes the last, shorter or longer, step
+      EXPECT_NEAR((*traj)[k].s - (*traj)[k - 1].s, params.sample_spacing_m, 1e-6);
+    }
+  }
+  EXPECT_TRUE(traj->front().position.isApprox(s));
+  EXPECT_TRUE(traj->back().position.isApprox(g));
+}
+
+TEST(Refine, RandomMapsNeverYieldACollidingTrajectory) {
+  auto map = make_map(30, 30, 1, 0.5, 0.4, 1.0);
+  auto refiner = std::make_unique<PathRefiner>();
+  auto pruned = std::make_unique<Polyline>();
+  auto traj = std::make_unique<Trajectory>();
+  int checked = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    map->fill(CellState::kFree);
+    Rng rng(seed);
+    test::scatter_boxes(*map, rng, 25, {1, 1, 0}, {28, 28, 0});
+    const Polyline raw = test::bfs_path(*map, {1, 1, 0}, {28, 28, 0});
+    if (raw.empty()) continue;  // this map has no way through
+    PlanReport report;
+    ASSERT_EQ(refiner->refine(*map, raw, RefineParams{}, *pruned, *traj, report), Status::kOk) << seed;
+    for (std::size_t k = 1; k < traj->size(); ++k) {
+      ASSERT_TRUE(map->segment_clear((*traj)[k - 1].position, (*traj)[k].position, 0.4)) << seed;
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 20);
+}
+
+TEST(Refine, RiskZoneKeepsADetourThatIsCheaperThanTheShortcut) {
+  // A post half a metre beside the straight line: the shortcut is legal (0.5 m
+  // > radius 0.4) but runs through the 1 m risk zone. With a heavy risk weight
+  // the refiner keeps the raw path's detour; with none it takes the shortcut.
+  auto map = make_map(40, 20, 1, 0.5, 0.4, 1.0);
+  occupy(*map, 20, 12);  // post [10, 10.5) x [6, 6.5)
+  map->update_layers();
+  Polyline raw = line({{1.0, 5.5, 0}, {7.0, 5.5, 0}, {8.5, 3.5, 0}, {12.0, 3.5, 0}, {13.5, 5.5, 0}, {19.0, 5.5, 0}});
+  auto refiner = std::make_unique<PathRefiner>();
+  auto pruned = std::make_unique<Polyline>();
+  auto traj = std::make_unique<Trajectory>();
+  auto min_clearance = [&]() {
+    double m = 1e9;
+    for (const auto& t : *traj) m = std::min(m, map->point_clearance(t.position, 5.0));
+    return m;
+  };
+  RefineParams cheap;
+  cheap.risk_weight = 0.0;
+  PlanReport report;
+  ASSERT_EQ(refiner->refine(*map, raw, cheap, *pruned, *traj, report), Status::kOk);
+  EXPECT_EQ(pruned->size(), 2u);
+  EXPECT_LT(min_clearance(), 1.0);
+  RefineParams careful;
+  careful.risk_weight = 5.0;
+  ASSERT_EQ(refiner->refine(*map, raw, careful, *pruned, *traj, report), Status::kOk);
+  EXPECT_GT(pruned->size(), 2u);
+  EXPECT_GE(min_clearance(), 0.9);
+}
+
+}  // namespace dqp
