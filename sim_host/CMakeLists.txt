@@ -1,0 +1,37 @@
+# dqp-sim: the host-side simulator and planning CLI. Outside the core, so it
+# may allocate, throw and use the OS; it reaches the core only through its API.
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 CONFIG QUIET)
+if(NOT CLI11_FOUND)
+  find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+  add_library(CLI11::CLI11 INTERFACE IMPORTED)
+  target_include_directories(CLI11::CLI11 INTERFACE ${CLI11_INCLUDE_DIR})
+endif()
+
+file(GLOB DQP_WORLD_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/worlds/*.json)
+set(DQP_WORLDS_CPP ${CMAKE_CURRENT_BINARY_DIR}/builtin_worlds.cpp)
+string(REPLACE ";" "|" DQP_WORLD_ARG "${DQP_WORLD_FILES}")  # one command-line argument
+add_custom_command(OUTPUT ${DQP_WORLDS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${DQP_WORLDS_CPP} "-DWORLDS=${DQP_WORLD_ARG}" -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_worlds.cmake
+  VERBATIM
+  DEPENDS ${DQP_WORLD_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_worlds.cmake
+  COMMENT "Embedding built-in worlds")
+
+add_library(dqp_sim STATIC
+  src/truth_map.cpp
+  src/world.cpp
+  src/map_io.cpp
+  src/svg.cpp
+  src/cli_common.cpp
+  src/cmd_plan.cpp
+  src/outputs.cpp
+  ${DQP_WORLDS_CPP}
+)
+target_include_directories(dqp_sim PUBLIC src)
+target_link_libraries(dqp_sim PUBLIC dqp_core dqp_hal yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_options(dqp_sim PRIVATE -Wall -Wextra -Werror)
+
+add_executable(dqp-sim src/main.cpp)
+target_link_libraries(dqp-sim PRIVATE dqp_sim)
+target_compile_options(dqp-sim PRIVATE -Wall -Wextra -Werror)

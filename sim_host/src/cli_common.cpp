@@ -1,0 +1,104 @@
+#include "cli_common.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "error.hpp"
+
+namespace dqp::sim {
+
+Vec3 parse_point(const std::string& text, const std::string& option) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  std::string part;
+  while (std::getline(in, part, ',')) {
+    std::size_t used = 0;
+    double d = 0;
+    try {
+      d = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != part.size() || !std::isfinite(d))
+      throw InputError(option + " '" + text + "': expected X,Y or X,Y,Z in metres");
+    v.push_back(d);
+  }
+  if (!text.empty() && text.back() == ',') v.clear();
+  if (v.size() != 2 && v.size() != 3) throw InputError(option + " '" + text + "': expected X,Y or X,Y,Z in metres");
+  return {v[0], v[1], v.size() == 3 ? v[2] : 0.0};
+}
+
+void add_planner_options(CLI::App& cmd, PlannerOptions& o) {
+  cmd.add_option("--planner", o.planner, std::string("planner: ") + planner_names())->capture_default_str();
+  cmd.add_option("--resolution", o.resolution, "planning grid cell size, m")->capture_default_str();
+  cmd.add_option("--seed", o.seed, "random seed (same seed, same result)")->capture_default_str();
+  cmd.add_option("--robot-radius", o.robot_radius, "inflation radius, m")->capture_default_str();
+  cmd.add_option("--risk-zone", o.risk_zone, "risk zone around obstacles, m (penalised, not forbidden)")->capture_default_str();
+  cmd.add_option("--risk-weight", o.risk_weight, "extra cost per metre inside the risk zone")->capture_default_str();
+  cmd.add_option("--q-init", o.q_init, "Q-table initialisation: uniform (paper) or potential")->capture_default_str();
+  cmd.add_option("--warm-start", o.warm_start, "replans reuse the Q-table: on or off")->capture_default_str();
+  cmd.add_option("--replay", o.replay, "replay each Q episode backwards: on or off")->capture_default_str();
+  cmd.add_flag("--paper", o.paper, "Q-learning exactly as the paper (uniform init, no warm start, no replay)");
+  cmd.add_option("--max-episodes", o.max_episodes, "hard cap on Q-learning episodes per plan")->capture_default_str();
+}
+
+Planner& PlannerSetup::planner() { return set->select(spec); }
+
+void configure_planners(const PlannerOptions& o, PlannerSetup& setup) {
+  if (!parse_planner(o.planner.c_str(), setup.spec))
+    throw InputError("--planner '" + o.planner + "': unknown planner; valid: " + planner_names());
+  if (!(o.resolution > 0) || !std::isfinite(o.resolution)) throw InputError("--resolution must be a positive number of metres");
+  if (!(o.robot_radius >= 0) || !std::isfinite(o.robot_radius)) throw InputError("--robot-radius must be >= 0");
+  if (!(o.risk_zone >= 0) || !std::isfinite(o.risk_zone)) throw InputError("--risk-zone must be >= 0");
+  if (!(o.risk_weight >= 0) || !std::isfinite(o.risk_weight)) throw InputError("--risk-weight must be >= 0");
+  if (o.max_episodes < 1 || o.max_episodes > static_cast<int>(kMaxEpisodes))
+    throw InputError("--max-episodes must be 1.." + std::to_string(kMaxEpisodes));
+  QParams q = QParams::paper();
+  if (!o.paper) {
+    if (o.q_init == "uniform") q.init = QInit::kUniform;
+    else if (o.q_init == "potential") q.init = QInit::kPotential;
+    else throw InputError("--q-init '" + o.q_init + "': expected uniform or potential");
+    if (o.warm_start == "on") q.warm_start = true;
+    else if (o.warm_start == "off") q.warm_start = false;
+    else throw InputError("--warm-start '" + o.warm_start + "': expected on or off");
+    if (o.replay == "on") q.backward_replay = true;
+    else if (o.replay == "off") q.backward_replay = false;
+    else throw InputError("--replay '" + o.replay + "': expected on or off");
+  }
+  q.max_episodes = o.max_episodes;
+  // One meaning for every planner: a metre in the risk zone costs 1 + w metres
+  // (for Q-learning, a step of one cell costs 1 + w steps of discount).
+  q.risk_extra_steps = o.risk_weight;
+  if (setup.spec.kind == PlannerKind::kFixedQ && setup.spec.episodes > static_cast<int>(kMaxEpisodes))
+    throw InputError("--planner " + o.planner + ": at most " + std::to_string(kMaxEpisodes) + " episodes");
+  setup.set->q.params() = q;
+  setup.refine.risk_weight = o.risk_weight;
+  setup.safety.robot_radius = o.robot_radius;
+  setup.safety.risk_zone = o.risk_zone;
+}
+
+void resolve_endpoints(const MapSource& src, const std::string& start_opt, const std::string& goal_opt, Vec3& start,
+                       Vec3& goal) {
+  auto pick = [&](const std::string& opt, const std::optional<Vec3>& fallback, const char* name) {
+    if (!opt.empty()) return parse_point(opt, std::string("--") + name);
+    if (fallback) return *fallback;
+    throw InputError(std::string("--") + name + " is required: map '" + src.name + "' has no default " + name);
+  };
+  start = pick(start_opt, src.start, "start");
+  goal = pick(goal_opt, src.goal, "goal");
+  auto check = [&](const Vec3& p, const char* name) {
+    if (!src.truth.inside(p.x(), p.y())) {
+      std::ostringstream m;
+      m << "--" << name << " (" << p.x() << "," << p.y() << ") is outside the map [" << src.truth.origin_x() << ", "
+        << src.truth.origin_x() + src.truth.size_x() << "] x [" << src.truth.origin_y() << ", "
+        << src.truth.origin_y() + src.truth.size_y() << "]";
+      throw InputError(m.str());
+    }
+  };
+  check(start, "start");
+  check(goal, "goal");
+}
+
+std::string describe(Status s) { return to_string(s); }
+
+}  // namespace dqp::sim

@@ -1,0 +1,97 @@
+// dqp-sim plan: one plan on a fully known map.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "error.hpp"
+#include "outputs.hpp"
+
+namespace dqp::sim {
+
+namespace {
+
+struct PlanArgs {
+  std::string world = "indoor";
+  std::string start, goal;
+  PlannerOptions planner;
+  std::string path_csv, report_json, svg;
+};
+
+int run_plan(const PlanArgs& a) {
+  const MapSource src = load_map_source(a.world);
+  Vec3 start, goal;
+  resolve_endpoints(src, a.start, a.goal, start, goal);
+  PlannerSetup setup;
+  configure_planners(a.planner, setup);
+  auto grid = std::make_unique<GridMap>();
+  src.truth.to_grid(a.planner.resolution, setup.safety, *grid);
+  auto out = std::make_unique<PlanOutput>();
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const Status st = plan_path(setup.planner(), setup.set->refiner, *grid, start, goal, a.planner.seed, setup.refine, *out);
+  const double plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (st == Status::kStartInvalid || st == Status::kGoalInvalid) throw InputError(describe(st));
+
+  nlohmann::json report = plan_report_json(out->report, plan_ms);
+  report["world"] = a.world;
+  report["planner"] = a.planner.planner;
+  report["resolution"] = a.planner.resolution;
+  report["seed"] = a.planner.seed;
+  report["start"] = {start.x(), start.y()};
+  report["goal"] = {goal.x(), goal.y()};
+  report["q_init"] = setup.set->q.params().init == QInit::kPotential ? "potential" : "uniform";
+  report["warm_start"] = setup.set->q.params().warm_start;
+  report["backward_replay"] = setup.set->q.params().backward_replay;
+  const bool ok = st == Status::kOk;
+  if (ok) {
+    const double clearance = min_truth_clearance(src.truth, out->trajectory);
+    report["min_clearance_m"] = clearance;
+    report["collision_free"] = clearance >= setup.safety.robot_radius - 1e-9;
+    report["samples"] = out->trajectory.size();
+  }
+  if (!a.report_json.empty()) write_json(a.report_json, report);
+  if (ok && !a.path_csv.empty()) write_trajectory_csv(a.path_csv, out->trajectory, 0.0);
+  if (!a.svg.empty()) {
+    const double scale = std::clamp(800.0 / std::max(src.truth.size_x(), src.truth.size_y()), 1.0, 40.0);
+    Svg svg(src.truth.size_x() * scale + 20, src.truth.size_y() * scale + 110);
+    const Svg::Frame f{10, 10, scale, src.truth.origin_x(), src.truth.origin_y(), src.truth.size_y()};
+    draw_plan(svg, f, src.truth, *grid, *out, start, goal);
+    const double ly = src.truth.size_y() * scale + 32;
+    svg.legend(10, ly, {{"#303030", "occupied cell"}, {"#f2a0a0", "inflation (robot radius)"}, {"#fbe3a0", "risk zone"}});
+    svg.legend(230, ly, {{"#888888", "raw grid path"}, {"#1f5fd0", "pruned path"}, {"#119944", "cubic spline trajectory"}});
+    char caption[256];
+    std::snprintf(caption, sizeof caption, "%s  %s  %.2f m  %.1f ms  episodes %d  W %d", a.world.c_str(),
+                  a.planner.planner.c_str(), out->report.path_length_m, plan_ms, out->report.episodes, out->report.window);
+    svg.text(460, ly, caption, 12);
+    svg.write(a.svg);
+  }
+  if (ok) {
+    std::printf("%s: path %.2f m (raw %.2f, pruned %.2f), %.1f ms, episodes %d, W %d, min clearance %.2f m\n",
+                a.planner.planner.c_str(), out->report.path_length_m, out->report.raw_length_m,
+                out->report.pruned_length_m, plan_ms, out->report.episodes, out->report.window,
+                report["min_clearance_m"].get<double>());
+    return 0;
+  }
+  std::fprintf(stderr, "dqp-sim plan: no path: %s (after %d episodes)\n", describe(st).c_str(), out->report.episodes);
+  return 1;
+}
+
+}  // namespace
+
+void register_plan(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<PlanArgs>();
+  CLI::App* cmd = app.add_subcommand("plan", "plan once on a fully known map");
+  cmd->add_option("--world", args->world, "indoor, outdoor, or a map file (*.yaml, *.map, *.json)")->capture_default_str();
+  cmd->add_option("--start", args->start, "start X,Y[,Z] in m (default: the world's)");
+  cmd->add_option("--goal", args->goal, "goal X,Y[,Z] in m (default: the world's)");
+  add_planner_options(*cmd, args->planner);
+  cmd->add_option("--path", args->path_csv, "write the smoothed trajectory (CSV x,y,z)");
+  cmd->add_option("--report", args->report_json, "write the plan report (JSON)");
+  cmd->add_option("--svg", args->svg, "write a picture of the plan (SVG)");
+  cmd->callback([args, &exit_code]() { exit_code = run_plan(*args); });
+}
+
+}  // namespace dqp::sim

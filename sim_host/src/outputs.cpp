@@ -1,0 +1,67 @@
+#include "outputs.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <iomanip>
+
+#include "error.hpp"
+
+namespace dqp::sim {
+
+nlohmann::json plan_report_json(const PlanReport& r, double plan_ms) {
+  nlohmann::json j;
+  j["ok"] = r.ok();
+  j["status"] = to_string(r.status);
+  j["path_length_m"] = r.path_length_m;
+  j["raw_length_m"] = r.raw_length_m;
+  j["pruned_length_m"] = r.pruned_length_m;
+  j["unknown_length_m"] = r.unknown_length_m;
+  j["spline_fallback_segments"] = r.spline_fallback_segments;
+  j["plan_ms"] = plan_ms;
+  j["episodes"] = r.episodes;
+  j["window"] = r.window;
+  j["converged"] = r.converged;
+  j["complexity"] = r.complexity;
+  j["rewards"] = std::vector<float>(r.rewards.begin(), r.rewards.end());
+  j["expanded_nodes"] = r.expanded_nodes;
+  j["tree_size"] = r.tree_size;
+  j["iterations"] = r.iterations;
+  j["static_bytes"] = r.static_bytes;
+  return j;
+}
+
+double min_truth_clearance(const TruthMap& truth, const Trajectory& t) {
+  double m = 10.0;
+  for (const TrajectorySample& s : t) m = std::min(m, truth.clearance(s.position.x(), s.position.y(), 10.0));
+  return m;
+}
+
+void write_trajectory_csv(const std::string& path, const Trajectory& t, double z_offset) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path + ": cannot write file");
+  out << "x,y,z\n" << std::fixed << std::setprecision(4);
+  for (const TrajectorySample& s : t) out << s.position.x() << "," << s.position.y() << "," << s.position.z() + z_offset << "\n";
+  if (!out) throw InputError(path + ": write failed");
+}
+
+void write_json(const std::string& path, const nlohmann::json& doc) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path + ": cannot write file");
+  out << doc.dump(1) << "\n";
+  if (!out) throw InputError(path + ": write failed");
+}
+
+void draw_plan(Svg& svg, const Svg::Frame& f, const TruthMap& truth, const GridMap& grid, const PlanOutput& out,
+               const Vec3& start, const Vec3& goal) {
+  svg.grid_layers(f, grid);
+  svg.truth_layer(f, truth, "#000000");
+  svg.polyline(f, to_points(out.raw), "#888888", 1.5, "stroke-dasharray=\"4,3\"");
+  svg.polyline(f, to_points(out.pruned), "#1f5fd0", 1.5);
+  std::vector<Vec3> traj;
+  for (const TrajectorySample& s : out.trajectory) traj.push_back(s.position);
+  svg.polyline(f, traj, "#119944", 3.0);
+  svg.circle(f, start, 6, "#119944");
+  svg.cross(f, goal, 7, "#d01010");
+}
+
+}  // namespace dqp::sim

@@ -1,0 +1,23 @@
+#pragma once
+// What the subcommands write: report JSON fields of a plan, trajectory CSV,
+// and the plan picture. One place, so plan, fly and bench agree.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "dqp/planning.hpp"
+#include "svg.hpp"
+#include "truth_map.hpp"
+
+namespace dqp::sim {
+
+// The fields every plan reports (planner-independent and planner-specific).
+nlohmann::json plan_report_json(const PlanReport& r, double plan_ms);
+// Smallest distance from the trajectory to a truth obstacle (m, capped at 10).
+double min_truth_clearance(const TruthMap& truth, const Trajectory& t);
+void write_trajectory_csv(const std::string& path, const Trajectory& t, double z_offset);
+void write_json(const std::string& path, const nlohmann::json& doc);
+// Map layers, raw / pruned / smoothed paths, start and goal.
+void draw_plan(Svg& svg, const Svg::Frame& f, const TruthMap& truth, const GridMap& grid, const PlanOutput& out,
+               const Vec3& start, const Vec3& goal);
+
+}  // namespace dqp::sim

@@ -1,0 +1,123 @@
+#include "svg.hpp"
+
+#include <fstream>
+#include <iomanip>
+
+#include "error.hpp"
+
+namespace dqp::sim {
+
+Svg::Svg(double total_width, double total_height) : width_(total_width), height_(total_height) {
+  body_ << std::fixed << std::setprecision(2);
+}
+
+void Svg::rect(double x, double y, double w, double h, const std::string& fill, const std::string& extra) {
+  body_ << "<rect x=\"" << x << "\" y=\"" << y << "\" width=\"" << w << "\" height=\"" << h << "\" fill=\"" << fill
+        << "\" " << extra << "/>\n";
+}
+
+void Svg::world_rect(const Frame& f, double x, double y, double w, double h, const std::string& fill) {
+  rect(f.px(x), f.py(y + h), w * f.scale, h * f.scale, fill, "shape-rendering=\"crispEdges\"");
+}
+
+void Svg::polyline(const Frame& f, const std::vector<Vec3>& pts, const std::string& stroke, double width,
+                   const std::string& extra) {
+  if (pts.size() < 2) return;
+  body_ << "<polyline fill=\"none\" stroke=\"" << stroke << "\" stroke-width=\"" << width
+        << "\" stroke-linejoin=\"round\" " << extra << " points=\"";
+  for (const Vec3& p : pts) body_ << f.px(p.x()) << "," << f.py(p.y()) << " ";
+  body_ << "\"/>\n";
+}
+
+void Svg::circle(const Frame& f, const Vec3& c, double radius_px, const std::string& fill, const std::string& extra) {
+  body_ << "<circle cx=\"" << f.px(c.x()) << "\" cy=\"" << f.py(c.y()) << "\" r=\"" << radius_px << "\" fill=\"" << fill
+        << "\" " << extra << "/>\n";
+}
+
+void Svg::cross(const Frame& f, const Vec3& c, double s, const std::string& stroke) {
+  const double x = f.px(c.x()), y = f.py(c.y());
+  body_ << "<path d=\"M" << x - s << "," << y - s << " L" << x + s << "," << y + s << " M" << x - s << "," << y + s
+        << " L" << x + s << "," << y - s << "\" stroke=\"" << stroke << "\" stroke-width=\"3\"/>\n";
+}
+
+void Svg::text(double x, double y, const std::string& s, double size, const std::string& extra) {
+  std::string escaped;
+  for (char c : s) {
+    if (c == '<') escaped += "&lt;";
+    else if (c == '>') escaped += "&gt;";
+    else if (c == '&') escaped += "&amp;";
+    else escaped += c;
+  }
+  body_ << "<text x=\"" << x << "\" y=\"" << y << "\" font-family=\"sans-serif\" font-size=\"" << size << "\" "
+        << extra << ">" << escaped << "</text>\n";
+}
+
+void Svg::truth_layer(const Frame& f, const TruthMap& truth, const std::string& fill) {
+  // One rectangle per horizontal run of occupied pixels keeps the file small.
+  const double r = truth.resolution();
+  for (int py = 0; py < truth.height(); ++py) {
+    int px = 0;
+    while (px < truth.width()) {
+      if (truth.at(px, py) != Truth::kOccupied) {
+        ++px;
+        continue;
+      }
+      const int run_start = px;
+      while (px < truth.width() && truth.at(px, py) == Truth::kOccupied) ++px;
+      world_rect(f, truth.origin_x() + run_start * r, truth.origin_y() + py * r, (px - run_start) * r, r, fill);
+    }
+  }
+}
+
+void Svg::grid_layers(const Frame& f, const GridMap& grid) {
+  const GridGeometry& g = grid.geometry();
+  auto colour = [&](int i) -> const char* {
+    if (grid.state(i) == CellState::kOccupied) return "#303030";
+    if (grid.forbidden(i)) return "#f2a0a0";
+    if (grid.risky(i)) return "#fbe3a0";
+    if (grid.state(i) == CellState::kUnknown) return "#d8d8e8";
+    return nullptr;
+  };
+  for (int y = 0; y < g.ny; ++y) {
+    int x = 0;
+    while (x < g.nx) {
+      const char* c = colour(grid.index({x, y, 0}));
+      if (c == nullptr) {
+        ++x;
+        continue;
+      }
+      const int run_start = x;
+      while (x < g.nx && colour(grid.index({x, y, 0})) == c) ++x;
+      world_rect(f, g.origin.x() + run_start * g.resolution, g.origin.y() + y * g.resolution,
+                 (x - run_start) * g.resolution, g.resolution, c);
+    }
+  }
+}
+
+void Svg::legend(double x, double y, const std::vector<std::pair<std::string, std::string>>& entries) {
+  double yy = y;
+  for (const auto& [colour, label] : entries) {
+    rect(x, yy - 10, 14, 10, colour);
+    text(x + 20, yy, label, 12);
+    yy += 16;
+  }
+}
+
+std::string Svg::str() const {
+  std::ostringstream out;
+  out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width_ << "\" height=\"" << height_
+      << "\" viewBox=\"0 0 " << width_ << " " << height_ << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+      << body_.str() << "</svg>\n";
+  return out.str();
+}
+
+void Svg::write(const std::string& path) const {
+  std::ofstream out(path);
+  if (!out) throw InputError(path + ": cannot write file");
+  out << str();
+  if (!out) throw InputError(path + ": write failed");
+}
+
+std::vector<Vec3> to_points(const Polyline& p) { return {p.begin(), p.end()}; }
+
+}  // namespace dqp::sim

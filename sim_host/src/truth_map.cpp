@@ -1,0 +1,122 @@
+#include "truth_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "error.hpp"
+
+namespace dqp::sim {
+
+TruthMap::TruthMap(int width, int height, double resolution, double origin_x, double origin_y)
+    : width_(width),
+      height_(height),
+      resolution_(resolution),
+      origin_x_(origin_x),
+      origin_y_(origin_y),
+      cells_(static_cast<std::size_t>(width) * height, static_cast<std::uint8_t>(Truth::kFree)) {}
+
+bool TruthMap::inside(double x, double y) const {
+  return x >= origin_x_ && y >= origin_y_ && x < origin_x_ + size_x() && y < origin_y_ + size_y();
+}
+
+bool TruthMap::blocked(double x, double y) const {
+  if (!inside(x, y)) return true;
+  const int px = static_cast<int>((x - origin_x_) / resolution_);
+  const int py = static_cast<int>((y - origin_y_) / resolution_);
+  return at(std::min(px, width_ - 1), std::min(py, height_ - 1)) == Truth::kOccupied;
+}
+
+double TruthMap::clearance(double x, double y, double cap) const {
+  const double r = resolution_;
+  const int k = static_cast<int>(std::ceil(cap / r)) + 1;
+  const int cx = static_cast<int>(std::floor((x - origin_x_) / r));
+  const int cy = static_cast<int>(std::floor((y - origin_y_) / r));
+  double best2 = cap * cap;
+  for (int py = std::max(0, cy - k); py <= std::min(height_ - 1, cy + k); ++py) {
+    for (int px = std::max(0, cx - k); px <= std::min(width_ - 1, cx + k); ++px) {
+      if (at(px, py) != Truth::kOccupied) continue;
+      const double x0 = origin_x_ + px * r, y0 = origin_y_ + py * r;
+      const double dx = x < x0 ? x0 - x : (x > x0 + r ? x - x0 - r : 0.0);
+      const double dy = y < y0 ? y0 - y : (y > y0 + r ? y - y0 - r : 0.0);
+      best2 = std::min(best2, dx * dx + dy * dy);
+    }
+  }
+  return std::sqrt(best2);
+}
+
+double TruthMap::raycast(double x, double y, double angle, double max_range) const {
+  // Amanatides-Woo grid traversal: visits every pixel the ray crosses.
+  const double r = resolution_;
+  const double dx = std::cos(angle), dy = std::sin(angle);
+  double gx = (x - origin_x_) / r, gy = (y - origin_y_) / r;
+  int px = static_cast<int>(std::floor(gx)), py = static_cast<int>(std::floor(gy));
+  const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
+  const double inf = 1e30;
+  const double t_delta_x = dx != 0.0 ? r / std::fabs(dx) : inf;
+  const double t_delta_y = dy != 0.0 ? r / std::fabs(dy) : inf;
+  double t_max_x = dx != 0.0 ? ((dx > 0 ? (px + 1 - gx) : (gx - px)) * r) / std::fabs(dx) : inf;
+  double t_max_y = dy != 0.0 ? ((dy > 0 ? (py + 1 - gy) : (gy - py)) * r) / std::fabs(dy) : inf;
+  double t = 0.0;
+  while (t <= max_range) {
+    if (px < 0 || py < 0 || px >= width_ || py >= height_) return std::min(t, max_range);
+    if (at(px, py) == Truth::kOccupied) return std::min(t, max_range);
+    if (t_max_x < t_max_y) {
+      t = t_max_x;
+      t_max_x += t_delta_x;
+      px += step_x;
+    } else {
+      t = t_max_y;
+      t_max_y += t_delta_y;
+      py += step_y;
+    }
+  }
+  return max_range;
+}
+
+void TruthMap::to_grid(double resolution, const SafetyParams& safety, GridMap& grid) const {
+  if (!(resolution > 0.0)) throw InputError("--resolution must be positive");
+  GridGeometry g;
+  // A cell is `ratio` pixels wide; tolerate rounding when it is an integer.
+  g.nx = static_cast<int>(std::ceil(size_x() / resolution - 1e-9));
+  g.ny = static_cast<int>(std::ceil(size_y() / resolution - 1e-9));
+  g.nz = 1;
+  g.resolution = resolution;
+  g.origin = Vec3(origin_x_, origin_y_, 0.0);
+  const Status st = grid.configure(g, safety);
+  if (st == Status::kCapacityExceeded) {
+    std::ostringstream msg;
+    msg << "map of " << g.nx << " x " << g.ny << " cells at " << resolution << " m exceeds the planner's capacity of "
+        << kMaxCells << " cells; use a coarser --resolution";
+    throw InputError(msg.str());
+  }
+  if (st != Status::kOk) throw InputError(std::string("cannot build the planning grid: ") + to_string(st));
+  // Every pixel votes into the cell holding its area (pixels straddling a
+  // cell edge vote into both): occupied wins, then unknown, then free.
+  std::vector<std::uint8_t> any_occupied(static_cast<std::size_t>(g.nx) * g.ny, 0);
+  std::vector<std::uint8_t> any_unknown(any_occupied.size(), 0);
+  const double eps = 1e-9;
+  for (int py = 0; py < height_; ++py) {
+    const int cy0 = std::clamp(static_cast<int>(std::floor(py * resolution_ / resolution + eps)), 0, g.ny - 1);
+    const int cy1 = std::clamp(static_cast<int>(std::ceil((py + 1) * resolution_ / resolution - eps)) - 1, 0, g.ny - 1);
+    for (int px = 0; px < width_; ++px) {
+      const Truth t = at(px, py);
+      if (t == Truth::kFree) continue;
+      const int cx0 = std::clamp(static_cast<int>(std::floor(px * resolution_ / resolution + eps)), 0, g.nx - 1);
+      const int cx1 = std::clamp(static_cast<int>(std::ceil((px + 1) * resolution_ / resolution - eps)) - 1, 0, g.nx - 1);
+      for (int cy = cy0; cy <= cy1; ++cy)
+        for (int cx = cx0; cx <= cx1; ++cx)
+          (t == Truth::kOccupied ? any_occupied : any_unknown)[static_cast<std::size_t>(cy) * g.nx + cx] = 1;
+    }
+  }
+  for (int cy = 0; cy < g.ny; ++cy) {
+    for (int cx = 0; cx < g.nx; ++cx) {
+      const std::size_t i = static_cast<std::size_t>(cy) * g.nx + cx;
+      const CellState s = any_occupied[i] ? CellState::kOccupied : (any_unknown[i] ? CellState::kUnknown : CellState::kFree);
+      grid.set_state({cx, cy, 0}, s);
+    }
+  }
+  grid.update_layers();
+}
+
+}  // namespace dqp::sim

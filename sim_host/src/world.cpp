@@ -1,0 +1,188 @@
+#include "world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "builtin_worlds.hpp"
+#include "error.hpp"
+#include "map_io.hpp"
+
+namespace dqp::sim {
+
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void fail(const std::string& origin, const std::string& what) { throw InputError(origin + ": " + what); }
+
+double number(const json& v, const std::string& origin, const std::string& field) {
+  if (!v.is_number()) fail(origin, "field '" + field + "' must be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) fail(origin, "field '" + field + "' must be finite");
+  return d;
+}
+
+std::vector<double> numbers(const json& v, std::size_t n, const std::string& origin, const std::string& field) {
+  if (!v.is_array() || v.size() != n) fail(origin, "field '" + field + "' must be an array of " + std::to_string(n) + " numbers");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n; ++i) out.push_back(number(v[i], origin, field + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+// Squared distance from point (px, py) to the segment (ax, ay)-(bx, by).
+double segment_sqdist(double px, double py, double ax, double ay, double bx, double by) {
+  const double vx = bx - ax, vy = by - ay;
+  const double len2 = vx * vx + vy * vy;
+  double t = len2 > 0 ? ((px - ax) * vx + (py - ay) * vy) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  const double dx = ax + t * vx - px, dy = ay + t * vy - py;
+  return dx * dx + dy * dy;
+}
+
+// Squared distance from a segment to an axis-aligned square [x0,x0+s] x [y0,y0+s].
+double segment_box_sqdist(const Wall& w, double x0, double y0, double s) {
+  // The square's corners to the segment, and the segment's ends to the square,
+  // cover every case except a crossing, which distance 0 catches below.
+  auto box_d2 = [&](double px, double py) {
+    const double dx = px < x0 ? x0 - px : (px > x0 + s ? px - x0 - s : 0.0);
+    const double dy = py < y0 ? y0 - py : (py > y0 + s ? py - y0 - s : 0.0);
+    return dx * dx + dy * dy;
+  };
+  double best = std::min(box_d2(w.x0, w.y0), box_d2(w.x1, w.y1));
+  const double cx[4] = {x0, x0 + s, x0, x0 + s}, cy[4] = {y0, y0, y0 + s, y0 + s};
+  for (int i = 0; i < 4; ++i) best = std::min(best, segment_sqdist(cx[i], cy[i], w.x0, w.y0, w.x1, w.y1));
+  // Does the segment cross the square? Sample-free test: clip it (Liang-Barsky).
+  double t0 = 0.0, t1 = 1.0;
+  const double dx = w.x1 - w.x0, dy = w.y1 - w.y0;
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {w.x0 - x0, x0 + s - w.x0, w.y0 - y0, y0 + s - w.y0};
+  bool crosses = true;
+  for (int i = 0; i < 4 && crosses; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) crosses = false;
+    } else {
+      const double t = q[i] / p[i];
+      if (p[i] < 0.0) t0 = std::max(t0, t);
+      else t1 = std::min(t1, t);
+      if (t0 > t1) crosses = false;
+    }
+  }
+  return crosses ? 0.0 : best;
+}
+
+}  // namespace
+
+World parse_world_json(const std::string& text, const std::string& origin) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    fail(origin, std::string("not valid JSON (") + e.what() + ")");
+  }
+  if (!doc.is_object()) fail(origin, "top level must be an object");
+  World w;
+  w.name = doc.value("name", origin);
+  if (!doc.contains("size")) fail(origin, "missing field 'size'");
+  const auto size = numbers(doc["size"], 2, origin, "size");
+  w.size_x = size[0];
+  w.size_y = size[1];
+  if (!(w.size_x > 0 && w.size_y > 0)) fail(origin, "field 'size' must be positive");
+  if (doc.contains("wall_thickness")) w.wall_thickness = number(doc["wall_thickness"], origin, "wall_thickness");
+  if (!(w.wall_thickness > 0)) fail(origin, "field 'wall_thickness' must be positive");
+  if (doc.contains("border")) {
+    if (!doc["border"].is_boolean()) fail(origin, "field 'border' must be true or false");
+    w.border = doc["border"].get<bool>();
+  }
+  if (doc.contains("walls")) {
+    if (!doc["walls"].is_array()) fail(origin, "field 'walls' must be an array");
+    for (std::size_t i = 0; i < doc["walls"].size(); ++i) {
+      const auto v = numbers(doc["walls"][i], 4, origin, "walls[" + std::to_string(i) + "]");
+      w.walls.push_back({v[0], v[1], v[2], v[3]});
+    }
+  }
+  if (doc.contains("trees")) {
+    if (!doc["trees"].is_array()) fail(origin, "field 'trees' must be an array");
+    for (std::size_t i = 0; i < doc["trees"].size(); ++i) {
+      const auto v = numbers(doc["trees"][i], 3, origin, "trees[" + std::to_string(i) + "]");
+      if (!(v[2] > 0)) fail(origin, "trees[" + std::to_string(i) + "] radius must be positive");
+      w.trees.push_back({v[0], v[1], v[2]});
+    }
+  }
+  for (const char* key : {"start", "goal"}) {
+    if (!doc.contains(key)) continue;
+    const auto v = numbers(doc[key], 2, origin, key);
+    (std::string(key) == "start" ? w.start : w.goal) = Vec3(v[0], v[1], 0.0);
+  }
+  return w;
+}
+
+TruthMap rasterise(const World& world, double pixel) {
+  const int width = static_cast<int>(std::ceil(world.size_x / pixel - 1e-9));
+  const int height = static_cast<int>(std::ceil(world.size_y / pixel - 1e-9));
+  TruthMap truth(width, height, pixel, 0.0, 0.0);
+  std::vector<Wall> walls = world.walls;
+  if (world.border) {
+    walls.push_back({0, 0, world.size_x, 0});
+    walls.push_back({world.size_x, 0, world.size_x, world.size_y});
+    walls.push_back({world.size_x, world.size_y, 0, world.size_y});
+    walls.push_back({0, world.size_y, 0, 0});
+  }
+  const double half = 0.5 * world.wall_thickness;
+  auto mark_box = [&](double x0, double y0, double x1, double y1, auto touches) {
+    const int px0 = std::max(0, static_cast<int>(std::floor(x0 / pixel)) - 1);
+    const int py0 = std::max(0, static_cast<int>(std::floor(y0 / pixel)) - 1);
+    const int px1 = std::min(width - 1, static_cast<int>(std::ceil(x1 / pixel)) + 1);
+    const int py1 = std::min(height - 1, static_cast<int>(std::ceil(y1 / pixel)) + 1);
+    for (int py = py0; py <= py1; ++py)
+      for (int px = px0; px <= px1; ++px)
+        if (touches(px * pixel, py * pixel)) truth.set(px, py, Truth::kOccupied);
+  };
+  // A pixel touches a wall when its square comes within half the thickness of
+  // the wall's centre line; strictly closer, so a wall ending exactly on a
+  // pixel edge does not spill into the next pixel.
+  for (const Wall& w : walls) {
+    mark_box(std::min(w.x0, w.x1) - half, std::min(w.y0, w.y1) - half, std::max(w.x0, w.x1) + half,
+             std::max(w.y0, w.y1) + half,
+             [&](double x, double y) { return segment_box_sqdist(w, x, y, pixel) < half * half - 1e-12; });
+  }
+  for (const Tree& t : world.trees) {
+    mark_box(t.x - t.radius, t.y - t.radius, t.x + t.radius, t.y + t.radius, [&](double x, double y) {
+      const double dx = t.x < x ? x - t.x : (t.x > x + pixel ? t.x - x - pixel : 0.0);
+      const double dy = t.y < y ? y - t.y : (t.y > y + pixel ? t.y - y - pixel : 0.0);
+      return dx * dx + dy * dy < t.radius * t.radius - 1e-12;
+    });
+  }
+  return truth;
+}
+
+std::vector<std::string> builtin_world_names() {
+  std::vector<std::string> names;
+  for (const BuiltinWorld& b : builtin_worlds()) names.push_back(b.name);
+  return names;
+}
+
+MapSource load_map_source(const std::string& spec) {
+  for (const BuiltinWorld& b : builtin_worlds()) {
+    if (spec == b.name) {
+      const World w = parse_world_json(b.json, std::string("built-in world ") + b.name);
+      return {spec, rasterise(w), w.start, w.goal};
+    }
+  }
+  auto ends_with = [&](const char* suffix) {
+    const std::string s(suffix);
+    return spec.size() >= s.size() && spec.compare(spec.size() - s.size(), s.size(), s) == 0;
+  };
+  if (ends_with(".yaml") || ends_with(".yml")) return {spec, load_ros_map(spec), {}, {}};
+  if (ends_with(".map")) return {spec, load_movingai_map(spec), {}, {}};
+  if (ends_with(".json")) {
+    const World w = parse_world_json(read_text_file(spec), spec);
+    return {spec, rasterise(w), w.start, w.goal};
+  }
+  std::string known;
+  for (const auto& n : builtin_world_names()) known += n + ", ";
+  throw InputError("unknown world '" + spec + "': expected one of " + known +
+                   "or a map file (*.yaml ROS map_server, *.map MovingAI, *.json world)");
+}
+
+}  // namespace dqp::sim
