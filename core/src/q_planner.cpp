@@ -10,8 +10,10 @@ namespace dqp {
 
 namespace {
 
-// Action order: +x, -x, +y, -y, +z, -z.
-constexpr int kStep[QPlanner::kMaxActions][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+// Action sets. Axis moves first, in Plannie's order: +x, -x, +y, -y (+z, -z).
+constexpr int kSteps3d[QPlanner::kMaxActions][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+constexpr int kSteps2dDiagonal[QPlanner::kMaxActions][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},  {0, -1, 0},
+                                                            {1, 1, 0}, {1, -1, 0}, {-1, 1, 0}, {-1, -1, 0}};
 
 bool same_geometry(const GridGeometry& a, const GridGeometry& b) {
   return a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.resolution == b.resolution && a.origin == b.origin;
@@ -21,8 +23,16 @@ bool same_geometry(const GridGeometry& a, const GridGeometry& b) {
 
 int QPlanner::neighbour(const GridMap& map, int state, int action) const {
   const CellCoord c = map.coord(state);
-  const CellCoord n{c.x + kStep[action][0], c.y + kStep[action][1], c.z + kStep[action][2]};
+  const CellCoord n{c.x + steps_[action][0], c.y + steps_[action][1], c.z + steps_[action][2]};
   return map.in_bounds(n) ? map.index(n) : -1;
+}
+
+bool QPlanner::move_allowed(const GridMap& map, int state, int action, int next) const {
+  if (next < 0 || map.forbidden(next)) return false;
+  const int dx = steps_[action][0], dy = steps_[action][1];
+  if (dx == 0 || dy == 0) return true;
+  const CellCoord c = map.coord(state);
+  return map.traversable({c.x + dx, c.y, c.z}) && map.traversable({c.x, c.y + dy, c.z});
 }
 
 int QPlanner::best_action(int state) const {
@@ -43,7 +53,7 @@ int QPlanner::greedy_action(const GridMap& map, int state) const {
   double chosen_d2 = 0.0;
   for (int a = 0; a < actions_; ++a) {
     if (std::fabs(q_[state][a] - top) > tol) continue;  // `best` itself always qualifies
-    const double dx = c.x + kStep[a][0] - goal_.x, dy = c.y + kStep[a][1] - goal_.y, dz = c.z + kStep[a][2] - goal_.z;
+    const double dx = c.x + steps_[a][0] - goal_.x, dy = c.y + steps_[a][1] - goal_.y, dz = c.z + steps_[a][2] - goal_.z;
     const double d2 = dx * dx + dy * dy + dz * dz;
     if (chosen < 0 || d2 < chosen_d2) {
       chosen = a;
@@ -56,12 +66,21 @@ int QPlanner::greedy_action(const GridMap& map, int state) const {
 double QPlanner::max_q(int state) const { return q_[state][best_action(state)]; }
 
 void QPlanner::configure_for(const GridMap& map) {
-  actions_ = map.is_3d() ? 6 : 4;
-  risky_gamma_ = detmath::pow(params_.gamma, 1.0 + params_.risk_extra_steps);
+  const bool diagonal = params_.diagonal_moves && !map.is_3d();
+  actions_ = map.is_3d() ? 6 : (diagonal ? 8 : 4);
+  steps_ = diagonal ? kSteps2dDiagonal : kSteps3d;
+  constexpr double kSqrt2 = 1.41421356237309504880;
+  for (int a = 0; a < actions_; ++a) {
+    const bool is_diagonal = steps_[a][0] != 0 && steps_[a][1] != 0;
+    move_length_[a] = is_diagonal ? kSqrt2 : 1.0;
+    // Plain gamma for an axis move, so paper mode is exactly Plannie's update.
+    gamma_free_[a] = is_diagonal ? detmath::pow(params_.gamma, kSqrt2) : params_.gamma;
+    gamma_risky_[a] = detmath::pow(params_.gamma, move_length_[a] * (1.0 + params_.risk_extra_steps));
+  }
 }
 
 void QPlanner::update(int state, int action, double reward, int next_state, bool terminal, bool risky_next) {
-  const double discount = risky_next ? risky_gamma_ : params_.gamma;
+  const double discount = risky_next ? gamma_risky_[action] : gamma_free_[action];
   const double future = terminal ? 0.0 : discount * max_q(next_state);
   const double old = q_[state][action];
   q_[state][action] = static_cast<float>(old + params_.alpha * (reward + future - old));
@@ -100,14 +119,19 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, int
   }
 }
 
-QPlanner::Transition QPlanner::step(const GridMap& map, int state, int action, int goal, int steps) const {
+QPlanner::Transition QPlanner::step(const GridMap& map, int state, int action, int goal) const {
   const int next = neighbour(map, state, action);
-  if (next < 0 || map.forbidden(next)) return {state, params_.collision_reward, false};
-  if (next == goal) return {next, params_.max_reward / steps, true};
-  return {next, 0.0, false};
+  if (!move_allowed(map, state, action, next)) return {state, true, false};
+  return {next, false, next == goal};
 }
 
-void QPlanner::replay_backward(const GridMap& map, int goal, int steps) {
+// Collision -1, goal max_reward / time (time in steps: diagonals count sqrt 2), else 0.
+double QPlanner::reward_of(const Transition& t, double elapsed) const {
+  if (t.collided) return params_.collision_reward;
+  return t.terminal ? params_.max_reward / elapsed : 0.0;
+}
+
+void QPlanner::replay_backward(const GridMap& map, int goal, int steps, double elapsed) {
   const int kept = std::min(steps, static_cast<int>(kMaxEpisodeTrace));
   for (int k = steps - 1; k >= steps - kept; --k) {
     const std::uint32_t packed = trace_[static_cast<std::size_t>(k) % kMaxEpisodeTrace];
@@ -115,9 +139,45 @@ void QPlanner::replay_backward(const GridMap& map, int goal, int steps) {
     const int a = static_cast<int>(packed & 7u);
     // The reward depends on the episode's length only at the goal, which is
     // always the last step: replayed with the length the episode had.
-    const Transition t = step(map, s, a, goal, steps);
-    update(s, a, t.reward, t.next, t.terminal, map.risky(t.next));
+    const Transition t = step(map, s, a, goal);
+    update(s, a, reward_of(t, elapsed), t.next, t.terminal, map.risky(t.next));
   }
+}
+
+void QPlanner::keep_best_episode(int goal, int steps) {
+  for (const std::int32_t cell : best_episode_) position_in_best_[cell] = 0;
+  best_episode_.clear();
+  if (steps > static_cast<int>(kMaxEpisodeTrace)) return;  // its beginning is gone from the ring
+  auto visit = [&](int cell) {
+    if (position_in_best_[cell] != 0) {  // back on a cell: cut the loop
+      while (static_cast<int>(best_episode_.size()) > position_in_best_[cell]) {
+        position_in_best_[best_episode_.back()] = 0;
+        best_episode_.pop_back();
+      }
+      return true;
+    }
+    if (!best_episode_.push_back(cell)) return false;
+    position_in_best_[cell] = static_cast<std::int32_t>(best_episode_.size());
+    return true;
+  };
+  // The trace holds the state before every step (a bump repeats it).
+  bool ok = true;
+  for (int k = 0; k < steps && ok; ++k) ok = visit(static_cast<int>(trace_[static_cast<std::size_t>(k)] >> 3));
+  if (ok) ok = visit(goal);
+  if (!ok) {  // longer than a path can be: forget it
+    for (const std::int32_t cell : best_episode_) position_in_best_[cell] = 0;
+    best_episode_.clear();
+  }
+}
+
+Status QPlanner::best_episode_path(const GridMap& map, const PlanInput& in, Polyline& raw) const {
+  raw.clear();
+  if (best_episode_.empty()) return Status::kNoPath;
+  if (!raw.push_back(in.start)) return Status::kCapacityExceeded;
+  for (const std::int32_t cell : best_episode_)
+    if (!raw.push_back(map.cell_center(cell))) return Status::kCapacityExceeded;
+  if (!raw.push_back(in.goal)) return Status::kCapacityExceeded;
+  return Status::kOk;
 }
 
 bool QPlanner::warm_start_possible(const GridMap& map, const PlanInput& in) const {
@@ -159,6 +219,9 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   }
   episode_budget = std::clamp(episode_budget, 0, static_cast<int>(kMaxEpisodes));
 
+  for (const std::int32_t cell : best_episode_) position_in_best_[cell] = 0;
+  best_episode_.clear();
+  double best_elapsed = 0.0;
   double epsilon = params_.epsilon;
   int stable_run = 0;
   double stable_value = 0.0;
@@ -169,21 +232,28 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
     double total = 0.0;
     bool reached = false;
     int episode_steps = 0;
+    double elapsed = 0.0;  // episode time in steps (equals the step count without diagonals)
     for (int steps = 1; steps <= params_.max_steps_per_episode; ++steps) {
       int a;
       if (rng.uniform() < epsilon) a = static_cast<int>(rng.below(static_cast<std::uint32_t>(actions_)));
       else a = greedy_action(map, s);
       epsilon *= params_.epsilon_decay;
-      const Transition t = step(map, s, a, goal, steps);
-      update(s, a, t.reward, t.next, t.terminal, map.risky(t.next));
+      const Transition t = step(map, s, a, goal);
+      elapsed += move_length_[a];
+      const double reward = reward_of(t, elapsed);
+      update(s, a, reward, t.next, t.terminal, map.risky(t.next));
       trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
       episode_steps = steps;
-      total += t.reward;
+      total += reward;
       s = t.next;
       reached = t.terminal;
       if (reached) break;
     }
-    if (params_.backward_replay) replay_backward(map, goal, episode_steps);
+    if (params_.backward_replay) replay_backward(map, goal, episode_steps, elapsed);
+    if (params_.best_episode_fallback && reached && (best_elapsed == 0.0 || elapsed < best_elapsed)) {
+      keep_best_episode(goal, episode_steps);
+      if (!best_episode_.empty()) best_elapsed = elapsed;
+    }
     report.rewards.push_back(static_cast<float>(total));
     report.episodes = episode + 1;
     if (params_.policy != IterationPolicy::kDynamic) continue;
@@ -204,7 +274,10 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   table_geometry_ = g;
   table_goal_ = goal;
   for (int cell = 0; cell < map.cell_count(); ++cell) table_flags_[cell] = map.flags(cell);
-  return rollout(map, in, raw);
+  const Status greedy = rollout(map, in, raw);
+  if (greedy == Status::kOk || !params_.best_episode_fallback) return greedy;
+  report.from_best_episode = true;
+  return best_episode_path(map, in, raw);
 }
 
 Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Polyline& raw) {
@@ -216,9 +289,10 @@ Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Polyline& raw)
   visited_[s] = 1;
   const int limit = std::min(params_.max_rollout_steps, map.cell_count());
   for (int step = 0; step < limit && s != goal; ++step) {
-    const int next = neighbour(map, s, greedy_action(map, s));
+    const int a = greedy_action(map, s);
+    const int next = neighbour(map, s, a);
     // A greedy step into an obstacle or back onto the path would repeat forever.
-    if (next < 0 || map.forbidden(next) || visited_[next]) return Status::kNoPath;
+    if (!move_allowed(map, s, a, next) || visited_[next]) return Status::kNoPath;
     visited_[next] = 1;
     s = next;
     if (!raw.push_back(map.cell_center(s))) return Status::kCapacityExceeded;

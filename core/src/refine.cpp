@@ -224,8 +224,16 @@ Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const Refine
 
   // 3 + 4: spline through the kept nodes; repair pieces that come too close.
   knots_.clear();
-  for (const Vec3& p : pruned) {
-    if (knots_.empty() || (p - knots_.back()).norm() > 1e-9) knots_.push_back(p);
+  for (std::size_t i = 0; i < pruned.size(); ++i) {
+    const Vec3& p = pruned[i];
+    if (!knots_.empty() && (p - knots_.back()).norm() <= 1e-9) continue;
+    if (!knots_.empty() && params.max_knot_spacing_m > 0.0) {
+      const Vec3 from = knots_.back();
+      const int pieces = static_cast<int>(std::ceil((p - from).norm() / params.max_knot_spacing_m));
+      for (int k = 1; k < pieces; ++k)
+        if (!knots_.push_back(from + (p - from) * (static_cast<double>(k) / pieces))) return Status::kCapacityExceeded;
+    }
+    if (!knots_.push_back(p)) return Status::kCapacityExceeded;
   }
   if (knots_.size() < 2) {  // start == goal: a single sample
     trajectory.clear();

@@ -35,10 +35,11 @@ void add_planner_options(CLI::App& cmd, PlannerOptions& o) {
   cmd.add_option("--robot-radius", o.robot_radius, "inflation radius, m")->capture_default_str();
   cmd.add_option("--risk-zone", o.risk_zone, "risk zone around obstacles, m (penalised, not forbidden)")->capture_default_str();
   cmd.add_option("--risk-weight", o.risk_weight, "extra cost per metre inside the risk zone")->capture_default_str();
-  cmd.add_option("--q-init", o.q_init, "Q-table initialisation: uniform (paper) or potential")->capture_default_str();
-  cmd.add_option("--warm-start", o.warm_start, "replans reuse the Q-table: on or off")->capture_default_str();
-  cmd.add_option("--replay", o.replay, "replay each Q episode backwards: on or off")->capture_default_str();
-  cmd.add_flag("--paper", o.paper, "Q-learning exactly as the paper (uniform init, no warm start, no replay)");
+  cmd.add_flag("--paper", o.paper, "Q-learning exactly as the paper (4 moves, uniform init, no warm start, no replay)");
+  cmd.add_option("--q-init", o.q_init, "Q-table initialisation: uniform (paper) or potential (default)");
+  cmd.add_option("--warm-start", o.warm_start, "replans reuse the Q-table: on (default) or off");
+  cmd.add_option("--replay", o.replay, "replay each Q episode backwards: on (default) or off");
+  cmd.add_option("--moves", o.moves, "Q-learning moves in 2D: 4 (paper) or 8 (default, with diagonals)");
   cmd.add_option("--max-episodes", o.max_episodes, "hard cap on Q-learning episodes per plan")->capture_default_str();
 }
 
@@ -53,17 +54,22 @@ void configure_planners(const PlannerOptions& o, PlannerSetup& setup) {
   if (!(o.risk_weight >= 0) || !std::isfinite(o.risk_weight)) throw InputError("--risk-weight must be >= 0");
   if (o.max_episodes < 1 || o.max_episodes > static_cast<int>(kMaxEpisodes))
     throw InputError("--max-episodes must be 1.." + std::to_string(kMaxEpisodes));
-  QParams q = QParams::paper();
-  if (!o.paper) {
-    if (o.q_init == "uniform") q.init = QInit::kUniform;
-    else if (o.q_init == "potential") q.init = QInit::kPotential;
-    else throw InputError("--q-init '" + o.q_init + "': expected uniform or potential");
-    if (o.warm_start == "on") q.warm_start = true;
-    else if (o.warm_start == "off") q.warm_start = false;
-    else throw InputError("--warm-start '" + o.warm_start + "': expected on or off");
-    if (o.replay == "on") q.backward_replay = true;
-    else if (o.replay == "off") q.backward_replay = false;
-    else throw InputError("--replay '" + o.replay + "': expected on or off");
+  QParams q = o.paper ? QParams::paper() : QParams::recommended();
+  auto on_off = [](const std::string& v, const char* option, bool& out) {
+    if (v.empty()) return;
+    if (v != "on" && v != "off") throw InputError(std::string(option) + " '" + v + "': expected on or off");
+    out = v == "on";
+  };
+  if (!o.q_init.empty()) {
+    if (o.q_init != "uniform" && o.q_init != "potential")
+      throw InputError("--q-init '" + o.q_init + "': expected uniform or potential");
+    q.init = o.q_init == "uniform" ? QInit::kUniform : QInit::kPotential;
+  }
+  on_off(o.warm_start, "--warm-start", q.warm_start);
+  on_off(o.replay, "--replay", q.backward_replay);
+  if (o.moves != 0) {
+    if (o.moves != 4 && o.moves != 8) throw InputError("--moves must be 4 or 8");
+    q.diagonal_moves = o.moves == 8;
   }
   q.max_episodes = o.max_episodes;
   // One meaning for every planner: a metre in the risk zone costs 1 + w metres

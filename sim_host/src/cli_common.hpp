@@ -21,10 +21,13 @@ struct PlannerOptions {
   double robot_radius = 0.4;
   double risk_zone = 1.0;
   double risk_weight = 1.0;
-  std::string q_init = "potential";
-  std::string warm_start = "on";
-  std::string replay = "on";
+  // Q-learning: --paper selects paper mode, otherwise QParams::recommended();
+  // each option below, when given, overrides that choice.
   bool paper = false;
+  std::string q_init;
+  std::string warm_start;
+  std::string replay;
+  int moves = 0;
   int max_episodes = 3000;
 };
 

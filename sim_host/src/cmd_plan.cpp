@@ -45,6 +45,7 @@ int run_plan(const PlanArgs& a) {
   report["q_init"] = setup.set->q.params().init == QInit::kPotential ? "potential" : "uniform";
   report["warm_start"] = setup.set->q.params().warm_start;
   report["backward_replay"] = setup.set->q.params().backward_replay;
+  report["moves"] = setup.set->q.params().diagonal_moves ? 8 : 4;
   const bool ok = st == Status::kOk;
   if (ok) {
     const double clearance = min_truth_clearance(src.truth, out->trajectory);

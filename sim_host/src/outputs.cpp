@@ -22,6 +22,7 @@ nlohmann::json plan_report_json(const PlanReport& r, double plan_ms) {
   j["window"] = r.window;
   j["converged"] = r.converged;
   j["complexity"] = r.complexity;
+  j["from_best_episode"] = r.from_best_episode;
   j["rewards"] = std::vector<float>(r.rewards.begin(), r.rewards.end());
   j["expanded_nodes"] = r.expanded_nodes;
   j["tree_size"] = r.tree_size;

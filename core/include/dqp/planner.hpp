@@ -35,6 +35,7 @@ struct PlanReport {
   int window = 0;                 // W: episodes the reward must be stable over (dynamic)
   bool converged = false;         // dynamic: stopped because the reward was stable
   double complexity = 0.0;        // raw value of the paper's complexity formula
+  bool from_best_episode = false; // Q: the greedy rollout failed, the path is the best training episode
   StaticVector<float, kMaxEpisodes> rewards;  // total reward of every episode
   // A*, RRT, PSO
   int expanded_nodes = 0;
@@ -50,6 +51,7 @@ struct PlanReport {
     spline_fallback_segments = 0;
     episodes = window = 0;
     converged = false;
+    from_best_episode = false;
     complexity = 0.0;
     rewards.clear();
     expanded_nodes = tree_size = iterations = 0;

@@ -1,6 +1,7 @@
 #pragma once
 // Tabular Q-learning path planner (paper Sec. 3.3 and 4.2; Plannie rl.py):
-// state = grid cell, 4 actions in 2D (+x -x +y -y), 6 in 3D (+z -z).
+// state = grid cell, 4 actions in 2D (+x -x +y -y), 6 in 3D (+z -z); optionally
+// 8 in 2D (the diagonals too).
 #include <cstdint>
 
 #include "dqp/capacity.hpp"
@@ -46,6 +47,15 @@ struct QParams {
   // has the same number of steps, so a converged table ties them all; the
   // first-index rule (Plannie's argmax) turns that into an L-shaped route.
   bool tie_break_toward_goal = false;
+  // 2D only: also the four diagonal moves, which take sqrt(2) steps of time
+  // (goal reward and discount) and may not cut an obstacle's corner. With 4
+  // moves every staircase between two cells takes the same number of steps,
+  // so learning cannot prefer the one that is shorter in metres.
+  bool diagonal_moves = false;
+  // When the greedy rollout after training fails (training hit its cap before
+  // it converged), return the quickest training episode that reached the goal,
+  // with its loops cut out: a path the agent really flew, collision-free.
+  bool best_episode_fallback = false;
 
   // Exactly the paper / Plannie algorithm.
   static QParams paper() { return QParams{}; }
@@ -56,13 +66,15 @@ struct QParams {
     p.warm_start = true;
     p.backward_replay = true;
     p.tie_break_toward_goal = true;
+    p.diagonal_moves = true;
+    p.best_episode_fallback = true;
     return p;
   }
 };
 
 class QPlanner final : public Planner {
  public:
-  static constexpr int kMaxActions = 6;
+  static constexpr int kMaxActions = 8;
 
   QParams& params() { return params_; }
   const QParams& params() const { return params_; }
@@ -76,8 +88,10 @@ class QPlanner final : public Planner {
 
   // One standard one-step Q-learning update (exposed for hand-checked tests):
   // Q(s,a) += alpha * (r + g * max_a' Q(s',a') - Q(s,a)); terminal: no future
-  // term; g = gamma, or gamma^(1 + risk_extra_steps) when s' is in the risk zone.
+  // term; g = gamma^(move length in steps * (1 + risk_extra_steps if s' is in
+  // the risk zone)), which is plain gamma for an axis move in free space.
   void update(int state, int action, double reward, int next_state, bool terminal, bool risky_next = false);
+  int action_count() const { return actions_; }
   void set_q(int state, int action, float value) { q_[state][action] = value; }
   void configure_for(const GridMap& map);
 
@@ -88,6 +102,9 @@ class QPlanner final : public Planner {
   double max_q(int state) const;
   // The cell reached by `action` from `state`, or -1 when the move leaves the map.
   int neighbour(const GridMap& map, int state, int action) const;
+  // Whether the move may be made: inside the map, not forbidden, and for a
+  // diagonal both cells beside it free (no corner cutting).
+  bool move_allowed(const GridMap& map, int state, int action, int next) const;
   void initialise(const GridMap& map, const PlanInput& in, Rng& rng, int x0, int y0, int z0, int x1, int y1, int z1);
   bool warm_start_possible(const GridMap& map, const PlanInput& in) const;
   Status rollout(const GridMap& map, const PlanInput& in, Polyline& raw);
@@ -95,15 +112,22 @@ class QPlanner final : public Planner {
   // same one after a collision) and the reward, exactly as in training.
   struct Transition {
     int next;
-    double reward;
+    bool collided;
     bool terminal;
   };
-  Transition step(const GridMap& map, int state, int action, int goal, int steps) const;
-  void replay_backward(const GridMap& map, int goal, int steps);
+  Transition step(const GridMap& map, int state, int action, int goal) const;
+  double reward_of(const Transition& t, double elapsed) const;
+  void replay_backward(const GridMap& map, int goal, int steps, double elapsed);
+  // Keeps the episode just finished (in trace_) as best_episode_, loops cut.
+  void keep_best_episode(int goal, int steps);
+  Status best_episode_path(const GridMap& map, const PlanInput& in, Polyline& raw) const;
 
   QParams params_{};
   int actions_ = 4;
-  double risky_gamma_ = 0.81;  // gamma^(1 + risk_extra_steps), set per plan
+  const int (*steps_)[3] = nullptr;  // action -> cell offset, for the current action set
+  double move_length_[kMaxActions]{};  // in steps: 1, or sqrt(2) for a diagonal
+  double gamma_free_[kMaxActions]{};   // discount of each move, outside / inside the risk zone
+  double gamma_risky_[kMaxActions]{};
   CellCoord goal_{};           // of the current plan, for the tie-break
   float q_[kMaxCells][kMaxActions]{};
   // Warm start: the map the table was trained on.
@@ -115,6 +139,9 @@ class QPlanner final : public Planner {
   // The last kMaxEpisodeTrace (state, action) pairs of the current episode,
   // packed as state * 8 + action, in a ring.
   std::uint32_t trace_[kMaxEpisodeTrace]{};
+  // Best episode of the current plan: its cells start..goal without loops.
+  StaticVector<std::int32_t, kMaxPath> best_episode_;
+  std::int32_t position_in_best_[kMaxCells]{};  // index + 1 in best_episode_, 0 if absent
 };
 
 }  // namespace dqp

@@ -39,6 +39,10 @@ class CubicSpline {
 struct RefineParams {
   double sample_spacing_m = 0.1;  // arc length between trajectory samples
   double prune_margin_m = 0.05;   // extra clearance asked of shortcuts, so the spline has room
+  // Knots further apart than this get extra knots on the polyline between
+  // them: a natural spline through a few far-apart knots swings wide of the
+  // straight legs; with bounded spacing it rounds the corners and follows the legs.
+  double max_knot_spacing_m = 2.0;
   double risk_weight = 1.0;       // a metre inside the risk zone costs 1 + risk_weight metres
   int tighten_rounds = 8;
   int spline_repair_rounds = 6;
