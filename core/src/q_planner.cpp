@@ -185,6 +185,24 @@ bool QPlanner::warm_start_possible(const GridMap& map, const PlanInput& in) cons
          table_goal_ == map.index(in.goal_cell);
 }
 
+bool QPlanner::goal_reachable(const GridMap& map, int start, int goal) {
+  std::fill(visited_, visited_ + map.cell_count(), std::uint8_t{0});
+  int head = 0, tail = 0;
+  queue_[tail++] = start;
+  visited_[start] = 1;
+  while (head < tail) {
+    const int s = queue_[head++];
+    if (s == goal) return true;
+    for (int a = 0; a < actions_; ++a) {
+      const int next = neighbour(map, s, a);
+      if (!move_allowed(map, s, a, next) || visited_[next]) continue;
+      visited_[next] = 1;
+      queue_[tail++] = next;
+    }
+  }
+  return false;
+}
+
 Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) {
   const GridMap& map = in.map;
   configure_for(map);
@@ -192,6 +210,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   const GridGeometry& g = map.geometry();
   const int start = map.index(in.start_cell);
   const int goal = map.index(in.goal_cell);
+  if (!goal_reachable(map, start, goal)) return Status::kNoPath;
 
   if (warm_start_possible(map, in)) {
     // Re-initialise only the cells whose safety flags changed, and the cells

@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
         dqp::parse_planner(name, spec);
         planners->q.params() = paper ? dqp::QParams::paper() : dqp::QParams::recommended();
         planners->q.reset();
+        // Small caps: this also runs under qemu-user, about 50x slower.
+        planners->q.params().max_episodes = 1500;
+        planners->q.params().max_steps_per_episode = 20000;
         dqp::Planner& planner = planners->select(spec);
         const dqp::Status st = dqp::plan_path(planner, planners->refiner, *map, start, goal, 7 + m, {}, *out);
         std::uint64_t h = 1469598103934665603ULL;

@@ -108,6 +108,10 @@ class QPlanner final : public Planner {
   void initialise(const GridMap& map, const PlanInput& in, Rng& rng, int x0, int y0, int z0, int x1, int y1, int z1);
   bool warm_start_possible(const GridMap& map, const PlanInput& in) const;
   Status rollout(const GridMap& map, const PlanInput& in, Polyline& raw);
+  // Flood fill over the cells the agent may enter: is the goal reachable at
+  // all? Answers only yes or no (it never guides the learning), and saves
+  // max_episodes * max_steps_per_episode futile steps when the goal is cut off.
+  bool goal_reachable(const GridMap& map, int start, int goal);
   // The move the agent makes from `state` with `action`: the next state (the
   // same one after a collision) and the reward, exactly as in training.
   struct Transition {
@@ -136,6 +140,7 @@ class QPlanner final : public Planner {
   int table_goal_ = -1;
   std::uint8_t table_flags_[kMaxCells]{};
   std::uint8_t visited_[kMaxCells]{};
+  std::int32_t queue_[kMaxCells]{};
   // The last kMaxEpisodeTrace (state, action) pairs of the current episode,
   // packed as state * 8 + action, in a ring.
   std::uint32_t trace_[kMaxEpisodeTrace]{};
