@@ -7,11 +7,18 @@ add_library(dqp_core STATIC
   src/complexity.cpp
   src/q_planner.cpp
   src/planning.cpp
+  src/astar.cpp
+  src/rrt.cpp
+  src/pso.cpp
 )
 target_include_directories(dqp_core PUBLIC include)
 target_link_libraries(dqp_core PUBLIC dqp_eigen)
 target_compile_definitions(dqp_core PUBLIC
   EIGEN_NO_MALLOC
+  # Scalar Eigen: its NEON kernels fuse multiply-adds through intrinsics that
+  # -ffp-contract=off cannot reach, so aarch64 would round differently from
+  # x86_64. (3-vectors gain nothing from SIMD.)
+  EIGEN_DONT_VECTORIZE
   DQP_MAX_CELLS=${DQP_MAX_CELLS}
   DQP_MAX_PATH=${DQP_MAX_PATH}
   DQP_MAX_EPISODES=${DQP_MAX_EPISODES}

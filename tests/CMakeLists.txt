@@ -13,6 +13,7 @@ add_executable(dqp_unit_tests
   unit/test_q_planner.cpp
   unit/test_complexity.cpp
   unit/test_planning.cpp
+  unit/test_baselines.cpp
 )
 target_link_libraries(dqp_unit_tests PRIVATE dqp_core GTest::gtest_main)
 gtest_discover_tests(dqp_unit_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit)

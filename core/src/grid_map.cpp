@@ -23,7 +23,8 @@ void GridMap::Box::add(const CellCoord& c) {
 
 Status GridMap::configure(const GridGeometry& geometry, const SafetyParams& safety) {
   if (geometry.nx <= 0 || geometry.ny <= 0 || geometry.nz <= 0 || !(geometry.resolution > 0.0) ||
-      !(safety.robot_radius >= 0.0) || !(safety.risk_zone >= 0.0) || !geometry.origin.allFinite()) {
+      !(safety.robot_radius >= 0.0) || !(safety.risk_zone >= 0.0) || !(safety.risk_weight >= 0.0) ||
+      !geometry.origin.allFinite()) {
     return Status::kInvalidArgument;
   }
   const long long cells = static_cast<long long>(geometry.nx) * geometry.ny * geometry.nz;
@@ -206,7 +207,7 @@ bool GridMap::segment_clear(const Vec3& a, const Vec3& b, double radius) const {
   return true;
 }
 
-double GridMap::interpolated_clearance(const Vec3& p) const {
+double GridMap::clearance_at(const Vec3& p) const {
   const double r = geo_.resolution;
   const Vec3 local = (p - geo_.origin) / r - Vec3::Constant(0.5);
   auto split = [](double v, int n, int& i0, double& f) {
@@ -240,9 +241,17 @@ double GridMap::segment_risk_length(const Vec3& a, const Vec3& b) const {
   double risk = 0.0;
   for (int i = 0; i < steps; ++i) {
     const Vec3 mid = a + (b - a) * ((i + 0.5) / steps);
-    if (interpolated_clearance(mid) < safety_.risk_zone) risk += step_len;
+    if (clearance_at(mid) < safety_.risk_zone) risk += step_len;
   }
   return risk;
+}
+
+void reverse(Polyline& p) {
+  for (std::size_t i = 0, j = p.size(); i + 1 < j; ++i, --j) {
+    const Vec3 t = p[i];
+    p[i] = p[j - 1];
+    p[j - 1] = t;
+  }
 }
 
 double polyline_length(const Polyline& p) {

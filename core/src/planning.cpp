@@ -13,6 +13,10 @@ struct PlannerEntry {
 };
 
 constexpr PlannerEntry kPlanners[] = {
+    {"astar", PlannerKind::kAStar, false},
+    {"astar4", PlannerKind::kAStar4, false},
+    {"rrt", PlannerKind::kRrt, false},
+    {"pso", PlannerKind::kPso, false},
     {"dynamic-q", PlannerKind::kDynamicQ, false},
     {"fixed-q", PlannerKind::kFixedQ, true},
 };
@@ -56,10 +60,30 @@ bool parse_planner(const char* text, PlannerSpec& out) {
   return false;
 }
 
-const char* planner_names() { return "dynamic-q, fixed-q:N"; }
+const char* planner_names() {
+  // Built once from the table, so the list can never disagree with the parser.
+  static char names[128] = {};
+  if (names[0] == '\0') {
+    std::size_t used = 0;
+    for (const PlannerEntry& e : kPlanners) {
+      const char* parts[3] = {used > 0 ? ", " : "", e.name, e.takes_count ? ":N" : ""};
+      for (const char* part : parts)
+        for (const char* ch = part; *ch && used + 1 < sizeof(names); ++ch) names[used++] = *ch;
+    }
+  }
+  return names;
+}
 
 Planner& PlannerSet::select(const PlannerSpec& spec) {
   switch (spec.kind) {
+    case PlannerKind::kAStar:
+    case PlannerKind::kAStar4:
+      astar.params().eight_connected = spec.kind == PlannerKind::kAStar;
+      return astar;
+    case PlannerKind::kRrt:
+      return rrt;
+    case PlannerKind::kPso:
+      return pso;
     case PlannerKind::kFixedQ:
       q.params().policy = IterationPolicy::kFixed;
       q.params().fixed_episodes = spec.episodes;
@@ -70,6 +94,7 @@ Planner& PlannerSet::select(const PlannerSpec& spec) {
   q.params().policy = IterationPolicy::kDynamic;
   return q;
 }
+
 
 Status plan_path(Planner& planner, PathRefiner& refiner, const GridMap& map, const Vec3& start_in,
                  const Vec3& goal_in, std::uint64_t seed, const RefineParams& refine, PlanOutput& out) {

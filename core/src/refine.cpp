@@ -10,26 +10,19 @@ namespace {
 constexpr double kCostEpsilon = 1e-9;
 constexpr int kPruneLookahead = 8;  // nodes probed past a blocked shortcut (Algorithm 2 keeps scanning j)
 
-void reverse(Polyline& p) {
-  for (std::size_t i = 0, j = p.size(); i + 1 < j; ++i, --j) {
-    const Vec3 t = p[i];
-    p[i] = p[j - 1];
-    p[j - 1] = t;
-  }
-}
-
-double polyline_cost(const GridMap& map, const Polyline& p, const RefineParams& params) {
+double polyline_cost(const GridMap& map, const Polyline& p) {
   double c = 0.0;
-  for (std::size_t i = 1; i < p.size(); ++i) c += PathRefiner::segment_cost(map, p[i - 1], p[i], params);
+  for (std::size_t i = 1; i < p.size(); ++i) c += PathRefiner::segment_cost(map, p[i - 1], p[i]);
   return c;
 }
 
 }  // namespace
 
-double PathRefiner::segment_cost(const GridMap& map, const Vec3& a, const Vec3& b, const RefineParams& params) {
+double PathRefiner::segment_cost(const GridMap& map, const Vec3& a, const Vec3& b) {
   const double len = (b - a).norm();
-  if (params.risk_weight <= 0.0) return len;
-  return len + params.risk_weight * map.segment_risk_length(a, b);
+  const double w = map.safety().risk_weight;
+  if (w <= 0.0) return len;
+  return len + w * map.segment_risk_length(a, b);
 }
 
 void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefineParams& params, Polyline& out) {
@@ -41,12 +34,12 @@ void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefinePara
   }
   cost_prefix_.clear();
   cost_prefix_.push_back(0.0);
-  for (std::size_t k = 1; k < n; ++k) cost_prefix_.push_back(cost_prefix_[k - 1] + segment_cost(map, in[k - 1], in[k], params));
+  for (std::size_t k = 1; k < n; ++k) cost_prefix_.push_back(cost_prefix_[k - 1] + segment_cost(map, in[k - 1], in[k]));
 
   const double radius = map.safety().robot_radius + params.prune_margin_m;
   auto shortcut_ok = [&](std::size_t from, std::size_t to) {
     if (!map.segment_clear(in[from], in[to], radius)) return false;
-    return segment_cost(map, in[from], in[to], params) <= cost_prefix_[to] - cost_prefix_[from] + kCostEpsilon;
+    return segment_cost(map, in[from], in[to]) <= cost_prefix_[to] - cost_prefix_[from] + kCostEpsilon;
   };
 
   out.push_back(in[0]);
@@ -201,7 +194,7 @@ Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const Refine
   // obstacle corner (the furthest point the anchor sees), the backward pass
   // then pulls it back onto the corner.
   prune(map, raw, params, pruned);
-  double best_cost = polyline_cost(map, pruned, params);
+  double best_cost = polyline_cost(map, pruned);
   const double dense_spacing = std::max(0.5 * map.resolution(), report.raw_length_m / (0.5 * kMaxPath));
   int idle_rounds = 0;
   for (int round = 0; round < params.tighten_rounds && idle_rounds < 2; ++round) {
@@ -210,7 +203,7 @@ Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const Refine
     if (backward) reverse(scratch_a_);
     prune(map, scratch_a_, params, scratch_b_);
     if (backward) reverse(scratch_b_);
-    const double cost = polyline_cost(map, scratch_b_, params);
+    const double cost = polyline_cost(map, scratch_b_);
     if (cost >= best_cost - 1e-4) {
       ++idle_rounds;
       continue;

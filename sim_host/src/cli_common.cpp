@@ -72,13 +72,10 @@ void configure_planners(const PlannerOptions& o, PlannerSetup& setup) {
     q.diagonal_moves = o.moves == 8;
   }
   q.max_episodes = o.max_episodes;
-  // One meaning for every planner: a metre in the risk zone costs 1 + w metres
-  // (for Q-learning, a step of one cell costs 1 + w steps of discount).
-  q.risk_extra_steps = o.risk_weight;
   if (setup.spec.kind == PlannerKind::kFixedQ && setup.spec.episodes > static_cast<int>(kMaxEpisodes))
     throw InputError("--planner " + o.planner + ": at most " + std::to_string(kMaxEpisodes) + " episodes");
   setup.set->q.params() = q;
-  setup.refine.risk_weight = o.risk_weight;
+  setup.safety.risk_weight = o.risk_weight;
   setup.safety.robot_radius = o.robot_radius;
   setup.safety.risk_zone = o.risk_zone;
 }

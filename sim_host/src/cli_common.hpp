@@ -20,7 +20,7 @@ struct PlannerOptions {
   std::uint64_t seed = 1;
   double robot_radius = 0.4;
   double risk_zone = 1.0;
-  double risk_weight = 1.0;
+  double risk_weight = 0.25;
   // Q-learning: --paper selects paper mode, otherwise QParams::recommended();
   // each option below, when given, overrides that choice.
   bool paper = false;

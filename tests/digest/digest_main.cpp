@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   auto map = std::make_unique<dqp::GridMap>();
   auto planners = std::make_unique<dqp::PlannerSet>();
   auto out = std::make_unique<dqp::PlanOutput>();
-  const char* names[] = {"dynamic-q", "fixed-q:200"};
+  const char* names[] = {"dynamic-q", "fixed-q:200", "astar", "astar4", "rrt", "pso"};
   for (int m = 0; m < maps; ++m) {
     dqp::Rng rng(1000 + m);
     dqp::GridGeometry g;
@@ -47,7 +47,8 @@ int main(int argc, char** argv) {
     const dqp::Vec3 start = map->cell_center(dqp::CellCoord{1, 1, 0});
     const dqp::Vec3 goal = map->cell_center(dqp::CellCoord{g.nx - 2, g.ny - 2, 0});
     for (const char* name : names) {
-      for (int paper = 0; paper < 2; ++paper) {
+      const bool is_q = std::strstr(name, "-q") != nullptr;
+      for (int paper = 0; paper < (is_q ? 2 : 1); ++paper) {
         dqp::PlannerSpec spec;
         dqp::parse_planner(name, spec);
         planners->q.params() = paper ? dqp::QParams::paper() : dqp::QParams::recommended();

@@ -77,8 +77,8 @@ TEST(Prune, KeepsTheCornerAroundAnObstacle) {
   for (int y = 1; y <= 10; ++y) raw.push_back(map->cell_center({2, y, 0}));
   for (int x = 3; x <= 9; ++x) raw.push_back(map->cell_center({x, 10, 0}));
   for (int y = 9; y >= 1; --y) raw.push_back(map->cell_center({9, y, 0}));
+  map->set_risk_weight(0.0);
   RefineParams params;
-  params.risk_weight = 0.0;
   auto refiner = std::make_unique<PathRefiner>();
   Polyline out;
   refiner->prune(*map, raw, params, out);
@@ -101,8 +101,8 @@ TEST(Refine, TightensToNearTheShortestPathAndNeverCollides) {
   while (c.y < 19) { ++c.y; raw.push_back(map->cell_center(c)); }
   while (c.x < 36) { ++c.x; raw.push_back(map->cell_center(c)); }
   while (c.y > 4) { --c.y; raw.push_back(map->cell_center(c)); }
+  map->set_risk_weight(0.0);
   RefineParams params;
-  params.risk_weight = 0.0;
   auto refiner = std::make_unique<PathRefiner>();
   auto pruned = std::make_unique<Polyline>();
   auto traj = std::make_unique<Trajectory>();
@@ -164,15 +164,13 @@ TEST(Refine, RiskZoneKeepsADetourThatIsCheaperThanTheShortcut) {
     for (const auto& t : *traj) m = std::min(m, map->point_clearance(t.position, 5.0));
     return m;
   };
-  RefineParams cheap;
-  cheap.risk_weight = 0.0;
+  map->set_risk_weight(0.0);
   PlanReport report;
-  ASSERT_EQ(refiner->refine(*map, raw, cheap, *pruned, *traj, report), Status::kOk);
+  ASSERT_EQ(refiner->refine(*map, raw, RefineParams{}, *pruned, *traj, report), Status::kOk);
   EXPECT_EQ(pruned->size(), 2u);
   EXPECT_LT(min_clearance(), 1.0);
-  RefineParams careful;
-  careful.risk_weight = 5.0;
-  ASSERT_EQ(refiner->refine(*map, raw, careful, *pruned, *traj, report), Status::kOk);
+  map->set_risk_weight(5.0);
+  ASSERT_EQ(refiner->refine(*map, raw, RefineParams{}, *pruned, *traj, report), Status::kOk);
   EXPECT_GT(pruned->size(), 2u);
   EXPECT_GE(min_clearance(), 0.9);
 }

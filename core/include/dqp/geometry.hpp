@@ -15,5 +15,7 @@ using Vec3 = Eigen::Vector3d;
 using Polyline = StaticVector<Vec3, kMaxPath>;
 
 double polyline_length(const Polyline& p);
+// Reverses the order of the points in place (planners that walk back from the goal).
+void reverse(Polyline& p);
 
 }  // namespace dqp

@@ -34,6 +34,10 @@ struct GridGeometry {
 struct SafetyParams {
   double robot_radius = 0.4;      // paper: robot radius 0.4 m
   double risk_zone = 1.0;         // paper: 1 m security-module risk zone
+  // What entering the risk zone costs, the same for every planner: a metre
+  // inside it counts as 1 + risk_weight metres (Q-learning: a step counts as
+  // 1 + risk_weight steps of discount). Penalised, never forbidden.
+  double risk_weight = 0.25;
 };
 
 class GridMap {
@@ -44,6 +48,8 @@ class GridMap {
 
   const GridGeometry& geometry() const { return geo_; }
   const SafetyParams& safety() const { return safety_; }
+  // The weight changes no layer, so it may change at any time.
+  void set_risk_weight(double w) { safety_.risk_weight = w; }
   double resolution() const { return geo_.resolution; }
   int cell_count() const { return count_; }
   bool is_3d() const { return geo_.nz > 1; }
@@ -83,6 +89,9 @@ class GridMap {
   bool segment_clear(const Vec3& a, const Vec3& b, double radius) const;
   // Length of a-b lying inside the risk zone (sampled at a quarter cell).
   double segment_risk_length(const Vec3& a, const Vec3& b) const;
+  // Clearance interpolated between cell centres (cheap, approximate; for
+  // soft costs. Hard checks use point_clearance / segment_clear).
+  double clearance_at(const Vec3& p) const;
 
   // The forbidden/risky flags as one byte per cell (for planners that diff maps).
   std::uint8_t flags(int index) const { return flags_[index]; }
@@ -100,7 +109,6 @@ class GridMap {
   double clearance_cap() const;
   int window_cells() const;
   double box_sqdist(const CellCoord& cell, const Vec3& p) const;
-  double interpolated_clearance(const Vec3& p) const;
 
   GridGeometry geo_{};
   SafetyParams safety_{};

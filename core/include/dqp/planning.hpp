@@ -4,20 +4,23 @@
 // planner names (the CLI's --planner values) to planners.
 #include <cstdint>
 
+#include "dqp/astar.hpp"
 #include "dqp/planner.hpp"
+#include "dqp/pso.hpp"
 #include "dqp/q_planner.hpp"
 #include "dqp/refine.hpp"
+#include "dqp/rrt.hpp"
 
 namespace dqp {
 
-enum class PlannerKind { kDynamicQ, kFixedQ };
+enum class PlannerKind { kDynamicQ, kFixedQ, kAStar, kAStar4, kRrt, kPso };
 
 struct PlannerSpec {
   PlannerKind kind = PlannerKind::kDynamicQ;
   int episodes = 0;  // fixed-q:N
 };
 
-// Parses "dynamic-q", "fixed-q:300", ... False for anything else.
+// Parses "dynamic-q", "fixed-q:300", "astar", "astar4", "rrt", "pso". False for anything else.
 bool parse_planner(const char* text, PlannerSpec& out);
 // The accepted names, comma separated, for error messages and --help.
 const char* planner_names();
@@ -33,10 +36,14 @@ struct PlanOutput {
 // (a static object on the vehicle; the simulator allocates it once).
 class PlannerSet {
  public:
-  // The planner for spec, configured for it (fixed/dynamic policy, episodes).
+  // The planner for spec, configured for it (fixed/dynamic policy, episodes,
+  // A* connectivity).
   Planner& select(const PlannerSpec& spec);
 
   QPlanner q;
+  AStarPlanner astar;
+  RrtPlanner rrt;
+  PsoPlanner pso;
   PathRefiner refiner;
 };
 

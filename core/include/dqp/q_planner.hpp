@@ -22,11 +22,6 @@ struct QParams {
   double epsilon_decay = 0.9;    // multiplied in at every action (Plannie), not every episode
   double max_reward = 100.0;     // goal reward = max_reward / steps of the episode
   double collision_reward = -1.0;  // obstacle, inflated zone or map edge; the agent stays
-  // Risk zone: stepping into a risk-zone cell discounts the future as if the
-  // step were 1 + risk_extra_steps steps long. A penalty by discount, not a
-  // negative reward: a negative reward would make an endless loop in open
-  // space (value 0) look better than a long route to the goal.
-  double risk_extra_steps = 1.0;
   int max_steps_per_episode = 100000;  // Plannie
   int max_episodes = 3000;       // hard cap: every plan ends (Plannie caps training at 3000)
   int max_rollout_steps = 10000;  // greedy rollout after training (Plannie)
@@ -88,8 +83,11 @@ class QPlanner final : public Planner {
 
   // One standard one-step Q-learning update (exposed for hand-checked tests):
   // Q(s,a) += alpha * (r + g * max_a' Q(s',a') - Q(s,a)); terminal: no future
-  // term; g = gamma^(move length in steps * (1 + risk_extra_steps if s' is in
-  // the risk zone)), which is plain gamma for an axis move in free space.
+  // term; g = gamma^(move length in steps * (1 + risk_weight if s' is in the
+  // risk zone)), which is plain gamma for an axis move in free space. The risk
+  // zone is a penalty by discount, not a negative reward: a negative reward
+  // would make an endless loop in open space (value 0) look better than a
+  // long route to the goal.
   void update(int state, int action, double reward, int next_state, bool terminal, bool risky_next = false);
   int action_count() const { return actions_; }
   void set_q(int state, int action, float value) { q_[state][action] = value; }

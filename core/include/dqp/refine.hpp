@@ -43,7 +43,6 @@ struct RefineParams {
   // them: a natural spline through a few far-apart knots swings wide of the
   // straight legs; with bounded spacing it rounds the corners and follows the legs.
   double max_knot_spacing_m = 2.0;
-  double risk_weight = 1.0;       // a metre inside the risk zone costs 1 + risk_weight metres
   int tighten_rounds = 8;
   int spline_repair_rounds = 6;
   bool smooth = true;             // false: the trajectory is the pruned polyline
@@ -57,8 +56,8 @@ class PathRefiner {
 
   // Single steps, public for tests and for planners that need them.
   void prune(const GridMap& map, const Polyline& in, const RefineParams& params, Polyline& out);
-  // Cost used by pruning: length plus risk_weight times the length in the risk zone.
-  static double segment_cost(const GridMap& map, const Vec3& a, const Vec3& b, const RefineParams& params);
+  // Cost used by pruning: length plus SafetyParams::risk_weight times the length in the risk zone.
+  static double segment_cost(const GridMap& map, const Vec3& a, const Vec3& b);
 
  private:
   bool densify(const Polyline& in, double spacing, Polyline& out) const;

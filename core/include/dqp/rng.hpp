@@ -1,6 +1,8 @@
 #pragma once
-// PCG32 (O'Neill, pcg-random.org, XSH-RR variant): small, fast and, unlike the
-// <random> distributions, bit-identical on every compiler and architecture.
+// PCG32 (O'Neill's XSH-RR variant): small, fast and, unlike the <random>
+// distributions, bit-identical on every compiler and architecture.
+// Draw at most once per expression: Vec3(rng.uniform(), rng.uniform(), 0)
+// draws in an unspecified order, and GCC's differs between x86_64 and aarch64.
 #include <cstdint>
 
 namespace dqp {

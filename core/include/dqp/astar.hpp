@@ -1,0 +1,43 @@
+#pragma once
+// A* on the planning grid: 8-connected without corner cutting (octile
+// heuristic) or 4-connected (Manhattan heuristic), over traversable cells, with
+// the risk zone as a cost (a move into a risk-zone cell costs
+// 1 + SafetyParams::risk_weight times its length). Both heuristics are consistent, so the first expansion of
+// the goal is optimal. Fixed-capacity indexed binary heap and closed set.
+#include <cstdint>
+
+#include "dqp/capacity.hpp"
+#include "dqp/planner.hpp"
+
+namespace dqp {
+
+struct AStarParams {
+  bool eight_connected = true;
+};
+
+class AStarPlanner final : public Planner {
+ public:
+  AStarParams& params() { return params_; }
+  const char* name() const override { return params_.eight_connected ? "astar" : "astar4"; }
+  Status find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) override;
+  std::size_t static_bytes() const override { return sizeof(*this); }
+
+ private:
+  double heuristic(const CellCoord& c, const CellCoord& goal, double res) const;
+  void heap_push_or_decrease(int cell);
+  int heap_pop();
+  void sift_up(int pos);
+  void sift_down(int pos);
+  bool before(int a, int b) const;
+
+  AStarParams params_{};
+  double g_[kMaxCells]{};
+  double f_[kMaxCells]{};
+  std::int32_t parent_[kMaxCells]{};
+  std::int32_t heap_[kMaxCells]{};
+  std::int32_t heap_pos_[kMaxCells]{};  // -1: not in the heap
+  std::uint8_t state_[kMaxCells]{};     // 0 new, 1 open, 2 closed
+  int heap_size_ = 0;
+};
+
+}  // namespace dqp
