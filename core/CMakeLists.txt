@@ -10,6 +10,8 @@ add_library(dqp_core STATIC
   src/astar.cpp
   src/rrt.cpp
   src/pso.cpp
+  src/scan.cpp
+  src/mission.cpp
 )
 target_include_directories(dqp_core PUBLIC include)
 target_link_libraries(dqp_core PUBLIC dqp_eigen)

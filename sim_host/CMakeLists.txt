@@ -26,6 +26,8 @@ add_library(dqp_sim STATIC
   src/cli_common.cpp
   src/cmd_plan.cpp
   src/outputs.cpp
+  src/quadrotor.cpp
+  src/cmd_fly.cpp
   ${DQP_WORLDS_CPP}
 )
 target_include_directories(dqp_sim PUBLIC src)

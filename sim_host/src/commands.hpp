@@ -5,5 +5,6 @@
 namespace dqp::sim {
 
 void register_plan(CLI::App& app, int& exit_code);
+void register_fly(CLI::App& app, int& exit_code);
 
 }  // namespace dqp::sim

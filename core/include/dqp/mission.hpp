@@ -1,0 +1,106 @@
+#pragma once
+// The online mission (paper Sec. 4.1), the same code in dqp-sim and dqp-node:
+// every scan updates the map; the remaining trajectory is checked against the
+// updated map and, when it now collides, the planner replans from where the
+// vehicle is; the trajectory is turned into setpoints. OS-free: the caller
+// feeds scans and positions with timestamps, and may give a Clock to time plans.
+#include <cstdint>
+
+#include "dqp/clock.hpp"
+#include "dqp/planning.hpp"
+#include "dqp/scan.hpp"
+
+namespace dqp {
+
+struct MissionParams {
+  double cruise_speed = 2.0;      // m/s (the paper: 1-2 m/s conventional, 4 m/s fast)
+  double flight_height = 3.2;     // m, 2D missions (the paper's)
+  double goal_tolerance = 0.3;    // m
+  // Setpoint lead along the trajectory. Small: the setpoint also carries the
+  // velocity, and a position lead on top of it makes the vehicle fly faster
+  // than the cruise speed (by kp * lead / kv).
+  double lookahead_m = 0.1;
+  double max_lateral_accel = 2.0; // m/s^2: speed limit in curves, sqrt(a / curvature)
+  double max_decel = 1.5;         // m/s^2: slowing for the goal and for unseen space
+  double min_speed = 0.25;        // m/s: the governor never stops the vehicle outright
+  int max_plan_attempts = 3;      // a failed plan is retried with a new seed before the mission fails
+  bool charge_plan_time = false;  // a new trajectory takes effect only after its measured planning time
+  std::uint64_t seed = 1;
+};
+
+enum class MissionState { kFlying, kReached, kFailed };
+
+struct Setpoint {
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+  double yaw = 0.0;
+};
+
+struct PlanEvent {
+  double t_s = 0.0;        // mission time the plan started
+  double plan_ms = 0.0;    // measured (0 without a clock)
+  Vec3 from = Vec3::Zero();
+  bool ok = false;
+  Status status = Status::kNoPath;
+};
+
+class Mission {
+ public:
+  // The map must be configured (usually all unknown); the objects stay owned
+  // by the caller and must outlive the mission. Plans the first trajectory.
+  Status begin(GridMap& map, Planner& planner, PathRefiner& refiner, PlanOutput& work, const RefineParams& refine,
+               const Vec3& start, const Vec3& goal, const MissionParams& params, const Clock* clock);
+
+  // A scan: map update; the trajectory is re-checked at the next update().
+  ScanUpdate on_scan(const Scan& scan);
+  // Control tick at mission time t with the vehicle's position: replans when
+  // the remaining trajectory collides, returns the setpoint to fly.
+  Setpoint update(double t, const Vec3& position);
+
+  MissionState state() const { return state_; }
+  const char* failure_reason() const { return failure_; }
+  const Trajectory& trajectory() const { return active_; }
+  // The output of the most recent plan (raw, pruned, trajectory, report) and a
+  // counter the caller can watch to collect every plan.
+  const PlanOutput& last_plan() const { return *work_; }
+  const PlanEvent& last_plan_event() const { return last_event_; }
+  int plans() const { return plans_; }
+  int replans() const { return plans_ > 0 ? plans_ - 1 : 0; }
+  int new_obstacle_cells() const { return new_obstacles_; }
+  double plan_ms_min() const { return plan_ms_min_; }
+  double plan_ms_max() const { return plan_ms_max_; }
+  double plan_ms_mean() const { return plans_ > 0 ? plan_ms_sum_ / plans_ : 0.0; }
+  double progress_s() const { return progress_s_; }
+
+ private:
+  bool plan_from(double t, const Vec3& position);
+  bool remaining_clear() const;
+  void adopt(const Trajectory& t, const Vec3& position);
+  std::size_t nearest_ahead(const Trajectory& t, std::size_t from, const Vec3& p) const;
+  double speed_at(std::size_t index) const;
+  Vec3 flat(const Vec3& p) const;
+
+  GridMap* map_ = nullptr;
+  Planner* planner_ = nullptr;
+  PathRefiner* refiner_ = nullptr;
+  PlanOutput* work_ = nullptr;
+  RefineParams refine_{};
+  MissionParams params_{};
+  const Clock* clock_ = nullptr;
+  Vec3 goal_ = Vec3::Zero();
+  MissionState state_ = MissionState::kFailed;
+  const char* failure_ = "not started";
+  Trajectory active_;
+  Trajectory pending_;
+  bool has_pending_ = false;
+  double pending_ready_t_ = 0.0;
+  std::size_t progress_ = 0;    // index of the active sample nearest the vehicle
+  double progress_s_ = 0.0;
+  bool map_changed_ = false;
+  int plans_ = 0;
+  int new_obstacles_ = 0;
+  double plan_ms_min_ = 0.0, plan_ms_max_ = 0.0, plan_ms_sum_ = 0.0;
+  PlanEvent last_event_{};
+};
+
+}  // namespace dqp

@@ -1,0 +1,37 @@
+#pragma once
+// One 2D LIDAR sweep, the same type whether it comes from the simulated LIDAR
+// or from the CAN bus. Beam i points at yaw + angle_min + i * angle_increment
+// (world frame, radians, counter-clockwise from east) from `origin`.
+#include <cstdint>
+
+#include "dqp/geometry.hpp"
+
+namespace dqp {
+
+struct Scan {
+  static constexpr int kMaxBeams = 2048;
+  double stamp_s = 0.0;
+  Vec3 origin = Vec3::Zero();
+  double yaw = 0.0;
+  double angle_min = 0.0;
+  double angle_increment = 0.0;
+  double range_max = 10.0;
+  int beams = 0;
+  // Metres. A value <= 0 or NaN is a dropout (no return); >= range_max means
+  // nothing within range along that beam.
+  float ranges[kMaxBeams]{};
+};
+
+struct ScanUpdate {
+  int new_occupied = 0;   // cells that became occupied
+  int new_free = 0;       // unknown cells seen free
+};
+
+class GridMap;
+// Ray-casts every beam into the map: cells the beam crossed become free
+// (unless already occupied: obstacles are static, a stray return must not
+// erase one), the cell of a return becomes occupied. Then updates the safety
+// layers where anything changed.
+ScanUpdate integrate_scan(GridMap& map, const Scan& scan);
+
+}  // namespace dqp

@@ -1,0 +1,190 @@
+#include "dqp/mission.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dqp {
+
+namespace {
+
+constexpr std::size_t kSearchWindow = 60;  // samples ahead searched for the vehicle's place on the trajectory
+
+void copy_trajectory(const Trajectory& from, Trajectory& to) {
+  to.clear();
+  for (const TrajectorySample& s : from) to.push_back(s);
+}
+
+}  // namespace
+
+Vec3 Mission::flat(const Vec3& p) const {
+  if (map_->is_3d()) return p;
+  return {p.x(), p.y(), map_->geometry().origin.z()};
+}
+
+Status Mission::begin(GridMap& map, Planner& planner, PathRefiner& refiner, PlanOutput& work, const RefineParams& refine,
+                      const Vec3& start, const Vec3& goal, const MissionParams& params, const Clock* clock) {
+  map_ = &map;
+  planner_ = &planner;
+  refiner_ = &refiner;
+  work_ = &work;
+  refine_ = refine;
+  params_ = params;
+  clock_ = clock;
+  goal_ = flat(goal);
+  state_ = MissionState::kFlying;
+  failure_ = "";
+  active_.clear();
+  has_pending_ = false;
+  progress_ = 0;
+  progress_s_ = 0.0;
+  map_changed_ = false;
+  plans_ = 0;
+  new_obstacles_ = 0;
+  plan_ms_min_ = plan_ms_max_ = plan_ms_sum_ = 0.0;
+  map.update_layers();
+  if (!plan_from(0.0, start)) return last_event_.status;
+  if (has_pending_) {  // the first plan is waited for on the ground
+    adopt(pending_, start);
+    has_pending_ = false;
+  }
+  return Status::kOk;
+}
+
+ScanUpdate Mission::on_scan(const Scan& scan) {
+  const ScanUpdate u = integrate_scan(*map_, scan);
+  new_obstacles_ += u.new_occupied;
+  if (u.new_occupied > 0) map_changed_ = true;
+  return u;
+}
+
+bool Mission::plan_from(double t, const Vec3& position) {
+  for (int attempt = 0; attempt < params_.max_plan_attempts; ++attempt) {
+    const std::uint64_t seed = params_.seed + 7919ULL * static_cast<std::uint64_t>(plans_) + attempt;
+    const std::int64_t t0 = clock_ ? clock_->now_ns() : 0;
+    Vec3 from = flat(position);
+    Status st = plan_path(*planner_, *refiner_, *map_, from, goal_, seed, refine_, *work_);
+    // Just seen an obstacle closer than the robot radius: start from the first
+    // safe point of the trajectory ahead instead.
+    for (std::size_t k = progress_; st == Status::kStartInvalid && k < active_.size() && k < progress_ + kSearchWindow; ++k) {
+      from = active_[k].position;
+      st = plan_path(*planner_, *refiner_, *map_, from, goal_, seed, refine_, *work_);
+    }
+    const double ms = clock_ ? static_cast<double>(clock_->now_ns() - t0) * 1e-6 : 0.0;
+    plan_ms_min_ = plans_ == 0 ? ms : std::min(plan_ms_min_, ms);
+    plan_ms_max_ = std::max(plan_ms_max_, ms);
+    plan_ms_sum_ += ms;
+    ++plans_;
+    last_event_ = {t, ms, from, st == Status::kOk, st};
+    if (st == Status::kOk) {
+      copy_trajectory(work_->trajectory, pending_);
+      has_pending_ = true;
+      pending_ready_t_ = params_.charge_plan_time ? t + ms * 1e-3 : t;
+      return true;
+    }
+    if (st == Status::kGoalInvalid) {
+      failure_ = "the goal lies inside an obstacle (or within the robot radius of one)";
+      state_ = MissionState::kFailed;
+      return false;
+    }
+    if (st == Status::kStartInvalid) {
+      failure_ = "the vehicle is closer to an obstacle than the robot radius and no safe point is near";
+      state_ = MissionState::kFailed;
+      return false;
+    }
+  }
+  failure_ = "no path to the goal in the known map (unknown space counted as free)";
+  state_ = MissionState::kFailed;
+  return false;
+}
+
+void Mission::adopt(const Trajectory& t, const Vec3& position) {
+  copy_trajectory(t, active_);
+  progress_ = 0;
+  progress_ = nearest_ahead(active_, 0, position);
+  progress_s_ = active_.empty() ? 0.0 : active_[progress_].s;
+  map_changed_ = true;  // seen obstacles may have arrived while it was planned
+}
+
+std::size_t Mission::nearest_ahead(const Trajectory& t, std::size_t from, const Vec3& p) const {
+  if (t.empty()) return 0;
+  const Vec3 q = flat(p);
+  std::size_t best = from;
+  double best_d = (t[from].position - q).squaredNorm();
+  for (std::size_t k = from + 1; k < t.size() && k < from + kSearchWindow; ++k) {
+    const double d = (t[k].position - q).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best = k;
+    }
+  }
+  return best;
+}
+
+bool Mission::remaining_clear() const {
+  const double r = map_->safety().robot_radius;
+  for (std::size_t k = std::max<std::size_t>(progress_, 1); k < active_.size(); ++k)
+    if (!map_->segment_clear(active_[k - 1].position, active_[k].position, r)) return false;
+  return true;
+}
+
+double Mission::speed_at(std::size_t index) const {
+  const double total = active_.back().s;
+  double v = params_.cruise_speed;
+  // Curves within the braking distance ahead limit the speed ...
+  const double horizon = active_[index].s + v * v / (2.0 * params_.max_decel) + params_.lookahead_m;
+  for (std::size_t k = index; k < active_.size() && active_[k].s <= horizon; ++k) {
+    const double kappa = std::fabs(active_[k].curvature);
+    if (kappa > 1e-6) v = std::min(v, std::sqrt(params_.max_lateral_accel / kappa));
+  }
+  // ... so does the goal ...
+  const double remaining = std::max(0.0, total - active_[index].s);
+  v = std::min(v, std::sqrt(2.0 * params_.max_decel * remaining));
+  // ... and space no scan has seen yet: never faster than the vehicle could
+  // stop before the trajectory enters it (an obstacle may be hiding there).
+  for (std::size_t k = index; k < active_.size() && active_[k].s <= horizon; ++k) {
+    CellCoord c;
+    if (!map_->world_to_cell(active_[k].position, c) || map_->state(map_->index(c)) != CellState::kUnknown) continue;
+    const double seen = active_[k].s - active_[index].s;
+    v = std::min(v, std::max(params_.min_speed, std::sqrt(2.0 * params_.max_decel * seen)));
+    break;
+  }
+  return v;
+}
+
+Setpoint Mission::update(double t, const Vec3& position) {
+  Setpoint sp;
+  sp.position = position;
+  if (state_ != MissionState::kFlying) return sp;
+  if (has_pending_ && t >= pending_ready_t_) {
+    adopt(pending_, position);
+    has_pending_ = false;
+  }
+  if (map_changed_ && !has_pending_) {
+    map_changed_ = false;
+    if (!remaining_clear() && !plan_from(t, position)) return sp;
+    if (has_pending_ && t >= pending_ready_t_) {
+      adopt(pending_, position);
+      has_pending_ = false;
+      map_changed_ = false;
+    }
+  }
+  progress_ = nearest_ahead(active_, progress_, position);
+  progress_s_ = active_[progress_].s;
+  Vec3 to_goal = goal_ - flat(position);
+  if (to_goal.norm() < params_.goal_tolerance) {
+    state_ = MissionState::kReached;
+    sp.position = flat(position);
+  }
+  std::size_t target = progress_;
+  while (target + 1 < active_.size() && active_[target].s < progress_s_ + params_.lookahead_m) ++target;
+  const TrajectorySample& s = active_[target];
+  const double speed = state_ == MissionState::kReached ? 0.0 : speed_at(progress_);
+  const Vec3 tangent(std::cos(s.heading), std::sin(s.heading), 0.0);
+  sp.position = s.position;
+  sp.velocity = tangent * speed;
+  sp.yaw = s.heading;
+  if (!map_->is_3d()) sp.position.z() = params_.flight_height;
+  return sp;
+}
+
+}  // namespace dqp

@@ -1,0 +1,71 @@
+#include <cmath>
+
+#include "dqp/grid_map.hpp"
+#include "dqp/scan.hpp"
+
+namespace dqp {
+
+namespace {
+
+constexpr double kMinRange = 0.05;  // returns closer than this are the airframe, not the world
+
+// Walks the cells from `from` along `dir` for `length` metres (Amanatides-Woo),
+// marking crossed unknown cells free; marks the end cell occupied if `hit`.
+void trace(GridMap& map, const Vec3& from, double dx, double dy, double length, bool hit, ScanUpdate& out) {
+  const GridGeometry& g = map.geometry();
+  const double r = g.resolution;
+  const double gx = (from.x() - g.origin.x()) / r, gy = (from.y() - g.origin.y()) / r;
+  int cx = static_cast<int>(std::floor(gx)), cy = static_cast<int>(std::floor(gy));
+  int cz = 0;
+  if (map.is_3d()) cz = static_cast<int>(std::floor((from.z() - g.origin.z()) / r));
+  const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
+  const double inf = 1e300;
+  const double delta_x = dx != 0 ? r / std::fabs(dx) : inf, delta_y = dy != 0 ? r / std::fabs(dy) : inf;
+  double next_x = dx != 0 ? ((dx > 0 ? cx + 1 - gx : gx - cx) * r) / std::fabs(dx) : inf;
+  double next_y = dy != 0 ? ((dy > 0 ? cy + 1 - gy : gy - cy) * r) / std::fabs(dy) : inf;
+  for (;;) {
+    const CellCoord c{cx, cy, cz};
+    if (!map.in_bounds(c)) return;
+    const double exit = next_x < next_y ? next_x : next_y;
+    const bool last = exit >= length;
+    const int i = map.index(c);
+    if (last && hit) {
+      if (map.state(i) != CellState::kOccupied) {
+        map.set_state(c, CellState::kOccupied);
+        ++out.new_occupied;
+      }
+      return;
+    }
+    if (map.state(i) == CellState::kUnknown) {
+      map.set_state(c, CellState::kFree);
+      ++out.new_free;
+    }
+    if (last) return;
+    if (next_x < next_y) {
+      next_x += delta_x;
+      cx += step_x;
+    } else {
+      next_y += delta_y;
+      cy += step_y;
+    }
+  }
+}
+
+}  // namespace
+
+ScanUpdate integrate_scan(GridMap& map, const Scan& scan) {
+  ScanUpdate out;
+  const int beams = scan.beams < 0 ? 0 : (scan.beams > Scan::kMaxBeams ? Scan::kMaxBeams : scan.beams);
+  for (int i = 0; i < beams; ++i) {
+    const double range = scan.ranges[i];
+    if (!(range > kMinRange)) continue;  // dropout (also NaN)
+    const double angle = scan.yaw + scan.angle_min + i * scan.angle_increment;
+    const double dx = std::cos(angle), dy = std::sin(angle);
+    const bool hit = range < scan.range_max;
+    trace(map, scan.origin, dx, dy, hit ? range : scan.range_max, hit, out);
+  }
+  map.update_layers();
+  return out;
+}
+
+}  // namespace dqp
