@@ -28,6 +28,7 @@ add_library(dqp_sim STATIC
   src/outputs.cpp
   src/quadrotor.cpp
   src/cmd_fly.cpp
+  src/cmd_bench.cpp
   ${DQP_WORLDS_CPP}
 )
 target_include_directories(dqp_sim PUBLIC src)

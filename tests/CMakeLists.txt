@@ -14,6 +14,7 @@ add_executable(dqp_unit_tests
   unit/test_complexity.cpp
   unit/test_planning.cpp
   unit/test_baselines.cpp
+  unit/test_mission.cpp
 )
 target_link_libraries(dqp_unit_tests PRIVATE dqp_core GTest::gtest_main)
 gtest_discover_tests(dqp_unit_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit)

@@ -23,25 +23,6 @@ namespace dqp::sim {
 
 namespace {
 
-struct FlyArgs {
-  std::string world = "indoor";
-  std::string start, goal;
-  PlannerOptions planner;
-  double max_time = 300.0;
-  double speed = 2.0;
-  double flight_height = 3.2;
-  double margin = 0.15;
-  double wind = 0.0;
-  int beams = 360;
-  double lidar_range = 10.0;
-  double lidar_rate = 10.0;
-  double lidar_noise = 0.02;
-  double lidar_dropout = 0.01;
-  bool charge_plan_time = false;
-  bool quiet = false;
-  std::string report_json, trace_csv, svg;
-};
-
 constexpr double kPhysicsHz = 400.0;   // RK4 step
 constexpr double kControlHz = 50.0;    // mission update and trace rows
 
@@ -109,7 +90,9 @@ void draw_rewards(Svg& svg, double left, double top, double w, double h, const s
   svg.text(left - 2, top + 10, buf, 11, "text-anchor=\"end\"");
 }
 
-int run_fly(const FlyArgs& a) {
+}  // namespace
+
+int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   const MapSource src = load_map_source(a.world);
   Vec3 start, goal;
   resolve_endpoints(src, a.start, a.goal, start, goal);
@@ -129,8 +112,12 @@ int run_fly(const FlyArgs& a) {
   auto map = std::make_unique<GridMap>();
   map->configure(truth_grid->geometry(), planning_safety);  // all unknown: the UAV knows nothing
   truth_grid.reset();
+  // The UAV cannot know yet, but the simulator does: endpoints in or next to
+  // an obstacle are bad input.
   if (src.truth.clearance(start.x(), start.y(), 5.0) < planning_safety.robot_radius)
     throw InputError("--start is closer than robot radius + margin to an obstacle");
+  if (src.truth.clearance(goal.x(), goal.y(), 5.0) < planning_safety.robot_radius)
+    throw InputError("--goal is closer than robot radius + margin to an obstacle");
 
   Quadrotor quad;
   quad.hover_at(Eigen::Vector3d(start.x(), start.y(), a.flight_height));
@@ -234,7 +221,7 @@ int run_fly(const FlyArgs& a) {
   if (end_reason.empty() && mission->state() == MissionState::kFailed) end_reason = mission->failure_reason();
   if (reached && collisions > 0) end_reason = std::to_string(collisions) + " collision(s) with the truth map";
 
-  nlohmann::json report;
+  report = nlohmann::json::object();
   report["world"] = a.world;
   report["planner"] = a.planner.planner;
   report["seed"] = a.planner.seed;
@@ -286,16 +273,14 @@ int run_fly(const FlyArgs& a) {
     svg.write(a.svg);
   }
 
-  std::printf("%s: %s, flown %.2f m in %.1f s (wall %.2f s), %d replans, plan %.1f/%.1f/%.1f ms (min/mean/max), "
+  if (print) std::printf("%s: %s, flown %.2f m in %.1f s (wall %.2f s), %d replans, plan %.1f/%.1f/%.1f ms (min/mean/max), "
               "min clearance %.2f m, %d collisions\n",
               a.world.c_str(), reached ? "goal reached" : "mission failed", flown, t, wall_s, mission->replans(),
               mission->plan_ms_min(), mission->plan_ms_mean(), mission->plan_ms_max(), min_clearance, collisions);
   if (reached && collisions == 0) return 0;
-  std::fprintf(stderr, "dqp-sim fly: mission failed: %s\n", end_reason.c_str());
+  if (print) std::fprintf(stderr, "dqp-sim fly: mission failed: %s\n", end_reason.c_str());
   return 1;
 }
-
-}  // namespace
 
 void register_fly(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<FlyArgs>();
@@ -321,7 +306,10 @@ void register_fly(CLI::App& app, int& exit_code) {
   cmd->add_option("--report", args->report_json, "write the mission report (JSON)");
   cmd->add_option("--trace", args->trace_csv, "write the flight trace (CSV t,x,y,z,vx,vy,vz,yaw; 50 rows/s)");
   cmd->add_option("--svg", args->svg, "write a picture of the mission (SVG)");
-  cmd->callback([args, &exit_code]() { exit_code = run_fly(*args); });
+  cmd->callback([args, &exit_code]() {
+    nlohmann::json report;
+    exit_code = run_fly(*args, report, true);
+  });
 }
 
 }  // namespace dqp::sim

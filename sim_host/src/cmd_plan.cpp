@@ -11,16 +11,7 @@
 
 namespace dqp::sim {
 
-namespace {
-
-struct PlanArgs {
-  std::string world = "indoor";
-  std::string start, goal;
-  PlannerOptions planner;
-  std::string path_csv, report_json, svg;
-};
-
-int run_plan(const PlanArgs& a) {
+int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   const MapSource src = load_map_source(a.world);
   Vec3 start, goal;
   resolve_endpoints(src, a.start, a.goal, start, goal);
@@ -35,7 +26,7 @@ int run_plan(const PlanArgs& a) {
   const double plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (st == Status::kStartInvalid || st == Status::kGoalInvalid) throw InputError(describe(st));
 
-  nlohmann::json report = plan_report_json(out->report, plan_ms);
+  report = plan_report_json(out->report, plan_ms);
   report["world"] = a.world;
   report["planner"] = a.planner.planner;
   report["resolution"] = a.planner.resolution;
@@ -69,18 +60,16 @@ int run_plan(const PlanArgs& a) {
     svg.text(460, ly, caption, 12);
     svg.write(a.svg);
   }
-  if (ok) {
+  if (ok && print) {
     std::printf("%s: path %.2f m (raw %.2f, pruned %.2f), %.1f ms, episodes %d, W %d, min clearance %.2f m\n",
                 a.planner.planner.c_str(), out->report.path_length_m, out->report.raw_length_m,
                 out->report.pruned_length_m, plan_ms, out->report.episodes, out->report.window,
                 report["min_clearance_m"].get<double>());
-    return 0;
   }
-  std::fprintf(stderr, "dqp-sim plan: no path: %s (after %d episodes)\n", describe(st).c_str(), out->report.episodes);
+  if (ok) return 0;
+  if (print) std::fprintf(stderr, "dqp-sim plan: no path: %s\n", describe(st).c_str());
   return 1;
 }
-
-}  // namespace
 
 void register_plan(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<PlanArgs>();
@@ -92,7 +81,10 @@ void register_plan(CLI::App& app, int& exit_code) {
   cmd->add_option("--path", args->path_csv, "write the smoothed trajectory (CSV x,y,z)");
   cmd->add_option("--report", args->report_json, "write the plan report (JSON)");
   cmd->add_option("--svg", args->svg, "write a picture of the plan (SVG)");
-  cmd->callback([args, &exit_code]() { exit_code = run_plan(*args); });
+  cmd->callback([args, &exit_code]() {
+    nlohmann::json report;
+    exit_code = run_plan(*args, report, true);
+  });
 }
 
 }  // namespace dqp::sim

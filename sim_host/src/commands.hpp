@@ -1,10 +1,47 @@
 #pragma once
-// The dqp-sim subcommands; each stores its exit status in exit_code.
+// The dqp-sim subcommands; each stores its exit status in exit_code. plan and
+// fly also run as functions, so bench can call them for many seeds.
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli_common.hpp"
 
 namespace dqp::sim {
 
+struct PlanArgs {
+  std::string world = "indoor";
+  std::string start, goal;
+  PlannerOptions planner;
+  std::string path_csv, report_json, svg;
+};
+
+struct FlyArgs {
+  std::string world = "indoor";
+  std::string start, goal;
+  PlannerOptions planner;
+  double max_time = 300.0;
+  double speed = 2.0;
+  double flight_height = 3.2;
+  double margin = 0.15;
+  double wind = 0.0;
+  int beams = 360;
+  double lidar_range = 10.0;
+  double lidar_rate = 10.0;
+  double lidar_noise = 0.02;
+  double lidar_dropout = 0.01;
+  bool charge_plan_time = false;
+  bool quiet = false;
+  std::string report_json, trace_csv, svg;
+};
+
+// Run once; fill `report` (the JSON the --report option writes); return the exit status.
+// `print`: the one-line summary on stdout and the reason on stderr.
+int run_plan(const PlanArgs& a, nlohmann::json& report, bool print);
+int run_fly(const FlyArgs& a, nlohmann::json& report, bool print);
+
 void register_plan(CLI::App& app, int& exit_code);
 void register_fly(CLI::App& app, int& exit_code);
+void register_bench(CLI::App& app, int& exit_code);
 
 }  // namespace dqp::sim

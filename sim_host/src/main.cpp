@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   dqp::sim::register_plan(app, exit_code);
   dqp::sim::register_fly(app, exit_code);
+  dqp::sim::register_bench(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

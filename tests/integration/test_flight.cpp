@@ -1,0 +1,134 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "quadrotor.hpp"
+#include "support.hpp"
+
+namespace dqp::sim {
+
+using test::run;
+
+namespace {
+
+const std::string kSim = DQP_SIM_BINARY;
+constexpr double kDt = 1.0 / 400.0;
+
+}  // namespace
+
+// Stated errors: a 2 m step settles to within 5 cm in 4 s with less than 20 cm
+// overshoot, holding height within 10 cm.
+TEST(Controller, TracksAStep) {
+  Quadrotor quad;
+  quad.hover_at({0, 0, 3.2});
+  Controller ctl;
+  Setpoint sp;
+  sp.position = Vec3(2.0, 0.0, 3.2);
+  double overshoot = 0.0, height_error = 0.0;
+  for (int i = 0; i < static_cast<int>(4.0 / kDt); ++i) {
+    quad.step(kDt, ctl.command(quad.state(), quad.params(), sp), Eigen::Vector3d::Zero());
+    overshoot = std::max(overshoot, quad.state().p.x() - 2.0);
+    height_error = std::max(height_error, std::fabs(quad.state().p.z() - 3.2));
+  }
+  EXPECT_LT((quad.state().p - sp.position).norm(), 0.05);
+  EXPECT_LT(overshoot, 0.2);
+  EXPECT_LT(height_error, 0.1);
+  EXPECT_LT(quad.state().v.norm(), 0.05);
+}
+
+// A 3 m circle at 1.5 m/s with velocity feed-forward: after 3 s of settling,
+// the position error stays below 25 cm; the yaw follows the tangent.
+TEST(Controller, TracksACircle) {
+  Quadrotor quad;
+  quad.hover_at({3.0, 0.0, 3.2});
+  Controller ctl;
+  const double r = 3.0, v = 1.5, w = v / r;
+  double worst = 0.0;
+  for (int i = 0; i < static_cast<int>(15.0 / kDt); ++i) {
+    const double t = i * kDt;
+    Setpoint sp;
+    sp.position = Vec3(r * std::cos(w * t), r * std::sin(w * t), 3.2);
+    sp.velocity = Vec3(-v * std::sin(w * t), v * std::cos(w * t), 0.0);
+    sp.yaw = w * t + M_PI / 2;
+    quad.step(kDt, ctl.command(quad.state(), quad.params(), sp), Eigen::Vector3d::Zero());
+    if (t > 3.0) worst = std::max(worst, (quad.state().p - sp.position).norm());
+  }
+  EXPECT_LT(worst, 0.25);
+}
+
+TEST(Controller, HoldsPositionInWind) {
+  Quadrotor quad;
+  quad.hover_at({0, 0, 3.2});
+  Controller ctl;
+  Wind wind(2.0, 5);
+  Setpoint sp;
+  sp.position = Vec3(0, 0, 3.2);
+  double worst = 0.0;
+  for (int i = 0; i < static_cast<int>(20.0 / kDt); ++i) {
+    quad.step(kDt, ctl.command(quad.state(), quad.params(), sp), wind.force(i * kDt, kDt));
+    if (i * kDt > 2.0) worst = std::max(worst, (quad.state().p - sp.position).norm());
+  }
+  EXPECT_GT(worst, 0.01);  // the gusts do push
+  EXPECT_LT(worst, 0.5);
+}
+
+class WorldMission : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(WorldMission, ReachesTheGoalWithoutCollision) {
+  const auto dir = test::temp_dir(std::string("fly-") + GetParam());
+  const auto r = run(kSim + " fly --quiet --world " + GetParam() + " --seed 1 --report " + (dir / "r.json").string() +
+                     " --trace " + (dir / "t.csv").string() + " --svg " + (dir / "f.svg").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rep = nlohmann::json::parse(test::read_file(dir / "r.json"));
+  EXPECT_TRUE(rep["reached_goal"].get<bool>());
+  EXPECT_EQ(rep["collisions"].get<int>(), 0);
+  EXPECT_GE(rep["min_clearance_m"].get<double>(), 0.4);
+  for (const char* key : {"flown_length_m", "mission_time_s", "replans", "plan_ms", "plans"})
+    EXPECT_TRUE(rep.contains(key)) << key;
+  for (const char* key : {"mean", "min", "max"}) EXPECT_TRUE(rep["plan_ms"].contains(key)) << key;
+  ASSERT_GE(rep["plans"].size(), 2u);  // an unknown world means replans
+  for (const char* key : {"t_s", "plan_ms", "episodes", "window", "ok"}) EXPECT_TRUE(rep["plans"][0].contains(key)) << key;
+  const std::string trace = test::read_file(dir / "t.csv");
+  EXPECT_EQ(trace.rfind("t,x,y,z,vx,vy,vz,yaw\n", 0), 0u);
+  EXPECT_GE(test::count_lines(trace) - 1, static_cast<int>(20 * rep["mission_time_s"].get<double>()));
+  const std::string svg = test::read_file(dir / "f.svg");
+  EXPECT_NE(svg.find("episode reward"), std::string::npos);
+  EXPECT_NE(svg.find("obstacles the LIDAR found"), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(Paper, WorldMission, ::testing::Values("indoor", "outdoor"));
+
+TEST(Fly, WalledOffGoalEndsWithExitOneAndAReason) {
+  const auto dir = test::temp_dir("fly-walled");
+  // 20 x 12 m, the goal inside a closed box on the right.
+  std::string map = "type octile\nheight 12\nwidth 20\nmap\n";
+  for (int row = 0; row < 12; ++row) {
+    std::string line(20, '.');
+    if (row >= 3 && row <= 8) {
+      line[12] = line[18] = '@';
+      if (row == 3 || row == 8)
+        for (int c = 12; c <= 18; ++c) line[c] = '@';
+    }
+    map += line + "\n";
+  }
+  test::write_file(dir / "walled.map", map);
+  const auto r = run(kSim + " fly --quiet --world " + (dir / "walled.map").string() +
+                     " --start 2,6 --goal 15.5,6 --max-time 120 --report " + (dir / "r.json").string());
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("no path"), std::string::npos) << r.err;
+  const auto rep = nlohmann::json::parse(test::read_file(dir / "r.json"));
+  EXPECT_FALSE(rep["reached_goal"].get<bool>());
+  EXPECT_LT(rep["mission_time_s"].get<double>(), 60.0);  // gave up when it saw the box, not at the timeout
+}
+
+TEST(Fly, BadInputIsOneLineAndExitTwo) {
+  for (const char* args : {"fly --speed 0", "fly --planner nope", "fly --start 1,1,1,1", "fly --world nowhere.map",
+                           "fly --beams 0", "fly --goal 15.0,5.0"}) {
+    const auto r = run(kSim + " " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(test::count_lines(r.err), 1) << args << "\n" << r.err;
+  }
+}
+
+}  // namespace dqp::sim

@@ -1,0 +1,165 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dqp/mission.hpp"
+#include "test_helpers.hpp"
+
+namespace dqp {
+
+using test::make_map;
+
+namespace {
+
+// One beam from origin to `hit`, which returns there.
+std::unique_ptr<Scan> one_beam(const Vec3& origin, const Vec3& hit) {
+  auto s = std::make_unique<Scan>();
+  s->origin = origin;
+  s->range_max = 10.0;
+  const Vec3 d = hit - origin;
+  s->yaw = std::atan2(d.y(), d.x());
+  s->beams = 1;
+  s->ranges[0] = static_cast<float>(d.head<2>().norm());
+  return s;
+}
+
+class StepClock final : public Clock {
+ public:
+  std::int64_t now_ns() const override { return t_ += 1000000; }  // every reading 1 ms later
+
+ private:
+  mutable std::int64_t t_ = 0;
+};
+
+}  // namespace
+
+TEST(ScanIntegration, RaysClearFreeSpaceAndMarkReturns) {
+  auto map = make_map(40, 40, 1, 0.5);
+  map->fill(CellState::kUnknown);
+  map->update_layers();
+  auto s = std::make_unique<Scan>();
+  s->origin = Vec3(5.1, 5.1, 3.2);
+  s->range_max = 10.0;
+  s->angle_min = 0.0;
+  s->angle_increment = M_PI / 2;  // east, north, west, south
+  s->beams = 4;
+  s->ranges[0] = 3.0f;    // a wall 3 m east: return at x = 8.1
+  s->ranges[1] = 10.0f;   // nothing within range to the north
+  s->ranges[2] = 0.0f;    // dropout
+  s->ranges[3] = 1.0f;    // return 1 m south
+  const ScanUpdate u = integrate_scan(*map, *s);
+  EXPECT_EQ(u.new_occupied, 2);
+  auto state_at = [&](double x, double y) {
+    CellCoord c;
+    EXPECT_TRUE(map->world_to_cell({x, y, 0}, c));
+    return map->state(map->index(c));
+  };
+  EXPECT_EQ(state_at(8.1, 5.1), CellState::kOccupied);
+  EXPECT_EQ(state_at(7.6, 5.1), CellState::kFree);
+  EXPECT_EQ(state_at(5.1, 4.1), CellState::kOccupied);
+  EXPECT_EQ(state_at(5.1, 14.9), CellState::kFree);     // free to the range
+  EXPECT_EQ(state_at(5.1, 15.6), CellState::kUnknown);  // beyond it (the cell holding 15.1 m was crossed)
+  EXPECT_EQ(state_at(3.0, 5.1), CellState::kUnknown);   // the dropout saw nothing
+  EXPECT_EQ(state_at(8.6, 5.1), CellState::kUnknown);   // behind the wall
+  EXPECT_TRUE(map->layers_current());
+  EXPECT_TRUE(map->forbidden(map->index({16, 10, 0})));  // inflation around the new return
+}
+
+TEST(ScanIntegration, ARayNeverErasesAnObstacle) {
+  auto map = make_map(20, 20, 1, 0.5);
+  map->set_state({10, 4, 0}, CellState::kOccupied);
+  map->update_layers();
+  const auto s = one_beam({1.2, 2.2, 0}, {9.0, 2.2, 0});  // passes through cell (10, 4)
+  integrate_scan(*map, *s);
+  EXPECT_EQ(map->state(map->index({10, 4, 0})), CellState::kOccupied);
+}
+
+TEST(Mission, ReplansExactlyWhenANewObstacleBlocksTheRemainingPath) {
+  auto map = make_map(40, 20, 1, 0.5);  // 20 m x 10 m, all free
+  map->update_layers();
+  auto planners = std::make_unique<PlannerSet>();
+  PlannerSpec spec;
+  ASSERT_TRUE(parse_planner("astar", spec));
+  auto work = std::make_unique<PlanOutput>();
+  auto mission = std::make_unique<Mission>();
+  StepClock clock;
+  const Vec3 start{1.0, 5.0, 0}, goal{19.0, 5.0, 0};
+  ASSERT_EQ(mission->begin(*map, planners->select(spec), planners->refiner, *work, {}, start, goal, {}, &clock), Status::kOk);
+  EXPECT_EQ(mission->plans(), 1);
+  EXPECT_GT(mission->plan_ms_max(), 0.0);
+  Vec3 here = start;
+  mission->update(0.1, here);
+  // An obstacle well off the path: no replan.
+  mission->on_scan(*one_beam(here, {10.0, 8.5, 0}));
+  mission->update(0.2, here);
+  EXPECT_EQ(mission->plans(), 1);
+  // Fly to x = 8, then an obstacle behind the vehicle, on the part already flown: no replan.
+  here = Vec3(8.0, 5.0, 0);
+  mission->update(0.3, here);
+  mission->on_scan(*one_beam(here, {3.0, 5.0, 0}));
+  mission->update(0.4, here);
+  EXPECT_EQ(mission->plans(), 1);
+  // An obstacle on the path ahead: exactly one replan, and the new trajectory avoids it.
+  mission->on_scan(*one_beam(here, {13.0, 5.0, 0}));
+  mission->update(0.5, here);
+  EXPECT_EQ(mission->plans(), 2);
+  EXPECT_EQ(mission->replans(), 1);
+  for (std::size_t k = 1; k < mission->trajectory().size(); ++k)
+    ASSERT_TRUE(map->segment_clear(mission->trajectory()[k - 1].position, mission->trajectory()[k].position, 0.4));
+  mission->update(0.6, here);
+  EXPECT_EQ(mission->plans(), 2);  // and not again while nothing new is seen
+  EXPECT_EQ(mission->state(), MissionState::kFlying);
+}
+
+TEST(Mission, SetpointsStayOnTheTrajectoryAndSlowForUnseenSpace) {
+  auto map = make_map(40, 20, 1, 0.5);
+  for (int x = 24; x < 40; ++x)
+    for (int y = 0; y < 20; ++y) map->set_state({x, y, 0}, CellState::kUnknown);  // x >= 12 m unseen
+  map->update_layers();
+  auto planners = std::make_unique<PlannerSet>();
+  PlannerSpec spec;
+  ASSERT_TRUE(parse_planner("astar", spec));
+  auto work = std::make_unique<PlanOutput>();
+  auto mission = std::make_unique<Mission>();
+  MissionParams mp;
+  mp.cruise_speed = 3.0;
+  ASSERT_EQ(mission->begin(*map, planners->select(spec), planners->refiner, *work, {}, {1, 5, 0}, {19, 5, 0}, mp, nullptr),
+            Status::kOk);
+  const Setpoint far = mission->update(0.0, {2.0, 5.0, 0});
+  EXPECT_NEAR(far.velocity.norm(), 3.0, 1e-6);       // 10 m of seen space ahead: cruise
+  EXPECT_NEAR(far.position.z(), mp.flight_height, 1e-12);
+  Setpoint near;
+  for (double x = 2.0; x <= 11.0 + 1e-9; x += 0.5) near = mission->update(x / 10.0, {x, 5.0, 0});  // fly there
+  // About a metre before the unknown: no faster than stopping there allows.
+  EXPECT_LT(near.velocity.norm(), std::sqrt(2.0 * mp.max_decel * 1.2));
+  EXPECT_GT(near.velocity.norm(), mp.min_speed);
+  EXPECT_NEAR((near.position - Vec3(11.1, 5.0, mp.flight_height)).norm(), 0.0, 0.15);
+  for (double x = 11.5; x <= 18.5 + 1e-9; x += 0.5) mission->update(1.0 + x / 10.0, {x, 5.0, 0});
+  EXPECT_EQ(mission->state(), MissionState::kFlying);
+  mission->update(3.0, {18.9, 5.0, 0});
+  EXPECT_EQ(mission->state(), MissionState::kReached);
+}
+
+TEST(Mission, AWalledOffGoalFailsWithAReason) {
+  auto map = make_map(30, 30, 1, 0.5);
+  for (int i = 18; i <= 26; ++i) {
+    map->set_state({i, 18, 0}, CellState::kOccupied);
+    map->set_state({i, 26, 0}, CellState::kOccupied);
+    map->set_state({18, i, 0}, CellState::kOccupied);
+    map->set_state({26, i, 0}, CellState::kOccupied);
+  }
+  map->update_layers();
+  auto planners = std::make_unique<PlannerSet>();
+  planners->q.params() = QParams::recommended();
+  auto work = std::make_unique<PlanOutput>();
+  auto mission = std::make_unique<Mission>();
+  PlannerSpec spec;
+  ASSERT_TRUE(parse_planner("dynamic-q", spec));
+  EXPECT_EQ(mission->begin(*map, planners->select(spec), planners->refiner, *work, {}, {2, 2, 0}, {11, 11, 0}, {}, nullptr),
+            Status::kNoPath);
+  EXPECT_EQ(mission->state(), MissionState::kFailed);
+  EXPECT_NE(std::string(mission->failure_reason()).find("no path"), std::string::npos);
+  EXPECT_EQ(mission->plans(), MissionParams{}.max_plan_attempts);
+}
+
+}  // namespace dqp
