@@ -116,21 +116,8 @@ void GridMap::update_layers() {
       for (int x = lo.x; x <= hi.x; ++x) {
         const CellCoord c{x, y, z};
         const int i = index(c);
-        double best = cap * cap;
-        if (state(i) == CellState::kOccupied) {
-          best = 0.0;
-        } else {
-          const Vec3 centre = cell_center(c);
-          for (int wz = std::max(0, z - kz); wz <= std::min(geo_.nz - 1, z + kz); ++wz) {
-            for (int wy = std::max(0, y - k); wy <= std::min(geo_.ny - 1, y + k); ++wy) {
-              for (int wx = std::max(0, x - k); wx <= std::min(geo_.nx - 1, x + k); ++wx) {
-                const CellCoord w{wx, wy, wz};
-                if (state(index(w)) != CellState::kOccupied) continue;
-                best = std::min(best, box_sqdist(w, centre));
-              }
-            }
-          }
-        }
+        const double best =
+            state(i) == CellState::kOccupied ? 0.0 : nearest_occupied_sqdist(cell_center(c), c, k, cap * cap);
         const double d = std::min(std::sqrt(best), cap);
         clearance_[i] = static_cast<float>(d);
         std::uint8_t f = 0;
@@ -143,25 +130,27 @@ void GridMap::update_layers() {
   stale_ = Box{};
 }
 
-double GridMap::point_clearance(const Vec3& p, double cap) const {
-  const double r = geo_.resolution;
-  const Vec3 local = (p - geo_.origin) / r;
-  const int k = static_cast<int>(std::ceil(cap / r)) + 1;
-  const int cx = static_cast<int>(std::floor(local.x()));
-  const int cy = static_cast<int>(std::floor(local.y()));
-  const int cz = is_3d() ? static_cast<int>(std::floor(local.z())) : 0;
+double GridMap::nearest_occupied_sqdist(const Vec3& p, const CellCoord& around, int k, double cap2) const {
   const int kz = is_3d() ? k : 0;
-  double best = cap * cap;
-  for (int z = std::max(0, cz - kz); z <= std::min(geo_.nz - 1, cz + kz); ++z) {
-    for (int y = std::max(0, cy - k); y <= std::min(geo_.ny - 1, cy + k); ++y) {
-      for (int x = std::max(0, cx - k); x <= std::min(geo_.nx - 1, cx + k); ++x) {
+  double best = cap2;
+  for (int z = std::max(0, around.z - kz); z <= std::min(geo_.nz - 1, around.z + kz); ++z) {
+    for (int y = std::max(0, around.y - k); y <= std::min(geo_.ny - 1, around.y + k); ++y) {
+      for (int x = std::max(0, around.x - k); x <= std::min(geo_.nx - 1, around.x + k); ++x) {
         const CellCoord c{x, y, z};
         if (state(index(c)) != CellState::kOccupied) continue;
         best = std::min(best, box_sqdist(c, p));
       }
     }
   }
-  return std::sqrt(best);
+  return best;
+}
+
+double GridMap::point_clearance(const Vec3& p, double cap) const {
+  const Vec3 local = (p - geo_.origin) / geo_.resolution;
+  const CellCoord around{static_cast<int>(std::floor(local.x())), static_cast<int>(std::floor(local.y())),
+                         is_3d() ? static_cast<int>(std::floor(local.z())) : 0};
+  const int k = static_cast<int>(std::ceil(cap / geo_.resolution)) + 1;
+  return std::sqrt(nearest_occupied_sqdist(p, around, k, cap * cap));
 }
 
 bool GridMap::segment_clear(const Vec3& a, const Vec3& b, double radius) const {

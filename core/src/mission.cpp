@@ -7,7 +7,13 @@ namespace dqp {
 
 namespace {
 
-constexpr std::size_t kSearchWindow = 60;  // samples ahead searched for the vehicle's place on the trajectory
+// How far along the trajectory (arc length) the vehicle's place may advance in
+// one update. Small on purpose: a trajectory that doubles back around a wall
+// end passes close to itself, and a wide search would jump to the far leg and
+// steer the vehicle straight through the wall (seen in development).
+constexpr double kSearchArc = 1.0;
+// Samples ahead tried as the start of a replan when the vehicle itself is too close.
+constexpr std::size_t kSafeStartSamples = 60;
 
 void copy_trajectory(const Trajectory& from, Trajectory& to) {
   to.clear();
@@ -65,7 +71,7 @@ bool Mission::plan_from(double t, const Vec3& position) {
     Status st = plan_path(*planner_, *refiner_, *map_, from, goal_, seed, refine_, *work_);
     // Just seen an obstacle closer than the robot radius: start from the first
     // safe point of the trajectory ahead instead.
-    for (std::size_t k = progress_; st == Status::kStartInvalid && k < active_.size() && k < progress_ + kSearchWindow; ++k) {
+    for (std::size_t k = progress_; st == Status::kStartInvalid && k < active_.size() && k < progress_ + kSafeStartSamples; ++k) {
       from = active_[k].position;
       st = plan_path(*planner_, *refiner_, *map_, from, goal_, seed, refine_, *work_);
     }
@@ -110,7 +116,7 @@ std::size_t Mission::nearest_ahead(const Trajectory& t, std::size_t from, const 
   const Vec3 q = flat(p);
   std::size_t best = from;
   double best_d = (t[from].position - q).squaredNorm();
-  for (std::size_t k = from + 1; k < t.size() && k < from + kSearchWindow; ++k) {
+  for (std::size_t k = from + 1; k < t.size() && t[k].s <= t[from].s + kSearchArc; ++k) {
     const double d = (t[k].position - q).squaredNorm();
     if (d < best_d) {
       best_d = d;

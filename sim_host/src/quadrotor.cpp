@@ -81,9 +81,15 @@ Vector4d Controller::command(const QuadState& s, const QuadParams& p, const Setp
   const Vector3d f = p.mass * (a + Vector3d(0, 0, p.gravity)) + p.drag * s.v;
   const Matrix3d r = s.q.toRotationMatrix();
   const double thrust = f.dot(r.col(2));
-  // Desired attitude: body z along f, body x towards the desired yaw.
+  // Desired attitude: body z along f, body x towards the desired yaw, but at
+  // most max_yaw_step from the current yaw: near a 180-degree attitude error the
+  // SO(3) error below vanishes, and with it the tilt correction (a replan that
+  // reverses direction would otherwise leave the vehicle coasting on).
   const Vector3d b3 = f.normalized();
-  const Vector3d heading(std::cos(sp.yaw), std::sin(sp.yaw), 0.0);
+  const double yaw_now = std::atan2(r(1, 0), r(0, 0));
+  const double yaw_error = std::remainder(sp.yaw - yaw_now, 2.0 * M_PI);
+  const double yaw_ref = yaw_now + std::clamp(yaw_error, -gains_.max_yaw_step, gains_.max_yaw_step);
+  const Vector3d heading(std::cos(yaw_ref), std::sin(yaw_ref), 0.0);
   Vector3d b2 = b3.cross(heading);
   if (b2.norm() < 1e-6) b2 = b3.cross(Vector3d::UnitX());
   b2.normalize();

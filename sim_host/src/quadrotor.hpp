@@ -57,6 +57,7 @@ struct ControllerGains {
   double max_accel = 6.0;                          // m/s^2, horizontal command limit
   Eigen::Vector3d k_attitude{4.0, 4.0, 1.0};       // N m / rad
   Eigen::Vector3d k_rate{0.4, 0.4, 0.15};          // N m s / rad
+  double max_yaw_step = M_PI / 3;                  // rad: yaw asked for beyond the current one
 };
 
 // Position/velocity loop -> thrust vector -> attitude and rate loop (geometric

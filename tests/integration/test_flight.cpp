@@ -37,6 +37,27 @@ TEST(Controller, TracksAStep) {
   EXPECT_LT(quad.state().v.norm(), 0.05);
 }
 
+// A replan that reverses direction also reverses the yaw setpoint: the vehicle
+// must still brake and turn back (the SO(3) attitude error vanishes near 180
+// degrees; the controller must not coast on).
+TEST(Controller, BrakesAndTurnsBackWhenTheYawSetpointReverses) {
+  Quadrotor quad;
+  quad.hover_at({0, 0, 3.2});
+  quad.state().v = Eigen::Vector3d(2.1, 0.0, 0.0);  // flying east
+  Controller ctl;
+  Setpoint sp;
+  sp.position = Vec3(-0.5, 0.0, 3.2);  // go back there, facing west
+  sp.yaw = M_PI;
+  double furthest = 0.0;
+  for (int i = 0; i < static_cast<int>(3.0 / kDt); ++i) {
+    quad.step(kDt, ctl.command(quad.state(), quad.params(), sp), Eigen::Vector3d::Zero());
+    furthest = std::max(furthest, quad.state().p.x());
+  }
+  EXPECT_LT(furthest, 0.8);                           // braked within 0.8 m
+  EXPECT_NEAR(quad.state().p.x(), -0.5, 0.3);          // came back to the new start
+  EXPECT_GT(std::fabs(quad.state().yaw()), 2.0);       // turning to face west (yaw torque is limited)
+}
+
 // A 3 m circle at 1.5 m/s with velocity feed-forward: after 3 s of settling,
 // the position error stays below 25 cm; the yaw follows the tangent.
 TEST(Controller, TracksACircle) {

@@ -154,13 +154,7 @@ TEST(Baselines, EveryPlannerIsDeterministicForASeed) {
 
 TEST(Baselines, RrtAndPsoReportFailureWhenTheGoalIsWalledOff) {
   auto map = make_map(24, 24, 1, 0.5);
-  for (int i = 14; i <= 20; ++i) {
-    occupy(*map, i, 14);
-    occupy(*map, i, 20);
-    occupy(*map, 14, i);
-    occupy(*map, 20, i);
-  }
-  map->update_layers();
+  test::wall_box(*map, 14, 20);
   Fixture f;
   EXPECT_EQ(f.plan("rrt", *map, {1.25, 1.25, 0}, {8.75, 8.75, 0}, 1), Status::kNoPath);
   EXPECT_EQ(f.out->report.iterations, 5000);

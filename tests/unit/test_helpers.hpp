@@ -29,6 +29,18 @@ inline std::unique_ptr<GridMap> make_map(int nx, int ny, int nz = 1, double res 
 
 inline void occupy(GridMap& map, int x, int y, int z = 0) { map.set_state({x, y, z}, CellState::kOccupied); }
 
+// The outline of the square [lo, hi] x [lo, hi] (cells), closed on every side,
+// with its layers updated: whatever is inside is walled off.
+inline void wall_box(GridMap& map, int lo, int hi) {
+  for (int i = lo; i <= hi; ++i) {
+    occupy(map, i, lo);
+    occupy(map, i, hi);
+    occupy(map, lo, i);
+    occupy(map, hi, i);
+  }
+  map.update_layers();
+}
+
 // Random rectangles on a free map; the cells around `keep_a` and `keep_b` stay free.
 inline void scatter_boxes(GridMap& map, Rng& rng, int boxes, const CellCoord& keep_a, const CellCoord& keep_b) {
   const GridGeometry& g = map.geometry();

@@ -94,8 +94,7 @@ TEST(Mission, ReplansExactlyWhenANewObstacleBlocksTheRemainingPath) {
   mission->update(0.2, here);
   EXPECT_EQ(mission->plans(), 1);
   // Fly to x = 8, then an obstacle behind the vehicle, on the part already flown: no replan.
-  here = Vec3(8.0, 5.0, 0);
-  mission->update(0.3, here);
+  for (double x = 1.5; x <= 8.0 + 1e-9; x += 0.5) mission->update(0.2 + x / 100.0, here = Vec3(x, 5.0, 0));
   mission->on_scan(*one_beam(here, {3.0, 5.0, 0}));
   mission->update(0.4, here);
   EXPECT_EQ(mission->plans(), 1);
@@ -142,13 +141,7 @@ TEST(Mission, SetpointsStayOnTheTrajectoryAndSlowForUnseenSpace) {
 
 TEST(Mission, AWalledOffGoalFailsWithAReason) {
   auto map = make_map(30, 30, 1, 0.5);
-  for (int i = 18; i <= 26; ++i) {
-    map->set_state({i, 18, 0}, CellState::kOccupied);
-    map->set_state({i, 26, 0}, CellState::kOccupied);
-    map->set_state({18, i, 0}, CellState::kOccupied);
-    map->set_state({26, i, 0}, CellState::kOccupied);
-  }
-  map->update_layers();
+  test::wall_box(*map, 18, 26);
   auto planners = std::make_unique<PlannerSet>();
   planners->q.params() = QParams::recommended();
   auto work = std::make_unique<PlanOutput>();

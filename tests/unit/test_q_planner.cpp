@@ -135,13 +135,7 @@ TEST(QPlanner, FixedRunsExactlyNEpisodes) {
 
 TEST(QPlanner, WalledOffGoalIsReportedAsNoPath) {
   auto map = make_map(12, 12);
-  for (int i = 6; i <= 10; ++i) {
-    occupy(*map, i, 6);
-    occupy(*map, i, 10);
-    occupy(*map, 6, i);
-    occupy(*map, 10, i);
-  }
-  map->update_layers();
+  test::wall_box(*map, 6, 10);
   Fixture f;
   f.planners->q.params().max_episodes = 50;
   f.planners->q.params().max_steps_per_episode = 2000;

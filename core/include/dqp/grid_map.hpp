@@ -109,6 +109,9 @@ class GridMap {
   double clearance_cap() const;
   int window_cells() const;
   double box_sqdist(const CellCoord& cell, const Vec3& p) const;
+  // Smallest squared distance from p to an occupied cell within k cells of
+  // `around` (k in z too for 3D maps), or `cap2` when none is closer.
+  double nearest_occupied_sqdist(const Vec3& p, const CellCoord& around, int k, double cap2) const;
 
   GridGeometry geo_{};
   SafetyParams safety_{};
