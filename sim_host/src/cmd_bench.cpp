@@ -75,8 +75,18 @@ int run_bench(BenchArgs a) {
   }
   if (tty) std::fprintf(stderr, "\r%*s\r", 30, "");
   const double worst = max_of(lengths);
-  std::printf("%s %s %s res=%.2f: success %d/%d", a.mode.c_str(), world.c_str(), po.planner.c_str(), po.resolution,
-              successes, a.seeds);
+  // Which Q-learning mode ran, when it is not the default (recommended) one.
+  std::string q_mode;
+  if (po.paper) q_mode += " paper";
+  if (!po.q_init.empty()) q_mode += " q-init=" + po.q_init;
+  if (!po.warm_start.empty()) q_mode += " warm-start=" + po.warm_start;
+  if (!po.replay.empty()) q_mode += " replay=" + po.replay;
+  if (po.moves != 0) q_mode += " moves=" + std::to_string(po.moves);
+  if (fly && a.fly.charge_plan_time) q_mode += " charge-plan-time";
+  if (fly && a.fly.lidar_range != 10.0) q_mode += " lidar-range=" + std::to_string(static_cast<int>(a.fly.lidar_range));
+  if (fly && a.fly.speed != 2.0) q_mode += " speed=" + std::to_string(static_cast<int>(a.fly.speed));
+  std::printf("%s %s %s%s res=%.2f: success %d/%d", a.mode.c_str(), world.c_str(), po.planner.c_str(), q_mode.c_str(),
+              po.resolution, successes, a.seeds);
   if (!lengths.empty()) {
     std::printf(", length mean %.2f best %.2f worst %.2f m", mean(lengths), min_of(lengths), worst);
     if (a.reference > 0) std::printf(" (worst %+.1f%% of %.2f)", (worst / a.reference - 1.0) * 100.0, a.reference);

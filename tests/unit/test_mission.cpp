@@ -31,6 +31,19 @@ class StepClock final : public Clock {
   mutable std::int64_t t_ = 0;
 };
 
+// A planner set, work space and mission for one test.
+struct MissionRig {
+  std::unique_ptr<PlannerSet> planners = std::make_unique<PlannerSet>();
+  std::unique_ptr<PlanOutput> work = std::make_unique<PlanOutput>();
+  std::unique_ptr<Mission> mission = std::make_unique<Mission>();
+  Status begin(GridMap& map, const char* planner, const Vec3& start, const Vec3& goal, const MissionParams& mp = {},
+               const Clock* clock = nullptr) {
+    PlannerSpec spec;
+    if (!parse_planner(planner, spec)) return Status::kInvalidArgument;
+    return mission->begin(map, planners->select(spec), planners->refiner, *work, {}, start, goal, mp, clock);
+  }
+};
+
 }  // namespace
 
 TEST(ScanIntegration, RaysClearFreeSpaceAndMarkReturns) {
@@ -77,14 +90,11 @@ TEST(ScanIntegration, ARayNeverErasesAnObstacle) {
 TEST(Mission, ReplansExactlyWhenANewObstacleBlocksTheRemainingPath) {
   auto map = make_map(40, 20, 1, 0.5);  // 20 m x 10 m, all free
   map->update_layers();
-  auto planners = std::make_unique<PlannerSet>();
-  PlannerSpec spec;
-  ASSERT_TRUE(parse_planner("astar", spec));
-  auto work = std::make_unique<PlanOutput>();
-  auto mission = std::make_unique<Mission>();
+  MissionRig rig;
+  auto& mission = rig.mission;
   StepClock clock;
   const Vec3 start{1.0, 5.0, 0}, goal{19.0, 5.0, 0};
-  ASSERT_EQ(mission->begin(*map, planners->select(spec), planners->refiner, *work, {}, start, goal, {}, &clock), Status::kOk);
+  ASSERT_EQ(rig.begin(*map, "astar", start, goal, {}, &clock), Status::kOk);
   EXPECT_EQ(mission->plans(), 1);
   EXPECT_GT(mission->plan_ms_max(), 0.0);
   Vec3 here = start;
@@ -115,15 +125,11 @@ TEST(Mission, SetpointsStayOnTheTrajectoryAndSlowForUnseenSpace) {
   for (int x = 24; x < 40; ++x)
     for (int y = 0; y < 20; ++y) map->set_state({x, y, 0}, CellState::kUnknown);  // x >= 12 m unseen
   map->update_layers();
-  auto planners = std::make_unique<PlannerSet>();
-  PlannerSpec spec;
-  ASSERT_TRUE(parse_planner("astar", spec));
-  auto work = std::make_unique<PlanOutput>();
-  auto mission = std::make_unique<Mission>();
+  MissionRig rig;
+  auto& mission = rig.mission;
   MissionParams mp;
   mp.cruise_speed = 3.0;
-  ASSERT_EQ(mission->begin(*map, planners->select(spec), planners->refiner, *work, {}, {1, 5, 0}, {19, 5, 0}, mp, nullptr),
-            Status::kOk);
+  ASSERT_EQ(rig.begin(*map, "astar", {1, 5, 0}, {19, 5, 0}, mp), Status::kOk);
   const Setpoint far = mission->update(0.0, {2.0, 5.0, 0});
   EXPECT_NEAR(far.velocity.norm(), 3.0, 1e-6);       // 10 m of seen space ahead: cruise
   EXPECT_NEAR(far.position.z(), mp.flight_height, 1e-12);
@@ -142,14 +148,10 @@ TEST(Mission, SetpointsStayOnTheTrajectoryAndSlowForUnseenSpace) {
 TEST(Mission, AWalledOffGoalFailsWithAReason) {
   auto map = make_map(30, 30, 1, 0.5);
   test::wall_box(*map, 18, 26);
-  auto planners = std::make_unique<PlannerSet>();
-  planners->q.params() = QParams::recommended();
-  auto work = std::make_unique<PlanOutput>();
-  auto mission = std::make_unique<Mission>();
-  PlannerSpec spec;
-  ASSERT_TRUE(parse_planner("dynamic-q", spec));
-  EXPECT_EQ(mission->begin(*map, planners->select(spec), planners->refiner, *work, {}, {2, 2, 0}, {11, 11, 0}, {}, nullptr),
-            Status::kNoPath);
+  MissionRig rig;
+  auto& mission = rig.mission;
+  rig.planners->q.params() = QParams::recommended();
+  EXPECT_EQ(rig.begin(*map, "dynamic-q", {2, 2, 0}, {11, 11, 0}), Status::kNoPath);
   EXPECT_EQ(mission->state(), MissionState::kFailed);
   EXPECT_NE(std::string(mission->failure_reason()).find("no path"), std::string::npos);
   EXPECT_EQ(mission->plans(), MissionParams{}.max_plan_attempts);
