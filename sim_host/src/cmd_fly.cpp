@@ -70,6 +70,10 @@ void draw_rewards(Svg& svg, double left, double top, double w, double h, const s
     for (float r : p.rewards) hi = std::max(hi, static_cast<double>(r));
   }
   lo = -0.25 * hi;  // collisions (-1 each) go off the bottom: the stable tail is what matters
+  if (max_ep < 2) {
+    svg.text(left + 20, top + h / 2, "no Q-learning plans in this mission (the planner has no episodes)", 13);
+    return;
+  }
   auto px = [&](double e) { return left + e / static_cast<double>(max_ep) * w; };
   auto py = [&](double r) { return top + h - (std::clamp(r, lo, hi) - lo) / (hi - lo) * h; };
   for (std::size_t i = 0; i < plans.size(); ++i) {
