@@ -102,6 +102,5 @@ void resolve_endpoints(const MapSource& src, const std::string& start_opt, const
   check(goal, "goal");
 }
 
-std::string describe(Status s) { return to_string(s); }
 
 }  // namespace dqp::sim

@@ -50,7 +50,5 @@ void configure_planners(const PlannerOptions& o, PlannerSetup& setup);
 void resolve_endpoints(const MapSource& src, const std::string& start_opt, const std::string& goal_opt, Vec3& start,
                        Vec3& goal);
 
-// Human-readable reason for a core status.
-std::string describe(Status s);
 
 }  // namespace dqp::sim

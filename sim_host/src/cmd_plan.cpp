@@ -24,7 +24,7 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   const auto t0 = std::chrono::steady_clock::now();
   const Status st = plan_path(setup.planner(), setup.set->refiner, *grid, start, goal, a.planner.seed, setup.refine, *out);
   const double plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (st == Status::kStartInvalid || st == Status::kGoalInvalid) throw InputError(describe(st));
+  if (st == Status::kStartInvalid || st == Status::kGoalInvalid) throw InputError(to_string(st));
 
   report = plan_report_json(out->report, plan_ms);
   report["world"] = a.world;
@@ -67,7 +67,7 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
                 report["min_clearance_m"].get<double>());
   }
   if (ok) return 0;
-  if (print) std::fprintf(stderr, "dqp-sim plan: no path: %s\n", describe(st).c_str());
+  if (print) std::fprintf(stderr, "dqp-sim plan: no path: %s\n", to_string(st));
   return 1;
 }
 
