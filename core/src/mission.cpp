@@ -49,10 +49,7 @@ Status Mission::begin(GridMap& map, Planner& planner, PathRefiner& refiner, Plan
   plan_ms_min_ = plan_ms_max_ = plan_ms_sum_ = 0.0;
   map.update_layers();
   if (!plan_from(0.0, start)) return last_event_.status;
-  if (has_pending_) {  // the first plan is waited for on the ground
-    adopt(pending_, start);
-    has_pending_ = false;
-  }
+  adopt_pending(pending_ready_t_, start);  // the first plan is waited for on the ground
   return Status::kOk;
 }
 
@@ -101,6 +98,13 @@ bool Mission::plan_from(double t, const Vec3& position) {
   failure_ = "no path to the goal in the known map (unknown space counted as free)";
   state_ = MissionState::kFailed;
   return false;
+}
+
+bool Mission::adopt_pending(double t, const Vec3& position) {
+  if (!has_pending_ || t < pending_ready_t_) return false;
+  adopt(pending_, position);
+  has_pending_ = false;
+  return true;
 }
 
 void Mission::adopt(const Trajectory& t, const Vec3& position) {
@@ -161,22 +165,15 @@ Setpoint Mission::update(double t, const Vec3& position) {
   Setpoint sp;
   sp.position = position;
   if (state_ != MissionState::kFlying) return sp;
-  if (has_pending_ && t >= pending_ready_t_) {
-    adopt(pending_, position);
-    has_pending_ = false;
-  }
+  adopt_pending(t, position);
   if (map_changed_ && !has_pending_) {
     map_changed_ = false;
     if (!remaining_clear() && !plan_from(t, position)) return sp;
-    if (has_pending_ && t >= pending_ready_t_) {
-      adopt(pending_, position);
-      has_pending_ = false;
-      map_changed_ = false;
-    }
+    if (adopt_pending(t, position)) map_changed_ = false;  // planned on the map as it is now
   }
   progress_ = nearest_ahead(active_, progress_, position);
   progress_s_ = active_[progress_].s;
-  Vec3 to_goal = goal_ - flat(position);
+  const Vec3 to_goal = goal_ - flat(position);
   if (to_goal.norm() < params_.goal_tolerance) {
     state_ = MissionState::kReached;
     sp.position = flat(position);

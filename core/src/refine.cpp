@@ -281,8 +281,8 @@ Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const Refine
     if (!changed) break;  // straight pieces collide: the raw path was not collision-free
   }
   if (!clean) return Status::kNoPath;
-  for (std::size_t i = 0; i + 1 < knots_.size(); ++i) report.spline_fallback_segments += straight_[i] ? 1 : 0;
-  if (!params.smooth) report.spline_fallback_segments = 0;
+  if (params.smooth)  // without smoothing every piece is straight by request, not as a fallback
+    for (std::size_t i = 0; i + 1 < knots_.size(); ++i) report.spline_fallback_segments += straight_[i] ? 1 : 0;
   report.path_length_m = trajectory.back().s;
   report.unknown_length_m = 0.0;
   for (std::size_t k = 1; k < trajectory.size(); ++k) {

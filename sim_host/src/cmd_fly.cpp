@@ -111,11 +111,8 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   // Collisions are judged against the truth with the robot radius alone.
   SafetyParams planning_safety = setup.safety;
   planning_safety.robot_radius += a.margin;
-  auto truth_grid = std::make_unique<GridMap>();  // only for its geometry and the capacity check
-  src.truth.to_grid(a.planner.resolution, planning_safety, *truth_grid);
   auto map = std::make_unique<GridMap>();
-  map->configure(truth_grid->geometry(), planning_safety);  // all unknown: the UAV knows nothing
-  truth_grid.reset();
+  src.truth.configure_grid(a.planner.resolution, planning_safety, *map);  // all unknown: the UAV knows nothing
   // The UAV cannot know yet, but the simulator does: endpoints in or next to
   // an obstacle are bad input.
   if (src.truth.clearance(start.x(), start.y(), 5.0) < planning_safety.robot_radius)

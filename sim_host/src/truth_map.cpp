@@ -74,10 +74,10 @@ double TruthMap::raycast(double x, double y, double angle, double max_range) con
   return max_range;
 }
 
-void TruthMap::to_grid(double resolution, const SafetyParams& safety, GridMap& grid) const {
+void TruthMap::configure_grid(double resolution, const SafetyParams& safety, GridMap& grid) const {
   if (!(resolution > 0.0)) throw InputError("--resolution must be positive");
   GridGeometry g;
-  // A cell is `ratio` pixels wide; tolerate rounding when it is an integer.
+  // Cells covering the whole map; the -1e-9 keeps an exact multiple from gaining a cell.
   g.nx = static_cast<int>(std::ceil(size_x() / resolution - 1e-9));
   g.ny = static_cast<int>(std::ceil(size_y() / resolution - 1e-9));
   g.nz = 1;
@@ -91,6 +91,11 @@ void TruthMap::to_grid(double resolution, const SafetyParams& safety, GridMap& g
     throw InputError(msg.str());
   }
   if (st != Status::kOk) throw InputError(std::string("cannot build the planning grid: ") + to_string(st));
+}
+
+void TruthMap::to_grid(double resolution, const SafetyParams& safety, GridMap& grid) const {
+  configure_grid(resolution, safety, grid);
+  const GridGeometry& g = grid.geometry();
   // Every pixel votes into the cell holding its area (pixels straddling a
   // cell edge vote into both): occupied wins, then unknown, then free.
   std::vector<std::uint8_t> any_occupied(static_cast<std::size_t>(g.nx) * g.ny, 0);

@@ -38,6 +38,9 @@ class TruthMap {
   // Distance along a ray to the first occupied pixel or the map edge, at most max_range.
   double raycast(double x, double y, double angle, double max_range) const;
 
+  // An all-unknown planning grid covering this map at `resolution` (what a UAV
+  // starts with). Throws InputError when it would exceed the core's capacity.
+  void configure_grid(double resolution, const SafetyParams& safety, GridMap& grid) const;
   // The planning grid at `resolution`: a cell is occupied when any truth pixel
   // in it is, free when all are free, else unknown. Throws InputError when the
   // grid would exceed the core's capacity.

@@ -76,6 +76,8 @@ class Mission {
   bool plan_from(double t, const Vec3& position);
   bool remaining_clear() const;
   void adopt(const Trajectory& t, const Vec3& position);
+  // Makes the planned trajectory active once its (charged) planning time is over.
+  bool adopt_pending(double t, const Vec3& position);
   std::size_t nearest_ahead(const Trajectory& t, std::size_t from, const Vec3& p) const;
   double speed_at(std::size_t index) const;
   Vec3 flat(const Vec3& p) const;
