@@ -12,8 +12,17 @@ namespace {
 // end passes close to itself, and a wide search would jump to the far leg and
 // steer the vehicle straight through the wall (seen in development).
 constexpr double kSearchArc = 1.0;
-// Samples ahead tried as the start of a replan when the vehicle itself is too close.
+// Samples further along tried as the start of a replan when the first choice
+// lies too close to an obstacle just seen.
 constexpr std::size_t kSafeStartSamples = 60;
+// Arc length over which the speed governor spreads the heading change where a
+// new trajectory joins the vehicle's motion: a reversal is flown at walking
+// pace, a small kink barely slows it.
+constexpr double kJoinTurnArc = 0.5;
+
+double wrapped_turn(double from, double to) {
+  return std::fabs(std::remainder(to - from, 2.0 * M_PI));
+}
 
 void copy_trajectory(const Trajectory& from, Trajectory& to) {
   to.clear();
@@ -48,7 +57,7 @@ Status Mission::begin(GridMap& map, Planner& planner, PathRefiner& refiner, Plan
   new_obstacles_ = 0;
   plan_ms_min_ = plan_ms_max_ = plan_ms_sum_ = 0.0;
   map.update_layers();
-  if (!plan_from(0.0, start)) return last_event_.status;
+  if (!replan(0.0, start, Vec3::Zero(), 0)) return last_event_.status;
   adopt_pending(pending_ready_t_, start);  // the first plan is waited for on the ground
   return Status::kOk;
 }
@@ -60,28 +69,45 @@ ScanUpdate Mission::on_scan(const Scan& scan) {
   return u;
 }
 
-bool Mission::plan_from(double t, const Vec3& position) {
+bool Mission::replan(double t, const Vec3& position, const Vec3& velocity, std::size_t blocked) {
+  // Where to start: where braking on the current trajectory ends (the vehicle
+  // flies there first, so its momentum never carries it off a checked
+  // trajectory), or a little further if that point is too close to a new
+  // obstacle. When it cannot stop before the blockage: from the vehicle itself,
+  // then from samples ahead if the vehicle is already too close.
+  const double speed = map_->is_3d() ? velocity.norm() : velocity.head<2>().norm();
+  const std::size_t stop = stopping_sample(speed, blocked);
   for (int attempt = 0; attempt < params_.max_plan_attempts; ++attempt) {
     const std::uint64_t seed = params_.seed + 7919ULL * static_cast<std::uint64_t>(plans_) + attempt;
     const std::int64_t t0 = clock_ ? clock_->now_ns() : 0;
-    Vec3 from = flat(position);
-    Status st = plan_path(*planner_, *refiner_, *map_, from, goal_, seed, refine_, *work_);
-    // Just seen an obstacle closer than the robot radius: start from the first
-    // safe point of the trajectory ahead instead.
-    for (std::size_t k = progress_; st == Status::kStartInvalid && k < active_.size() && k < progress_ + kSafeStartSamples; ++k) {
-      from = active_[k].position;
-      st = plan_path(*planner_, *refiner_, *map_, from, goal_, seed, refine_, *work_);
+    auto plan_at = [&](const Vec3& from) {
+      return plan_path(*planner_, *refiner_, *map_, from, goal_, seed, refine_, *work_);
+    };
+    Status st = Status::kStartInvalid;
+    std::size_t commit = kFromVehicle;
+    if (stop != kFromVehicle)
+      for (std::size_t k = stop; st == Status::kStartInvalid && k < blocked && k < stop + kSafeStartSamples; ++k)
+        st = plan_at(active_[commit = k].position);
+    if (st == Status::kStartInvalid) {
+      commit = kFromVehicle;
+      st = plan_at(flat(position));
     }
+    for (std::size_t k = progress_; st == Status::kStartInvalid && k < active_.size() && k < progress_ + kSafeStartSamples; ++k)
+      st = plan_at(active_[commit = k].position);
     const double ms = clock_ ? static_cast<double>(clock_->now_ns() - t0) * 1e-6 : 0.0;
     plan_ms_min_ = plans_ == 0 ? ms : std::min(plan_ms_min_, ms);
     plan_ms_max_ = std::max(plan_ms_max_, ms);
     plan_ms_sum_ += ms;
     ++plans_;
+    const Vec3 from = commit == kFromVehicle ? flat(position) : active_[commit].position;
+    if (st == Status::kOk && !build_pending(commit, velocity)) st = Status::kCapacityExceeded;
     last_event_ = {t, ms, from, st == Status::kOk, st};
     if (st == Status::kOk) {
-      copy_trajectory(work_->trajectory, pending_);
       has_pending_ = true;
       pending_ready_t_ = params_.charge_plan_time ? t + ms * 1e-3 : t;
+      // Until the new trajectory takes effect the vehicle brakes to a stop
+      // where it joins (or before the blockage), not into the obstacle.
+      if (!active_.empty()) active_.resize((commit == kFromVehicle ? blocked - 1 : commit) + 1);
       return true;
     }
     if (st == Status::kGoalInvalid) {
@@ -94,10 +120,56 @@ bool Mission::plan_from(double t, const Vec3& position) {
       state_ = MissionState::kFailed;
       return false;
     }
+    if (st == Status::kCapacityExceeded) {
+      failure_ = "the new trajectory does not fit the trajectory capacity (kMaxPath)";
+      state_ = MissionState::kFailed;
+      return false;
+    }
   }
   failure_ = "no path to the goal in the known map (unknown space counted as free)";
   state_ = MissionState::kFailed;
   return false;
+}
+
+std::size_t Mission::stopping_sample(double speed, std::size_t blocked) const {
+  if (active_.empty()) return kFromVehicle;
+  const double stop_s = active_[progress_].s + speed * speed / (2.0 * params_.brake_decel) + params_.lookahead_m;
+  for (std::size_t k = progress_; k < blocked && k < active_.size(); ++k)
+    if (active_[k].s >= stop_s) return k;
+  return kFromVehicle;
+}
+
+bool Mission::build_pending(std::size_t commit, const Vec3& velocity) {
+  const Trajectory& plan = work_->trajectory;
+  pending_.clear();
+  double joined_heading = 0.0;
+  bool moving = false;
+  if (commit != kFromVehicle) {
+    const double base = active_[progress_].s;
+    for (std::size_t k = progress_; k <= commit; ++k) {
+      TrajectorySample sample = active_[k];
+      sample.s -= base;
+      if (!pending_.push_back(sample)) return false;
+    }
+    joined_heading = active_[commit].heading;
+    moving = true;
+  } else if (velocity.head<2>().norm() > params_.min_speed) {
+    joined_heading = std::atan2(velocity.y(), velocity.x());
+    moving = true;
+  }
+  const std::size_t join = commit != kFromVehicle ? pending_.size() - 1 : 0;
+  const double offset = pending_.empty() ? 0.0 : pending_.back().s;
+  // The plan starts at the commit sample: its first sample is already there.
+  for (std::size_t k = commit != kFromVehicle ? 1 : 0; k < plan.size(); ++k) {
+    TrajectorySample sample = plan[k];
+    sample.s += offset;
+    if (!pending_.push_back(sample)) return false;
+  }
+  if (moving && !plan.empty()) {
+    TrajectorySample& j = pending_[join];
+    j.curvature = std::max(std::fabs(j.curvature), wrapped_turn(joined_heading, plan.front().heading) / kJoinTurnArc);
+  }
+  return true;
 }
 
 bool Mission::adopt_pending(double t, const Vec3& position) {
@@ -130,11 +202,11 @@ std::size_t Mission::nearest_ahead(const Trajectory& t, std::size_t from, const 
   return best;
 }
 
-bool Mission::remaining_clear() const {
+std::size_t Mission::first_blocked() const {
   const double r = map_->safety().robot_radius;
   for (std::size_t k = std::max<std::size_t>(progress_, 1); k < active_.size(); ++k)
-    if (!map_->segment_clear(active_[k - 1].position, active_[k].position, r)) return false;
-  return true;
+    if (!map_->segment_clear(active_[k - 1].position, active_[k].position, r)) return k;
+  return active_.size();
 }
 
 double Mission::speed_at(std::size_t index) const {
@@ -161,15 +233,18 @@ double Mission::speed_at(std::size_t index) const {
   return v;
 }
 
-Setpoint Mission::update(double t, const Vec3& position) {
+Setpoint Mission::update(double t, const Vec3& position, const Vec3& velocity) {
   Setpoint sp;
   sp.position = position;
   if (state_ != MissionState::kFlying) return sp;
   adopt_pending(t, position);
   if (map_changed_ && !has_pending_) {
     map_changed_ = false;
-    if (!remaining_clear() && !plan_from(t, position)) return sp;
-    if (adopt_pending(t, position)) map_changed_ = false;  // planned on the map as it is now
+    const std::size_t blocked = first_blocked();
+    if (blocked < active_.size()) {
+      if (!replan(t, position, velocity, blocked)) return sp;
+      if (adopt_pending(t, position)) map_changed_ = false;  // planned on the map as it is now
+    }
   }
   progress_ = nearest_ahead(active_, progress_, position);
   progress_s_ = active_[progress_].s;

@@ -75,17 +75,15 @@ int run_bench(BenchArgs a) {
   }
   if (tty) std::fprintf(stderr, "\r%*s\r", 30, "");
   const double worst = max_of(lengths);
-  // Which Q-learning mode ran, when it is not the default (recommended) one.
-  std::string q_mode;
-  if (po.paper) q_mode += " paper";
-  if (!po.q_init.empty()) q_mode += " q-init=" + po.q_init;
-  if (!po.warm_start.empty()) q_mode += " warm-start=" + po.warm_start;
-  if (!po.replay.empty()) q_mode += " replay=" + po.replay;
-  if (po.moves != 0) q_mode += " moves=" + std::to_string(po.moves);
-  if (fly && a.fly.charge_plan_time) q_mode += " charge-plan-time";
-  if (fly && a.fly.lidar_range != 10.0) q_mode += " lidar-range=" + std::to_string(static_cast<int>(a.fly.lidar_range));
-  if (fly && a.fly.speed != 2.0) q_mode += " speed=" + std::to_string(static_cast<int>(a.fly.speed));
-  std::printf("%s %s %s%s res=%.2f: success %d/%d", a.mode.c_str(), world.c_str(), po.planner.c_str(), q_mode.c_str(),
+  // What this run changed from the defaults (Q-learning mode, vehicle, sensor).
+  std::string changed;
+  if (po.paper) changed += " paper";
+  if (!po.q_init.empty()) changed += " q-init=" + po.q_init;
+  if (!po.warm_start.empty()) changed += " warm-start=" + po.warm_start;
+  if (!po.replay.empty()) changed += " replay=" + po.replay;
+  if (po.moves != 0) changed += " moves=" + std::to_string(po.moves);
+  if (fly) changed += vehicle_options_changed(a.fly);
+  std::printf("%s %s %s%s res=%.2f: success %d/%d", a.mode.c_str(), world.c_str(), po.planner.c_str(), changed.c_str(),
               po.resolution, successes, a.seeds);
   if (!lengths.empty()) {
     std::printf(", length mean %.2f best %.2f worst %.2f m", mean(lengths), min_of(lengths), worst);
@@ -139,11 +137,7 @@ void register_bench(CLI::App& app, int& exit_code) {
   cmd->add_option_function<std::string>("--goal", goal, "goal X,Y");
   PlannerOptions* shared = &args->plan.planner;
   add_planner_options(*cmd, *shared);
-  cmd->add_option("--speed", args->fly.speed, "fly: cruise speed, m/s")->capture_default_str();
-  cmd->add_option("--lidar-range", args->fly.lidar_range, "fly: LIDAR range, m")->capture_default_str();
-  cmd->add_option("--margin", args->fly.margin, "fly: planning clearance beyond the robot radius, m")->capture_default_str();
-  cmd->add_option("--max-time", args->fly.max_time, "fly: simulated time limit, s")->capture_default_str();
-  cmd->add_flag("--charge-plan-time", args->fly.charge_plan_time, "fly: planning time is charged to the vehicle");
+  add_vehicle_options(*cmd, args->fly);  // used by --mode fly
   auto* resolution_given = cmd->get_option("--resolution");
   cmd->callback([args, &exit_code, resolution_given]() {
     // One set of planner options on the command line serves both modes; fly's

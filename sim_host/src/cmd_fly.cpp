@@ -111,6 +111,12 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   // Collisions are judged against the truth with the robot radius alone.
   SafetyParams planning_safety = setup.safety;
   planning_safety.robot_radius += a.margin;
+  if (a.lidar_range <= planning_safety.robot_radius) {
+    char why[160];
+    std::snprintf(why, sizeof why, "--lidar-range must exceed robot radius + margin (%.2f m): obstacles would be seen only inside it",
+                  planning_safety.robot_radius);
+    throw InputError(why);
+  }
   auto map = std::make_unique<GridMap>();
   src.truth.configure_grid(a.planner.resolution, planning_safety, *map);  // all unknown: the UAV knows nothing
   // The UAV cannot know yet, but the simulator does: endpoints in or next to
@@ -180,7 +186,6 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   const int control_every = static_cast<int>(kPhysicsHz / kControlHz);
   double t = 0.0, flown = 0.0, min_clearance = 1e9, next_progress = 0.0;
   int collisions = 0;
-  bool in_collision = false;
   Setpoint sp;
   sp.position = quad.state().p;
   std::vector<Vec3> flown_path{quad.state().p};
@@ -193,18 +198,24 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
     }
     if (lidar.poll(t, *scan)) mission->on_scan(*scan);
     if (step % control_every == 0) {
-      sp = mission->update(t, quad.state().p);
+      sp = mission->update(t, quad.state().p, quad.state().v);
       collect_plans();
       const QuadState& s = quad.state();
       if (trace) trace << t << "," << s.p.x() << "," << s.p.y() << "," << s.p.z() << "," << s.v.x() << "," << s.v.y() << ","
                        << s.v.z() << "," << s.yaw() << "\n";
       const double clearance = src.truth.clearance(s.p.x(), s.p.y(), 10.0);
       min_clearance = std::min(min_clearance, clearance);
-      const bool colliding = clearance < setup.safety.robot_radius || src.truth.blocked(s.p.x(), s.p.y());
-      if (colliding && !in_collision) ++collisions;
-      in_collision = colliding;
       flown += (s.p - flown_path.back()).head<2>().norm();
       flown_path.push_back(s.p);
+      // A real vehicle that touches an obstacle has crashed: the mission ends there.
+      if (clearance < setup.safety.robot_radius || src.truth.blocked(s.p.x(), s.p.y())) {
+        collisions = 1;
+        char why[160];
+        std::snprintf(why, sizeof why, "collision at t = %.2f s, (%.2f, %.2f): %.2f m from an obstacle (robot radius %.2f m)", t,
+                      s.p.x(), s.p.y(), clearance, setup.safety.robot_radius);
+        end_reason = why;
+        break;
+      }
       if (!a.quiet && t >= next_progress) {
         const double dist = (goal - s.p).head<2>().norm();
         std::fprintf(stderr, "%st=%6.1f s  pos=(%6.2f, %6.2f)  to goal %6.2f m  replans %3d%s", tty ? "\r" : "", t, s.p.x(),
@@ -220,7 +231,6 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const bool reached = mission->state() == MissionState::kReached;
   if (end_reason.empty() && mission->state() == MissionState::kFailed) end_reason = mission->failure_reason();
-  if (reached && collisions > 0) end_reason = std::to_string(collisions) + " collision(s) with the truth map";
 
   report = nlohmann::json::object();
   report["world"] = a.world;
@@ -283,6 +293,44 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   return 1;
 }
 
+void add_vehicle_options(CLI::App& cmd, FlyArgs& a) {
+  cmd.add_option("--max-time", a.max_time, "give up after this much simulated time, s")->capture_default_str();
+  cmd.add_option("--speed", a.speed, "cruise speed, m/s")->capture_default_str();
+  cmd.add_option("--height", a.flight_height, "flight height of 2D missions, m")->capture_default_str();
+  cmd.add_option("--margin", a.margin, "planning clearance beyond the robot radius, m")->capture_default_str();
+  cmd.add_option("--wind", a.wind, "mean wind gust force, N (0: calm)")->capture_default_str();
+  cmd.add_option("--beams", a.beams, "LIDAR beams per sweep")->capture_default_str();
+  cmd.add_option("--lidar-range", a.lidar_range, "LIDAR range, m")->capture_default_str();
+  cmd.add_option("--lidar-rate", a.lidar_rate, "LIDAR sweeps per second")->capture_default_str();
+  cmd.add_option("--lidar-noise", a.lidar_noise, "LIDAR range noise (sigma), m")->capture_default_str();
+  cmd.add_option("--lidar-dropout", a.lidar_dropout, "probability a beam returns nothing")->capture_default_str();
+  cmd.add_flag("--charge-plan-time", a.charge_plan_time,
+               "the vehicle keeps flying the old trajectory while a replan runs (measured time)");
+}
+
+std::string vehicle_options_changed(const FlyArgs& a) {
+  const FlyArgs d;
+  std::string out;
+  auto number = [&out](const char* name, double v, double def) {
+    if (v == def) return;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " %s=%g", name, v);
+    out += buf;
+  };
+  number("max-time", a.max_time, d.max_time);
+  number("speed", a.speed, d.speed);
+  number("height", a.flight_height, d.flight_height);
+  number("margin", a.margin, d.margin);
+  number("wind", a.wind, d.wind);
+  number("beams", a.beams, d.beams);
+  number("lidar-range", a.lidar_range, d.lidar_range);
+  number("lidar-rate", a.lidar_rate, d.lidar_rate);
+  number("lidar-noise", a.lidar_noise, d.lidar_noise);
+  number("lidar-dropout", a.lidar_dropout, d.lidar_dropout);
+  if (a.charge_plan_time) out += " charge-plan-time";
+  return out;
+}
+
 void register_fly(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<FlyArgs>();
   args->planner.resolution = 0.5;
@@ -291,18 +339,7 @@ void register_fly(CLI::App& app, int& exit_code) {
   cmd->add_option("--start", args->start, "start X,Y in m (default: the world's)");
   cmd->add_option("--goal", args->goal, "goal X,Y in m (default: the world's)");
   add_planner_options(*cmd, args->planner);
-  cmd->add_option("--max-time", args->max_time, "give up after this much simulated time, s")->capture_default_str();
-  cmd->add_option("--speed", args->speed, "cruise speed, m/s")->capture_default_str();
-  cmd->add_option("--height", args->flight_height, "flight height of 2D missions, m")->capture_default_str();
-  cmd->add_option("--margin", args->margin, "planning clearance beyond the robot radius, m")->capture_default_str();
-  cmd->add_option("--wind", args->wind, "mean wind gust force, N (0: calm)")->capture_default_str();
-  cmd->add_option("--beams", args->beams, "LIDAR beams per sweep")->capture_default_str();
-  cmd->add_option("--lidar-range", args->lidar_range, "LIDAR range, m")->capture_default_str();
-  cmd->add_option("--lidar-rate", args->lidar_rate, "LIDAR sweeps per second")->capture_default_str();
-  cmd->add_option("--lidar-noise", args->lidar_noise, "LIDAR range noise (sigma), m")->capture_default_str();
-  cmd->add_option("--lidar-dropout", args->lidar_dropout, "probability a beam returns nothing")->capture_default_str();
-  cmd->add_flag("--charge-plan-time", args->charge_plan_time,
-                "the vehicle keeps flying the old trajectory while a replan runs (measured time)");
+  add_vehicle_options(*cmd, *args);
   cmd->add_flag("--quiet", args->quiet, "no progress line");
   cmd->add_option("--report", args->report_json, "write the mission report (JSON)");
   cmd->add_option("--trace", args->trace_csv, "write the flight trace (CSV t,x,y,z,vx,vy,vz,yaw; 50 rows/s)");

@@ -40,6 +40,11 @@ struct FlyArgs {
 int run_plan(const PlanArgs& a, nlohmann::json& report, bool print);
 int run_fly(const FlyArgs& a, nlohmann::json& report, bool print);
 
+// The vehicle, sensor and mission options of fly (bench --mode fly takes them too),
+// and the ones a run changed from their defaults, as " name=value ...".
+void add_vehicle_options(CLI::App& cmd, FlyArgs& a);
+std::string vehicle_options_changed(const FlyArgs& a);
+
 void register_plan(CLI::App& app, int& exit_code);
 void register_fly(CLI::App& app, int& exit_code);
 void register_bench(CLI::App& app, int& exit_code);

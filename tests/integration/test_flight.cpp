@@ -143,9 +143,23 @@ TEST(Fly, WalledOffGoalEndsWithExitOneAndAReason) {
   EXPECT_LT(rep["mission_time_s"].get<double>(), 60.0);  // gave up when it saw the box, not at the timeout
 }
 
+TEST(Fly, ACollisionEndsTheMissionWithExitOneAndWhereItHappened) {
+  const auto dir = test::temp_dir("fly-crash");
+  // 30 N gusts on a 1.5 kg vehicle are beyond what its controller can hold.
+  const auto r = run(kSim + " fly --quiet --wind 30 --report " + (dir / "r.json").string());
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("collision at t = "), std::string::npos) << r.err;
+  const auto rep = nlohmann::json::parse(test::read_file(dir / "r.json"));
+  EXPECT_FALSE(rep["reached_goal"].get<bool>());
+  EXPECT_FALSE(rep["success"].get<bool>());
+  EXPECT_EQ(rep["collisions"].get<int>(), 1);
+  EXPECT_LT(rep["min_clearance_m"].get<double>(), 0.4);
+  EXPECT_NE(rep["end_reason"].get<std::string>().find("robot radius"), std::string::npos);
+}
+
 TEST(Fly, BadInputIsOneLineAndExitTwo) {
   for (const char* args : {"fly --speed 0", "fly --planner nope", "fly --start 1,1,1,1", "fly --world nowhere.map",
-                           "fly --beams 0", "fly --goal 15.0,5.0"}) {
+                           "fly --beams 0", "fly --goal 15.0,5.0", "fly --lidar-range 0.5"}) {
     const auto r = run(kSim + " " + args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
     EXPECT_EQ(test::count_lines(r.err), 1) << args << "\n" << r.err;

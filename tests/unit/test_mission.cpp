@@ -98,26 +98,96 @@ TEST(Mission, ReplansExactlyWhenANewObstacleBlocksTheRemainingPath) {
   EXPECT_EQ(mission->plans(), 1);
   EXPECT_GT(mission->plan_ms_max(), 0.0);
   Vec3 here = start;
-  mission->update(0.1, here);
+  mission->update(0.1, here, Vec3::Zero());
   // An obstacle well off the path: no replan.
   mission->on_scan(*one_beam(here, {10.0, 8.5, 0}));
-  mission->update(0.2, here);
+  mission->update(0.2, here, Vec3::Zero());
   EXPECT_EQ(mission->plans(), 1);
   // Fly to x = 8, then an obstacle behind the vehicle, on the part already flown: no replan.
-  for (double x = 1.5; x <= 8.0 + 1e-9; x += 0.5) mission->update(0.2 + x / 100.0, here = Vec3(x, 5.0, 0));
+  for (double x = 1.5; x <= 8.0 + 1e-9; x += 0.5) mission->update(0.2 + x / 100.0, here = Vec3(x, 5.0, 0), Vec3::Zero());
   mission->on_scan(*one_beam(here, {3.0, 5.0, 0}));
-  mission->update(0.4, here);
+  mission->update(0.4, here, Vec3::Zero());
   EXPECT_EQ(mission->plans(), 1);
   // An obstacle on the path ahead: exactly one replan, and the new trajectory avoids it.
   mission->on_scan(*one_beam(here, {13.0, 5.0, 0}));
-  mission->update(0.5, here);
+  mission->update(0.5, here, Vec3::Zero());
   EXPECT_EQ(mission->plans(), 2);
   EXPECT_EQ(mission->replans(), 1);
   for (std::size_t k = 1; k < mission->trajectory().size(); ++k)
     ASSERT_TRUE(map->segment_clear(mission->trajectory()[k - 1].position, mission->trajectory()[k].position, 0.4));
-  mission->update(0.6, here);
+  mission->update(0.6, here, Vec3::Zero());
   EXPECT_EQ(mission->plans(), 2);  // and not again while nothing new is seen
   EXPECT_EQ(mission->state(), MissionState::kFlying);
+}
+
+// A pocket: a wall along y = 6.5 m (known from the start) and, seen only once
+// the vehicle is inside, its closed end at x = 13 m. The goal lies beyond, so
+// the replan turns the vehicle round.
+struct Pocket {
+  std::unique_ptr<GridMap> map = make_map(40, 20, 1, 0.5);  // 20 m x 10 m
+  Pocket() {
+    for (int x = 6; x <= 26; ++x) test::occupy(*map, x, 13);
+    map->update_layers();
+  }
+  void see_the_end(Mission& mission, const Vec3& from) {
+    for (int y = 0; y <= 13; ++y) mission.on_scan(*one_beam(from, {13.25, 0.5 * y + 0.25, 0}));
+  }
+};
+
+TEST(Mission, AReplanAtSpeedStartsWhereTheVehicleCanStopOnItsTrajectory) {
+  Pocket pocket;
+  MissionRig rig;
+  auto& mission = rig.mission;
+  const MissionParams mp;
+  ASSERT_EQ(rig.begin(*pocket.map, "astar", {1, 5, 0}, {19, 5, 0}, mp), Status::kOk);
+  Vec3 here;
+  for (double x = 1.5; x <= 8.0 + 1e-9; x += 0.5) mission->update(x / 2.0, here = Vec3(x, 5.0, 0), {2, 0, 0});
+  pocket.see_the_end(*mission, here);
+  mission->update(4.1, here, {2, 0, 0});
+  ASSERT_EQ(mission->replans(), 1);
+  // Braking from 2 m/s at brake_decel, plus the setpoint lead, along the old trajectory.
+  const double stop = 2.0 * 2.0 / (2.0 * mp.brake_decel) + mp.lookahead_m;
+  const Vec3 from = mission->last_plan_event().from;
+  EXPECT_NEAR(from.x(), here.x() + stop, 0.12);
+  EXPECT_NEAR(from.y(), 5.0, 0.05);
+  // The trajectory the vehicle flies is the old one up to there, then the new
+  // one, which heads back west: and all of it is clear.
+  const Trajectory& t = mission->trajectory();
+  std::size_t join = 0;
+  while (join + 1 < t.size() && (t[join].position - from).norm() > 1e-9) ++join;
+  ASSERT_LT(join + 1, t.size());
+  for (std::size_t k = 0; k < join; ++k) EXPECT_NEAR(t[k].position.y(), 5.0, 1e-6);
+  EXPECT_LT(std::cos(t[join + 1].heading), 0.0);
+  for (std::size_t k = 1; k < t.size(); ++k)
+    ASSERT_TRUE(pocket.map->segment_clear(t[k - 1].position, t[k].position, 0.4)) << k;
+  // Flying into the turn, the speed governor slows the vehicle to about walking pace.
+  Setpoint sp;
+  for (std::size_t k = 0; k + 1 < join; ++k) sp = mission->update(4.2 + 0.01 * k, t[k].position, sp.velocity);
+  EXPECT_LT(sp.velocity.norm(), 1.0);
+  EXPECT_EQ(mission->replans(), 1);
+}
+
+TEST(Mission, WhileAReplanRunsTheVehicleBrakesWhereTheNewTrajectoryJoins) {
+  Pocket pocket;
+  MissionRig rig;
+  auto& mission = rig.mission;
+  StepClock clock;  // every plan takes a few milliseconds
+  MissionParams mp;
+  mp.charge_plan_time = true;
+  ASSERT_EQ(rig.begin(*pocket.map, "astar", {1, 5, 0}, {19, 5, 0}, mp, &clock), Status::kOk);
+  Vec3 here;
+  for (double x = 1.5; x <= 8.0 + 1e-9; x += 0.5) mission->update(x / 2.0, here = Vec3(x, 5.0, 0), {2, 0, 0});
+  pocket.see_the_end(*mission, here);
+  const Setpoint sp = mission->update(4.1, here, {2, 0, 0});
+  ASSERT_EQ(mission->replans(), 1);
+  // Not adopted yet: the old trajectory ends where the new one will start,
+  // so the vehicle is already braking for it instead of flying on into the pocket.
+  const Vec3 from = mission->last_plan_event().from;
+  EXPECT_NEAR((mission->trajectory().back().position - from).norm(), 0.0, 1e-9);
+  EXPECT_LT(sp.velocity.norm(), 2.0);
+  const double plan_s = mission->last_plan_event().plan_ms * 1e-3;
+  mission->update(4.1 + plan_s + 1e-6, here, sp.velocity);
+  EXPECT_GT(mission->trajectory().back().position.x(), 18.0);  // the new trajectory, to the goal
 }
 
 TEST(Mission, SetpointsStayOnTheTrajectoryAndSlowForUnseenSpace) {
@@ -130,18 +200,18 @@ TEST(Mission, SetpointsStayOnTheTrajectoryAndSlowForUnseenSpace) {
   MissionParams mp;
   mp.cruise_speed = 3.0;
   ASSERT_EQ(rig.begin(*map, "astar", {1, 5, 0}, {19, 5, 0}, mp), Status::kOk);
-  const Setpoint far = mission->update(0.0, {2.0, 5.0, 0});
+  const Setpoint far = mission->update(0.0, {2.0, 5.0, 0}, Vec3::Zero());
   EXPECT_NEAR(far.velocity.norm(), 3.0, 1e-6);       // 10 m of seen space ahead: cruise
   EXPECT_NEAR(far.position.z(), mp.flight_height, 1e-12);
   Setpoint near;
-  for (double x = 2.0; x <= 11.0 + 1e-9; x += 0.5) near = mission->update(x / 10.0, {x, 5.0, 0});  // fly there
+  for (double x = 2.0; x <= 11.0 + 1e-9; x += 0.5) near = mission->update(x / 10.0, {x, 5.0, 0}, Vec3::Zero());  // fly there
   // About a metre before the unknown: no faster than stopping there allows.
   EXPECT_LT(near.velocity.norm(), std::sqrt(2.0 * mp.max_decel * 1.2));
   EXPECT_GT(near.velocity.norm(), mp.min_speed);
   EXPECT_NEAR((near.position - Vec3(11.1, 5.0, mp.flight_height)).norm(), 0.0, 0.15);
-  for (double x = 11.5; x <= 18.5 + 1e-9; x += 0.5) mission->update(1.0 + x / 10.0, {x, 5.0, 0});
+  for (double x = 11.5; x <= 18.5 + 1e-9; x += 0.5) mission->update(1.0 + x / 10.0, {x, 5.0, 0}, Vec3::Zero());
   EXPECT_EQ(mission->state(), MissionState::kFlying);
-  mission->update(3.0, {18.9, 5.0, 0});
+  mission->update(3.0, {18.9, 5.0, 0}, Vec3::Zero());
   EXPECT_EQ(mission->state(), MissionState::kReached);
 }
 

@@ -1,9 +1,11 @@
 #pragma once
 // The online mission (paper Sec. 4.1), the same code in dqp-sim and dqp-node:
 // every scan updates the map; the remaining trajectory is checked against the
-// updated map and, when it now collides, the planner replans from where the
-// vehicle is; the trajectory is turned into setpoints. OS-free: the caller
-// feeds scans and positions with timestamps, and may give a Clock to time plans.
+// updated map and, when it now collides, the planner replans from the
+// vehicle's state: from where it can stop on its current trajectory, so what it
+// flies is always a checked trajectory; the trajectory is turned into
+// setpoints. OS-free: the caller feeds scans and the vehicle's position and
+// velocity with timestamps, and may give a Clock to time plans.
 #include <cstdint>
 
 #include "dqp/clock.hpp"
@@ -23,6 +25,11 @@ struct MissionParams {
   double max_lateral_accel = 2.0; // m/s^2: speed limit in curves, sqrt(a / curvature)
   double max_decel = 1.5;         // m/s^2: slowing for the goal and for unseen space
   double min_speed = 0.25;        // m/s: the governor never stops the vehicle outright
+  // The braking a replan counts on. A replan starts where the vehicle can stop
+  // on its current trajectory at this deceleration, so the vehicle always flies
+  // a checked trajectory, whatever its momentum (harder than max_decel, which
+  // is the comfortable braking of the speed governor).
+  double brake_decel = 3.0;       // m/s^2
   int max_plan_attempts = 3;      // a failed plan is retried with a new seed before the mission fails
   bool charge_plan_time = false;  // a new trajectory takes effect only after its measured planning time
   std::uint64_t seed = 1;
@@ -53,9 +60,9 @@ class Mission {
 
   // A scan: map update; the trajectory is re-checked at the next update().
   ScanUpdate on_scan(const Scan& scan);
-  // Control tick at mission time t with the vehicle's position: replans when
-  // the remaining trajectory collides, returns the setpoint to fly.
-  Setpoint update(double t, const Vec3& position);
+  // Control tick at mission time t with the vehicle's position and velocity:
+  // replans when the remaining trajectory collides, returns the setpoint to fly.
+  Setpoint update(double t, const Vec3& position, const Vec3& velocity);
 
   MissionState state() const { return state_; }
   const char* failure_reason() const { return failure_; }
@@ -73,8 +80,20 @@ class Mission {
   double progress_s() const { return progress_s_; }
 
  private:
-  bool plan_from(double t, const Vec3& position);
-  bool remaining_clear() const;
+  static constexpr std::size_t kFromVehicle = static_cast<std::size_t>(-1);
+
+  // A new trajectory when the remaining one is blocked at sample `blocked`.
+  // False when the mission failed.
+  bool replan(double t, const Vec3& position, const Vec3& velocity, std::size_t blocked);
+  // Index of the first sample ahead that the vehicle cannot reach along the
+  // trajectory without a collision; active_.size() when the rest is clear.
+  std::size_t first_blocked() const;
+  // The first sample ahead where the vehicle, braking from `speed`, has
+  // stopped; kFromVehicle when that is not before `blocked`.
+  std::size_t stopping_sample(double speed, std::size_t blocked) const;
+  // pending_ = active_[progress_ .. commit] (none for kFromVehicle) followed by
+  // the new plan, with the turn at the junction marked for the speed governor.
+  bool build_pending(std::size_t commit, const Vec3& velocity);
   void adopt(const Trajectory& t, const Vec3& position);
   // Makes the planned trajectory active once its (charged) planning time is over.
   bool adopt_pending(double t, const Vec3& position);
