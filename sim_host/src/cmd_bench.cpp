@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <numeric>
 
@@ -37,6 +38,8 @@ double min_of(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min
 int run_bench(BenchArgs a) {
   if (a.mode != "plan" && a.mode != "fly") throw InputError("--mode must be plan or fly");
   if (a.seeds < 1 || a.seeds > 100000) throw InputError("--seeds must be 1..100000");
+  if (!(a.reference >= 0 && std::isfinite(a.reference))) throw InputError("--reference must be a length in metres");
+  check_writable(a.json);
   const bool fly = a.mode == "fly";
   const std::string world = fly ? a.fly.world : a.plan.world;
   PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;

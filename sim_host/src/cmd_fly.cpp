@@ -100,11 +100,21 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   const MapSource src = load_map_source(a.world);
   Vec3 start, goal;
   resolve_endpoints(src, a.start, a.goal, start, goal);
-  if (!(a.speed > 0 && a.speed <= 10)) throw InputError("--speed must be in (0, 10] m/s");
-  if (!(a.max_time > 0)) throw InputError("--max-time must be positive");
-  if (!(a.margin >= 0)) throw InputError("--margin must be >= 0");
-  if (!(a.lidar_range > 0) || !(a.lidar_rate > 0) || a.beams < 1 || a.beams > Scan::kMaxBeams)
-    throw InputError("LIDAR: --beams 1.." + std::to_string(Scan::kMaxBeams) + ", --lidar-range > 0, --lidar-rate > 0");
+  auto require = [](bool ok, const std::string& why) {
+    if (!ok) throw InputError(why);
+  };
+  require(a.speed > 0 && a.speed <= 10, "--speed must be in (0, 10] m/s");
+  require(a.max_time > 0 && std::isfinite(a.max_time), "--max-time must be a positive number of seconds");
+  require(a.margin >= 0 && std::isfinite(a.margin), "--margin must be >= 0 m");
+  require(a.flight_height > 0 && a.flight_height <= 100, "--height must be in (0, 100] m");
+  require(a.wind >= 0 && std::isfinite(a.wind), "--wind must be >= 0 N");
+  require(a.beams >= 1 && a.beams <= Scan::kMaxBeams, "--beams must be 1.." + std::to_string(Scan::kMaxBeams));
+  require(a.lidar_range > 0 && std::isfinite(a.lidar_range), "--lidar-range must be a positive number of metres");
+  // The LIDAR is polled once per physics step: a faster rate would not be simulated.
+  require(a.lidar_rate > 0 && a.lidar_rate <= kPhysicsHz, "--lidar-rate must be in (0, 400] Hz");
+  require(a.lidar_noise >= 0 && a.lidar_noise <= 1, "--lidar-noise must be in [0, 1] m");
+  require(a.lidar_dropout >= 0 && a.lidar_dropout < 1, "--lidar-dropout must be in [0, 1)");
+  for (const std::string* out : {&a.report_json, &a.trace_csv, &a.svg}) check_writable(*out);
   PlannerSetup setup;
   configure_planners(a.planner, setup);
   // The planner keeps `margin` beyond the robot radius: room for tracking error.
@@ -273,6 +283,11 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
     for (const auto& p : plans) svg.circle(f, p.event.from, 4, "#ff9900", "stroke=\"#000\" stroke-width=\"0.5\"");
     svg.circle(f, start, 6, "#119944");
     svg.cross(f, goal, 7, "#d01010");
+    if (collisions > 0) {
+      const Vec3& crash = flown_path.back();
+      svg.circle(f, crash, 9, "none", "stroke=\"#d01010\" stroke-width=\"2.5\"");
+      svg.text(f.px(crash.x()) + 12, f.py(crash.y()) + 4, "collision", 13, "fill=\"#d01010\"");
+    }
     char caption[256];
     std::snprintf(caption, sizeof caption, "%s  %s  %s  flown %.2f m in %.1f s  replans %d  min clearance %.2f m",
                   a.world.c_str(), a.planner.planner.c_str(), reached ? "goal reached" : "FAILED", flown, t,

@@ -45,6 +45,12 @@ void write_trajectory_csv(const std::string& path, const Trajectory& t, double z
   if (!out) throw InputError(path + ": write failed");
 }
 
+void check_writable(const std::string& path) {
+  if (path.empty()) return;
+  std::ofstream out(path, std::ios::app);
+  if (!out) throw InputError(path + ": cannot write file");
+}
+
 void write_json(const std::string& path, const nlohmann::json& doc) {
   std::ofstream out(path);
   if (!out) throw InputError(path + ": cannot write file");

@@ -16,6 +16,9 @@ nlohmann::json plan_report_json(const PlanReport& r, double plan_ms);
 double min_truth_clearance(const TruthMap& truth, const Trajectory& t);
 void write_trajectory_csv(const std::string& path, const Trajectory& t, double z_offset);
 void write_json(const std::string& path, const nlohmann::json& doc);
+// Throws InputError now, before a long run, if `path` (when not empty) cannot be
+// written: a result is never lost at the end for a typo in its file name.
+void check_writable(const std::string& path);
 // Map layers, raw / pruned / smoothed paths, start and goal.
 void draw_plan(Svg& svg, const Svg::Frame& f, const TruthMap& truth, const GridMap& grid, const PlanOutput& out,
                const Vec3& start, const Vec3& goal);

@@ -159,7 +159,9 @@ TEST(Fly, ACollisionEndsTheMissionWithExitOneAndWhereItHappened) {
 
 TEST(Fly, BadInputIsOneLineAndExitTwo) {
   for (const char* args : {"fly --speed 0", "fly --planner nope", "fly --start 1,1,1,1", "fly --world nowhere.map",
-                           "fly --beams 0", "fly --goal 15.0,5.0", "fly --lidar-range 0.5"}) {
+                           "fly --beams 0", "fly --goal 15.0,5.0", "fly --lidar-range 0.5",
+                           "fly --height nan", "fly --wind -3", "fly --max-time inf", "fly --lidar-dropout 1",
+                           "fly --lidar-noise -1", "fly --lidar-rate 1000", "fly --report /nonexistent-dir/r.json"}) {
     const auto r = run(kSim + " " + args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
     EXPECT_EQ(test::count_lines(r.err), 1) << args << "\n" << r.err;
