@@ -120,6 +120,20 @@ TEST_P(WorldMission, ReachesTheGoalWithoutCollision) {
 
 INSTANTIATE_TEST_SUITE_P(Paper, WorldMission, ::testing::Values("indoor", "outdoor"));
 
+TEST(Fly, SameSeedSameFlight) {
+  const auto dir = test::temp_dir("fly-seed");
+  auto trace = [&](int seed, const std::string& file) {
+    const auto r = run(kSim + " fly --quiet --world outdoor --max-time 5 --seed " + std::to_string(seed) + " --trace " +
+                       (dir / file).string());
+    EXPECT_NE(r.exit_code, 2) << r.err;  // 5 s is too short to arrive: exit 1 (timeout) is expected
+    return test::read_file(dir / file);
+  };
+  const std::string a = trace(3, "a.csv"), b = trace(3, "b.csv"), c = trace(4, "c.csv");
+  EXPECT_GT(test::count_lines(a), 200);
+  EXPECT_EQ(a, b);  // simulated time, seeded LIDAR noise and planner: bit for bit
+  EXPECT_NE(a, c);  // another seed, other noise
+}
+
 TEST(Fly, WalledOffGoalEndsWithExitOneAndAReason) {
   const auto dir = test::temp_dir("fly-walled");
   // 20 x 12 m, the goal inside a closed box on the right.
