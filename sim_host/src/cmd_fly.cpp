@@ -111,7 +111,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   require(a.beams >= 1 && a.beams <= Scan::kMaxBeams, "--beams must be 1.." + std::to_string(Scan::kMaxBeams));
   require(a.lidar_range > 0 && std::isfinite(a.lidar_range), "--lidar-range must be a positive number of metres");
   // The LIDAR is polled once per physics step: a faster rate would not be simulated.
-  require(a.lidar_rate > 0 && a.lidar_rate <= kPhysicsHz, "--lidar-rate must be in (0, 400] Hz");
+  require(a.lidar_rate > 0 && a.lidar_rate <= kPhysicsHz, "--lidar-rate must be in (0, " + std::to_string(static_cast<int>(kPhysicsHz)) + "] Hz");
   require(a.lidar_noise >= 0 && a.lidar_noise <= 1, "--lidar-noise must be in [0, 1] m");
   require(a.lidar_dropout >= 0 && a.lidar_dropout < 1, "--lidar-dropout must be in [0, 1)");
   for (const std::string* out : {&a.report_json, &a.trace_csv, &a.svg}) check_writable(*out);
@@ -201,6 +201,9 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   std::vector<Vec3> flown_path{quad.state().p};
   std::string end_reason;
   const auto wall0 = std::chrono::steady_clock::now();
+  // Collisions are judged at every physics step (a graze between control ticks
+  // counts); this cap only needs to exceed the robot radius.
+  const double touch_cap = setup.safety.robot_radius + 0.1;
   for (long step = 0; mission->state() == MissionState::kFlying; ++step) {
     if (t >= a.max_time) {
       end_reason = "timeout after " + std::to_string(static_cast<int>(a.max_time)) + " s of simulated time";
@@ -213,19 +216,9 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
       const QuadState& s = quad.state();
       if (trace) trace << t << "," << s.p.x() << "," << s.p.y() << "," << s.p.z() << "," << s.v.x() << "," << s.v.y() << ","
                        << s.v.z() << "," << s.yaw() << "\n";
-      const double clearance = src.truth.clearance(s.p.x(), s.p.y(), 10.0);
-      min_clearance = std::min(min_clearance, clearance);
+      min_clearance = std::min(min_clearance, src.truth.clearance(s.p.x(), s.p.y(), 10.0));
       flown += (s.p - flown_path.back()).head<2>().norm();
       flown_path.push_back(s.p);
-      // A real vehicle that touches an obstacle has crashed: the mission ends there.
-      if (clearance < setup.safety.robot_radius || src.truth.blocked(s.p.x(), s.p.y())) {
-        collisions = 1;
-        char why[160];
-        std::snprintf(why, sizeof why, "collision at t = %.2f s, (%.2f, %.2f): %.2f m from an obstacle (robot radius %.2f m)", t,
-                      s.p.x(), s.p.y(), clearance, setup.safety.robot_radius);
-        end_reason = why;
-        break;
-      }
       if (!a.quiet && t >= next_progress) {
         const double dist = (goal - s.p).head<2>().norm();
         std::fprintf(stderr, "%st=%6.1f s  pos=(%6.2f, %6.2f)  to goal %6.2f m  replans %3d%s", tty ? "\r" : "", t, s.p.x(),
@@ -236,6 +229,20 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
     const Eigen::Vector4d cmd = controller.command(quad.state(), quad.params(), sp);
     quad.step(dt, cmd, wind.force(t, dt));
     t += dt;
+    // A real vehicle that touches an obstacle has crashed: the mission ends there.
+    const Eigen::Vector3d& p = quad.state().p;
+    const double near = src.truth.clearance(p.x(), p.y(), touch_cap);
+    if (near < setup.safety.robot_radius || src.truth.blocked(p.x(), p.y())) {
+      collisions = 1;
+      min_clearance = std::min(min_clearance, near);
+      flown += (p - flown_path.back()).head<2>().norm();
+      flown_path.push_back(p);
+      char why[160];
+      std::snprintf(why, sizeof why, "collision at t = %.2f s, (%.2f, %.2f): %.2f m from an obstacle (robot radius %.2f m)", t,
+                    p.x(), p.y(), near, setup.safety.robot_radius);
+      end_reason = why;
+      break;
+    }
   }
   if (tty) std::fprintf(stderr, "\n");
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
