@@ -315,40 +315,47 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   return 1;
 }
 
+namespace {
+
+// The numeric vehicle and sensor options, listed once: registered on fly and
+// bench, and named in bench's summary when a run changes them.
+struct VehicleOption {
+  const char* name;
+  double FlyArgs::*field;
+  const char* help;
+};
+constexpr VehicleOption kVehicleOptions[] = {
+    {"max-time", &FlyArgs::max_time, "give up after this much simulated time, s"},
+    {"speed", &FlyArgs::speed, "cruise speed, m/s"},
+    {"height", &FlyArgs::flight_height, "flight height of 2D missions, m"},
+    {"margin", &FlyArgs::margin, "planning clearance beyond the robot radius, m"},
+    {"wind", &FlyArgs::wind, "mean wind gust force, N (0: calm)"},
+    {"lidar-range", &FlyArgs::lidar_range, "LIDAR range, m"},
+    {"lidar-rate", &FlyArgs::lidar_rate, "LIDAR sweeps per second"},
+    {"lidar-noise", &FlyArgs::lidar_noise, "LIDAR range noise (sigma), m"},
+    {"lidar-dropout", &FlyArgs::lidar_dropout, "probability a beam returns nothing"},
+};
+
+}  // namespace
+
 void add_vehicle_options(CLI::App& cmd, FlyArgs& a) {
-  cmd.add_option("--max-time", a.max_time, "give up after this much simulated time, s")->capture_default_str();
-  cmd.add_option("--speed", a.speed, "cruise speed, m/s")->capture_default_str();
-  cmd.add_option("--height", a.flight_height, "flight height of 2D missions, m")->capture_default_str();
-  cmd.add_option("--margin", a.margin, "planning clearance beyond the robot radius, m")->capture_default_str();
-  cmd.add_option("--wind", a.wind, "mean wind gust force, N (0: calm)")->capture_default_str();
+  for (const VehicleOption& o : kVehicleOptions)
+    cmd.add_option(std::string("--") + o.name, a.*o.field, o.help)->capture_default_str();
   cmd.add_option("--beams", a.beams, "LIDAR beams per sweep")->capture_default_str();
-  cmd.add_option("--lidar-range", a.lidar_range, "LIDAR range, m")->capture_default_str();
-  cmd.add_option("--lidar-rate", a.lidar_rate, "LIDAR sweeps per second")->capture_default_str();
-  cmd.add_option("--lidar-noise", a.lidar_noise, "LIDAR range noise (sigma), m")->capture_default_str();
-  cmd.add_option("--lidar-dropout", a.lidar_dropout, "probability a beam returns nothing")->capture_default_str();
   cmd.add_flag("--charge-plan-time", a.charge_plan_time,
                "the vehicle keeps flying the old trajectory while a replan runs (measured time)");
 }
 
 std::string vehicle_options_changed(const FlyArgs& a) {
-  const FlyArgs d;
+  const FlyArgs defaults;
   std::string out;
-  auto number = [&out](const char* name, double v, double def) {
-    if (v == def) return;
-    char buf[64];
-    std::snprintf(buf, sizeof buf, " %s=%g", name, v);
+  char buf[64];
+  for (const VehicleOption& o : kVehicleOptions) {
+    if (a.*o.field == defaults.*o.field) continue;
+    std::snprintf(buf, sizeof buf, " %s=%g", o.name, a.*o.field);
     out += buf;
-  };
-  number("max-time", a.max_time, d.max_time);
-  number("speed", a.speed, d.speed);
-  number("height", a.flight_height, d.flight_height);
-  number("margin", a.margin, d.margin);
-  number("wind", a.wind, d.wind);
-  number("beams", a.beams, d.beams);
-  number("lidar-range", a.lidar_range, d.lidar_range);
-  number("lidar-rate", a.lidar_rate, d.lidar_rate);
-  number("lidar-noise", a.lidar_noise, d.lidar_noise);
-  number("lidar-dropout", a.lidar_dropout, d.lidar_dropout);
+  }
+  if (a.beams != defaults.beams) out += " beams=" + std::to_string(a.beams);
   if (a.charge_plan_time) out += " charge-plan-time";
   return out;
 }
