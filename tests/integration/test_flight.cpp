@@ -131,7 +131,7 @@ TEST(Fly, SameSeedSameFlight) {
   const std::string a = trace(3, "a.csv"), b = trace(3, "b.csv"), c = trace(4, "c.csv");
   EXPECT_GT(test::count_lines(a), 200);
   EXPECT_EQ(a, b);  // simulated time, seeded LIDAR noise and planner: bit for bit
-  EXPECT_NE(a, c);  // another seed, other noise
+  EXPECT_NE(a, c);  // another seed (planner and LIDAR noise), another flight
 }
 
 TEST(Fly, WalledOffGoalEndsWithExitOneAndAReason) {
@@ -168,7 +168,11 @@ TEST(Fly, ACollisionEndsTheMissionWithExitOneAndWhereItHappened) {
   EXPECT_FALSE(rep["success"].get<bool>());
   EXPECT_EQ(rep["collisions"].get<int>(), 1);
   EXPECT_LT(rep["min_clearance_m"].get<double>(), 0.4);
-  EXPECT_NE(rep["end_reason"].get<std::string>().find("robot radius"), std::string::npos);
+  const std::string reason = rep["end_reason"].get<std::string>();
+  EXPECT_NE(reason.find("robot radius"), std::string::npos);
+  // It ended there: the mission time is the moment of the collision.
+  const double t_hit = std::stod(reason.substr(reason.find("t = ") + 4));
+  EXPECT_NEAR(rep["mission_time_s"].get<double>(), t_hit, 0.01);
 }
 
 TEST(Fly, BadInputIsOneLineAndExitTwo) {
