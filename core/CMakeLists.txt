@@ -12,6 +12,9 @@ add_library(dqp_core STATIC
   src/pso.cpp
   src/scan.cpp
   src/mission.cpp
+  src/plan_job.cpp
+  src/protocol/messages.cpp
+  src/protocol/scan_transfer.cpp
 )
 target_include_directories(dqp_core PUBLIC include)
 target_link_libraries(dqp_core PUBLIC dqp_eigen)

@@ -37,7 +37,8 @@ Vec3 Mission::flat(const Vec3& p) const {
 }
 
 Status Mission::begin(GridMap& map, Planner& planner, PathRefiner& refiner, PlanOutput& work, const RefineParams& refine,
-                      const Vec3& start, const Vec3& goal, const MissionParams& params, const Clock* clock) {
+                      const Vec3& start, const Vec3& goal, const MissionParams& params, const Clock* clock,
+                      PlanExecutor* executor, GridMap* plan_map) {
   map_ = &map;
   planner_ = &planner;
   refiner_ = &refiner;
@@ -45,21 +46,28 @@ Status Mission::begin(GridMap& map, Planner& planner, PathRefiner& refiner, Plan
   refine_ = refine;
   params_ = params;
   clock_ = clock;
+  executor_ = executor ? executor : &inline_executor_;
+  plan_map_ = plan_map ? plan_map : &map;
   goal_ = flat(goal);
   state_ = MissionState::kFlying;
   failure_ = "";
   active_.clear();
+  end_ = 0;
   has_pending_ = false;
+  job_running_ = false;
+  plan_requested_ = false;
   progress_ = 0;
   progress_s_ = 0.0;
   map_changed_ = false;
   plans_ = 0;
+  deadline_overruns_ = 0;
   new_obstacles_ = 0;
   plan_ms_min_ = plan_ms_max_ = plan_ms_sum_ = 0.0;
   map.update_layers();
-  if (!replan(0.0, start, Vec3::Zero(), 0)) return last_event_.status;
+  start_plan(0.0, start, Vec3::Zero(), 0);
+  if (!collect_plan()) return Status::kOk;  // a planner thread is still at it
   adopt_pending(pending_ready_t_, start);  // the first plan is waited for on the ground
-  return Status::kOk;
+  return state_ == MissionState::kFailed ? last_event_.status : Status::kOk;
 }
 
 ScanUpdate Mission::on_scan(const Scan& scan) {
@@ -69,7 +77,19 @@ ScanUpdate Mission::on_scan(const Scan& scan) {
   return u;
 }
 
-bool Mission::replan(double t, const Vec3& position, const Vec3& velocity, std::size_t blocked) {
+void Mission::retarget(double t, const Vec3& position, const Vec3& velocity, const Vec3& goal) {
+  if (map_ == nullptr) return;
+  goal_ = flat(goal);
+  state_ = MissionState::kFlying;
+  failure_ = "";
+  has_pending_ = false;  // planned for the old goal
+  plan_requested_ = true;
+  if (!job_running_) start_plan(t, position, velocity, end_);
+  collect_plan();
+  adopt_pending(t, position);
+}
+
+void Mission::start_plan(double t, const Vec3& position, const Vec3& velocity, std::size_t blocked) {
   // Where to start: where braking on the current trajectory ends (the vehicle
   // flies there first, so its momentum never carries it off a checked
   // trajectory), or a little further if that point is too close to a new
@@ -77,64 +97,91 @@ bool Mission::replan(double t, const Vec3& position, const Vec3& velocity, std::
   // then from samples ahead if the vehicle is already too close.
   const double speed = map_->is_3d() ? velocity.norm() : velocity.head<2>().norm();
   const std::size_t stop = stopping_sample(speed, blocked);
-  for (int attempt = 0; attempt < params_.max_plan_attempts; ++attempt) {
-    const std::uint64_t seed = params_.seed + 7919ULL * static_cast<std::uint64_t>(plans_) + attempt;
-    const std::int64_t t0 = clock_ ? clock_->now_ns() : 0;
-    auto plan_at = [&](const Vec3& from) {
-      return plan_path(*planner_, *refiner_, *map_, from, goal_, seed, refine_, *work_);
-    };
-    Status st = Status::kStartInvalid;
-    std::size_t commit = kFromVehicle;
-    if (stop != kFromVehicle)
-      for (std::size_t k = stop; st == Status::kStartInvalid && k < blocked && k < stop + kSafeStartSamples; ++k)
-        st = plan_at(active_[commit = k].position);
-    if (st == Status::kStartInvalid) {
-      commit = kFromVehicle;
-      st = plan_at(flat(position));
-    }
-    for (std::size_t k = progress_; st == Status::kStartInvalid && k < active_.size() && k < progress_ + kSafeStartSamples; ++k)
-      st = plan_at(active_[commit = k].position);
-    const double ms = clock_ ? static_cast<double>(clock_->now_ns() - t0) * 1e-6 : 0.0;
-    plan_ms_min_ = plans_ == 0 ? ms : std::min(plan_ms_min_, ms);
-    plan_ms_max_ = std::max(plan_ms_max_, ms);
-    plan_ms_sum_ += ms;
-    ++plans_;
-    const Vec3 from = commit == kFromVehicle ? flat(position) : active_[commit].position;
-    if (st == Status::kOk && !build_pending(commit, velocity)) st = Status::kCapacityExceeded;
-    last_event_ = {t, ms, from, st == Status::kOk, st};
-    if (st == Status::kOk) {
-      has_pending_ = true;
-      pending_ready_t_ = params_.charge_plan_time ? t + ms * 1e-3 : t;
-      // Until the new trajectory takes effect the vehicle brakes to a stop
-      // where it joins (or before the blockage), not into the obstacle.
-      if (!active_.empty()) active_.resize((commit == kFromVehicle ? blocked - 1 : commit) + 1);
-      return true;
-    }
-    if (st == Status::kGoalInvalid) {
-      failure_ = "the goal lies inside an obstacle (or within the robot radius of one)";
-      state_ = MissionState::kFailed;
-      return false;
-    }
-    if (st == Status::kStartInvalid) {
-      failure_ = "the vehicle is closer to an obstacle than the robot radius and no safe point is near";
-      state_ = MissionState::kFailed;
-      return false;
-    }
-    if (st == Status::kCapacityExceeded) {
-      failure_ = "the new trajectory does not fit the trajectory capacity (kMaxPath)";
-      state_ = MissionState::kFailed;
-      return false;
-    }
+  PlanJob& job = job_;
+  job.start_count = 0;
+  auto add_start = [&](std::size_t commit) {
+    if (job.start_count >= PlanJob::kMaxStarts) return;
+    job_commits_[job.start_count] = commit;
+    job.starts[job.start_count++] = commit == kFromVehicle ? flat(position) : active_[commit].position;
+  };
+  if (stop != kFromVehicle)
+    for (std::size_t k = stop; k < blocked && k < stop + kSafeStartSamples; ++k) add_start(k);
+  add_start(kFromVehicle);
+  for (std::size_t k = progress_; k < end_ && k < progress_ + kSafeStartSamples; ++k) add_start(k);
+  // Until the new trajectory takes effect the vehicle brakes to a stop where
+  // it will most likely join (or before the blockage), not into the obstacle.
+  if (!active_.empty()) end_ = std::min(end_, (stop == kFromVehicle ? blocked - 1 : stop) + 1);
+
+  if (plan_map_ != map_) *plan_map_ = *map_;  // the planner's snapshot; scans go on into the live map
+  job.map = plan_map_;
+  job.planner = planner_;
+  job.refiner = refiner_;
+  job.out = work_;
+  job.refine = refine_;
+  job.goal = goal_;
+  job.seed = params_.seed + 7919ULL * static_cast<std::uint64_t>(plans_);
+  job.max_attempts = params_.max_plan_attempts;
+  job.clock = clock_;
+  job.deadline = Deadline{};
+  if (clock_ != nullptr && params_.plan_deadline_ms > 0)
+    job.deadline = Deadline{clock_, clock_->now_ns() + static_cast<std::int64_t>(params_.plan_deadline_ms * 1e6)};
+  job_t_ = t;
+  job_velocity_ = velocity;
+  plan_requested_ = false;
+  job_running_ = true;
+  executor_->start(job);
+}
+
+bool Mission::collect_plan() {
+  if (!job_running_ || !executor_->finished()) return false;
+  job_running_ = false;
+  finish_plan();
+  return true;
+}
+
+void Mission::finish_plan() {
+  const PlanJob& job = job_;
+  plans_ += job.attempts;
+  const double ms = job.plan_ms;
+  plan_ms_min_ = plans_ == job.attempts ? ms : std::min(plan_ms_min_, ms);
+  plan_ms_max_ = std::max(plan_ms_max_, ms);
+  plan_ms_sum_ += ms * job.attempts;
+  if (job.deadline_cut) ++deadline_overruns_;
+  Status st = job.status;
+  const std::size_t commit = job_commits_[job.used_start];
+  const Vec3 from = job.starts[job.used_start];
+  if (job.goal != goal_) {
+    plan_requested_ = true;  // the goal changed while it planned: plan again
+    last_event_ = {job_t_, ms, from, false, st, job.deadline_cut};
+    return;
   }
-  failure_ = "no path to the goal in the known map (unknown space counted as free)";
+  if (st == Status::kOk && !build_pending(commit, job_velocity_)) st = Status::kCapacityExceeded;
+  last_event_ = {job_t_, ms, from, st == Status::kOk, st, job.deadline_cut};
+  if (st == Status::kOk) {
+    has_pending_ = true;
+    pending_ready_t_ = params_.charge_plan_time ? job_t_ + ms * 1e-3 : job_t_;
+    return;
+  }
+  if (st == Status::kNoPath && job.deadline_cut) {
+    // Out of time before any path: hold where the old trajectory stops and try again.
+    plan_requested_ = true;
+    return;
+  }
   state_ = MissionState::kFailed;
-  return false;
+  switch (st) {
+    case Status::kGoalInvalid: failure_ = "the goal lies inside an obstacle (or within the robot radius of one)"; break;
+    case Status::kStartInvalid:
+      failure_ = "the vehicle is closer to an obstacle than the robot radius and no safe point is near";
+      break;
+    case Status::kCapacityExceeded: failure_ = "the new trajectory does not fit the trajectory capacity (kMaxPath)"; break;
+    default: failure_ = "no path to the goal in the known map (unknown space counted as free)"; break;
+  }
 }
 
 std::size_t Mission::stopping_sample(double speed, std::size_t blocked) const {
   if (active_.empty()) return kFromVehicle;
   const double stop_s = active_[progress_].s + speed * speed / (2.0 * params_.brake_decel) + params_.lookahead_m;
-  for (std::size_t k = progress_; k < blocked && k < active_.size(); ++k)
+  for (std::size_t k = progress_; k < blocked && k < end_; ++k)
     if (active_[k].s >= stop_s) return k;
   return kFromVehicle;
 }
@@ -181,18 +228,20 @@ bool Mission::adopt_pending(double t, const Vec3& position) {
 
 void Mission::adopt(const Trajectory& t, const Vec3& position) {
   copy_trajectory(t, active_);
+  end_ = active_.size();
   progress_ = 0;
-  progress_ = nearest_ahead(active_, 0, position);
+  progress_ = nearest_ahead(active_, 0, end_, position);
   progress_s_ = active_.empty() ? 0.0 : active_[progress_].s;
   map_changed_ = true;  // seen obstacles may have arrived while it was planned
 }
 
-std::size_t Mission::nearest_ahead(const Trajectory& t, std::size_t from, const Vec3& p) const {
-  if (t.empty()) return 0;
+std::size_t Mission::nearest_ahead(const Trajectory& t, std::size_t from, std::size_t end, const Vec3& p) const {
+  if (t.empty() || end == 0) return 0;
+  from = std::min(from, end - 1);
   const Vec3 q = flat(p);
   std::size_t best = from;
   double best_d = (t[from].position - q).squaredNorm();
-  for (std::size_t k = from + 1; k < t.size() && t[k].s <= t[from].s + kSearchArc; ++k) {
+  for (std::size_t k = from + 1; k < end && t[k].s <= t[from].s + kSearchArc; ++k) {
     const double d = (t[k].position - q).squaredNorm();
     if (d < best_d) {
       best_d = d;
@@ -204,17 +253,17 @@ std::size_t Mission::nearest_ahead(const Trajectory& t, std::size_t from, const 
 
 std::size_t Mission::first_blocked() const {
   const double r = map_->safety().robot_radius;
-  for (std::size_t k = std::max<std::size_t>(progress_, 1); k < active_.size(); ++k)
+  for (std::size_t k = std::max<std::size_t>(progress_, 1); k < end_; ++k)
     if (!map_->segment_clear(active_[k - 1].position, active_[k].position, r)) return k;
-  return active_.size();
+  return end_;
 }
 
 double Mission::speed_at(std::size_t index) const {
-  const double total = active_.back().s;
+  const double total = active_[end_ - 1].s;
   double v = params_.cruise_speed;
   // Curves within the braking distance ahead limit the speed ...
   const double horizon = active_[index].s + v * v / (2.0 * params_.max_decel) + params_.lookahead_m;
-  for (std::size_t k = index; k < active_.size() && active_[k].s <= horizon; ++k) {
+  for (std::size_t k = index; k < end_ && active_[k].s <= horizon; ++k) {
     const double kappa = std::fabs(active_[k].curvature);
     if (kappa > 1e-6) v = std::min(v, std::sqrt(params_.max_lateral_accel / kappa));
   }
@@ -223,7 +272,7 @@ double Mission::speed_at(std::size_t index) const {
   v = std::min(v, std::sqrt(2.0 * params_.max_decel * remaining));
   // ... and space no scan has seen yet: never faster than the vehicle could
   // stop before the trajectory enters it (an obstacle may be hiding there).
-  for (std::size_t k = index; k < active_.size() && active_[k].s <= horizon; ++k) {
+  for (std::size_t k = index; k < end_ && active_[k].s <= horizon; ++k) {
     CellCoord c;
     if (!map_->world_to_cell(active_[k].position, c) || map_->state(map_->index(c)) != CellState::kUnknown) continue;
     const double seen = active_[k].s - active_[index].s;
@@ -237,16 +286,27 @@ Setpoint Mission::update(double t, const Vec3& position, const Vec3& velocity) {
   Setpoint sp;
   sp.position = position;
   if (state_ != MissionState::kFlying) return sp;
+  collect_plan();
+  if (state_ != MissionState::kFlying) return sp;
   adopt_pending(t, position);
-  if (map_changed_ && !has_pending_) {
-    map_changed_ = false;
-    const std::size_t blocked = first_blocked();
-    if (blocked < active_.size()) {
-      if (!replan(t, position, velocity, blocked)) return sp;
-      if (adopt_pending(t, position)) map_changed_ = false;  // planned on the map as it is now
+  if (!job_running_ && !has_pending_) {
+    std::size_t blocked = end_;
+    if (map_changed_) {
+      map_changed_ = false;
+      blocked = first_blocked();
+    }
+    if (blocked < end_ || plan_requested_) {
+      start_plan(t, position, velocity, blocked);
+      if (collect_plan() && adopt_pending(t, position)) map_changed_ = false;  // planned on the map as it is now
+      if (state_ != MissionState::kFlying) return sp;
     }
   }
-  progress_ = nearest_ahead(active_, progress_, position);
+  if (end_ == 0) {  // no trajectory yet: the first plan is still running
+    sp.position = flat(position);
+    if (!map_->is_3d()) sp.position.z() = params_.flight_height;
+    return sp;
+  }
+  progress_ = nearest_ahead(active_, progress_, end_, position);
   progress_s_ = active_[progress_].s;
   const Vec3 to_goal = goal_ - flat(position);
   if (to_goal.norm() < params_.goal_tolerance) {
@@ -254,7 +314,7 @@ Setpoint Mission::update(double t, const Vec3& position, const Vec3& velocity) {
     sp.position = flat(position);
   }
   std::size_t target = progress_;
-  while (target + 1 < active_.size() && active_[target].s < progress_s_ + params_.lookahead_m) ++target;
+  while (target + 1 < end_ && active_[target].s < progress_s_ + params_.lookahead_m) ++target;
   const TrajectorySample& s = active_[target];
   const double speed = state_ == MissionState::kReached ? 0.0 : speed_at(progress_);
   const Vec3 tangent(std::cos(s.heading), std::sin(s.heading), 0.0);

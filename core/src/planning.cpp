@@ -97,7 +97,8 @@ Planner& PlannerSet::select(const PlannerSpec& spec) {
 
 
 Status plan_path(Planner& planner, PathRefiner& refiner, const GridMap& map, const Vec3& start_in,
-                 const Vec3& goal_in, std::uint64_t seed, const RefineParams& refine, PlanOutput& out) {
+                 const Vec3& goal_in, std::uint64_t seed, const RefineParams& refine, PlanOutput& out,
+                 const Deadline* deadline) {
   out.raw.clear();
   out.pruned.clear();
   out.trajectory.clear();
@@ -113,7 +114,7 @@ Status plan_path(Planner& planner, PathRefiner& refiner, const GridMap& map, con
   if (check_endpoint(map, goal, goal_cell) != Status::kOk) return report.status = Status::kGoalInvalid;
 
   Rng rng(seed);
-  const PlanInput input{map, start, goal, start_cell, goal_cell};
+  const PlanInput input{map, start, goal, start_cell, goal_cell, deadline};
   report.status = planner.find_path(input, rng, out.raw, report);
   if (report.status != Status::kOk) return report.status;
   report.status = refiner.refine(map, out.raw, refine, out.pruned, out.trajectory, report);

@@ -73,6 +73,10 @@ Status PsoPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanR
   }
   double inertia = params_.inertia;
   for (int it = 0; it < params_.iterations; ++it) {
+    if (in.deadline_expired()) {
+      report.deadline_cut = true;
+      break;
+    }
     for (int p = 0; p < particles; ++p) {
       for (int k = 0; k < points; ++k) {
         Vec3& x = position_[p][k];

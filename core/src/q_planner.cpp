@@ -246,13 +246,22 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   double stable_value = 0.0;
   report.rewards.clear();
   report.converged = false;
-  for (int episode = 0; episode < episode_budget; ++episode) {
+  report.deadline_cut = false;
+  for (int episode = 0; episode < episode_budget && !report.deadline_cut; ++episode) {
+    if (in.deadline_expired()) {
+      report.deadline_cut = true;
+      break;
+    }
     int s = start;
     double total = 0.0;
     bool reached = false;
     int episode_steps = 0;
     double elapsed = 0.0;  // episode time in steps (equals the step count without diagonals)
     for (int steps = 1; steps <= params_.max_steps_per_episode; ++steps) {
+      if ((steps & 4095) == 0 && in.deadline_expired()) {
+        report.deadline_cut = true;  // this episode is cut short and not counted as stable
+        break;
+      }
       int a;
       if (rng.uniform() < epsilon) a = static_cast<int>(rng.below(static_cast<std::uint32_t>(actions_)));
       else a = greedy_action(map, s);

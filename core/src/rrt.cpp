@@ -19,6 +19,10 @@ Status RrtPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanR
   if (map.segment_clear(in.start, in.goal, radius)) goal_parent = 0;
   int it = 0;
   for (; it < iterations && goal_parent < 0; ++it) {
+    if ((it & 63) == 63 && in.deadline_expired()) {
+      report.deadline_cut = true;
+      break;
+    }
     Vec3 sample;
     if (rng.uniform() < params_.goal_bias) {
       sample = in.goal;

@@ -183,11 +183,11 @@ TEST(Mission, WhileAReplanRunsTheVehicleBrakesWhereTheNewTrajectoryJoins) {
   // Not adopted yet: the old trajectory ends where the new one will start,
   // so the vehicle is already braking for it instead of flying on into the pocket.
   const Vec3 from = mission->last_plan_event().from;
-  EXPECT_NEAR((mission->trajectory().back().position - from).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((mission->trajectory()[mission->flyable_end() - 1].position - from).norm(), 0.0, 1e-9);
   EXPECT_LT(sp.velocity.norm(), 2.0);
   const double plan_s = mission->last_plan_event().plan_ms * 1e-3;
   mission->update(4.1 + plan_s + 1e-6, here, sp.velocity);
-  EXPECT_GT(mission->trajectory().back().position.x(), 18.0);  // the new trajectory, to the goal
+  EXPECT_GT(mission->trajectory()[mission->flyable_end() - 1].position.x(), 18.0);  // the new trajectory, to the goal
 }
 
 TEST(Mission, SetpointsStayOnTheTrajectoryAndSlowForUnseenSpace) {

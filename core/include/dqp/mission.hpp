@@ -6,9 +6,16 @@
 // flies is always a checked trajectory; the trajectory is turned into
 // setpoints. OS-free: the caller feeds scans and the vehicle's position and
 // velocity with timestamps, and may give a Clock to time plans.
+//
+// Plans run through a PlanExecutor (plan_job.hpp): at once on the caller's
+// thread, or on a planner thread while update() keeps returning setpoints on
+// the checked part of the old trajectory (the vehicle brakes to a stop where
+// the new plan will join it). Each plan may have a deadline; a plan cut by it
+// with nothing to show leaves the vehicle holding there and is retried.
 #include <cstdint>
 
 #include "dqp/clock.hpp"
+#include "dqp/plan_job.hpp"
 #include "dqp/planning.hpp"
 #include "dqp/scan.hpp"
 
@@ -32,6 +39,9 @@ struct MissionParams {
   double brake_decel = 3.0;       // m/s^2
   int max_plan_attempts = 3;      // a failed plan is retried with a new seed before the mission fails
   bool charge_plan_time = false;  // a new trajectory takes effect only after its measured planning time
+  // A plan's wall-clock deadline, measured with the mission's clock; 0: none
+  // (simulated time, where planning takes no time unless charged).
+  double plan_deadline_ms = 0.0;
   std::uint64_t seed = 1;
 };
 
@@ -49,14 +59,22 @@ struct PlanEvent {
   Vec3 from = Vec3::Zero();
   bool ok = false;
   Status status = Status::kNoPath;
+  bool deadline_cut = false;
 };
 
 class Mission {
  public:
   // The map must be configured (usually all unknown); the objects stay owned
-  // by the caller and must outlive the mission. Plans the first trajectory.
+  // by the caller and must outlive the mission. Starts the first plan; with
+  // an inline executor (the default) it has finished when begin() returns,
+  // and its status is returned (kOk while a planner thread still works on it).
+  // `plan_map` holds the snapshot each plan works on.
   Status begin(GridMap& map, Planner& planner, PathRefiner& refiner, PlanOutput& work, const RefineParams& refine,
-               const Vec3& start, const Vec3& goal, const MissionParams& params, const Clock* clock);
+               const Vec3& start, const Vec3& goal, const MissionParams& params, const Clock* clock,
+               PlanExecutor* executor = nullptr, GridMap* plan_map = nullptr);
+  // A new goal mid-flight (or after reaching or failing the last one): taken
+  // at once and replanned to from the vehicle's state.
+  void retarget(double t, const Vec3& position, const Vec3& velocity, const Vec3& goal);
 
   // A scan: map update; the trajectory is re-checked at the next update().
   ScanUpdate on_scan(const Scan& scan);
@@ -67,6 +85,12 @@ class Mission {
   MissionState state() const { return state_; }
   const char* failure_reason() const { return failure_; }
   const Trajectory& trajectory() const { return active_; }
+  // The vehicle flies active_[0 .. flyable_end()): less than the whole while a
+  // replan runs (it brakes to a stop where the new plan will join).
+  std::size_t flyable_end() const { return end_; }
+  bool planning() const { return job_running_; }
+  const Vec3& goal() const { return goal_; }
+  int deadline_overruns() const { return deadline_overruns_; }
   // The output of the most recent plan (raw, pruned, trajectory, report) and a
   // counter the caller can watch to collect every plan.
   const PlanOutput& last_plan() const { return *work_; }
@@ -82,9 +106,13 @@ class Mission {
  private:
   static constexpr std::size_t kFromVehicle = static_cast<std::size_t>(-1);
 
-  // A new trajectory when the remaining one is blocked at sample `blocked`.
-  // False when the mission failed.
-  bool replan(double t, const Vec3& position, const Vec3& velocity, std::size_t blocked);
+  // Starts a plan for when the remaining trajectory is blocked at sample
+  // `blocked` (end_ for a plan asked for regardless, such as a new goal).
+  void start_plan(double t, const Vec3& position, const Vec3& velocity, std::size_t blocked);
+  // Takes the finished job's result: a pending trajectory, a retry, or failure.
+  void finish_plan();
+  // Polls the executor; true when a job has just finished and was taken.
+  bool collect_plan();
   // Index of the first sample ahead that the vehicle cannot reach along the
   // trajectory without a collision; active_.size() when the rest is clear.
   std::size_t first_blocked() const;
@@ -97,7 +125,7 @@ class Mission {
   void adopt(const Trajectory& t, const Vec3& position);
   // Makes the planned trajectory active once its (charged) planning time is over.
   bool adopt_pending(double t, const Vec3& position);
-  std::size_t nearest_ahead(const Trajectory& t, std::size_t from, const Vec3& p) const;
+  std::size_t nearest_ahead(const Trajectory& t, std::size_t from, std::size_t end, const Vec3& p) const;
   double speed_at(std::size_t index) const;
   Vec3 flat(const Vec3& p) const;
 
@@ -108,6 +136,17 @@ class Mission {
   RefineParams refine_{};
   MissionParams params_{};
   const Clock* clock_ = nullptr;
+  InlineExecutor inline_executor_;
+  PlanExecutor* executor_ = nullptr;
+  GridMap* plan_map_ = nullptr;
+  PlanJob job_;
+  bool job_running_ = false;
+  double job_t_ = 0.0;                     // mission time the running job was asked for
+  Vec3 job_velocity_ = Vec3::Zero();       // the vehicle's velocity then
+  std::size_t job_commits_[PlanJob::kMaxStarts]{};  // sample of each start (kFromVehicle: the vehicle)
+  bool plan_requested_ = false;            // plan even if nothing blocks (new goal, retry)
+  int deadline_overruns_ = 0;
+  std::size_t end_ = 0;
   Vec3 goal_ = Vec3::Zero();
   MissionState state_ = MissionState::kFailed;
   const char* failure_ = "not started";

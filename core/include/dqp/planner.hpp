@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "dqp/capacity.hpp"
+#include "dqp/clock.hpp"
 #include "dqp/geometry.hpp"
 #include "dqp/grid_map.hpp"
 #include "dqp/rng.hpp"
@@ -36,6 +37,7 @@ struct PlanReport {
   bool converged = false;         // dynamic: stopped because the reward was stable
   double complexity = 0.0;        // raw value of the paper's complexity formula
   bool from_best_episode = false; // Q: the greedy rollout failed, the path is the best training episode
+  bool deadline_cut = false;      // the plan's deadline ended the search early
   StaticVector<float, kMaxEpisodes> rewards;  // total reward of every episode
   // A*, RRT, PSO
   int expanded_nodes = 0;
@@ -52,6 +54,7 @@ struct PlanReport {
     episodes = window = 0;
     converged = false;
     from_best_episode = false;
+    deadline_cut = false;
     complexity = 0.0;
     rewards.clear();
     expanded_nodes = tree_size = iterations = 0;
@@ -67,6 +70,8 @@ struct PlanInput {
   Vec3 goal;
   CellCoord start_cell;
   CellCoord goal_cell;
+  const Deadline* deadline = nullptr;  // none: run to the planner's own caps
+  bool deadline_expired() const { return deadline != nullptr && deadline->expired(); }
 };
 
 class Planner {

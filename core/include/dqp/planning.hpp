@@ -50,7 +50,9 @@ class PlannerSet {
 // kStartInvalid / kGoalInvalid when an endpoint is outside the map or closer to
 // an obstacle than the robot radius; kInvalidArgument when the map's layers are
 // stale. 2D maps plan at the map's z (the mission adds the flight height).
+// With a deadline the planner returns the best it has when it passes
+// (report.deadline_cut), or kNoPath when it has nothing.
 Status plan_path(Planner& planner, PathRefiner& refiner, const GridMap& map, const Vec3& start, const Vec3& goal,
-                 std::uint64_t seed, const RefineParams& refine, PlanOutput& out);
+                 std::uint64_t seed, const RefineParams& refine, PlanOutput& out, const Deadline* deadline = nullptr);
 
 }  // namespace dqp

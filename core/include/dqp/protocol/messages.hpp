@@ -1,0 +1,196 @@
+#pragma once
+// The dqp CAN FD protocol, defined once. The tables below (kMessages) are the
+// single definition of every message: identifier, length, period, sender and
+// each signal's place, scaling, range and unit. The codec packs and unpacks
+// frames from them; `dqp-can dbc` and `dqp-can table` print docs/dqp.dbc and
+// the table of docs/can-protocol.md from them, and a test holds both files to
+// that output, so code, DBC and documentation cannot drift apart.
+//
+// Signals are little-endian ("Intel" in DBC terms), byte aligned, integers of
+// 1, 2 or 4 bytes with physical = raw * scale + offset. Encoding rejects a
+// value outside the signal's range (or NaN) with kInvalidArgument instead of
+// clamping it: a setpoint that does not fit is a bug, not a smaller setpoint.
+// Decoding rejects a frame with a wrong length or an enum value out of range.
+// Pure functions: no state, no allocation; cost linear in the signal count.
+#include <cstddef>
+#include <cstdint>
+
+#include "dqp/geometry.hpp"
+#include "dqp/protocol/can_frame.hpp"
+#include "dqp/status.hpp"
+
+namespace dqp::protocol {
+
+struct SignalDef {
+  const char* name;
+  std::uint8_t start_byte;
+  std::uint8_t bytes;      // 1, 2 or 4
+  bool is_signed;
+  double scale;
+  double offset;
+  double min;              // physical range
+  double max;
+  const char* unit;
+  const char* comment;
+  // Value names for an enumeration ("0=idle 1=flying ..."), nullptr otherwise.
+  const char* values = nullptr;
+  std::uint8_t repeat = 1;  // an array: name00, name01, ... at consecutive places
+};
+
+struct MessageDef {
+  const char* name;
+  std::uint32_t id;        // 11-bit standard identifier
+  std::uint8_t length;     // bytes (a CAN FD length)
+  int period_ms;           // 0: sent on events
+  const char* sender;
+  const char* receiver;
+  const SignalDef* signals;
+  std::size_t signal_count;
+  const char* comment;
+  // Values after expanding arrays: what the generic codec reads and writes.
+  std::size_t value_count() const {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < signal_count; ++i) n += signals[i].repeat;
+    return n;
+  }
+};
+
+// Identifiers: lower wins arbitration, so the node's setpoints and heartbeat
+// come first, the bulky scans last.
+inline constexpr std::uint32_t kSetpointId = 0x100;
+inline constexpr std::uint32_t kHeartbeatId = 0x110;
+inline constexpr std::uint32_t kPlannerStatusId = 0x120;
+inline constexpr std::uint32_t kVehicleStateId = 0x200;
+inline constexpr std::uint32_t kMissionCommandId = 0x210;
+inline constexpr std::uint32_t kScanMetaId = 0x300;
+inline constexpr std::uint32_t kScanDataId = 0x301;
+
+// Beams carried by one SCAN_DATA frame, and the most segments a scan may have.
+inline constexpr int kBeamsPerSegment = 30;
+inline constexpr int kMaxScanSegments = 255;
+// The most waypoints one mission command list may carry.
+inline constexpr int kMaxWaypoints = 32;
+
+extern const MessageDef kMessages[];
+extern const std::size_t kMessageCount;
+// The definition of `id`, or nullptr for an identifier the protocol does not use.
+const MessageDef* find_message(std::uint32_t id);
+// The most values any message has after expanding arrays.
+inline constexpr std::size_t kMaxValues = 40;
+
+// Generic codec over a definition: values in signal order (arrays expanded).
+[[nodiscard]] Status pack(const MessageDef& def, const double* values, CanFrame& frame);
+[[nodiscard]] Status unpack(const MessageDef& def, const CanFrame& frame, double* values);
+
+// --- Typed messages -------------------------------------------------------
+
+// Vehicle -> node: the vehicle's state estimate (world frame).
+struct VehicleState {
+  double time_s = 0.0;  // vehicle clock
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+  double yaw = 0.0;
+};
+
+// Node -> vehicle: where to be, how fast, facing where; time = node clock.
+struct SetpointMsg {
+  double time_s = 0.0;
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+  double yaw = 0.0;
+};
+
+enum class CommandAction : std::uint8_t { kGoto = 0, kStart = 1, kHold = 2, kLand = 3 };
+
+// Ground/vehicle -> node. kGoto carries one waypoint of a list (index of
+// count, all with the same seq): a single goal is a list of one. A complete
+// list replaces the mission's goals at once, mid-flight too. kStart begins
+// (or resumes) the mission, kHold stops where the vehicle is, kLand descends.
+struct MissionCommand {
+  std::uint8_t seq = 0;
+  CommandAction action = CommandAction::kGoto;
+  std::uint8_t index = 0;
+  std::uint8_t count = 1;
+  Vec3 point = Vec3::Zero();
+};
+
+enum class NodeMode : std::uint8_t {
+  kIdle = 0,      // no mission yet: holding where the vehicle is
+  kFlying = 1,
+  kHolding = 2,   // commanded hold
+  kFailsafe = 3,  // inputs lost: holding until they return
+  kLanding = 4,
+  kReached = 5,   // last waypoint reached
+  kFailed = 6,    // no path: holding, see the fault flags
+};
+const char* to_string(NodeMode m);
+
+// Fault flags of the status message.
+inline constexpr std::uint8_t kFaultStateTimeout = 1;   // no vehicle state for the input timeout
+inline constexpr std::uint8_t kFaultScanTimeout = 2;    // no complete scan for the input timeout
+inline constexpr std::uint8_t kFaultPlanFailed = 4;     // the last plan found no path
+inline constexpr std::uint8_t kFaultDeadline = 8;       // the last plan was cut by its deadline
+inline constexpr std::uint8_t kFaultBus = 16;           // the CAN port reports errors or bus-off
+
+struct PlannerStatus {
+  NodeMode mode = NodeMode::kIdle;
+  std::uint8_t faults = 0;
+  std::uint16_t plans = 0;             // plans started (wraps)
+  double last_plan_ms = 0.0;
+  std::uint16_t last_episodes = 0;
+  std::uint16_t deadline_overruns = 0;
+  std::uint8_t waypoint = 0;           // index of the waypoint flown to
+  std::uint8_t command_seq = 0;        // seq of the last command taken
+  std::uint32_t rejected_frames = 0;   // malformed or unknown frames
+  std::uint32_t dropped_scans = 0;     // scans with a lost, duplicated or corrupt segment
+  std::uint16_t scans = 0;             // complete scans taken (wraps)
+};
+
+struct Heartbeat {
+  double uptime_s = 0.0;
+  std::uint16_t counter = 0;
+  NodeMode mode = NodeMode::kIdle;
+};
+
+// First frame of a scan transfer: everything but the ranges, and the CRC-32C
+// over this frame's first 32 bytes followed by every SCAN_DATA range byte.
+struct ScanMeta {
+  std::uint16_t seq = 0;
+  std::uint8_t segments = 0;
+  std::uint16_t beams = 0;
+  double range_max = 0.0;
+  double stamp_s = 0.0;
+  Vec3 origin = Vec3::Zero();
+  double yaw = 0.0;
+  double angle_min = 0.0;
+  double angle_increment = 0.0;
+  std::uint32_t crc = 0;
+};
+
+// One segment of ranges: beams [index * 30, index * 30 + 30) of scan `seq`,
+// in metres; 0 = no return.
+struct ScanData {
+  std::uint16_t seq = 0;
+  std::uint8_t index = 0;
+  std::uint8_t count = 0;
+  double ranges[kBeamsPerSegment]{};
+};
+
+[[nodiscard]] Status encode(const VehicleState& m, CanFrame& f);
+[[nodiscard]] Status encode(const SetpointMsg& m, CanFrame& f);
+[[nodiscard]] Status encode(const MissionCommand& m, CanFrame& f);
+[[nodiscard]] Status encode(const PlannerStatus& m, CanFrame& f);
+[[nodiscard]] Status encode(const Heartbeat& m, CanFrame& f);
+[[nodiscard]] Status encode(const ScanMeta& m, CanFrame& f);
+[[nodiscard]] Status encode(const ScanData& m, CanFrame& f);
+// kInvalidArgument when the frame is not that message (id, length) or holds
+// a value the message does not allow.
+[[nodiscard]] Status decode(const CanFrame& f, VehicleState& m);
+[[nodiscard]] Status decode(const CanFrame& f, SetpointMsg& m);
+[[nodiscard]] Status decode(const CanFrame& f, MissionCommand& m);
+[[nodiscard]] Status decode(const CanFrame& f, PlannerStatus& m);
+[[nodiscard]] Status decode(const CanFrame& f, Heartbeat& m);
+[[nodiscard]] Status decode(const CanFrame& f, ScanMeta& m);
+[[nodiscard]] Status decode(const CanFrame& f, ScanData& m);
+
+}  // namespace dqp::protocol

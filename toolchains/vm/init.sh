@@ -1,0 +1,26 @@
+#!/bin/busybox sh
+# /init of the host-in-the-loop VM (built by make-vm.sh). Loads the CAN and
+# virtio-9p modules, mounts the host's root read-only at /host and the run
+# folder read-write at the same path inside it, then runs the run folder's
+# vm-run.sh in a chroot of the host root, with vcan0 (CAN FD, mtu 72) up.
+# Its exit code goes to vm-exit in the run folder; then the VM powers off.
+/bin/busybox --install -s /bin
+mount -t proc proc /proc
+mount -t sysfs sys /sys
+mount -t devtmpfs dev /dev 2>/dev/null
+for m in virtio_pci virtio_mmio 9pnet_virtio 9p can-raw vcan can-isotp; do modprobe "$m" 2>/dev/null; done
+run_dir="$(sed -n 's/.*dqp\.run=\([^ ]*\).*/\1/p' /proc/cmdline)"
+fail() { echo "dqp-vm: $*"; poweroff -f; }
+mount -t 9p -o trans=virtio,version=9p2000.L,ro,msize=512000,cache=loose hostroot /host || fail "cannot mount the host root"
+mount -t proc proc /host/proc
+mount -t sysfs sys /host/sys
+mount -t devtmpfs dev /host/dev
+mount -t tmpfs tmp /host/tmp
+mount -t tmpfs run /host/run 2>/dev/null
+# After the tmpfs mounts: a run folder under /tmp needs its mount point there.
+mkdir -p "/host$run_dir" 2>/dev/null
+mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 rundir "/host$run_dir" || fail "cannot mount the run folder"
+chroot /host /bin/sh -c "cd '$run_dir' && exec /bin/bash ./vm-run.sh" > "/host$run_dir/vm-run.log" 2>&1
+echo $? > "/host$run_dir/vm-exit"
+sync
+poweroff -f

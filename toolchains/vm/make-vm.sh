@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Builds a tiny Linux VM for host-in-the-loop tests on a machine whose own
+# kernel has no CAN: Debian's unsigned kernel (it ships vcan, can-raw, can-dev
+# as modules) and a busybox initramfs whose /init loads them, mounts the host's
+# root read-only over virtio-9p and runs one script there (see run-in-vm.sh).
+#
+# usage: make-vm.sh ARCH OUTDIR      ARCH: x86_64 or aarch64
+# Writes OUTDIR/vmlinuz and OUTDIR/initramfs.cpio.gz; does nothing when they
+# are newer than this script and init.sh.
+set -euo pipefail
+arch="${1:?usage: make-vm.sh ARCH OUTDIR}"
+out="${2:?usage: make-vm.sh ARCH OUTDIR}"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+die() { printf 'make-vm: error: %s\n' "$*" >&2; exit 2; }
+
+case "$arch" in
+  x86_64) deb_arch=amd64 ;;
+  aarch64) deb_arch=arm64 ;;
+  *) die "unknown ARCH '$arch' (x86_64 or aarch64)" ;;
+esac
+
+if [ -f "$out/vmlinuz" ] && [ -f "$out/initramfs.cpio.gz" ] &&
+   [ "$out/initramfs.cpio.gz" -nt "$here/make-vm.sh" ] && [ "$out/initramfs.cpio.gz" -nt "$here/init.sh" ]; then
+  exit 0
+fi
+for tool in apt-get dpkg depmod cpio gzip; do
+  command -v "$tool" >/dev/null || die "$tool not found (./dqp setup installs it)"
+done
+busybox="/bin/busybox"
+[ "$arch" = "$(uname -m)" ] || busybox=""   # the foreign busybox comes from its .deb below
+
+work="$out/work"
+rm -rf "$work"
+mkdir -p "$work/deb" "$work/root"
+# The newest plain kernel image of that architecture in the package lists.
+pkg="$(apt-cache search --names-only "^linux-image-[0-9.]+-[0-9]+-${deb_arch}-unsigned\$" | awk '{print $1}' | sort -V | tail -1)"
+[ -n "$pkg" ] || die "no linux-image-*-${deb_arch}-unsigned package in the apt lists (run apt-get update)"
+printf 'make-vm: %s kernel from %s\n' "$arch" "$pkg" >&2
+(cd "$work/deb" && apt-get download "$pkg:$deb_arch" >/dev/null 2>&1 || apt-get download "$pkg" >/dev/null) \
+  || die "apt-get download $pkg failed"
+dpkg -x "$work"/deb/linux-image-*.deb "$work/kernel"
+kver="$(ls "$work/kernel/lib/modules")"
+if [ -z "$busybox" ]; then
+  (cd "$work/deb" && apt-get download "busybox-static:$deb_arch" >/dev/null) || die "apt-get download busybox-static:$deb_arch failed"
+  dpkg -x "$work"/deb/busybox-static_*.deb "$work/busybox"
+  busybox="$work/busybox/bin/busybox"
+fi
+
+# The modules the VM needs, with what they depend on (from depmod's list).
+depmod -b "$work/kernel" "$kver"
+moddir="lib/modules/$kver"
+wanted=(vcan can-raw can-dev can-isotp 9p 9pnet_virtio virtio_pci virtio_mmio)
+mkdir -p "$work/root/$moddir"
+declare -A seen=()
+add_module() {
+  local name="$1" line path dep
+  line="$(grep -E "(^|/)${name//-/[-_]}\.ko(\.[a-z]+)?:" "$work/kernel/$moddir/modules.dep" || true)"
+  [ -n "$line" ] || return 0   # built into this kernel
+  path="${line%%:*}"
+  [ -z "${seen[$path]:-}" ] || return 0
+  seen[$path]=1
+  for dep in ${line#*:}; do add_module "$(basename "${dep%%.ko*}")"; done
+  mkdir -p "$work/root/$moddir/$(dirname "$path")"
+  cp "$work/kernel/$moddir/$path" "$work/root/$moddir/$path"
+}
+for m in "${wanted[@]}"; do add_module "$m"; done
+cp "$work/kernel/$moddir"/modules.{order,builtin} "$work/root/$moddir/" 2>/dev/null || true
+depmod -b "$work/root" "$kver"
+
+mkdir -p "$work/root"/{bin,dev,proc,sys,host,tmp}
+cp "$busybox" "$work/root/bin/busybox"
+cp "$here/init.sh" "$work/root/init"
+chmod +x "$work/root/init" "$work/root/bin/busybox"
+(cd "$work/root" && find . | cpio -o -H newc --quiet | gzip -1) > "$out/initramfs.cpio.gz.tmp"
+cp "$(ls "$work"/kernel/boot/vmlinuz-* | head -1)" "$out/vmlinuz"
+mv "$out/initramfs.cpio.gz.tmp" "$out/initramfs.cpio.gz"
+rm -rf "$work"
+printf 'make-vm: %s ready (%s, %s)\n' "$out" "$kver" "$(du -h "$out/initramfs.cpio.gz" | cut -f1)" >&2

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Runs RUN_DIR/vm-run.sh inside the host-in-the-loop VM (make-vm.sh) and exits
+# with its exit code. The VM sees the host's root read-only and RUN_DIR
+# read-write at the same paths, so host binaries run there unchanged; it has
+# vcan0 up as a CAN FD bus. Output of the script: RUN_DIR/vm-run.log.
+#
+# usage: run-in-vm.sh ARCH VMDIR RUN_DIR [TIMEOUT_S]
+set -euo pipefail
+arch="${1:?usage: run-in-vm.sh ARCH VMDIR RUN_DIR [TIMEOUT_S]}"
+vm="${2:?}"
+run_dir="$(cd "${3:?}" && pwd)"
+timeout_s="${4:-900}"
+die() { printf 'run-in-vm: error: %s\n' "$*" >&2; exit 2; }
+[ -f "$run_dir/vm-run.sh" ] || die "$run_dir/vm-run.sh not found"
+case "$run_dir" in *[[:space:]]*) die "the run folder's path must not contain spaces: $run_dir" ;; esac
+rm -f "$run_dir/vm-exit" "$run_dir/vm-run.log"
+case "$arch" in
+  x86_64) qemu=(qemu-system-x86_64 -M pc -cpu max) console=ttyS0 ;;
+  aarch64) qemu=(qemu-system-aarch64 -M virt -cpu cortex-a57) console=ttyAMA0 ;;
+  *) die "unknown ARCH '$arch'" ;;
+esac
+command -v "${qemu[0]}" >/dev/null || die "${qemu[0]} not found (./dqp setup installs it)"
+# No KVM here: TCG, one host thread per virtual CPU.
+timeout --foreground -k 10 "$timeout_s" "${qemu[@]}" -accel tcg,thread=multi -smp "$(nproc)" -m 2048 \
+  -nographic -no-reboot -kernel "$vm/vmlinuz" -initrd "$vm/initramfs.cpio.gz" \
+  -append "console=$console quiet loglevel=3 panic=-1 dqp.run=$run_dir" \
+  -fsdev local,id=hostroot,path=/,security_model=none,readonly=on,multidevs=remap -device virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot \
+  -fsdev local,id=rundir,path="$run_dir",security_model=none -device virtio-9p-pci,fsdev=rundir,mount_tag=rundir \
+  > "$run_dir/vm-console.log" 2>&1 || { rc=$?; [ "$rc" -ne 124 ] || die "the VM did not finish within ${timeout_s} s (console: $run_dir/vm-console.log)"; }
+[ -f "$run_dir/vm-exit" ] || die "the VM stopped without running the script (console: $run_dir/vm-console.log): $(tail -3 "$run_dir/vm-console.log" | tr '\n' ' ')"
+exit "$(cat "$run_dir/vm-exit")"
