@@ -29,6 +29,16 @@ find_path(EIGEN3_INCLUDE_DIR signature_of_eigen3_matrix_library
 add_library(dqp_eigen INTERFACE)
 target_include_directories(dqp_eigen SYSTEM INTERFACE ${EIGEN3_INCLUDE_DIR})
 
+# CLI11 is header-only too. Its headers sit in /usr/include/CLI; a cross
+# build must not put the host's /usr/include on its path, so it gets a
+# folder holding only CLI/.
+find_path(DQP_CLI11_DIR CLI/CLI.hpp PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+set(DQP_CLI11_INCLUDE ${CMAKE_BINARY_DIR}/cli11-include)
+file(MAKE_DIRECTORY ${DQP_CLI11_INCLUDE})
+file(CREATE_LINK ${DQP_CLI11_DIR}/CLI ${DQP_CLI11_INCLUDE}/CLI SYMBOLIC)
+add_library(dqp_cli11 INTERFACE)
+target_include_directories(dqp_cli11 SYSTEM INTERFACE ${DQP_CLI11_INCLUDE})
+
 enable_testing()
 
 add_subdirectory(core)

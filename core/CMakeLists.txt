@@ -13,6 +13,7 @@ add_library(dqp_core STATIC
   src/scan.cpp
   src/mission.cpp
   src/plan_job.cpp
+  src/node/node_loop.cpp
   src/protocol/messages.cpp
   src/protocol/scan_transfer.cpp
 )

@@ -2,12 +2,6 @@
 # may allocate, throw and use the OS; it reaches the core only through its API.
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
-find_package(CLI11 CONFIG QUIET)
-if(NOT CLI11_FOUND)
-  find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
-  add_library(CLI11::CLI11 INTERFACE IMPORTED)
-  target_include_directories(CLI11::CLI11 INTERFACE ${CLI11_INCLUDE_DIR})
-endif()
 
 file(GLOB DQP_WORLD_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/worlds/*.json)
 set(DQP_WORLDS_CPP ${CMAKE_CURRENT_BINARY_DIR}/builtin_worlds.cpp)
@@ -32,9 +26,14 @@ add_library(dqp_sim STATIC
   ${DQP_WORLDS_CPP}
 )
 target_include_directories(dqp_sim PUBLIC src)
-target_link_libraries(dqp_sim PUBLIC dqp_core dqp_hal yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(dqp_sim PUBLIC dqp_core dqp_hal dqp_options yaml-cpp nlohmann_json::nlohmann_json dqp_cli11)
 target_compile_options(dqp_sim PRIVATE -Wall -Wextra -Werror)
 
 add_executable(dqp-sim src/main.cpp)
 target_link_libraries(dqp-sim PRIVATE dqp_sim)
 target_compile_options(dqp-sim PRIVATE -Wall -Wextra -Werror)
+
+# dqp-can: DBC, documentation table, candump decoding with the core's codec.
+add_executable(dqp-can src/dqp_can.cpp)
+target_link_libraries(dqp-can PRIVATE dqp_core dqp_options nlohmann_json::nlohmann_json dqp_cli11)
+target_compile_options(dqp-can PRIVATE -Wall -Wextra -Werror)

@@ -5,7 +5,8 @@ set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
 add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
 include(GoogleTest)
 
-# Unit tests: core only, so they run on every board (aarch64 under qemu-user).
+# Unit tests: core, and hal's portable parts (loopback port, CAN link), so
+# they run on every board (aarch64 under qemu-user).
 add_executable(dqp_unit_tests
   unit/test_static_vector_rng.cpp
   unit/test_grid_map.cpp
@@ -15,8 +16,10 @@ add_executable(dqp_unit_tests
   unit/test_planning.cpp
   unit/test_baselines.cpp
   unit/test_mission.cpp
+  unit/test_protocol.cpp
+  unit/test_node_loop.cpp
 )
-target_link_libraries(dqp_unit_tests PRIVATE dqp_core GTest::gtest_main)
+target_link_libraries(dqp_unit_tests PRIVATE dqp_core dqp_hal GTest::gtest_main)
 gtest_discover_tests(dqp_unit_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit)
 
 # Prints a digest of plans on seeded random maps: compared across architectures.

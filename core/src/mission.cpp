@@ -152,11 +152,11 @@ void Mission::finish_plan() {
   const Vec3 from = job.starts[job.used_start];
   if (job.goal != goal_) {
     plan_requested_ = true;  // the goal changed while it planned: plan again
-    last_event_ = {job_t_, ms, from, false, st, job.deadline_cut};
+    last_event_ = {job_t_, ms, from, false, st, job.deadline_cut, job.out->report.episodes};
     return;
   }
   if (st == Status::kOk && !build_pending(commit, job_velocity_)) st = Status::kCapacityExceeded;
-  last_event_ = {job_t_, ms, from, st == Status::kOk, st, job.deadline_cut};
+  last_event_ = {job_t_, ms, from, st == Status::kOk, st, job.deadline_cut, job.out->report.episodes};
   if (st == Status::kOk) {
     has_pending_ = true;
     pending_ready_t_ = params_.charge_plan_time ? job_t_ + ms * 1e-3 : job_t_;

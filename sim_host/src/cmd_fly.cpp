@@ -1,8 +1,15 @@
-// dqp-sim fly: the online mission in simulated time. The UAV starts knowing
-// nothing; the simulated LIDAR (hal/) maps the world as it flies; the core's
-// Mission replans when the remaining trajectory collides; a quadrotor model
-// with a cascaded controller flies the setpoints.
+// dqp-sim fly: the online mission. The UAV starts knowing nothing; the
+// simulated LIDAR (hal/) maps the world as it flies; the node loop (core/)
+// replans when the remaining trajectory collides; a quadrotor model with a
+// cascaded controller flies its setpoints. In-process the node loop runs here,
+// in simulated time; with --bus the simulator is the vehicle on a CAN bus and
+// a separate dqp-node plans, in real time.
 #include <unistd.h>
+
+#include <deque>
+#include <map>
+#include <numeric>
+#include <thread>
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +21,9 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "dqp/hal/clock.hpp"
+#include "dqp/hal/socketcan_port.hpp"
+#include "dqp/node/node_loop.hpp"
+#include "dqp/protocol/scan_transfer.hpp"
 #include "dqp/hal/sim_lidar.hpp"
 #include "error.hpp"
 #include "outputs.hpp"
@@ -94,6 +104,148 @@ void draw_rewards(Svg& svg, double left, double top, double w, double h, const s
   svg.text(left - 2, top + 10, buf, 11, "text-anchor=\"end\"");
 }
 
+// The node loop's vehicle link when the node runs in-process: the simulator
+// hands it the quadrotor's state and takes its setpoints directly.
+class InProcessLink final : public VehicleLink {
+ public:
+  void set_state(const protocol::VehicleState& s) {
+    state_ = s;
+    fresh_ = true;
+  }
+  void command(const protocol::MissionCommand& c) { commands_.push_back(c); }
+  bool poll_state(protocol::VehicleState& s) override {
+    if (!fresh_) return false;
+    s = state_;
+    fresh_ = false;
+    return true;
+  }
+  bool poll_command(protocol::MissionCommand& c) override {
+    if (commands_.empty()) return false;
+    c = commands_.front();
+    commands_.pop_front();
+    return true;
+  }
+  void send_setpoint(const protocol::SetpointMsg& m) override { setpoint = m; }
+  void send_status(const protocol::PlannerStatus& m) override { status = m; }
+  void send_heartbeat(const protocol::Heartbeat&) override {}
+  LinkCounters counters() const override { return {}; }
+
+  protocol::SetpointMsg setpoint;
+  protocol::PlannerStatus status;
+
+ private:
+  protocol::VehicleState state_;
+  bool fresh_ = false;
+  std::deque<protocol::MissionCommand> commands_;
+};
+
+class NoScans final : public RangeSensor {
+ public:
+  bool poll(double, Scan&) override { return false; }
+};
+
+// The vehicle's end of the CAN bus: sends state, scans and commands, takes
+// setpoints, status and heartbeat, and keeps the bus statistics of the run.
+class BusVehicle {
+ public:
+  explicit BusVehicle(hal::CanPort& port) : port_(port) {}
+
+  void send_state(const protocol::VehicleState& s) {
+    CanFrame f;
+    if (protocol::encode(s, f) == Status::kOk) send(f);
+  }
+  void send_scan(const Scan& scan) {
+    std::size_t n = 0;
+    if (protocol::scan_to_frames(scan, scan_seq_++, frames_, protocol::kMaxScanFrames, n) != Status::kOk) return;
+    for (std::size_t i = 0; i < n; ++i) send(frames_[i]);
+  }
+  void send_command(const protocol::MissionCommand& c) {
+    CanFrame f;
+    if (protocol::encode(c, f) == Status::kOk) send(f);
+  }
+  // Reads everything queued; `t` is the simulated time (= wall time when paced).
+  void pump(double t) {
+    CanFrame f;
+    while (port_.receive(f, 0) == hal::CanResult::kOk) {
+      count(f);
+      if (f.id == protocol::kSetpointId && protocol::decode(f, setpoint) == Status::kOk) {
+        if (setpoints > 0) largest_setpoint_gap_s = std::max(largest_setpoint_gap_s, t - setpoint_at);
+        setpoint_at = t;
+        ++setpoints;
+      } else if (f.id == protocol::kHeartbeatId && protocol::decode(f, heartbeat) == Status::kOk) {
+        heartbeat_at = t;
+        ++heartbeats;
+      } else if (f.id == protocol::kPlannerStatusId && protocol::decode(f, status) == Status::kOk) {
+        ++statuses;
+      }
+    }
+  }
+  // Waits (wall time) for the node's first heartbeat.
+  bool wait_for_node(double seconds) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    CanFrame f;
+    while (std::chrono::steady_clock::now() < until) {
+      if (port_.receive(f, 50'000'000) != hal::CanResult::kOk) continue;
+      count(f);
+      if (f.id == protocol::kHeartbeatId) return true;
+    }
+    return false;
+  }
+  nlohmann::json statistics(double duration_s) const {
+    nlohmann::json per = nlohmann::json::object();
+    double busy = 0.0;
+    for (const auto& [id, c] : counts_) {
+      const protocol::MessageDef* def = protocol::find_message(id);
+      char name[32];
+      std::snprintf(name, sizeof name, "0x%03X", id);
+      per[def ? def->name : name] = c.frames / duration_s;
+      busy += c.busy_s;
+    }
+    return {{"frames_per_s", per},
+            {"bus_load_percent", 100.0 * busy / duration_s},
+            {"bit_rates", "1 Mbit/s nominal, 5 Mbit/s data (BRS); stuff bits not counted"},
+            {"largest_setpoint_gap_ms", largest_setpoint_gap_s * 1e3},
+            {"setpoint_gap_resolution_ms", 2.5},
+            {"send_failures", send_failures_}};
+  }
+
+  protocol::SetpointMsg setpoint;
+  protocol::PlannerStatus status;
+  protocol::Heartbeat heartbeat;
+  double setpoint_at = -1e9, heartbeat_at = -1e9, largest_setpoint_gap_s = 0.0;
+  long setpoints = 0, heartbeats = 0, statuses = 0;
+
+ private:
+  struct Count {
+    long frames = 0;
+    double busy_s = 0.0;
+  };
+  void count(const CanFrame& f) {
+    Count& c = counts_[f.id];
+    ++c.frames;
+    c.busy_s += protocol::frame_time_s(f, 1e6, 5e6);
+  }
+  void send(const CanFrame& f) {
+    // vcan never refuses for long: wait a little rather than lose the frame.
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      const hal::CanResult r = port_.send(f);
+      if (r == hal::CanResult::kOk) {
+        count(f);
+        return;
+      }
+      if (r != hal::CanResult::kWouldBlock) break;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    ++send_failures_;
+  }
+
+  hal::CanPort& port_;
+  std::uint16_t scan_seq_ = 0;
+  CanFrame frames_[protocol::kMaxScanFrames];
+  std::map<std::uint32_t, Count> counts_;
+  long send_failures_ = 0;
+};
+
 }  // namespace
 
 int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
@@ -103,41 +255,62 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   auto require = [](bool ok, const std::string& why) {
     if (!ok) throw InputError(why);
   };
-  require(a.speed > 0 && a.speed <= 10, "--speed must be in (0, 10] m/s");
+  check_flight_options(a.flight);
   require(a.max_time > 0 && std::isfinite(a.max_time), "--max-time must be a positive number of seconds");
-  require(a.margin >= 0 && std::isfinite(a.margin), "--margin must be >= 0 m");
-  require(a.flight_height > 0 && a.flight_height <= 100, "--height must be in (0, 100] m");
   require(a.wind >= 0 && std::isfinite(a.wind), "--wind must be >= 0 N");
   require(a.beams >= 1 && a.beams <= Scan::kMaxBeams, "--beams must be 1.." + std::to_string(Scan::kMaxBeams));
   require(a.lidar_range > 0 && std::isfinite(a.lidar_range), "--lidar-range must be a positive number of metres");
-  // The LIDAR is polled once per physics step: a faster rate would not be simulated.
-  require(a.lidar_rate > 0 && a.lidar_rate <= kPhysicsHz, "--lidar-rate must be in (0, " + std::to_string(static_cast<int>(kPhysicsHz)) + "] Hz");
+  // The LIDAR is polled once per control tick, on the node loop's 50 Hz grid.
+  require(a.lidar_rate > 0 && a.lidar_rate <= kControlHz, "--lidar-rate must be in (0, " + std::to_string(static_cast<int>(kControlHz)) + "] Hz");
   require(a.lidar_noise >= 0 && a.lidar_noise <= 1, "--lidar-noise must be in [0, 1] m");
   require(a.lidar_dropout >= 0 && a.lidar_dropout < 1, "--lidar-dropout must be in [0, 1)");
-  for (const std::string* out : {&a.report_json, &a.trace_csv, &a.svg}) check_writable(*out);
+  require(a.node_wait_s > 0 && a.node_wait_s <= 600, "--node-wait must be in (0, 600] s");
   PlannerSetup setup;
   configure_planners(a.planner, setup);
   // The planner keeps `margin` beyond the robot radius: room for tracking error.
   // Collisions are judged against the truth with the robot radius alone.
-  SafetyParams planning_safety = setup.safety;
-  planning_safety.robot_radius += a.margin;
-  if (a.lidar_range <= planning_safety.robot_radius) {
+  const SafetyParams safety = planning_safety(setup, a.flight);
+  if (a.lidar_range <= safety.robot_radius) {
     char why[160];
     std::snprintf(why, sizeof why, "--lidar-range must exceed robot radius + margin (%.2f m): obstacles would be seen only inside it",
-                  planning_safety.robot_radius);
+                  safety.robot_radius);
     throw InputError(why);
   }
-  auto map = std::make_unique<GridMap>();
-  src.truth.configure_grid(a.planner.resolution, planning_safety, *map);  // all unknown: the UAV knows nothing
+  auto node_storage = std::make_unique<NodeStorage>();
+  GridMap& map = node_storage->map;  // in-process: the node's map; over the bus: the same scans, for the picture
+  src.truth.configure_grid(a.planner.resolution, safety, map);  // all unknown: the UAV knows nothing
   // The UAV cannot know yet, but the simulator does: endpoints in or next to
   // an obstacle are bad input.
-  if (src.truth.clearance(start.x(), start.y(), 5.0) < planning_safety.robot_radius)
+  if (src.truth.clearance(start.x(), start.y(), 5.0) < safety.robot_radius)
     throw InputError("--start is closer than robot radius + margin to an obstacle");
-  if (src.truth.clearance(goal.x(), goal.y(), 5.0) < planning_safety.robot_radius)
+  if (src.truth.clearance(goal.x(), goal.y(), 5.0) < safety.robot_radius)
     throw InputError("--goal is closer than robot radius + margin to an obstacle");
+  const bool on_bus = !a.bus.empty();
+  double unplug_at = -1.0, unplug_for = 0.0;
+  if (!a.unplug.empty()) {
+    const Vec3 u = parse_point(a.unplug, "--unplug");
+    require(u.x() >= 0 && u.y() > 0, "--unplug T,D: T >= 0 and D > 0 seconds");
+    unplug_at = u.x();
+    unplug_for = u.y();
+  }
+  if (a.node_args) {
+    // The node covers the same area as this flight's planning grid.
+    const GridGeometry& g = map.geometry();
+    std::vector<std::string> args = option_args(a.planner, a.flight);
+    std::ostringstream area;
+    area.precision(15);
+    area << g.origin.x() << "," << g.origin.y() << "," << g.origin.x() + g.nx * g.resolution << ","
+         << g.origin.y() + g.ny * g.resolution;
+    args.insert(args.begin(), {"--area", area.str()});
+    for (std::size_t i = 0; i < args.size(); ++i) std::printf("%s%s", i ? " " : "", args[i].c_str());
+    std::printf("\n");
+    return 0;
+  }
+  for (const std::string* out : {&a.report_json, &a.trace_csv, &a.svg}) check_writable(*out);
 
+  // The vehicle side: quadrotor, controller, wind, LIDAR over the truth.
   Quadrotor quad;
-  quad.hover_at(Eigen::Vector3d(start.x(), start.y(), a.flight_height));
+  quad.hover_at(Eigen::Vector3d(start.x(), start.y(), a.flight.flight_height));
   Controller controller;
   Wind wind(a.wind, a.planner.seed);
   TruthCaster caster(src.truth);
@@ -150,40 +323,75 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   lp.dropout = a.lidar_dropout;
   lp.seed = a.planner.seed;
   hal::SimulatedLidar lidar(lp, caster, pose);
-  hal::SteadyClock clock;
   auto scan = std::make_unique<Scan>();
-  auto work = std::make_unique<PlanOutput>();
-  auto mission = std::make_unique<Mission>();
-  MissionParams mp;
-  mp.cruise_speed = a.speed;
-  mp.flight_height = a.flight_height;
-  mp.charge_plan_time = a.charge_plan_time;
-  mp.seed = a.planner.seed;
+
+  // The node side: in-process, the node loop itself; over the bus, a port.
+  hal::SteadyClock clock;
+  InlineExecutor inline_plans;
+  NodeLoop node;
+  InProcessLink link;
+  NoScans no_scans;  // the sensor while unplugged
+  hal::SocketCanPort port;
+  std::unique_ptr<BusVehicle> bus;
+  const protocol::MissionCommand go_to{1, protocol::CommandAction::kGoto, 0, 1, goal};
+  const protocol::MissionCommand go{1, protocol::CommandAction::kStart, 0, 0, Vec3::Zero()};
+  if (on_bus) {
+    char why[256];
+    if (!port.open(a.bus.c_str(), why, sizeof why)) throw InputError(std::string("--bus: ") + why);
+    bus = std::make_unique<BusVehicle>(port);
+    if (!a.quiet) std::fprintf(stderr, "dqp-sim fly: waiting for dqp-node's heartbeat on %s\n", a.bus.c_str());
+    if (!bus->wait_for_node(a.node_wait_s)) {
+      char msg[160];
+      std::snprintf(msg, sizeof msg, "--bus %s: no heartbeat from dqp-node within %g s (is it running on this bus?)",
+                    a.bus.c_str(), a.node_wait_s);
+      throw InputError(msg);
+    }
+    bus->setpoint_at = bus->heartbeat_at = 0.0;  // the node's 500 ms start now
+  } else {
+    const NodeParams np = make_node_params(setup, a.flight, a.planner.seed);
+    node.configure(*node_storage, setup.planner(), setup.set->refiner, inline_plans, &clock, np);
+    link.command(go_to);
+    link.command(go);
+  }
 
   std::vector<PlanRecord> plans;
-  auto collect_plans = [&]() {
-    while (static_cast<int>(plans.size()) < mission->plans()) {
+  int plans_seen = 0;
+  // In-process: every plan's output is there to keep. Over the bus: what the
+  // status message says of the newest one.
+  auto collect_plans = [&](double t, const Vec3& where) {
+    if (on_bus) {
+      while (plans_seen < bus->status.plans) {
+        PlanRecord rec;
+        ++plans_seen;
+        rec.event.t_s = t;
+        rec.event.from = where;
+        if (plans_seen == bus->status.plans) {
+          rec.event.plan_ms = bus->status.last_plan_ms;
+          rec.episodes = bus->status.last_episodes;
+          rec.event.ok = (bus->status.faults & protocol::kFaultPlanFailed) == 0;
+        }
+        plans.push_back(std::move(rec));
+      }
+      return;
+    }
+    const Mission& mission = node.mission();
+    if (!node.mission_started()) return;
+    while (static_cast<int>(plans.size()) < mission.plans()) {
       // Only the newest plan's output is still around; earlier failed attempts
       // of the same call show as events without a trajectory.
       PlanRecord rec;
-      rec.event = mission->last_plan_event();
-      const PlanReport& r = mission->last_plan().report;
-      if (static_cast<int>(plans.size()) + 1 == mission->plans()) {
+      rec.event = mission.last_plan_event();
+      const PlanReport& r = mission.last_plan().report;
+      if (static_cast<int>(plans.size()) + 1 == mission.plans()) {
         rec.episodes = r.episodes;
         rec.window = r.window;
         rec.rewards.assign(r.rewards.begin(), r.rewards.end());
         if (rec.event.ok)
-          for (const auto& s : mission->last_plan().trajectory) rec.trajectory.push_back(s.position);
+          for (const auto& s : mission.last_plan().trajectory) rec.trajectory.push_back(s.position);
       }
       plans.push_back(std::move(rec));
     }
   };
-
-  lidar.poll(0.0, *scan);
-  integrate_scan(*map, *scan);
-  const Status first = mission->begin(*map, setup.planner(), setup.set->refiner, *work, setup.refine, start, goal, mp, &clock);
-  collect_plans();
-  if (first == Status::kGoalInvalid) throw InputError("--goal is inside an obstacle or within the robot radius of one");
 
   std::ofstream trace;
   if (!a.trace_csv.empty()) {
@@ -194,26 +402,73 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
   const double dt = 1.0 / kPhysicsHz;
   const int control_every = static_cast<int>(kPhysicsHz / kControlHz);
-  double t = 0.0, flown = 0.0, min_clearance = 1e9, next_progress = 0.0;
-  int collisions = 0;
+  double t = 0.0, flown = 0.0, min_clearance = 1e9, next_progress = 0.0, next_command = 0.0;
+  int collisions = 0, vehicle_holds = 0;
+  bool vehicle_holding = false, node_took_mission = false;
+  double behind_s = 0.0;  // how far the simulation fell behind the wall clock (bus mode)
   Setpoint sp;
   sp.position = quad.state().p;
-  std::vector<Vec3> flown_path{quad.state().p};
+  Vec3 hold_point = quad.state().p;
+  std::vector<Vec3> flown_path{quad.state().p}, setpoint_trail;
   std::string end_reason;
   const auto wall0 = std::chrono::steady_clock::now();
   // Collisions are judged at every physics step (a graze between control ticks
   // counts); this cap only needs to exceed the robot radius.
   const double touch_cap = setup.safety.robot_radius + 0.1;
-  for (long step = 0; mission->state() == MissionState::kFlying; ++step) {
+  auto mode = [&]() { return on_bus ? bus->status.mode : node.mode(); };
+  auto mission_over = [&]() {
+    const protocol::NodeMode m = mode();
+    return node_took_mission && (m == protocol::NodeMode::kReached || m == protocol::NodeMode::kFailed);
+  };
+  for (long step = 0; !mission_over(); ++step) {
     if (t >= a.max_time) {
       end_reason = "timeout after " + std::to_string(static_cast<int>(a.max_time)) + " s of simulated time";
       break;
     }
-    if (lidar.poll(t, *scan)) mission->on_scan(*scan);
     if (step % control_every == 0) {
-      sp = mission->update(t, quad.state().p, quad.state().v);
-      collect_plans();
       const QuadState& s = quad.state();
+      const bool unplugged = t >= unplug_at && t < unplug_at + unplug_for;
+      const protocol::VehicleState vs{t, s.p, s.v, std::remainder(s.yaw(), 2.0 * M_PI)};
+      if (on_bus) {
+        if (!unplugged) bus->send_state(vs);
+        if (!unplugged && lidar.poll(t, *scan)) {
+          bus->send_scan(*scan);
+          integrate_scan(map, *scan);  // the picture's map: the same scans the node got
+        }
+        if (!node_took_mission && t >= next_command) {  // until the node says it flies
+          bus->send_command(go_to);
+          bus->send_command(go);
+          next_command = t + 0.5;
+        }
+        bus->pump(t);
+        if (bus->status.command_seq == go.seq && bus->status.mode != protocol::NodeMode::kIdle) node_took_mission = true;
+        // The vehicle's own failsafe: no setpoint or heartbeat for 500 ms -> hold.
+        const bool node_silent = t - bus->setpoint_at > 0.5 || t - bus->heartbeat_at > 0.5;
+        if (node_silent && !vehicle_holding) {
+          vehicle_holding = true;
+          if (bus->setpoints > 0) ++vehicle_holds;  // before the first setpoint it simply hovers
+          hold_point = s.p;
+        }
+        if (!node_silent) vehicle_holding = false;
+        if (vehicle_holding) {
+          sp = Setpoint{};
+          sp.position = hold_point;
+          sp.yaw = s.yaw();
+        } else if (bus->setpoints > 0) {
+          sp.position = bus->setpoint.position;
+          sp.velocity = bus->setpoint.velocity;
+          sp.yaw = bus->setpoint.yaw;
+        }
+      } else {
+        if (!unplugged) link.set_state(vs);
+        node.step(t, link, unplugged ? static_cast<RangeSensor&>(no_scans) : lidar);
+        node_took_mission = node.mission_started();
+        sp.position = link.setpoint.position;
+        sp.velocity = link.setpoint.velocity;
+        sp.yaw = link.setpoint.yaw;
+      }
+      collect_plans(t, s.p);
+      if (step % (control_every * 5) == 0) setpoint_trail.push_back(sp.position);
       if (trace) trace << t << "," << s.p.x() << "," << s.p.y() << "," << s.p.z() << "," << s.v.x() << "," << s.v.y() << ","
                        << s.v.z() << "," << s.yaw() << "\n";
       min_clearance = std::min(min_clearance, src.truth.clearance(s.p.x(), s.p.y(), 10.0));
@@ -221,14 +476,23 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
       flown_path.push_back(s.p);
       if (!a.quiet && t >= next_progress) {
         const double dist = (goal - s.p).head<2>().norm();
-        std::fprintf(stderr, "%st=%6.1f s  pos=(%6.2f, %6.2f)  to goal %6.2f m  replans %3d%s", tty ? "\r" : "", t, s.p.x(),
-                     s.p.y(), dist, mission->replans(), tty ? "" : "\n");
+        std::fprintf(stderr, "%st=%6.1f s  pos=(%6.2f, %6.2f)  to goal %6.2f m  plans %3d  %s%s", tty ? "\r" : "", t,
+                     s.p.x(), s.p.y(), dist, static_cast<int>(plans.size()), protocol::to_string(mode()),
+                     tty ? "   " : "\n");
         next_progress = t + (tty ? 0.5 : 10.0);
       }
     }
     const Eigen::Vector4d cmd = controller.command(quad.state(), quad.params(), sp);
     quad.step(dt, cmd, wind.force(t, dt));
     t += dt;
+    if (on_bus) {
+      // Real time: the node runs on the wall clock.
+      const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t));
+      const auto now = std::chrono::steady_clock::now();
+      if (now < due) std::this_thread::sleep_until(due);
+      else behind_s = std::max(behind_s, std::chrono::duration<double>(now - due).count());
+      bus->pump(t);
+    }
     // A real vehicle that touches an obstacle has crashed: the mission ends there.
     const Eigen::Vector3d& p = quad.state().p;
     const double near = src.truth.clearance(p.x(), p.y(), touch_cap);
@@ -246,8 +510,29 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   }
   if (tty) std::fprintf(stderr, "\n");
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const bool reached = mission->state() == MissionState::kReached;
-  if (end_reason.empty() && mission->state() == MissionState::kFailed) end_reason = mission->failure_reason();
+  const bool reached = node_took_mission && mode() == protocol::NodeMode::kReached;
+  if (end_reason.empty() && mode() == protocol::NodeMode::kFailed)
+    end_reason = on_bus ? "dqp-node reports the mission failed (mode failed; its own report says why)" : node.failure_reason();
+  if (!on_bus && node.mission_started() && node.mission().plans() == 1 && node.mission().last_plan_event().status == Status::kGoalInvalid)
+    throw InputError("--goal is inside an obstacle or within the robot radius of one");
+
+  // Plan statistics: exact in-process; over the bus, from the status messages.
+  double plan_min = 0, plan_mean = 0, plan_max = 0;
+  if (on_bus) {
+    std::vector<double> ms;
+    for (const auto& p : plans)
+      if (p.event.plan_ms > 0) ms.push_back(p.event.plan_ms);
+    if (!ms.empty()) {
+      plan_min = *std::min_element(ms.begin(), ms.end());
+      plan_max = *std::max_element(ms.begin(), ms.end());
+      plan_mean = std::accumulate(ms.begin(), ms.end(), 0.0) / ms.size();
+    }
+  } else if (node.mission_started()) {
+    plan_min = node.mission().plan_ms_min();
+    plan_mean = node.mission().plan_ms_mean();
+    plan_max = node.mission().plan_ms_max();
+  }
+  const int replans = std::max(0, static_cast<int>(plans.size()) - 1);
 
   report = nlohmann::json::object();
   report["world"] = a.world;
@@ -262,10 +547,26 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   report["flown_length_m"] = flown;
   report["mission_time_s"] = t;
   report["wall_time_s"] = wall_s;
-  report["replans"] = mission->replans();
-  report["new_obstacle_cells"] = mission->new_obstacle_cells();
-  report["charge_plan_time"] = a.charge_plan_time;
-  report["plan_ms"] = {{"mean", mission->plan_ms_mean()}, {"min", mission->plan_ms_min()}, {"max", mission->plan_ms_max()}};
+  report["replans"] = replans;
+  report["charge_plan_time"] = a.flight.charge_plan_time;
+  report["plan_ms"] = {{"mean", plan_mean}, {"min", plan_min}, {"max", plan_max}};
+  report["node"] = on_bus ? "dqp-node over CAN bus " + a.bus : std::string("in-process");
+  if (on_bus) {
+    nlohmann::json b = bus->statistics(std::max(t, 1e-3));
+    b["interface"] = a.bus;
+    b["vehicle_holds"] = vehicle_holds;  // times setpoints or heartbeat stopped for 500 ms
+    b["simulation_behind_wall_clock_max_s"] = behind_s;
+    b["node_status"] = {{"rejected_frames", bus->status.rejected_frames},
+                        {"dropped_scans", bus->status.dropped_scans},
+                        {"deadline_overruns", bus->status.deadline_overruns},
+                        {"plans", bus->status.plans},
+                        {"scans", bus->status.scans}};
+    if (!a.bus_log_note.empty()) b["log"] = a.bus_log_note;
+    report["bus"] = b;
+  } else {
+    report["new_obstacle_cells"] = node.mission_started() ? node.mission().new_obstacle_cells() : 0;
+    report["failsafe_holds"] = node.failsafe_entries();
+  }
   nlohmann::json plan_list = nlohmann::json::array();
   for (const auto& p : plans)
     plan_list.push_back({{"t_s", p.event.t_s}, {"plan_ms", p.event.plan_ms}, {"episodes", p.episodes}, {"window", p.window},
@@ -279,13 +580,14 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
     Svg svg(map_w + 560, map_h + 90);
     const Svg::Frame f{10, 30, scale, src.truth.origin_x(), src.truth.origin_y(), src.truth.size_y()};
     svg.truth_layer(f, src.truth, "#c8c8c8");
-    const GridGeometry& g = map->geometry();
-    for (int i = 0; i < map->cell_count(); ++i) {
-      if (map->state(i) != CellState::kOccupied) continue;
-      const CellCoord c = map->coord(i);
+    const GridGeometry& g = map.geometry();
+    for (int i = 0; i < map.cell_count(); ++i) {
+      if (map.state(i) != CellState::kOccupied) continue;
+      const CellCoord c = map.coord(i);
       svg.world_rect(f, g.origin.x() + c.x * g.resolution, g.origin.y() + c.y * g.resolution, g.resolution, g.resolution, "#000");
     }
     for (std::size_t i = 0; i < plans.size(); ++i) svg.polyline(f, plans[i].trajectory, colour(i), 1.2, "stroke-opacity=\"0.8\"");
+    if (on_bus) svg.polyline(f, setpoint_trail, "#ff9900", 1.0, "stroke-dasharray=\"3,2\"");
     svg.polyline(f, flown_path, "#1040ff", 2.5);
     for (const auto& p : plans) svg.circle(f, p.event.from, 4, "#ff9900", "stroke=\"#000\" stroke-width=\"0.5\"");
     svg.circle(f, start, 6, "#119944");
@@ -295,21 +597,38 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
       svg.circle(f, crash, 9, "none", "stroke=\"#d01010\" stroke-width=\"2.5\"");
       svg.text(f.px(crash.x()) + 12, f.py(crash.y()) + 4, "collision", 13, "fill=\"#d01010\"");
     }
-    char caption[256];
-    std::snprintf(caption, sizeof caption, "%s  %s  %s  flown %.2f m in %.1f s  replans %d  min clearance %.2f m",
-                  a.world.c_str(), a.planner.planner.c_str(), reached ? "goal reached" : "FAILED", flown, t,
-                  mission->replans(), min_clearance);
+    char caption[320];
+    std::snprintf(caption, sizeof caption, "%s  %s  %s  flown %.2f m in %.1f s  replans %d  min clearance %.2f m%s",
+                  a.world.c_str(), a.planner.planner.c_str(), reached ? "goal reached" : "FAILED", flown, t, replans,
+                  min_clearance, on_bus ? ("  (dqp-node over " + a.bus + ")").c_str() : "");
     svg.text(10, 20, caption, 13);
     svg.legend(10, map_h + 50, {{"#c8c8c8", "truth (unknown to the UAV)"}, {"#000000", "obstacles the LIDAR found"}});
-    svg.legend(230, map_h + 50, {{"#1040ff", "flown path"}, {"#ff9900", "(re)plan points, coloured lines: each plan"}});
-    draw_rewards(svg, map_w + 60, 50, 470, map_h - 40, plans);
+    svg.legend(230, map_h + 50,
+               {{"#1040ff", "flown path"},
+                {"#ff9900", on_bus ? "(re)plan points; dashed: setpoints from dqp-node" : "(re)plan points, coloured lines: each plan"}});
+    if (on_bus) {
+      svg.text(map_w + 60, 60, "Over the bus the node's plans are not sent (only their count, time and episodes", 12);
+      svg.text(map_w + 60, 78, "in PLANNER_STATUS): fly in-process for the trajectories and reward curves.", 12);
+    } else {
+      draw_rewards(svg, map_w + 60, 50, 470, map_h - 40, plans);
+    }
     svg.write(a.svg);
   }
 
-  if (print) std::printf("%s: %s, flown %.2f m in %.1f s (wall %.2f s), %d replans, plan %.1f/%.1f/%.1f ms (min/mean/max), "
-              "min clearance %.2f m, %d collisions\n",
-              a.world.c_str(), reached ? "goal reached" : "mission failed", flown, t, wall_s, mission->replans(),
-              mission->plan_ms_min(), mission->plan_ms_mean(), mission->plan_ms_max(), min_clearance, collisions);
+  if (print) {
+    std::printf("%s: %s, flown %.2f m in %.1f s (wall %.2f s), %d replans, plan %.1f/%.1f/%.1f ms (min/mean/max), "
+                "min clearance %.2f m, %d collisions\n",
+                a.world.c_str(), reached ? "goal reached" : "mission failed", flown, t, wall_s, replans, plan_min, plan_mean,
+                plan_max, min_clearance, collisions);
+    if (on_bus) {
+      const nlohmann::json& b = report["bus"];
+      std::printf("bus %s: load %.1f %% of 1/5 Mbit/s CAN FD, largest setpoint gap %.1f ms, %ld setpoints, vehicle holds %d, "
+                  "node rejected %u frames, dropped %u scans, %u deadline overruns\n",
+                  a.bus.c_str(), b["bus_load_percent"].get<double>(), b["largest_setpoint_gap_ms"].get<double>(),
+                  bus->setpoints, vehicle_holds, bus->status.rejected_frames, bus->status.dropped_scans,
+                  static_cast<unsigned>(bus->status.deadline_overruns));
+    }
+  }
   if (reached && collisions == 0) return 0;
   if (print) std::fprintf(stderr, "dqp-sim fly: mission failed: %s\n", end_reason.c_str());
   return 1;
@@ -326,9 +645,6 @@ struct VehicleOption {
 };
 constexpr VehicleOption kVehicleOptions[] = {
     {"max-time", &FlyArgs::max_time, "give up after this much simulated time, s"},
-    {"speed", &FlyArgs::speed, "cruise speed, m/s"},
-    {"height", &FlyArgs::flight_height, "flight height of 2D missions, m"},
-    {"margin", &FlyArgs::margin, "planning clearance beyond the robot radius, m"},
     {"wind", &FlyArgs::wind, "mean wind gust force, N (0: calm)"},
     {"lidar-range", &FlyArgs::lidar_range, "LIDAR range, m"},
     {"lidar-rate", &FlyArgs::lidar_rate, "LIDAR sweeps per second"},
@@ -342,8 +658,7 @@ void add_vehicle_options(CLI::App& cmd, FlyArgs& a) {
   for (const VehicleOption& o : kVehicleOptions)
     cmd.add_option(std::string("--") + o.name, a.*o.field, o.help)->capture_default_str();
   cmd.add_option("--beams", a.beams, "LIDAR beams per sweep")->capture_default_str();
-  cmd.add_flag("--charge-plan-time", a.charge_plan_time,
-               "the vehicle keeps flying the old trajectory while a replan runs (measured time)");
+  add_flight_options(cmd, a.flight);
 }
 
 std::string vehicle_options_changed(const FlyArgs& a) {
@@ -356,7 +671,7 @@ std::string vehicle_options_changed(const FlyArgs& a) {
     out += buf;
   }
   if (a.beams != defaults.beams) out += " beams=" + std::to_string(a.beams);
-  if (a.charge_plan_time) out += " charge-plan-time";
+  out += flight_options_changed(a.flight);
   return out;
 }
 
@@ -373,6 +688,12 @@ void register_fly(CLI::App& app, int& exit_code) {
   cmd->add_option("--report", args->report_json, "write the mission report (JSON)");
   cmd->add_option("--trace", args->trace_csv, "write the flight trace (CSV t,x,y,z,vx,vy,vz,yaw; 50 rows/s)");
   cmd->add_option("--svg", args->svg, "write a picture of the mission (SVG)");
+  cmd->add_option("--bus", args->bus,
+                  "fly against a separate dqp-node over this SocketCAN interface (CAN FD, e.g. vcan0), in real time");
+  cmd->add_flag("--node-args", args->node_args, "print the dqp-node options that match this flight, and exit");
+  cmd->add_option("--node-wait", args->node_wait_s, "--bus: seconds to wait for dqp-node's heartbeat")->capture_default_str();
+  cmd->add_option("--bus-log", args->bus_log_note, "--bus: where the bus log of this run is (recorded in the report)");
+  cmd->add_option("--unplug", args->unplug, "T,D: the vehicle sends no state and no scans from T s for D s (failsafe test)");
   cmd->callback([args, &exit_code]() {
     nlohmann::json report;
     exit_code = run_fly(*args, report, true);

@@ -20,18 +20,22 @@ struct FlyArgs {
   std::string world = "indoor";
   std::string start, goal;
   PlannerOptions planner;
+  FlightOptions flight;
   double max_time = 300.0;
-  double speed = 2.0;
-  double flight_height = 3.2;
-  double margin = 0.15;
   double wind = 0.0;
   int beams = 360;
   double lidar_range = 10.0;
   double lidar_rate = 10.0;
   double lidar_noise = 0.02;
   double lidar_dropout = 0.01;
-  bool charge_plan_time = false;
   bool quiet = false;
+  // Over a CAN bus: the simulator plays vehicle and LIDAR against a separate
+  // dqp-node; --node-args prints that node's options for this flight.
+  std::string bus;
+  bool node_args = false;
+  double node_wait_s = 30.0;  // for the node's first heartbeat
+  std::string bus_log_note;   // where the run's candump log is, for the report
+  std::string unplug;         // "T,D": no vehicle state and no scans from T s for D s
   std::string report_json, trace_csv, svg;
 };
 

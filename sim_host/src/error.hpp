@@ -1,13 +1,3 @@
 #pragma once
-// Bad input outside the core is reported by throwing InputError with one line
-// that names the file or field and what is wrong; main() prints it and exits 2.
-#include <stdexcept>
-#include <string>
-
-namespace dqp::sim {
-
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-}  // namespace dqp::sim
+// The simulator reports bad input like the node does (targets/common).
+#include "input_error.hpp"

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "dqp-sim: %s (try --help)\n", e.what());
     return 2;
-  } catch (const dqp::sim::InputError& e) {
+  } catch (const dqp::InputError& e) {
     std::fprintf(stderr, "dqp-sim: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -1,6 +1,8 @@
 #pragma once
-// The planner process shared by every board: static storage for the map and
-// planners (nothing on the heap after start-up), command line, memory report.
+// The planner process shared by every board: command line, static storage for
+// the map and planners (nothing on the heap after start-up), the SocketCAN
+// port, the planner thread, and the one event loop that steps the core's node
+// loop. See docs/node.md.
 
 namespace dqp::node {
 

@@ -60,6 +60,7 @@ struct PlanEvent {
   bool ok = false;
   Status status = Status::kNoPath;
   bool deadline_cut = false;
+  int episodes = 0;        // Q-learning episodes of the plan
 };
 
 class Mission {
@@ -92,7 +93,8 @@ class Mission {
   const Vec3& goal() const { return goal_; }
   int deadline_overruns() const { return deadline_overruns_; }
   // The output of the most recent plan (raw, pruned, trajectory, report) and a
-  // counter the caller can watch to collect every plan.
+  // counter the caller can watch to collect every plan. The output is the
+  // planner's while planning() is true: read it only when that is false.
   const PlanOutput& last_plan() const { return *work_; }
   const PlanEvent& last_plan_event() const { return last_event_; }
   int plans() const { return plans_; }

@@ -130,6 +130,16 @@ const MessageDef* find_message(std::uint32_t id) {
   return nullptr;
 }
 
+double frame_time_s(const CanFrame& f, double nominal_bps, double data_bps) {
+  // SOF, 11-bit id, RRS, IDE, FDF, res, BRS | ... | CRC delimiter, ACK slot and
+  // delimiter, 7-bit EOF, 3-bit intermission.
+  const double nominal_bits = 1 + 11 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 7 + 3;
+  const double crc_bits = f.len <= 16 ? 17 : 21;
+  const double data_bits = 1 /*ESI*/ + 4 /*DLC*/ + 8.0 * f.len + 4 /*stuff count*/ + crc_bits + crc_bits / 4 /*fixed stuff*/;
+  const bool switched = (f.flags & CanFrame::kFd) && (f.flags & CanFrame::kBitRateSwitch);
+  return nominal_bits / nominal_bps + data_bits / (switched ? data_bps : nominal_bps);
+}
+
 const char* to_string(NodeMode m) {
   switch (m) {
     case NodeMode::kIdle: return "idle";

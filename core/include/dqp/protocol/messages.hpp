@@ -82,6 +82,12 @@ inline constexpr std::size_t kMaxValues = 40;
 [[nodiscard]] Status pack(const MessageDef& def, const double* values, CanFrame& frame);
 [[nodiscard]] Status unpack(const MessageDef& def, const CanFrame& frame, double* values);
 
+// Time one frame holds the bus: the arbitration and end fields at the nominal
+// bit rate, the data phase (DLC, data, stuff count, CRC) at the data rate when
+// the frame switches bit rate. Stuff bits are not counted (they add up to
+// about 20 % in the worst case); CAN FD's fixed stuff bits are.
+double frame_time_s(const CanFrame& frame, double nominal_bps, double data_bps);
+
 // --- Typed messages -------------------------------------------------------
 
 // Vehicle -> node: the vehicle's state estimate (world frame).

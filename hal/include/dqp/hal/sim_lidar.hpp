@@ -3,7 +3,7 @@
 // caller provides, Gaussian range noise, random dropouts, a fixed scan rate.
 #include <cstdint>
 
-#include "dqp/hal/range_sensor.hpp"
+#include "dqp/node/ports.hpp"
 #include "dqp/rng.hpp"
 
 namespace dqp::hal {
@@ -35,7 +35,7 @@ struct LidarParams {
   std::uint64_t seed = 1;
 };
 
-class SimulatedLidar final : public RangeSensor {
+class SimulatedLidar final : public dqp::RangeSensor {
  public:
   SimulatedLidar(const LidarParams& params, const RayCaster& world, const PoseSource& pose);
   bool poll(double t, Scan& scan) override;

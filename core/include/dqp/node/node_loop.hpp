@@ -1,0 +1,108 @@
+#pragma once
+// The node loop: the one place that turns the vehicle's state, LIDAR scans,
+// mission commands and time into setpoints, status and heartbeat. OS-free and
+// allocation-free; it runs unchanged in dqp-node (CAN bus, planner thread),
+// in-process in dqp-sim fly (simulated time, plans inline) and in tests.
+//
+// Call step() often (every frame received, and at least every setpoint
+// period); it never blocks: plans go to the PlanExecutor, and while one runs
+// the vehicle keeps getting setpoints on the checked part of its trajectory.
+//
+// Modes (protocol::NodeMode): idle until a goal list and START arrive;
+// flying; holding (HOLD); failsafe: no vehicle state, or no scan while
+// flying, for input_timeout_s -> hold at the last known position, resume when
+// both are back; landing (LAND); reached (last waypoint); failed (no path).
+#include <cstdint>
+
+#include "dqp/mission.hpp"
+#include "dqp/node/ports.hpp"
+
+namespace dqp {
+
+struct NodeParams {
+  MissionParams mission{};
+  RefineParams refine{};
+  double setpoint_period_s = 0.02;   // 50 Hz
+  double heartbeat_period_s = 0.1;   // 10 Hz
+  double status_period_s = 0.2;      // 5 Hz
+  double input_timeout_s = 0.2;      // vehicle state or scans older than this: failsafe hold
+  double land_speed = 0.5;           // m/s, descent when landing
+};
+
+// The large objects the node works on; the caller owns them (static storage
+// on the vehicle, the heap in the simulator).
+struct NodeStorage {
+  GridMap map;       // what the node has seen
+  GridMap plan_map;  // the snapshot the running plan works on
+  PlanOutput work;
+  Mission mission;
+  Scan scan;
+};
+
+class NodeLoop {
+ public:
+  // `storage.map` must be configured (its extent, resolution and safety) and
+  // is usually all unknown. `clock` times plans and enforces their deadline
+  // (may be null: no timing). Everything must outlive the loop.
+  void configure(NodeStorage& storage, Planner& planner, PathRefiner& refiner, PlanExecutor& executor,
+                 const Clock* clock, const NodeParams& params);
+
+  // One pass at node time `now` (s): read every input that has arrived, run
+  // the mission, send what is due. Cost: the scans' ray casting, one mission
+  // update per setpoint period, a map copy when a plan starts.
+  void step(double now, VehicleLink& vehicle, RangeSensor& sensor);
+
+  protocol::NodeMode mode() const { return mode_; }
+  const Mission& mission() const { return storage_->mission; }
+  bool mission_started() const { return started_; }
+  const GridMap& map() const { return storage_->map; }
+  // Why the mission failed (mode kFailed), or "".
+  const char* failure_reason() const { return mode_ == protocol::NodeMode::kFailed ? storage_->mission.failure_reason() : ""; }
+  std::uint32_t scans_taken() const { return scans_; }
+  std::uint32_t setpoints_sent() const { return setpoints_; }
+  int waypoint() const { return waypoint_; }
+  int waypoint_count() const { return waypoint_count_; }
+  std::uint8_t faults() const { return faults_; }
+  // Times the failsafe hold was entered.
+  int failsafe_entries() const { return failsafe_entries_; }
+
+ private:
+  void take_command(double now, const protocol::MissionCommand& c);
+  void start_or_resume(double now);
+  void hold_here(protocol::NodeMode mode);
+  void check_inputs(double now);
+  protocol::SetpointMsg next_setpoint(double now);
+  void send_status(double now, VehicleLink& vehicle);
+
+  NodeStorage* storage_ = nullptr;
+  Planner* planner_ = nullptr;
+  PathRefiner* refiner_ = nullptr;
+  PlanExecutor* executor_ = nullptr;
+  const Clock* clock_ = nullptr;
+  NodeParams params_{};
+
+  protocol::NodeMode mode_ = protocol::NodeMode::kIdle;
+  protocol::NodeMode resume_mode_ = protocol::NodeMode::kIdle;  // what failsafe returns to
+  bool started_ = false;
+  bool have_state_ = false;
+  protocol::VehicleState state_{};
+  double state_at_ = 0.0, scan_at_ = 0.0, land_at_ = 0.0;
+  Vec3 hold_point_ = Vec3::Zero();
+  double hold_yaw_ = 0.0;
+  // Waypoints: the list flown, and the one being received (commands of one seq).
+  Vec3 waypoints_[protocol::kMaxWaypoints];
+  int waypoint_count_ = 0;
+  int waypoint_ = 0;
+  Vec3 incoming_[protocol::kMaxWaypoints];
+  std::uint32_t incoming_mask_ = 0;
+  int incoming_count_ = 0;
+  int incoming_seq_ = -1;
+  std::uint8_t command_seq_ = 0;
+  std::uint8_t faults_ = 0;
+  int failsafe_entries_ = 0;
+  double next_setpoint_ = 0.0, next_status_ = 0.0, next_heartbeat_ = 0.0, start_time_ = -1.0;
+  std::uint16_t heartbeats_ = 0;
+  std::uint32_t scans_ = 0, setpoints_ = 0;
+};
+
+}  // namespace dqp

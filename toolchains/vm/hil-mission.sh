@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# One host-in-the-loop mission on a SocketCAN bus: dqp-node plans, dqp-sim
+# plays vehicle and LIDAR, candump records the bus. Runs where vcan exists:
+# inside the VM (hil.sh puts it there) or on a host whose kernel has vcan.
+#
+# usage: hil-mission.sh BUILD_DIR OUT_DIR [dqp-sim fly options...]
+# Writes OUT_DIR/bus.log (candump -L: replay it with canplayer), fly.json,
+# fly.svg, trace.csv, fly.txt (the simulator's output), node.json (the node's
+# figures), node.txt, bus-stats.json. Exits with dqp-sim fly's exit code.
+set -uo pipefail
+build="${1:?usage: hil-mission.sh BUILD_DIR OUT_DIR [fly options]}"
+out="${2:?usage: hil-mission.sh BUILD_DIR OUT_DIR [fly options]}"
+shift 2
+iface="${DQP_HIL_IFACE:-vcan0}"
+sim="$build/sim_host/dqp-sim"
+node="$build/targets/host/dqp-node"
+can="$build/sim_host/dqp-can"
+die() { printf 'hil: error: %s\n' "$*" >&2; exit 2; }
+for b in "$sim" "$node" "$can"; do [ -x "$b" ] || die "$b not built"; done
+mkdir -p "$out"
+
+if ! ip link show "$iface" >/dev/null 2>&1; then
+  ip link add dev "$iface" type vcan 2>/dev/null || die "cannot create $iface (ip link add dev $iface type vcan: needs root and the vcan module)"
+fi
+ip link set "$iface" mtu 72 || die "cannot make $iface CAN FD (ip link set $iface mtu 72)"
+ip link set up "$iface" || die "cannot bring $iface up"
+
+node_args="$("$sim" fly "$@" --node-args)" || exit 2
+candump -L "$iface" > "$out/bus.log" &
+dump=$!
+# The node loop at SCHED_FIFO (root here), so the planner thread and the
+# simulator never delay a setpoint; planning stays a normal thread.
+# shellcheck disable=SC2086  # node_args is a word list by design
+"$node" --can "$iface" $node_args --realtime 20 --exit-when-done --report "$out/node.json" > "$out/node.txt" 2>&1 &
+node_pid=$!
+"$sim" fly "$@" --bus "$iface" --report "$out/fly.json" --svg "$out/fly.svg" --trace "$out/trace.csv" \
+  --bus-log "$out/bus.log" --quiet > "$out/fly.txt" 2>&1
+rc=$?
+# The node leaves a second after the mission ends; give it ten.
+for _ in $(seq 100); do kill -0 "$node_pid" 2>/dev/null || break; sleep 0.1; done
+kill -TERM "$node_pid" 2>/dev/null
+wait "$node_pid"
+sleep 0.2
+kill -INT "$dump" 2>/dev/null
+wait "$dump" 2>/dev/null
+"$can" stats "$out/bus.log" > "$out/bus-stats.json" || rc=2
+exit "$rc"

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Host-in-the-loop: runs hil-mission.sh directly when this kernel has vcan,
+# otherwise inside the VM of make-vm.sh (Debian's kernel with vcan, busybox
+# initramfs, the host's root shared read-only). Set DQP_HIL_VM=1 to use the
+# VM even where the host has vcan.
+#
+# usage: hil.sh ARCH BUILD_DIR OUT_DIR [dqp-sim fly options...]
+set -euo pipefail
+arch="${1:?usage: hil.sh ARCH BUILD_DIR OUT_DIR [fly options]}"
+build="$(cd "${2:?}" && pwd)"
+mkdir -p "${3:?}"
+out="$(cd "$3" && pwd)"
+shift 3
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+
+host_has_vcan() {
+  [ "$arch" = "$(uname -m)" ] || return 1
+  [ "${DQP_HIL_VM:-0}" != 1 ] || return 1
+  modprobe -q vcan 2>/dev/null || true
+  /usr/bin/python3 -c 'import socket; socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)' 2>/dev/null || return 1
+  ip link show vcan0 >/dev/null 2>&1 || ip link add dev vcan0 type vcan 2>/dev/null
+}
+
+SECONDS=0
+if host_has_vcan; then
+  printf 'hil: this kernel has vcan: running on the host\n' >&2
+  set +e
+  bash "$here/hil-mission.sh" "$build" "$out" "$@"
+  rc=$?
+  set -e
+else
+  vm="$build/vm/$arch"
+  bash "$here/make-vm.sh" "$arch" "$vm"
+  printf 'hil: no CAN in this kernel: booting the %s VM (no KVM: about 12x slower than native)\n' "$arch" >&2
+  {
+    printf '#!/bin/bash\n# written by hil.sh: the mission inside the VM\n'
+    printf 'exec bash %q %q %q' "$here/hil-mission.sh" "$build" "$out"
+    printf ' %q' "$@"
+    printf '\n'
+  } > "$out/vm-run.sh"
+  # The mission runs in real time: allow its --max-time (default 300 s) plus boot and shutdown.
+  max_time=300 prev=""
+  for arg in "$@"; do
+    [ "$prev" = "--max-time" ] && max_time="${arg%.*}"
+    case "$arg" in --max-time=*) max_time="${arg#--max-time=}"; max_time="${max_time%.*}" ;; esac
+    prev="$arg"
+  done
+  set +e
+  bash "$here/run-in-vm.sh" "$arch" "$vm" "$out" $((max_time + 180))
+  rc=$?
+  set -e
+  [ -s "$out/vm-run.log" ] && cat "$out/vm-run.log" >&2
+fi
+[ -f "$out/fly.txt" ] && cat "$out/fly.txt"
+printf 'hil: %s, exit %d, wall %d s; bus log %s (replay: canplayer -I %s)\n' "$out" "$rc" "$SECONDS" \
+  "$out/bus.log" "$out/bus.log" >&2
+exit "$rc"
