@@ -38,6 +38,10 @@ set_tests_properties(budget.core_has_no_heap budget.no_heap_check_catches_plante
 
 if(DQP_BUILD_SIM)
   add_subdirectory(integration)
+  # Host-in-the-loop needs release binaries: not in sanitized builds.
+  if(NOT DQP_SANITIZE)
+    add_subdirectory(hil)
+  endif()
 endif()
 
 # Determinism across architectures: this tree's dqp-digest against the

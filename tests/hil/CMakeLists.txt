@@ -1,0 +1,32 @@
+# Host-in-the-loop (label hil): dqp-node and dqp-sim on one real SocketCAN bus
+# (vcan, in a VM where this kernel has no CAN). Release builds only: the VM
+# emulates the CPU about 12x slower than native, and sanitizers would add more.
+# One at a time: a mission runs in real time and needs both cores.
+set(DQP_HIL_OUT ${CMAKE_BINARY_DIR}/hil)
+foreach(world indoor outdoor)
+  add_test(NAME hil.${world}_mission_over_vcan
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/${world}
+            --world ${world})
+  set_tests_properties(hil.${world}_mission_over_vcan PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900
+                       FIXTURES_SETUP hil_${world}_log)
+endforeach()
+add_test(NAME hil.vehicle_state_unplugged_for_1s
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/unplug
+          --world indoor --unplug 8,1)
+set_tests_properties(hil.vehicle_state_unplugged_for_1s PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)
+
+# The SocketCAN backend's real error paths and traffic, on vcan in the VM.
+add_executable(dqp_socketcan_tests socketcan_tests.cpp)
+target_link_libraries(dqp_socketcan_tests PRIVATE dqp_hal GTest::gtest_main)
+add_test(NAME hil.socketcan_backend
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_in_vm.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/socketcan
+          $<TARGET_FILE:dqp_socketcan_tests>)
+set_tests_properties(hil.socketcan_backend PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 300)
+
+# A third-party DBC reader decodes the indoor mission's bus log like the codec.
+find_program(DQP_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME hil.canmatrix_decodes_the_mission_log_like_the_codec
+  COMMAND ${DQP_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/tests/protocol/decode_with_canmatrix.py ${CMAKE_SOURCE_DIR}/docs/dqp.dbc
+          ${DQP_HIL_OUT}/indoor/bus.log $<TARGET_FILE:dqp-can>)
+set_tests_properties(hil.canmatrix_decodes_the_mission_log_like_the_codec PROPERTIES LABELS hil
+                     FIXTURES_REQUIRED hil_indoor_log)

@@ -1,0 +1,89 @@
+"""Judges one host-in-the-loop run (tests/hil/run_mission.sh): the mission
+reached the goal without collision over the bus, flew within 15 % of the
+in-process run of the same seed, kept setpoints flowing (largest gap at most
+two periods), every frame id on the bus is in the DBC; with --unplug, the node
+held within 200 ms and the mission resumed. Prints the numbers it judged."""
+import json
+import re
+import sys
+
+out, rc, args = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
+failures = []
+
+
+def check(ok, what):
+    print(("ok    " if ok else "FAIL  ") + what)
+    if not ok:
+        failures.append(what)
+
+
+def load(name):
+    with open(f"{out}/{name}") as f:
+        return json.load(f)
+
+
+fly = load("fly.json")
+ref = load("in-process.json")
+stats = load("bus-stats.json")
+node = load("node.json")
+check(rc == 0, f"dqp-sim fly --bus exited {rc}: {fly.get('end_reason', '')}")
+check(fly["reached_goal"] and fly["collisions"] == 0,
+      f"goal reached over the bus, {fly['collisions']} collisions, min clearance {fly['min_clearance_m']:.2f} m")
+ratio = fly["flown_length_m"] / ref["flown_length_m"] - 1
+check(abs(ratio) <= 0.15, f"flown {fly['flown_length_m']:.2f} m over the bus vs {ref['flown_length_m']:.2f} m in-process "
+      f"(charged plan time): {100 * ratio:+.1f} % (limit 15 %)")
+print(f"      plans over the bus: {node['plans']}, {node['plan_ms']['mean']:.1f} ms mean / {node['plan_ms']['max']:.1f} ms max; "
+      f"in-process: {len(ref['plans'])}, {ref['plan_ms']['mean']:.1f} / {ref['plan_ms']['max']:.1f} ms")
+
+# The setpoint gap while the mission flew: from the node's first setpoint after
+# the start command to the end of the simulator's run (the log goes on a little).
+frames = []
+with open(f"{out}/bus.log") as f:
+    for line in f:
+        m = re.match(r"\((\d+\.\d+)\) \S+ ([0-9A-Fa-f]+)#", line)
+        if m:
+            frames.append((float(m.group(1)), int(m.group(2), 16)))
+t_start = next(t for t, i in frames if i == 0x210)
+setpoints = [t for t, i in frames if i == 0x100 and t >= t_start]
+t_end = t_start + fly["mission_time_s"]
+flying = [t for t in setpoints if t <= t_end]
+gap = max(b - a for a, b in zip(flying, flying[1:]))
+check(gap <= 0.040, f"largest gap between setpoint frames in flight: {gap * 1e3:.1f} ms (limit 40 ms = two periods); "
+      f"{len(flying)} setpoints in {t_end - t_start:.1f} s")
+print(f"      bus load {stats['bus_load_percent']:.2f} % of 1 / 5 Mbit/s CAN FD; frames/s: " +
+      ", ".join(f"{k} {v['per_s']:.1f}" for k, v in sorted(stats["messages"].items())))
+
+with open(sys.argv[0].rsplit("/", 3)[0] + "/docs/dqp.dbc") as f:
+    dbc_ids = {int(m.group(1)) for m in re.finditer(r"^BO_ (\d+) ", f.read(), re.M)}
+unknown = sorted({i for _, i in frames} - dbc_ids)
+check(not unknown, f"every frame id of the log is in docs/dqp.dbc ({len({i for _, i in frames})} ids)" +
+      (f"; not in it: {[hex(i) for i in unknown]}" if unknown else ""))
+check(node["rejected_frames"] == 0 and node["dropped_scans"] == 0,
+      f"node rejected {node['rejected_frames']} frames, dropped {node['dropped_scans']} scans")
+
+if "--unplug" in args:
+    t0, dur = (float(x) for x in args[args.index("--unplug") + 1].split(","))
+    # VEHICLE_STATE carries the simulated time it was sent at (bytes 0-3, ms):
+    # the last one before the unplug and the first one after it, in bus time.
+    states, holds = [], []
+    with open(f"{out}/bus.log") as f:
+        for line in f:
+            m = re.match(r"\((\d+\.\d+)\) \S+ (200|100)##.(\w+)", line)
+            if not m:
+                continue
+            data = bytes.fromhex(m.group(3))
+            if m.group(2) == "200":
+                states.append((float(m.group(1)), int.from_bytes(data[0:4], "little") * 1e-3))
+            elif data[16:22] == b"\0" * 6:  # a setpoint without velocity: a hold
+                holds.append(float(m.group(1)))
+    last_state = max(bus for bus, sim in states if sim < t0)
+    resumed = min(bus for bus, sim in states if sim >= t0 + dur - 1e-6)
+    missing_from = last_state + 0.020  # when the next state was due
+    hold_at = next((t for t in holds if t > last_state), None)
+    check(hold_at is not None and hold_at - missing_from <= 0.200,
+          f"no state for {resumed - last_state:.2f} s: hold setpoint {1e3 * (hold_at - missing_from):.0f} ms after the first "
+          f"missing state (limit 200 ms; {1e3 * (hold_at - last_state):.0f} ms after the last one)" if hold_at else "no hold setpoint")
+    check(node["failsafe_holds"] >= 1, f"the node entered its failsafe hold {node['failsafe_holds']} time(s)")
+
+print(f"{len(failures)} failed" if failures else "all checks passed")
+sys.exit(1 if failures else 0)

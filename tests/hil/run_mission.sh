@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# ctest: one host-in-the-loop mission over vcan (in the VM where the kernel
+# has no CAN), judged against the same seed flown in-process with the
+# planning time charged.
+# usage: run_mission.sh SOURCE_DIR BUILD_DIR OUT_DIR [fly options...]
+set -euo pipefail
+src="$1" build="$2" out="$3"
+shift 3
+rm -rf "$out"
+mkdir -p "$out"
+"$build/sim_host/dqp-sim" fly "$@" --charge-plan-time --quiet --report "$out/in-process.json" > "$out/in-process.txt" || true
+set +e
+bash "$src/toolchains/vm/hil.sh" x86_64 "$build" "$out" "$@"
+rc=$?
+set -e
+/usr/bin/python3 "$src/tests/hil/check_mission.py" "$out" "$rc" "$@"
