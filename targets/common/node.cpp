@@ -204,6 +204,9 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
 
 int run(const BoardInfo& board, int argc, char** argv) {
   NodeOptions o;
+  // On the vehicle every plan has a deadline: about two braking distances at
+  // cruise speed; a plan cut by it flies its best path so far, or holds.
+  o.flight.plan_deadline_ms = 1000.0;
   CLI::App app{std::string("dqp-node (") + board.name + ": " + board.description +
                "): the onboard Dynamic Q-planning planner. Takes vehicle state, LIDAR scans and mission commands from a "
                "CAN FD bus, sends setpoints, status and heartbeat (docs/can-protocol.md)."};

@@ -110,8 +110,9 @@ std::vector<std::string> option_args(const PlannerOptions& o, const FlightOption
   std::vector<std::string> a = {"--planner", o.planner, "--resolution", num(o.resolution), "--seed", std::to_string(o.seed),
                                 "--robot-radius", num(o.robot_radius), "--risk-zone", num(o.risk_zone), "--risk-weight",
                                 num(o.risk_weight), "--max-episodes", std::to_string(o.max_episodes), "--speed",
-                                num(f.speed), "--height", num(f.flight_height), "--margin", num(f.margin),
-                                "--plan-deadline-ms", num(f.plan_deadline_ms)};
+                                num(f.speed), "--height", num(f.flight_height), "--margin", num(f.margin)};
+  // 0 (no deadline) is what simulated time needs; the node then keeps its own default.
+  if (f.plan_deadline_ms > 0) a.insert(a.end(), {"--plan-deadline-ms", num(f.plan_deadline_ms)});
   if (o.paper) a.push_back("--paper");
   for (const auto& [name, value] : {std::pair{"--q-init", o.q_init}, {"--warm-start", o.warm_start}, {"--replay", o.replay}})
     if (!value.empty()) a.insert(a.end(), {name, value});

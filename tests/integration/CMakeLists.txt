@@ -4,10 +4,12 @@ add_executable(dqp_integration_tests
   test_worlds.cpp
   test_cli.cpp
   test_flight.cpp
+  test_node_cli.cpp
 )
 target_link_libraries(dqp_integration_tests PRIVATE dqp_sim GTest::gtest_main)
-target_compile_definitions(dqp_integration_tests PRIVATE DQP_SIM_BINARY="$<TARGET_FILE:dqp-sim>")
-add_dependencies(dqp_integration_tests dqp-sim)
+target_compile_definitions(dqp_integration_tests PRIVATE DQP_SIM_BINARY="$<TARGET_FILE:dqp-sim>"
+                           DQP_NODE_BINARY="$<TARGET_FILE:dqp-node>" DQP_CAN_BINARY="$<TARGET_FILE:dqp-can>")
+add_dependencies(dqp_integration_tests dqp-sim dqp-node dqp-can)
 gtest_discover_tests(dqp_integration_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS integration)
 
 # The protocol's one definition (core/protocol/messages.cpp) and the files

@@ -1,5 +1,6 @@
 #pragma once
 // Helpers for integration tests: temporary folders and running the CLIs.
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <array>
@@ -56,6 +57,14 @@ inline int count_lines(const std::string& s) {
   int n = 0;
   for (char c : s) n += c == '\n';
   return n;
+}
+
+// The CLI contract for bad input: exit 2 and one line on stderr that says why.
+inline void expect_one_line_refusal(const std::string& cmd, const std::string& needle) {
+  const auto r = run(cmd);
+  EXPECT_EQ(r.exit_code, 2) << cmd << "\n" << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << cmd << "\n" << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << cmd << "\n" << r.err;
 }
 
 }  // namespace dqp::test

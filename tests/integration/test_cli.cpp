@@ -14,10 +14,7 @@ namespace {
 const std::string kSim = DQP_SIM_BINARY;
 
 void expect_bad_input(const std::string& args, const std::string& needle) {
-  const auto r = run(kSim + " " + args);
-  EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
-  EXPECT_EQ(count_lines(r.err), 1) << args << "\n" << r.err;
-  EXPECT_NE(r.err.find(needle), std::string::npos) << args << "\n" << r.err;
+  test::expect_one_line_refusal(kSim + " " + args, needle);
 }
 
 }  // namespace

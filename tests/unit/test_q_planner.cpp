@@ -178,3 +178,51 @@ TEST(QPlanner, WarmStartReplansAfterANewObstacle) {
 }
 
 }  // namespace dqp
+
+namespace dqp {
+
+namespace {
+
+// Every reading is 1 ms after the one before: a deadline N ms away passes
+// after N readings, whatever the machine's speed.
+class TickClock final : public Clock {
+ public:
+  std::int64_t now_ns() const override { return t_ += 1000000; }
+
+ private:
+  mutable std::int64_t t_ = 0;
+};
+
+}  // namespace
+
+TEST(QPlanner, ADeadlineEndsTrainingWithTheBestPathSoFar) {
+  auto map = test::make_map(20, 20);
+  Rng rng(9);
+  test::scatter_boxes(*map, rng, 20, {1, 1, 0}, {18, 18, 0});
+  auto planners = std::make_unique<PlannerSet>();
+  auto out = std::make_unique<PlanOutput>();
+  planners->q.params() = QParams::recommended();
+  planners->q.params().warm_start = false;
+  // Without a deadline: the episodes it needs to converge.
+  ASSERT_EQ(plan_path(planners->q, planners->refiner, *map, {1.5, 1.5, 0}, {18.5, 18.5, 0}, 2, {}, *out), Status::kOk);
+  const int full = out->report.episodes;
+  ASSERT_TRUE(out->report.converged);
+  ASSERT_FALSE(out->report.deadline_cut);
+  // With one that passes after 40 clock readings (one per episode).
+  TickClock clock;
+  const Deadline deadline{&clock, 40 * 1000000};
+  const Status st = plan_path(planners->q, planners->refiner, *map, {1.5, 1.5, 0}, {18.5, 18.5, 0}, 2, {}, *out, &deadline);
+  EXPECT_TRUE(out->report.deadline_cut);
+  EXPECT_FALSE(out->report.converged);
+  EXPECT_LT(out->report.episodes, full);
+  EXPECT_LE(out->report.episodes, 40);
+  // What it had by then: a collision-free path, or an honest "no path".
+  if (st == Status::kOk) {
+    for (std::size_t k = 1; k < out->trajectory.size(); ++k)
+      EXPECT_TRUE(map->segment_clear(out->trajectory[k - 1].position, out->trajectory[k].position, 0.4)) << k;
+  } else {
+    EXPECT_EQ(st, Status::kNoPath);
+  }
+}
+
+}  // namespace dqp

@@ -26,7 +26,10 @@ ip link set "$iface" mtu 72 || die "cannot make $iface CAN FD (ip link set $ifac
 ip link set up "$iface" || die "cannot bring $iface up"
 
 node_args="$("$sim" fly "$@" --node-args)" || exit 2
-candump -L "$iface" > "$out/bus.log" &
+# The log goes to local scratch space while the mission flies (in the VM the
+# run folder is a 9p share: writing it costs the emulator time), then to OUT_DIR.
+scratch="$(mktemp -d)"
+candump -L "$iface" > "$scratch/bus.log" &
 dump=$!
 # The node loop at SCHED_FIFO (root here), so the planner thread and the
 # simulator never delay a setpoint; planning stays a normal thread.
@@ -43,5 +46,6 @@ wait "$node_pid"
 sleep 0.2
 kill -INT "$dump" 2>/dev/null
 wait "$dump" 2>/dev/null
+mv "$scratch/bus.log" "$out/bus.log" && rmdir "$scratch"
 "$can" stats "$out/bus.log" > "$out/bus-stats.json" || rc=2
 exit "$rc"

@@ -1,7 +1,8 @@
 #!/bin/busybox sh
 # /init of the host-in-the-loop VM (built by make-vm.sh). Loads the CAN and
 # virtio-9p modules, mounts the host's root read-only at /host and the run
-# folder read-write at the same path inside it, then runs the run folder's
+# folder read-write at the same path inside it (scratch space: a tmpfs on
+# /run, TMPDIR=/run), then runs the run folder's
 # vm-run.sh in a chroot of the host root, with vcan0 (CAN FD, mtu 72) up.
 # Its exit code goes to vm-exit in the run folder; then the VM powers off.
 /bin/busybox --install -s /bin
@@ -15,12 +16,11 @@ mount -t 9p -o trans=virtio,version=9p2000.L,ro,msize=512000,cache=loose hostroo
 mount -t proc proc /host/proc
 mount -t sysfs sys /host/sys
 mount -t devtmpfs dev /host/dev
-mount -t tmpfs tmp /host/tmp
-mount -t tmpfs run /host/run 2>/dev/null
-# After the tmpfs mounts: a run folder under /tmp needs its mount point there.
-mkdir -p "/host$run_dir" 2>/dev/null
+# Scratch space on /run, not over /tmp: the host's /tmp must stay visible,
+# since the checkout (and so the binaries) may live there.
+mount -t tmpfs run /host/run || fail "cannot mount a tmpfs on /run"
 mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 rundir "/host$run_dir" || fail "cannot mount the run folder"
-chroot /host /bin/sh -c "cd '$run_dir' && exec /bin/bash ./vm-run.sh" > "/host$run_dir/vm-run.log" 2>&1
+chroot /host /bin/sh -c "export TMPDIR=/run; cd '$run_dir' && exec /bin/bash ./vm-run.sh" > "/host$run_dir/vm-run.log" 2>&1
 echo $? > "/host$run_dir/vm-exit"
 sync
 poweroff -f

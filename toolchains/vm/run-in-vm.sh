@@ -5,6 +5,7 @@
 # vcan0 up as a CAN FD bus. Output of the script: RUN_DIR/vm-run.log.
 #
 # usage: run-in-vm.sh ARCH VMDIR RUN_DIR [TIMEOUT_S]
+# DQP_VM_CPUS sets the virtual CPUs (default: as many as the host has).
 set -euo pipefail
 arch="${1:?usage: run-in-vm.sh ARCH VMDIR RUN_DIR [TIMEOUT_S]}"
 vm="${2:?}"
@@ -21,7 +22,7 @@ case "$arch" in
 esac
 command -v "${qemu[0]}" >/dev/null || die "${qemu[0]} not found (./dqp setup installs it)"
 # No KVM here: TCG, one host thread per virtual CPU.
-timeout --foreground -k 10 "$timeout_s" "${qemu[@]}" -accel tcg,thread=multi -smp "$(nproc)" -m 2048 \
+timeout --foreground -k 10 "$timeout_s" "${qemu[@]}" -accel tcg,thread=multi -smp "${DQP_VM_CPUS:-$(nproc)}" -m 2048 \
   -nographic -no-reboot -kernel "$vm/vmlinuz" -initrd "$vm/initramfs.cpio.gz" \
   -append "console=$console quiet loglevel=3 panic=-1 dqp.run=$run_dir" \
   -fsdev local,id=hostroot,path=/,security_model=none,readonly=on,multidevs=remap -device virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot \

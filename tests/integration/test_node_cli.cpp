@@ -1,0 +1,116 @@
+// dqp-node and dqp-can as a user meets them: help, one-line reasons for bad
+// input, and (for dqp-node) a refusal that names what is missing on a host
+// whose kernel has no CAN or no such interface.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "support.hpp"
+
+namespace dqp::sim {
+
+using test::count_lines;
+using test::expect_one_line_refusal;
+using test::run;
+
+namespace {
+
+const std::string kNode = DQP_NODE_BINARY;
+const std::string kCan = DQP_CAN_BINARY;
+const std::string kSim = DQP_SIM_BINARY;
+
+}  // namespace
+
+TEST(NodeCli, HelpNamesTheBusAndBoardOptions) {
+  const auto r = run(kNode + " --help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* option : {"--can", "--area", "--planner", "--resolution", "--plan-deadline-ms", "--input-timeout-ms",
+                             "--realtime", "--mlockall", "--cpu", "--report", "--memory"})
+    EXPECT_NE(r.out.find(option), std::string::npos) << option;
+}
+
+TEST(NodeCli, BadInputGetsOneLine) {
+  expect_one_line_refusal(kNode + " --area 0,0,30,30", "--can IFACE is required");
+  expect_one_line_refusal(kNode + " --can vcan0", "--area");
+  expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,-3,30", "XMAX > XMIN");
+  expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,1000,1000 --resolution 0.1", "over this board's capacity");
+  expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --planner nope", "unknown planner");
+  expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --speed 50", "--speed");
+  expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --frobnicate", "frobnicate");
+  // No such interface, or (this machine) no CAN in the kernel at all: either
+  // way one line that says which, before anything is planned.
+  const auto r = run(kNode + " --can dqpnone0 --area 0,0,30,30");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_TRUE(r.err.find("no CAN interface 'dqpnone0'") != std::string::npos ||
+              r.err.find("this kernel has no CAN support") != std::string::npos)
+      << r.err;
+}
+
+TEST(NodeCli, MemoryListsEveryPlannerAndTheMission) {
+  const auto r = run(kNode + " --memory");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"grid_map_bytes", "mission_bytes", "q_planner_bytes", "astar_bytes", "rrt_bytes", "pso_bytes",
+                        "refiner_bytes", "node_storage_bytes", "total_static_bytes"})
+    EXPECT_GT(j.at(k).get<long>(), 0) << k;
+}
+
+TEST(NodeCli, TheSimulatorPrintsTheNodeOptionsOfAFlight) {
+  const auto r = run(kSim + " fly --world outdoor --resolution 0.25 --seed 7 --speed 3 --node-args");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* part : {"--area ", "--resolution 0.25", "--seed 7", "--speed 3", "--planner dynamic-q"})
+    EXPECT_NE(r.out.find(part), std::string::npos) << part << " in " << r.out;
+  // And the node takes them (it stops at the bus, which this test has none of).
+  const auto n = run(kNode + " --can dqpnone0 " + r.out.substr(0, r.out.find('\n')));
+  EXPECT_EQ(n.exit_code, 2);
+  EXPECT_NE(n.err.find("--can:"), std::string::npos) << n.err;
+}
+
+TEST(CanCli, DecodesALogToJsonLinesAndNamesWhatItCannot) {
+  const auto dir = test::temp_dir("can");
+  const auto ex = run(kCan + " example-log");
+  ASSERT_EQ(ex.exit_code, 0) << ex.err;
+  test::write_file(dir / "bus.log", ex.out + "(2.0) vcan0 555#0102\n(2.1) vcan0 100##1AA\nnot a frame\n");
+  const auto r = run(kCan + " decode " + (dir / "bus.log").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  int decoded = 0, unknown = 0, malformed = 0, unparsed = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("signals")) ++decoded;
+    else if (j.value("error", "") == "unknown id") ++unknown;
+    else if (j.contains("name")) ++malformed;
+    else ++unparsed;
+  }
+  EXPECT_EQ(decoded, count_lines(ex.out));
+  EXPECT_EQ(unknown, 1);
+  EXPECT_EQ(malformed, 1);  // a SETPOINT of one byte
+  EXPECT_EQ(unparsed, 1);
+  const auto missing = run(kCan + " decode " + (dir / "nope.log").string());
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_EQ(count_lines(missing.err), 1);
+}
+
+TEST(CanCli, StatsCountsFramesAndTheSetpointGap) {
+  const auto dir = test::temp_dir("canstats");
+  std::string log;
+  for (int i = 0; i < 10; ++i) {
+    char line[96];
+    // Setpoints every 20 ms, one of them 45 ms late.
+    std::snprintf(line, sizeof line, "(%.6f) vcan0 100##1%048d\n", 1.0 + 0.02 * i + (i >= 5 ? 0.025 : 0.0), 0);
+    log += line;
+  }
+  test::write_file(dir / "bus.log", log);
+  const auto r = run(kCan + " stats " + (dir / "bus.log").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["setpoints"].get<int>(), 10);
+  EXPECT_NEAR(j["largest_setpoint_gap_ms"].get<double>(), 45.0, 0.01);
+  EXPECT_EQ(j["messages"]["SETPOINT"]["frames"].get<int>(), 10);
+  EXPECT_GT(j["bus_load_percent"].get<double>(), 0.0);
+}
+
+}  // namespace dqp::sim
