@@ -104,6 +104,27 @@ void draw_rewards(Svg& svg, double left, double top, double w, double h, const s
   svg.text(left - 2, top + 10, buf, 11, "text-anchor=\"end\"");
 }
 
+// Over the bus the plans themselves stay in the node: what PLANNER_STATUS
+// told of each (its time, when it was seen) as bars over the mission.
+void draw_plan_times(Svg& svg, double left, double top, double w, double h, const std::vector<PlanRecord>& plans,
+                     double mission_s) {
+  svg.rect(left, top, w, h, "#fafafa", "stroke=\"#999\"");
+  double hi = 1.0;
+  for (const auto& p : plans) hi = std::max(hi, p.event.plan_ms);
+  for (const auto& p : plans) {
+    const double x = left + p.event.t_s / std::max(mission_s, 1e-3) * w;
+    const double bar = p.event.plan_ms / hi * h;
+    svg.rect(x - 1.5, top + h - bar, 3, bar, p.event.ok ? "#4363d8" : "#d01010");
+  }
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "plan time of each (re)plan, from PLANNER_STATUS (max %.1f ms)", hi);
+  svg.text(left, top - 8, buf, 13);
+  svg.text(left, top + h + 16, "0 s", 11);
+  std::snprintf(buf, sizeof buf, "%.0f s", mission_s);
+  svg.text(left + w - 30, top + h + 16, buf, 11);
+  svg.text(left, top + h + 34, "The trajectories and reward curves stay in the node: fly in-process to see them.", 12);
+}
+
 // The node loop's vehicle link when the node runs in-process: the simulator
 // hands it the quadrotor's state and takes its setpoints directly.
 class InProcessLink final : public VehicleLink {
@@ -607,8 +628,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
                {{"#1040ff", "flown path"},
                 {"#ff9900", on_bus ? "(re)plan points; dashed: setpoints from dqp-node" : "(re)plan points, coloured lines: each plan"}});
     if (on_bus) {
-      svg.text(map_w + 60, 60, "Over the bus the node's plans are not sent (only their count, time and episodes", 12);
-      svg.text(map_w + 60, 78, "in PLANNER_STATUS): fly in-process for the trajectories and reward curves.", 12);
+      draw_plan_times(svg, map_w + 60, 50, 470, std::min(260.0, map_h - 80), plans, t);
     } else {
       draw_rewards(svg, map_w + 60, 50, 470, map_h - 40, plans);
     }

@@ -106,6 +106,7 @@ void apply_realtime(const NodeOptions& o, hal::PlanThread& planner) {
 }
 
 struct RunFigures {
+  int failsafe_holds = -1;  // during the mission (-1: it has not ended); the hold when the vehicle goes quiet after it does not count
   double largest_setpoint_interval_s = 0.0;
   double largest_step_s = 0.0;
   double runtime_s = 0.0;
@@ -127,7 +128,8 @@ void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& 
                 board.name, o.can.c_str(), protocol::to_string(node.mode()), node.failure_reason(), fig.runtime_s,
                 started ? m.plans() : 0, started ? m.replans() : 0, started ? m.plan_ms_min() : 0.0,
                 started ? m.plan_ms_mean() : 0.0, started ? m.plan_ms_max() : 0.0, started ? m.deadline_overruns() : 0,
-                node.failsafe_entries(), node.scans_taken(), node.setpoints_sent(), fig.largest_setpoint_interval_s * 1e3,
+                fig.failsafe_holds >= 0 ? fig.failsafe_holds : node.failsafe_entries(), node.scans_taken(),
+                node.setpoints_sent(), fig.largest_setpoint_interval_s * 1e3,
                 fig.largest_step_s * 1e3, c.rejected_frames, c.dropped_scans, link.send_failures(),
                 hal::to_string(port.state()), static_cast<unsigned long long>(port.stats().tx_frames),
                 static_cast<unsigned long long>(port.stats().rx_frames),
@@ -191,7 +193,10 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
     }
     // Done once reached or failed (a failsafe hold after the vehicle went quiet does not undo it).
     const bool done = node.mode() == protocol::NodeMode::kReached || node.mode() == protocol::NodeMode::kFailed;
-    if (done && done_at < 0) done_at = now;
+    if (done && done_at < 0) {
+      done_at = now;
+      fig.failsafe_holds = node.failsafe_entries();
+    }
     if (o.exit_when_done && done_at >= 0 && now - done_at > 1.0) break;  // a second of status for the vehicle to see
     if (o.duration_s > 0 && now >= o.duration_s) break;
   }

@@ -54,11 +54,21 @@ with open(f"{out}/bus.log") as f:
         if m:
             frames.append((float(m.group(1)), int(m.group(2), 16)))
 t_start = next(t for t, i in frames if i == 0x210)
-setpoints = [t for t, i in frames if i == 0x100 and t >= t_start]
 t_end = t_start + fly["mission_time_s"]
-flying = [t for t in setpoints if t <= t_end]
-gap = max(b - a for a, b in zip(flying, flying[1:]))
-check(gap <= 0.040, f"largest gap between setpoint frames in flight: {gap * 1e3:.1f} ms (limit 40 ms = two periods); "
+flying = [t for t, i in frames if i == 0x100 and t_start <= t <= t_end]
+vehicle = [t for t, i in frames if i == 0x200 and t_start - 0.1 <= t <= t_end + 0.1]
+raw_gap, node_gap, at = 0.0, 0.0, 0.0
+for a, b in zip(flying, flying[1:]):
+    # The emulator sometimes stops the whole VM for a few tens of ms: then the
+    # vehicle's 50 Hz state stops too. That part of a gap is the machine's, not
+    # the node's: what the vehicle also missed, beyond its own 20 ms period.
+    inside = [a] + [t for t in vehicle if a < t < b] + [b]
+    stalled = max(0.0, max(y - x for x, y in zip(inside, inside[1:])) - 0.020)
+    raw_gap = max(raw_gap, b - a)
+    if b - a - stalled > node_gap:
+        node_gap, at = b - a - stalled, a - t_start
+check(node_gap <= 0.040, f"largest gap between setpoint frames in flight: {node_gap * 1e3:.1f} ms at t = {at:.1f} s "
+      f"(limit 40 ms = two periods); on the bus, counting stops of the whole VM too: {raw_gap * 1e3:.1f} ms; "
       f"{len(flying)} setpoints in {t_end - t_start:.1f} s")
 print(f"      bus load {stats['bus_load_percent']:.2f} % of 1 / 5 Mbit/s CAN FD; frames/s: " +
       ", ".join(f"{k} {v['per_s']:.1f}" for k, v in sorted(stats["messages"].items())))

@@ -26,8 +26,9 @@ ip link set "$iface" mtu 72 || die "cannot make $iface CAN FD (ip link set $ifac
 ip link set up "$iface" || die "cannot bring $iface up"
 
 node_args="$("$sim" fly "$@" --node-args)" || exit 2
-# The log goes to local scratch space while the mission flies (in the VM the
-# run folder is a 9p share: writing it costs the emulator time), then to OUT_DIR.
+# The bus log and the trace go to local scratch space while the mission flies
+# (in the VM the run folder is a 9p share: writing it costs the emulator
+# time), then to OUT_DIR.
 scratch="$(mktemp -d)"
 candump -L "$iface" > "$scratch/bus.log" &
 dump=$!
@@ -36,7 +37,7 @@ dump=$!
 # shellcheck disable=SC2086  # node_args is a word list by design
 "$node" --can "$iface" $node_args --realtime 20 --exit-when-done --report "$out/node.json" > "$out/node.txt" 2>&1 &
 node_pid=$!
-"$sim" fly "$@" --bus "$iface" --report "$out/fly.json" --svg "$out/fly.svg" --trace "$out/trace.csv" \
+"$sim" fly "$@" --bus "$iface" --report "$out/fly.json" --svg "$out/fly.svg" --trace "$scratch/trace.csv" \
   --bus-log "$out/bus.log" --quiet > "$out/fly.txt" 2>&1
 rc=$?
 # The node leaves a second after the mission ends; give it ten.
@@ -46,6 +47,6 @@ wait "$node_pid"
 sleep 0.2
 kill -INT "$dump" 2>/dev/null
 wait "$dump" 2>/dev/null
-mv "$scratch/bus.log" "$out/bus.log" && rmdir "$scratch"
+mv "$scratch/bus.log" "$scratch/trace.csv" "$out/" && rmdir "$scratch"
 "$can" stats "$out/bus.log" > "$out/bus-stats.json" || rc=2
 exit "$rc"
