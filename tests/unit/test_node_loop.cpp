@@ -51,7 +51,6 @@ struct Rig {
   std::unique_ptr<PlannerSet> planners = std::make_unique<PlannerSet>();
   NodeLoop node;
   std::unique_ptr<Scan> scan = std::make_unique<Scan>();
-  std::unique_ptr<protocol::ScanMeta> unused;
   CanFrame frames[protocol::kMaxScanFrames];
 
   // The vehicle: it flies exactly where the setpoints say.

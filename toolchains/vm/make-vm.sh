@@ -33,7 +33,12 @@ work="$out/work"
 rm -rf "$work"
 mkdir -p "$work/deb" "$work/root"
 # The newest plain kernel image of that architecture in the package lists.
-pkg="$(apt-cache search --names-only "^linux-image-[0-9.]+-[0-9]+-${deb_arch}-unsigned\$" | awk '{print $1}' | sort -V | tail -1)"
+find_kernel() { apt-cache search --names-only "^linux-image-[0-9.]+-[0-9]+-${deb_arch}-unsigned\$" | awk '{print $1}' | sort -V | tail -1; }
+pkg="$(find_kernel)"
+if [ -z "$pkg" ] && [ "$(id -u)" -eq 0 ]; then
+  apt-get update -qq >/dev/null 2>&1 || true  # empty package lists on a fresh machine
+  pkg="$(find_kernel)"
+fi
 [ -n "$pkg" ] || die "no linux-image-*-${deb_arch}-unsigned package in the apt lists (run apt-get update)"
 printf 'make-vm: %s kernel from %s\n' "$arch" "$pkg" >&2
 (cd "$work/deb" && apt-get download "$pkg:$deb_arch" >/dev/null 2>&1 || apt-get download "$pkg" >/dev/null) \

@@ -81,7 +81,7 @@ void NodeLoop::step(double now, VehicleLink& vehicle, RangeSensor& sensor) {
     hb.mode = mode_;
     vehicle.send_heartbeat(hb);
   }
-  if (due(now, next_status_, params_.status_period_s)) send_status(now, vehicle);
+  if (due(now, next_status_, params_.status_period_s)) send_status(vehicle);
 }
 
 void NodeLoop::take_command(double now, const protocol::MissionCommand& c) {
@@ -213,8 +213,7 @@ protocol::SetpointMsg NodeLoop::next_setpoint(double now) {
   return out;
 }
 
-void NodeLoop::send_status(double now, VehicleLink& vehicle) {
-  (void)now;
+void NodeLoop::send_status(VehicleLink& vehicle) {
   const Mission& m = storage_->mission;
   const LinkCounters link = vehicle.counters();
   protocol::PlannerStatus s;

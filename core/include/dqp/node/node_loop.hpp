@@ -72,7 +72,7 @@ class NodeLoop {
   void hold_here(protocol::NodeMode mode);
   void check_inputs(double now);
   protocol::SetpointMsg next_setpoint(double now);
-  void send_status(double now, VehicleLink& vehicle);
+  void send_status(VehicleLink& vehicle);
 
   NodeStorage* storage_ = nullptr;
   Planner* planner_ = nullptr;
