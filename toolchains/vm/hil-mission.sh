@@ -32,10 +32,12 @@ node_args="$("$sim" fly "$@" --node-args)" || exit 2
 scratch="$(mktemp -d)"
 candump -L "$iface" > "$scratch/bus.log" &
 dump=$!
-# The node loop at SCHED_FIFO (root here), so the planner thread and the
-# simulator never delay a setpoint; planning stays a normal thread.
+# The node loop at SCHED_FIFO (root here) on CPU 0, the planner thread on
+# the last CPU, so a plan never shares a CPU with the loop that sends the
+# setpoints; the simulator takes what is left.
+planner_cpu=$(( $(nproc) - 1 ))
 # shellcheck disable=SC2086  # node_args is a word list by design
-"$node" --can "$iface" $node_args --realtime 20 --exit-when-done --report "$out/node.json" > "$out/node.txt" 2>&1 &
+"$node" --can "$iface" $node_args --realtime 20 --cpu 0 --planner-cpu "$planner_cpu" --exit-when-done --report "$out/node.json" > "$out/node.txt" 2>&1 &
 node_pid=$!
 "$sim" fly "$@" --bus "$iface" --report "$out/fly.json" --svg "$out/fly.svg" --trace "$scratch/trace.csv" \
   --bus-log "$out/bus.log" --quiet > "$out/fly.txt" 2>&1
