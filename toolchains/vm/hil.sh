@@ -45,8 +45,13 @@ else
     case "$arg" in --max-time=*) max_time="${arg#--max-time=}"; max_time="${max_time%.*}" ;; esac
     prev="$arg"
   done
+  # One virtual CPU: without KVM each one is a host thread, and with two of
+  # them beside the emulator's own I/O thread on a 2-core host, the host
+  # scheduler now and then parks the node loop's CPU for 20-40 ms (seen as
+  # 46 ms setpoint gaps). With one, the node loop at SCHED_FIFO preempts the
+  # planner and the simulator inside the VM, and the host has a core to spare.
   set +e
-  bash "$here/run-in-vm.sh" "$arch" "$vm" "$out" $((max_time + 180))
+  DQP_VM_CPUS="${DQP_VM_CPUS:-1}" bash "$here/run-in-vm.sh" "$arch" "$vm" "$out" $((max_time + 180))
   rc=$?
   set -e
   [ -s "$out/vm-run.log" ] && cat "$out/vm-run.log" >&2
