@@ -51,7 +51,6 @@ void CanVehicleLink::take(const CanFrame& f) {
 }
 
 bool CanVehicleLink::poll_state(VehicleState& state) {
-  pump(0);
   if (!state_ready_) return false;
   state = state_;
   state_ready_ = false;

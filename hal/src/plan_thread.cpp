@@ -46,6 +46,7 @@ void PlanThread::run() {
 }
 
 bool PlanThread::pin_to_cpu(int cpu) {
+  if (cpu < 0 || cpu >= CPU_SETSIZE) return false;  // CPU_SET beyond the set is undefined
   cpu_set_t set;
   CPU_ZERO(&set);
   CPU_SET(cpu, &set);

@@ -146,6 +146,9 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
   PlannerSetup setup;
   configure_planners(o.planner, setup);
   check_flight_options(o.flight);
+  for (const auto& [name, cpu] : {std::pair{"--cpu", o.cpu}, {"--planner-cpu", o.planner_cpu}})
+    if (cpu < -1 || cpu >= CPU_SETSIZE)
+      throw InputError(std::string(name) + " must be a CPU number 0.." + std::to_string(CPU_SETSIZE - 1));
   if (!(o.input_timeout_ms >= 20 && o.input_timeout_ms <= 10000))
     throw InputError("--input-timeout-ms must be in [20, 10000]");
   // Start-up: everything the loop uses is reserved here, then no heap.

@@ -38,6 +38,8 @@ TEST(NodeCli, BadInputGetsOneLine) {
   expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --planner nope", "unknown planner");
   expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --speed 50", "--speed");
   expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --frobnicate", "frobnicate");
+  expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --cpu 100000", "--cpu must be a CPU number");
+  expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --input-timeout-ms nan", "--input-timeout-ms");
   // No such interface, or (this machine) no CAN in the kernel at all: either
   // way one line that says which, before anything is planned.
   const auto r = run(kNode + " --can dqpnone0 --area 0,0,30,30");

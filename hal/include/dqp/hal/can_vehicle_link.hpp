@@ -16,7 +16,8 @@ class CanVehicleLink final : public VehicleLink, public RangeSensor {
   explicit CanVehicleLink(CanPort& port) : port_(port) {}
 
   // Waits up to timeout_ns for the first frame, then reads every frame queued.
-  // Returns the frames read.
+  // Returns the frames read. The polls below only hand out what pump() read:
+  // call it before each node-loop step.
   int pump(std::int64_t timeout_ns);
 
   bool poll_state(protocol::VehicleState& state) override;
