@@ -60,6 +60,7 @@ Status Mission::begin(GridMap& map, Planner& planner, PathRefiner& refiner, Plan
   progress_s_ = 0.0;
   map_changed_ = false;
   plans_ = 0;
+  plans_taken_ = 0;
   deadline_overruns_ = 0;
   new_obstacles_ = 0;
   plan_ms_min_ = plan_ms_max_ = plan_ms_sum_ = 0.0;
@@ -135,6 +136,7 @@ void Mission::start_plan(double t, const Vec3& position, const Vec3& velocity, s
 bool Mission::collect_plan() {
   if (!job_running_ || !executor_->finished()) return false;
   job_running_ = false;
+  ++plans_taken_;
   finish_plan();
   return true;
 }

@@ -6,70 +6,56 @@ using namespace dqp::protocol;
 
 int CanVehicleLink::pump(std::int64_t timeout_ns) {
   int n = 0;
-  CanFrame f;
-  while (port_.receive(f, n == 0 ? timeout_ns : 0) == CanResult::kOk) {
-    take(f);
+  while (count_ < kQueue && port_.receive(queue_[(head_ + count_) % kQueue], n == 0 ? timeout_ns : 0) == CanResult::kOk) {
+    ++count_;
     ++n;
   }
   return n;
 }
 
-void CanVehicleLink::take(const CanFrame& f) {
+bool CanVehicleLink::poll(double up_to, NodeInput& input, Scan& scan) {
+  while (count_ > 0) {
+    const CanFrame& f = queue_[head_];
+    const double t = node_time(f);
+    if (t > up_to) return false;
+    const bool made = take(f, input, scan);
+    head_ = (head_ + 1) % kQueue;
+    --count_;
+    if (made) {
+      input.time_s = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool CanVehicleLink::take(const CanFrame& f, NodeInput& input, Scan& scan) {
   switch (f.id) {
-    case kVehicleStateId: {
-      VehicleState s;
-      if (decode(f, s) != Status::kOk) break;
-      state_ = s;  // only the newest state matters
-      state_ready_ = true;
-      return;
-    }
-    case kMissionCommandId: {
-      MissionCommand c;
-      if (decode(f, c) != Status::kOk) break;
-      if (command_count_ == kCommandQueue) break;  // a flood of commands: the excess is rejected
-      commands_[(command_head_ + command_count_) % kCommandQueue] = c;
-      ++command_count_;
-      return;
-    }
+    case kVehicleStateId:
+      if (decode(f, input.state) != Status::kOk) break;
+      input.kind = NodeInput::Kind::kState;
+      return true;
+    case kMissionCommandId:
+      if (decode(f, input.command) != Status::kOk) break;
+      input.kind = NodeInput::Kind::kCommand;
+      return true;
     case kScanMetaId:
     case kScanDataId:
       // The assembler counts what it rejects and drops.
-      if (scans_.accept(f) == ScanAssembler::Result::kComplete) {
-        scan_ = scans_.scan();
-        scan_ready_ = true;
-      }
-      return;
+      if (scans_.accept(f) != ScanAssembler::Result::kComplete) return false;
+      scan = scans_.scan();
+      input.kind = NodeInput::Kind::kScan;
+      return true;
     case kSetpointId:
     case kHeartbeatId:
     case kPlannerStatusId:
       ++foreign_;  // another node is talking on this bus
-      return;
+      return false;
     default:
       break;
   }
   ++rejected_;
-}
-
-bool CanVehicleLink::poll_state(VehicleState& state) {
-  if (!state_ready_) return false;
-  state = state_;
-  state_ready_ = false;
-  return true;
-}
-
-bool CanVehicleLink::poll_command(MissionCommand& command) {
-  if (command_count_ == 0) return false;
-  command = commands_[command_head_];
-  command_head_ = (command_head_ + 1) % kCommandQueue;
-  --command_count_;
-  return true;
-}
-
-bool CanVehicleLink::poll(double /*t: scans come when the bus brings them*/, Scan& scan) {
-  if (!scan_ready_) return false;
-  scan = scan_;
-  scan_ready_ = false;
-  return true;
+  return false;
 }
 
 void CanVehicleLink::send(const CanFrame& f, Status encoded) {
@@ -93,6 +79,7 @@ LinkCounters CanVehicleLink::counters() const {
   LinkCounters c;
   c.rejected_frames = rejected_ + scans_.rejected();
   c.dropped_scans = scans_.dropped();
+  c.lost_frames = static_cast<std::uint32_t>(port_.stats().rx_overflows);
   c.bus_fault = port_.state() != BusState::kActive;
   return c;
 }

@@ -12,7 +12,9 @@ CanResult LoopbackCanPair::End::send(const CanFrame& frame) {
     ++stats_.tx_dropped;
     return CanResult::kWouldBlock;
   }
-  to.queue_[(to.head_ + to.count_) % kDepth] = frame;
+  CanFrame& queued = to.queue_[(to.head_ + to.count_) % kDepth];
+  queued = frame;
+  queued.timestamp_us = time_us_;
   ++to.count_;
   ++stats_.tx_frames;
   return CanResult::kOk;

@@ -8,6 +8,7 @@
 #include <poll.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -71,6 +72,14 @@ bool SocketCanPort::open(const char* iface, char* why, std::size_t why_size) {
   const int on = 1;
   if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof on) < 0) {
     fail(why, why_size, "CAN interface '%s': enabling CAN FD frames failed: %s", iface, std::strerror(errno));
+    return give_up();
+  }
+  // Receive times (the kernel's, in microseconds: what candump logs, so a log
+  // replays on the node's exact time line) and the count of frames the
+  // socket's queue dropped.
+  if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0 ||
+      ::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) {
+    fail(why, why_size, "CAN interface '%s': enabling receive timestamps failed: %s", iface, std::strerror(errno));
     return give_up();
   }
   const can_err_mask_t errors = CAN_ERR_MASK;
@@ -137,9 +146,28 @@ CanResult SocketCanPort::receive(CanFrame& frame, std::int64_t timeout_ns) {
   if (fd_ < 0) return CanResult::kError;
   for (;;) {
     canfd_frame in{};
-    const ssize_t n = ::read(fd_, &in, sizeof in);
+    iovec iov{&in, sizeof in};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t n = ::recvmsg(fd_, &msg, 0);
     if (n == static_cast<ssize_t>(CANFD_MTU) || n == static_cast<ssize_t>(CAN_MTU)) {
       frame = CanFrame{};
+      for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+        if (c->cmsg_level != SOL_SOCKET) continue;
+        if (c->cmsg_type == SO_TIMESTAMP) {
+          timeval tv;
+          std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
+          frame.timestamp_us = static_cast<std::int64_t>(tv.tv_sec) * 1'000'000 + tv.tv_usec;
+        } else if (c->cmsg_type == SO_RXQ_OVFL) {
+          std::uint32_t dropped;
+          std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
+          stats_.rx_overflows = dropped;  // the socket's running count
+        }
+      }
       frame.id = in.can_id & ((in.can_id & CAN_EFF_FLAG) ? CAN_EFF_MASK : CAN_SFF_MASK);
       frame.flags = static_cast<std::uint8_t>(((in.can_id & CAN_EFF_FLAG) ? CanFrame::kExtended : 0) |
                                               (n == static_cast<ssize_t>(CANFD_MTU) ? CanFrame::kFd : 0) |

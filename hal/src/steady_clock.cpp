@@ -9,4 +9,9 @@ std::int64_t SteadyClock::now_ns() const {
       .count();
 }
 
+std::int64_t utc_now_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 }  // namespace dqp::hal

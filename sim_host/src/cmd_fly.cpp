@@ -126,23 +126,41 @@ void draw_plan_times(Svg& svg, double left, double top, double w, double h, cons
 }
 
 // The node loop's vehicle link when the node runs in-process: the simulator
-// hands it the quadrotor's state and takes its setpoints directly.
+// hands it the quadrotor's state, its LIDAR and commands at each control
+// tick, in that order, and takes its setpoints directly.
 class InProcessLink final : public VehicleLink {
  public:
-  void set_state(const protocol::VehicleState& s) {
-    state_ = s;
-    fresh_ = true;
+  // The inputs of the control tick at time t: the state (none while
+  // unplugged) and the sensor to read (none while unplugged).
+  void tick(double t, const protocol::VehicleState* state, RangeSensor* sensor) {
+    t_ = t;
+    if (state != nullptr) {
+      state_ = *state;
+      fresh_ = true;
+    }
+    sensor_ = sensor;
   }
   void command(const protocol::MissionCommand& c) { commands_.push_back(c); }
-  bool poll_state(protocol::VehicleState& s) override {
-    if (!fresh_) return false;
-    s = state_;
-    fresh_ = false;
-    return true;
-  }
-  bool poll_command(protocol::MissionCommand& c) override {
+  bool poll(double up_to, NodeInput& in, Scan& scan) override {
+    if (t_ > up_to) return false;
+    in.time_s = t_;
+    if (fresh_) {
+      fresh_ = false;
+      in.kind = NodeInput::Kind::kState;
+      in.state = state_;
+      return true;
+    }
+    if (sensor_ != nullptr) {
+      RangeSensor* sensor = sensor_;
+      sensor_ = nullptr;  // read once per tick
+      if (sensor->poll(t_, scan)) {
+        in.kind = NodeInput::Kind::kScan;
+        return true;
+      }
+    }
     if (commands_.empty()) return false;
-    c = commands_.front();
+    in.kind = NodeInput::Kind::kCommand;
+    in.command = commands_.front();
     commands_.pop_front();
     return true;
   }
@@ -155,14 +173,11 @@ class InProcessLink final : public VehicleLink {
   protocol::PlannerStatus status;
 
  private:
+  double t_ = 0.0;
   protocol::VehicleState state_;
   bool fresh_ = false;
+  RangeSensor* sensor_ = nullptr;
   std::deque<protocol::MissionCommand> commands_;
-};
-
-class NoScans final : public RangeSensor {
- public:
-  bool poll(double, Scan&) override { return false; }
 };
 
 // The vehicle's end of the CAN bus: sends state, scans and commands, takes
@@ -351,7 +366,6 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   InlineExecutor inline_plans;
   NodeLoop node;
   InProcessLink link;
-  NoScans no_scans;  // the sensor while unplugged
   hal::SocketCanPort port;
   std::unique_ptr<BusVehicle> bus;
   const protocol::MissionCommand go_to{1, protocol::CommandAction::kGoto, 0, 1, goal};
@@ -481,8 +495,8 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
           sp.yaw = bus->setpoint.yaw;
         }
       } else {
-        if (!unplugged) link.set_state(vs);
-        node.step(t, link, unplugged ? static_cast<RangeSensor&>(no_scans) : lidar);
+        link.tick(t, unplugged ? nullptr : &vs, unplugged ? nullptr : &lidar);
+        node.step(t, link);
         node_took_mission = node.mission_started();
         sp.position = link.setpoint.position;
         sp.velocity = link.setpoint.velocity;

@@ -123,14 +123,14 @@ void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& 
                 " \"plans\": %d, \"replans\": %d, \"plan_ms\": {\"min\": %.3f, \"mean\": %.3f, \"max\": %.3f},\n"
                 " \"deadline_overruns\": %d, \"failsafe_holds\": %d, \"scans\": %u, \"setpoints\": %u,\n"
                 " \"largest_setpoint_interval_ms\": %.3f, \"largest_loop_step_ms\": %.3f,\n"
-                " \"rejected_frames\": %u, \"dropped_scans\": %u, \"send_failures\": %u,\n"
+                " \"rejected_frames\": %u, \"dropped_scans\": %u, \"lost_frames\": %u, \"send_failures\": %u,\n"
                 " \"bus\": {\"state\": \"%s\", \"tx_frames\": %llu, \"rx_frames\": %llu, \"error_frames\": %llu, \"bus_off\": %llu}}\n",
                 board.name, o.can.c_str(), protocol::to_string(node.mode()), node.failure_reason(), fig.runtime_s,
                 started ? m.plans() : 0, started ? m.replans() : 0, started ? m.plan_ms_min() : 0.0,
                 started ? m.plan_ms_mean() : 0.0, started ? m.plan_ms_max() : 0.0, started ? m.deadline_overruns() : 0,
                 fig.failsafe_holds >= 0 ? fig.failsafe_holds : node.failsafe_entries(), node.scans_taken(),
                 node.setpoints_sent(), fig.largest_setpoint_interval_s * 1e3,
-                fig.largest_step_s * 1e3, c.rejected_frames, c.dropped_scans, link.send_failures(),
+                fig.largest_step_s * 1e3, c.rejected_frames, c.dropped_scans, c.lost_frames, link.send_failures(),
                 hal::to_string(port.state()), static_cast<unsigned long long>(port.stats().tx_frames),
                 static_cast<unsigned long long>(port.stats().rx_frames),
                 static_cast<unsigned long long>(port.stats().error_frames),
@@ -177,17 +177,25 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
     std::fprintf(stderr, "dqp-node (%s): planning on %s, %s at %g m, %dx%d cells\n", board.name, o.can.c_str(),
                  planner.name(), o.planner.resolution, g_storage.map.geometry().nx, g_storage.map.geometry().ny);
 
-  // The event loop: wait for frames (at most 2 ms, so periodic output is never
-  // late by more than that), then one node-loop pass.
+  // The event loop: wait for frames or the next output, then run the node
+  // loop up to now. Node time runs on the frames' receive clock (UTC) from a
+  // whole second; outputs are computed a settling time behind it, so every
+  // frame stamped before an output's time is in before it is computed.
+  constexpr double kSettle_s = 0.001;
+  const std::int64_t origin_us = hal::utc_now_us() / 1'000'000 * 1'000'000;
+  link.set_time_origin_us(origin_us);
+  node.set_clock_origin(static_cast<std::uint32_t>(origin_us / 1'000'000));
+  auto node_now = [&]() { return static_cast<double>(hal::utc_now_us() - origin_us) * 1e-6 - kSettle_s; };
   RunFigures fig;
   const std::int64_t t0 = clock.now_ns();
   double last_setpoint = -1.0, done_at = -1.0;
   std::uint32_t setpoints = 0;
   while (!g_stop.load()) {
-    link.pump(2'000'000);
+    const double wait_s = std::clamp(node.next_event_s() - node_now(), 0.0, 0.005);
+    link.pump(static_cast<std::int64_t>(wait_s * 1e9));
     const std::int64_t before = clock.now_ns();
-    const double now = static_cast<double>(before - t0) * 1e-9;
-    node.step(now, link, link);
+    const double now = node_now();
+    node.step(now, link);
     fig.largest_step_s = std::max(fig.largest_step_s, static_cast<double>(clock.now_ns() - before) * 1e-9);
     if (node.setpoints_sent() != setpoints) {
       if (last_setpoint >= 0) fig.largest_setpoint_interval_s = std::max(fig.largest_setpoint_interval_s, now - last_setpoint);
@@ -201,7 +209,7 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
       fig.failsafe_holds = node.failsafe_entries();
     }
     if (o.exit_when_done && done_at >= 0 && now - done_at > 1.0) break;  // a second of status for the vehicle to see
-    if (o.duration_s > 0 && now >= o.duration_s) break;
+    if (o.duration_s > 0 && static_cast<double>(clock.now_ns() - t0) * 1e-9 >= o.duration_s) break;
   }
   fig.runtime_s = static_cast<double>(clock.now_ns() - t0) * 1e-9;
   write_report(o, board, node, link, port, fig);

@@ -80,6 +80,7 @@ struct Rig {
   }
 
   void send(const protocol::MissionCommand& c) {
+    bus.b.set_time_us(std::llround(t * 1e6));
     CanFrame f;
     ASSERT_EQ(protocol::encode(c, f), Status::kOk);
     ASSERT_EQ(bus.b.send(f), hal::CanResult::kOk);
@@ -95,6 +96,7 @@ struct Rig {
   void run(double until) {
     for (; t < until - 1e-9; t += 0.01) {
       const long tick = std::lround(t * 100);
+      bus.b.set_time_us(std::llround(t * 1e6));  // the receive time the node sees
       if (!unplugged && tick % 2 == 0) {
         CanFrame f;
         ASSERT_EQ(protocol::encode(protocol::VehicleState{t, position, velocity, 0.0}, f), Status::kOk);
@@ -112,7 +114,7 @@ struct Rig {
         for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(bus.b.send(frames[i]), hal::CanResult::kOk);
       }
       link.pump(0);
-      node.step(t, link, link);
+      node.step(t, link);
       CanFrame f;
       while (bus.b.receive(f, 0) == hal::CanResult::kOk) {
         if (f.id == protocol::kSetpointId) {
@@ -136,7 +138,7 @@ struct Rig {
   }
   int setpoints_between(double a, double b) const {
     int n = 0;
-    for (const auto& [at, sp] : setpoints) n += at >= a && at < b;
+    for (const auto& [at, sp] : setpoints) n += sp.time_s >= a - 1e-6 && sp.time_s < b - 1e-6;  // by the node's clock
     return n;
   }
 };

@@ -12,6 +12,20 @@ namespace dqp::protocol {
 
 namespace {
 
+// Writes a frame's end-to-end check again after a test changed its bytes, so
+// what is tested is the check on the changed value, not the CRC.
+void reseal(CanFrame& f) {
+  const MessageDef* d = find_message(f.id);
+  ASSERT_NE(d, nullptr);
+  for (std::size_t i = 0; i < d->signal_count; ++i) {
+    const SignalDef& s = d->signals[i];
+    if (!s.checksum) continue;
+    const std::uint8_t id[4] = {static_cast<std::uint8_t>(f.id), static_cast<std::uint8_t>(f.id >> 8), 0, 0};
+    const std::uint32_t crc = crc32c_final(crc32c_update(crc32c_update(crc32c_init(), id, 4), f.data, s.start_byte));
+    for (int b = 0; b < 4; ++b) f.data[s.start_byte + b] = static_cast<std::uint8_t>(crc >> (8 * b));
+  }
+}
+
 // Every message at the bottom, the top and the middle of each signal's range
 // survives pack -> unpack to within half a step of its scale.
 TEST(Codec, EveryMessageRoundTripsAtItsRangeLimits) {
@@ -35,7 +49,8 @@ TEST(Codec, EveryMessageRoundTripsAtItsRangeLimits) {
       v = 0;
       for (std::size_t i = 0; i < d.signal_count; ++i)
         for (int k = 0; k < d.signals[i].repeat; ++k, ++v)
-          EXPECT_NEAR(out[v], in[v], d.signals[i].scale / 2 + 1e-9) << d.name << "." << d.signals[i].name;
+          if (!d.signals[i].checksum)  // written by pack, whatever it was given
+            EXPECT_NEAR(out[v], in[v], d.signals[i].scale / 2 + 1e-9) << d.name << "." << d.signals[i].name;
     }
   }
 }
@@ -142,6 +157,7 @@ TEST(Codec, MalformedFramesAreRejected) {
   CanFrame yaw = f;
   yaw.data[22] = 0xFF;
   yaw.data[23] = 0x7F;  // 32767 * 1e-4 = 3.2767 rad
+  reseal(yaw);
   EXPECT_EQ(decode(yaw, out), Status::kInvalidArgument);
   // An action no command has, and a waypoint index past its count.
   MissionCommand c;
@@ -149,11 +165,49 @@ TEST(Codec, MalformedFramesAreRejected) {
   MissionCommand cb;
   CanFrame action = f;
   action.data[1] = 9;
+  reseal(action);
   EXPECT_EQ(decode(action, cb), Status::kInvalidArgument);
   CanFrame index = f;
   index.data[2] = 1;
   index.data[3] = 1;
+  reseal(index);
   EXPECT_EQ(decode(index, cb), Status::kInvalidArgument);
+  // Resealed, the unchanged frame decodes: the rejections above were the values'.
+  CanFrame same = f;
+  reseal(same);
+  EXPECT_EQ(decode(same, cb), Status::kOk);
+}
+
+// The control messages carry an end-to-end CRC: any one flipped bit of the
+// payload, or the same payload under another identifier, is refused.
+TEST(Codec, EveryBitFlipOfAControlMessageIsCaught) {
+  int protected_messages = 0;
+  for (std::size_t m = 0; m < kMessageCount; ++m) {
+    const MessageDef& d = kMessages[m];
+    bool has_check = false;
+    for (std::size_t i = 0; i < d.signal_count; ++i) has_check |= d.signals[i].checksum;
+    if (!has_check) continue;
+    ++protected_messages;
+    double zero[kMaxValues] = {};
+    for (std::size_t i = 0, v = 0; i < d.signal_count; ++i)
+      for (int k = 0; k < d.signals[i].repeat; ++k, ++v) zero[v] = std::max(0.0, d.signals[i].min);
+    CanFrame f;
+    ASSERT_EQ(pack(d, zero, f), Status::kOk) << d.name;
+    double out[kMaxValues];
+    ASSERT_EQ(unpack(d, f, out), Status::kOk) << d.name;
+    for (int bit = 0; bit < 8 * d.length; ++bit) {
+      CanFrame flipped = f;
+      flipped.data[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+      EXPECT_EQ(unpack(d, flipped, out), Status::kInvalidArgument) << d.name << " bit " << bit;
+    }
+  }
+  EXPECT_EQ(protected_messages, 5);  // all but the scan transfer, which has its own CRC
+  VehicleState s;
+  CanFrame f;
+  ASSERT_EQ(encode(s, f), Status::kOk);
+  f.id = kSetpointId;  // same length, same layout: only the check tells them apart
+  SetpointMsg sp;
+  EXPECT_EQ(decode(f, sp), Status::kInvalidArgument);
 }
 
 TEST(Crc32c, MatchesTheStandardCheckValue) {

@@ -98,6 +98,8 @@ class Mission {
   const PlanOutput& last_plan() const { return *work_; }
   const PlanEvent& last_plan_event() const { return last_event_; }
   int plans() const { return plans_; }
+  // Plan jobs whose result the mission has taken (each may hold several attempts).
+  std::uint32_t plans_taken() const { return plans_taken_; }
   int replans() const { return plans_ > 0 ? plans_ - 1 : 0; }
   int new_obstacle_cells() const { return new_obstacles_; }
   double plan_ms_min() const { return plan_ms_min_; }
@@ -160,6 +162,7 @@ class Mission {
   double progress_s_ = 0.0;
   bool map_changed_ = false;
   int plans_ = 0;
+  std::uint32_t plans_taken_ = 0;
   int new_obstacles_ = 0;
   double plan_ms_min_ = 0.0, plan_ms_max_ = 0.0, plan_ms_sum_ = 0.0;
   PlanEvent last_event_{};

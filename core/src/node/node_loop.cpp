@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace dqp {
 
@@ -10,16 +11,10 @@ using protocol::NodeMode;
 
 namespace {
 
-// Periodic outputs fire on a fixed grid of node time; a caller that steps at
-// exactly the period (the simulator) must not miss a tick to rounding.
+// Inputs and outputs that fall on the same instant: the inputs come first,
+// also when rounding puts them a hair after (the simulator steps on the grid).
 constexpr double kTimeSlack = 1e-6;
-
-bool due(double now, double& next, double period) {
-  if (now + kTimeSlack < next) return false;
-  next += period;
-  if (next < now) next = now + period;  // fell behind (a stall): no burst of catch-up frames
-  return true;
-}
+constexpr double kNever = std::numeric_limits<double>::infinity();
 
 }  // namespace
 
@@ -32,56 +27,106 @@ void NodeLoop::configure(NodeStorage& storage, Planner& planner, PathRefiner& re
   clock_ = clock;
   params_ = params;
   mode_ = resume_mode_ = NodeMode::kIdle;
-  started_ = have_state_ = false;
+  started_ = have_state_ = start_pending_ = false;
   waypoint_count_ = waypoint_ = 0;
   incoming_seq_ = -1;
   incoming_mask_ = 0;
   faults_ = 0;
   failsafe_entries_ = 0;
   start_time_ = -1.0;
+  setpoint_k_ = heartbeat_k_ = status_k_ = 0;
+  setpoint_now_ = false;
   heartbeats_ = 0;
   scans_ = setpoints_ = 0;
 }
 
-void NodeLoop::step(double now, VehicleLink& vehicle, RangeSensor& sensor) {
-  if (start_time_ < 0) {
-    start_time_ = now;
-    next_setpoint_ = next_status_ = next_heartbeat_ = now;
-    scan_at_ = now;
-  }
-  protocol::VehicleState s;
-  while (vehicle.poll_state(s)) {
-    if (!have_state_) {
-      hold_point_ = s.position;  // idle: hold where the vehicle is
-      hold_yaw_ = s.yaw;
-    }
-    state_ = s;
-    have_state_ = true;
-    state_at_ = now;
-  }
-  Scan& scan = storage_->scan;
-  while (sensor.poll(now, scan)) {
-    if (started_) storage_->mission.on_scan(scan);
-    else integrate_scan(storage_->map, scan);  // the map grows before the mission starts too
-    scan_at_ = now;
-    ++scans_;
-  }
-  protocol::MissionCommand c;
-  while (vehicle.poll_command(c)) take_command(now, c);
-  check_inputs(now);
+double NodeLoop::next_timeout_s() const {
+  if (!have_state_ || mode_ == NodeMode::kFailsafe) return kNever;
+  double t = state_at_ + params_.input_timeout_s;
+  if (mode_ == NodeMode::kFlying) t = std::min(t, scan_at_ + params_.input_timeout_s);
+  return t;
+}
 
-  if (have_state_ && due(now, next_setpoint_, params_.setpoint_period_s)) {
-    vehicle.send_setpoint(next_setpoint(now));
-    ++setpoints_;
+double NodeLoop::next_event_s() const {
+  if (start_time_ < 0) return kNever;
+  double t = std::min({start_time_ + static_cast<double>(setpoint_k_) * params_.setpoint_period_s,
+                       start_time_ + static_cast<double>(heartbeat_k_) * params_.heartbeat_period_s,
+                       start_time_ + static_cast<double>(status_k_) * params_.status_period_s, next_timeout_s()});
+  if (setpoint_now_) t = std::min(t, setpoint_now_at_);
+  return t;
+}
+
+void NodeLoop::step(double now, VehicleLink& vehicle) {
+  if (start_time_ < 0) {
+    // The grid starts on a whole heartbeat period, which the first heartbeat
+    // shows: a replay of the log finds the same grid.
+    start_time_ = std::ceil(now / params_.heartbeat_period_s - kTimeSlack) * params_.heartbeat_period_s;
+    scan_at_ = start_time_;
   }
-  if (due(now, next_heartbeat_, params_.heartbeat_period_s)) {
+  NodeInput in;
+  for (;;) {
+    const double event = next_event_s();
+    while (vehicle.poll(std::min(event + kTimeSlack, now), in, storage_->scan)) take(in);
+    const double due = next_event_s();  // an input may have moved a timeout
+    if (due > now + kTimeSlack) return;
+    run_due(due, vehicle);
+  }
+}
+
+void NodeLoop::take(const NodeInput& in) {
+  if (in.time_s < start_time_ - kTimeSlack) return;  // from before the node's time began
+  switch (in.kind) {
+    case NodeInput::Kind::kState:
+      if (!have_state_) {
+        hold_point_ = in.state.position;  // idle: hold where the vehicle is
+        hold_yaw_ = in.state.yaw;
+      }
+      state_ = in.state;
+      have_state_ = true;
+      state_at_ = in.time_s;
+      if (start_pending_) {
+        start_pending_ = false;
+        start_or_resume(in.time_s);
+      }
+      break;
+    case NodeInput::Kind::kScan:
+      if (started_) storage_->mission.on_scan(storage_->scan);
+      else integrate_scan(storage_->map, storage_->scan);  // the map grows before the mission starts too
+      scan_at_ = in.time_s;
+      ++scans_;
+      break;
+    case NodeInput::Kind::kCommand:
+      take_command(in.time_s, in.command);
+      break;
+  }
+  check_inputs(in.time_s);
+}
+
+void NodeLoop::run_due(double t, VehicleLink& vehicle) {
+  check_inputs(t);  // a timeout due now
+  const double setpoint_at = start_time_ + static_cast<double>(setpoint_k_) * params_.setpoint_period_s;
+  const bool grid_setpoint = setpoint_at <= t + kTimeSlack;
+  if (grid_setpoint) ++setpoint_k_;
+  if (grid_setpoint || (setpoint_now_ && setpoint_now_at_ <= t + kTimeSlack)) {
+    setpoint_now_ = false;
+    if (have_state_) {
+      vehicle.send_setpoint(next_setpoint(t));
+      ++setpoints_;
+    }
+  }
+  if (start_time_ + static_cast<double>(heartbeat_k_) * params_.heartbeat_period_s <= t + kTimeSlack) {
+    ++heartbeat_k_;
     protocol::Heartbeat hb;
-    hb.uptime_s = std::clamp(now - start_time_, 0.0, 4294967.0);
+    hb.time_s = std::clamp(t, 0.0, 4294967.0);
     hb.counter = heartbeats_++;
     hb.mode = mode_;
+    hb.clock_origin_s = clock_origin_s_;
     vehicle.send_heartbeat(hb);
   }
-  if (due(now, next_status_, params_.status_period_s)) send_status(vehicle);
+  if (start_time_ + static_cast<double>(status_k_) * params_.status_period_s <= t + kTimeSlack) {
+    ++status_k_;
+    send_status(vehicle);
+  }
 }
 
 void NodeLoop::take_command(double now, const protocol::MissionCommand& c) {
@@ -124,7 +169,11 @@ void NodeLoop::take_command(double now, const protocol::MissionCommand& c) {
 }
 
 void NodeLoop::start_or_resume(double now) {
-  if (!have_state_ || waypoint_count_ == 0) return;  // nothing to fly to yet
+  if (waypoint_count_ == 0) return;  // nothing to fly to yet
+  if (!have_state_) {
+    start_pending_ = true;  // START came before the vehicle's first state: start with it
+    return;
+  }
   if (mode_ == NodeMode::kFailsafe) {
     resume_mode_ = NodeMode::kFlying;
     return;
@@ -151,9 +200,11 @@ void NodeLoop::hold_here(NodeMode mode) {
 }
 
 void NodeLoop::check_inputs(double now) {
-  const bool state_ok = have_state_ && now - state_at_ <= params_.input_timeout_s;
+  // Stale from the instant the timeout has passed (the loop runs that instant as an event).
+  const double fresh = params_.input_timeout_s - kTimeSlack;
+  const bool state_ok = have_state_ && now - state_at_ < fresh;
   const NodeMode flying_mode = mode_ == NodeMode::kFailsafe ? resume_mode_ : mode_;
-  const bool scan_ok = flying_mode != NodeMode::kFlying || now - scan_at_ <= params_.input_timeout_s;
+  const bool scan_ok = flying_mode != NodeMode::kFlying || now - scan_at_ < fresh;
   faults_ = static_cast<std::uint8_t>((faults_ & ~(protocol::kFaultStateTimeout | protocol::kFaultScanTimeout)) |
                                       (have_state_ && !state_ok ? protocol::kFaultStateTimeout : 0) |
                                       (!scan_ok ? protocol::kFaultScanTimeout : 0));
@@ -166,7 +217,8 @@ void NodeLoop::check_inputs(double now) {
     hold_yaw_ = state_.yaw;
     mode_ = NodeMode::kFailsafe;
     ++failsafe_entries_;
-    next_setpoint_ = now;
+    setpoint_now_ = true;
+    setpoint_now_at_ = now;
     return;
   }
   if (mode_ == NodeMode::kFailsafe && state_ok && scan_ok) {
@@ -199,9 +251,11 @@ protocol::SetpointMsg NodeLoop::next_setpoint(double now) {
       out.position = sp.position;
       out.velocity = sp.velocity;
       out.yaw = sp.yaw;
+      out.plans_taken = static_cast<std::uint8_t>(m.plans_taken());
       return out;
     }
   }
+  out.plans_taken = static_cast<std::uint8_t>(started_ ? storage_->mission.plans_taken() : 0);
   out.position = hold_point_;
   out.velocity = Vec3::Zero();
   out.yaw = hold_yaw_;
@@ -232,6 +286,7 @@ void NodeLoop::send_status(VehicleLink& vehicle) {
   s.rejected_frames = link.rejected_frames;
   s.dropped_scans = link.dropped_scans;
   s.scans = static_cast<std::uint16_t>(scans_);
+  s.lost_frames = link.lost_frames;
   vehicle.send_status(s);
 }
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "dqp/protocol/crc32.hpp"
+
 namespace dqp::protocol {
 
 namespace {
@@ -29,6 +31,12 @@ constexpr SignalDef array(SignalDef s, std::uint8_t repeat) {
   s.repeat = repeat;
   return s;
 }
+// The end-to-end check in a frame's last four bytes.
+constexpr SignalDef checksum(std::uint8_t byte) {
+  SignalDef s = sig("crc", byte, 4, false, 1, "", "CRC-32C over the identifier (4 bytes, little endian) and the bytes before");
+  s.checksum = true;
+  return s;
+}
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr const char* kModeValues = "0 idle 1 flying 2 holding 3 failsafe 4 landing 5 reached 6 failed";
@@ -44,8 +52,11 @@ constexpr const char* kModeValues = "0 idle 1 flying 2 holding 3 failsafe 4 land
   sig("vel_z", 20, 2, true, 0.001, "m/s", "velocity, up"),                                       \
   narrowed(sig("yaw", 22, 2, true, 0.0001, "rad", "heading, counter-clockwise from east"), -kPi, kPi)
 
-constexpr SignalDef kVehicleStateSignals[] = {DQP_STATE_SIGNALS("vehicle clock")};
-constexpr SignalDef kSetpointSignals[] = {DQP_STATE_SIGNALS("node clock")};
+constexpr SignalDef kVehicleStateSignals[] = {DQP_STATE_SIGNALS("vehicle clock"), checksum(28)};
+constexpr SignalDef kSetpointSignals[] = {
+    DQP_STATE_SIGNALS("node clock"),
+    sig("plans_taken", 24, 1, false, 1, "", "plans whose result the node had taken (wraps): where each took effect, for replay"),
+    checksum(28)};
 #undef DQP_STATE_SIGNALS
 
 constexpr SignalDef kMissionCommandSignals[] = {
@@ -56,6 +67,7 @@ constexpr SignalDef kMissionCommandSignals[] = {
     sig("x", 4, 4, true, 0.001, "m", "goto: waypoint, east"),
     sig("y", 8, 4, true, 0.001, "m", "goto: waypoint, north"),
     sig("z", 12, 4, true, 0.001, "m", "goto: waypoint, up"),
+    checksum(16),
 };
 
 constexpr SignalDef kPlannerStatusSignals[] = {
@@ -70,12 +82,16 @@ constexpr SignalDef kPlannerStatusSignals[] = {
     sig("rejected_frames", 12, 4, false, 1, "", "frames rejected: unknown id, wrong length, bad value"),
     sig("dropped_scans", 16, 4, false, 1, "", "scans dropped whole: lost, duplicated or corrupt segment"),
     sig("scans", 20, 2, false, 1, "", "complete scans taken (wraps)"),
+    sig("lost_frames", 22, 4, false, 1, "", "frames lost to full receive queues (flood or stall)"),
+    checksum(28),
 };
 
 constexpr SignalDef kHeartbeatSignals[] = {
-    sig("uptime", 0, 4, false, 0.001, "s", "node uptime"),
+    sig("time", 0, 4, false, 0.001, "s", "node clock"),
     sig("counter", 4, 2, false, 1, "", "increments with every heartbeat"),
     enumeration(sig("mode", 6, 1, false, 1, "", "node mode"), 6, kModeValues),
+    sig("clock_origin", 8, 4, false, 1, "s", "UTC second (since 1970) of node time 0"),
+    checksum(12),
 };
 
 constexpr SignalDef kScanMetaSignals[] = {
@@ -105,15 +121,15 @@ constexpr SignalDef kScanDataSignals[] = {
 }  // namespace
 
 const MessageDef kMessages[] = {
-    {"SETPOINT", kSetpointId, 24, 20, "NODE", "VEHICLE", DQP_SIGNALS(kSetpointSignals),
+    {"SETPOINT", kSetpointId, 32, 20, "NODE", "VEHICLE", DQP_SIGNALS(kSetpointSignals),
      "Where the vehicle is to be: position, velocity feed-forward and heading"},
-    {"HEARTBEAT", kHeartbeatId, 8, 100, "NODE", "VEHICLE", DQP_SIGNALS(kHeartbeatSignals),
+    {"HEARTBEAT", kHeartbeatId, 16, 100, "NODE", "VEHICLE", DQP_SIGNALS(kHeartbeatSignals),
      "The node is alive; the vehicle holds when it or the setpoints stop for 500 ms"},
-    {"PLANNER_STATUS", kPlannerStatusId, 24, 200, "NODE", "VEHICLE", DQP_SIGNALS(kPlannerStatusSignals),
+    {"PLANNER_STATUS", kPlannerStatusId, 32, 200, "NODE", "VEHICLE", DQP_SIGNALS(kPlannerStatusSignals),
      "Mode, plan counters and timings, fault flags, rejected frames"},
-    {"VEHICLE_STATE", kVehicleStateId, 24, 20, "VEHICLE", "NODE", DQP_SIGNALS(kVehicleStateSignals),
+    {"VEHICLE_STATE", kVehicleStateId, 32, 20, "VEHICLE", "NODE", DQP_SIGNALS(kVehicleStateSignals),
      "The vehicle's state estimate; the node holds when it stops for 200 ms"},
-    {"MISSION_COMMAND", kMissionCommandId, 16, 0, "VEHICLE", "NODE", DQP_SIGNALS(kMissionCommandSignals),
+    {"MISSION_COMMAND", kMissionCommandId, 20, 0, "VEHICLE", "NODE", DQP_SIGNALS(kMissionCommandSignals),
      "Goal or waypoint list, start, hold, land"},
     {"SCAN_META", kScanMetaId, 48, 100, "VEHICLE", "NODE", DQP_SIGNALS(kScanMetaSignals),
      "First frame of a LIDAR scan: geometry, segment count, CRC"},
@@ -153,6 +169,29 @@ const char* to_string(NodeMode m) {
   return "unknown";
 }
 
+namespace {
+
+// The end-to-end check of a frame: CRC-32C over its identifier and the `n`
+// bytes before the check.
+std::uint32_t frame_check(const CanFrame& f, std::size_t n) {
+  const std::uint8_t id[4] = {static_cast<std::uint8_t>(f.id), static_cast<std::uint8_t>(f.id >> 8),
+                              static_cast<std::uint8_t>(f.id >> 16), static_cast<std::uint8_t>(f.id >> 24)};
+  return crc32c_final(crc32c_update(crc32c_update(crc32c_init(), id, 4), f.data, n));
+}
+
+const SignalDef* checksum_of(const MessageDef& def) {
+  for (std::size_t i = 0; i < def.signal_count; ++i)
+    if (def.signals[i].checksum) return &def.signals[i];
+  return nullptr;
+}
+
+std::uint32_t read_u32(const std::uint8_t* p) {
+  return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 | static_cast<std::uint32_t>(p[2]) << 16 |
+         static_cast<std::uint32_t>(p[3]) << 24;
+}
+
+}  // namespace
+
 Status pack(const MessageDef& def, const double* values, CanFrame& frame) {
   frame = CanFrame{};
   frame.id = def.id;
@@ -162,7 +201,7 @@ Status pack(const MessageDef& def, const double* values, CanFrame& frame) {
   for (std::size_t i = 0; i < def.signal_count; ++i) {
     const SignalDef& s = def.signals[i];
     for (int k = 0; k < s.repeat; ++k, ++v) {
-      const double value = values[v];
+      const double value = s.checksum ? 0.0 : values[v];  // written below, over the finished payload
       // NaN fails both comparisons; the half step lets a value that rounds to a limit through.
       if (!(value >= s.min - s.scale / 2) || !(value <= s.max + s.scale / 2)) return Status::kInvalidArgument;
       const double raw = std::round((value - s.offset) / s.scale);
@@ -172,11 +211,17 @@ Status pack(const MessageDef& def, const double* values, CanFrame& frame) {
       for (int b = 0; b < s.bytes; ++b) frame.data[at + b] = static_cast<std::uint8_t>(bits >> (8 * b));
     }
   }
+  if (const SignalDef* c = checksum_of(def)) {
+    const std::uint32_t crc = frame_check(frame, c->start_byte);
+    for (int b = 0; b < 4; ++b) frame.data[c->start_byte + b] = static_cast<std::uint8_t>(crc >> (8 * b));
+  }
   return Status::kOk;
 }
 
 Status unpack(const MessageDef& def, const CanFrame& frame, double* values) {
   if (frame.id != def.id || frame.len != def.length || (frame.flags & CanFrame::kError)) return Status::kInvalidArgument;
+  if (const SignalDef* c = checksum_of(def); c && read_u32(frame.data + c->start_byte) != frame_check(frame, c->start_byte))
+    return Status::kInvalidArgument;
   std::size_t v = 0;
   for (std::size_t i = 0; i < def.signal_count; ++i) {
     const SignalDef& s = def.signals[i];
@@ -205,6 +250,8 @@ void put_state(const T& m, double* v) {
   for (int i = 0; i < 3; ++i) v[1 + i] = m.position[i];
   for (int i = 0; i < 3; ++i) v[4 + i] = m.velocity[i];
   v[7] = m.yaw;
+  v[8] = 0.0;  // the check, or the setpoint's plans_taken (set after)
+  v[9] = 0.0;
 }
 template <typename T>
 void get_state(const double* v, T& m) {
@@ -244,18 +291,21 @@ Status decode(const CanFrame& f, VehicleState& m) {
 Status encode(const SetpointMsg& m, CanFrame& f) {
   double v[kMaxValues];
   put_state(m, v);
+  v[8] = m.plans_taken;
   return pack_id(kSetpointId, v, f);
 }
 Status decode(const CanFrame& f, SetpointMsg& m) {
   double v[kMaxValues];
   const Status st = unpack_id(kSetpointId, f, v);
-  if (st == Status::kOk) get_state(v, m);
+  if (st != Status::kOk) return st;
+  get_state(v, m);
+  m.plans_taken = as<std::uint8_t>(v[8]);
   return st;
 }
 
 Status encode(const MissionCommand& m, CanFrame& f) {
   const double v[] = {double(m.seq), double(static_cast<std::uint8_t>(m.action)), double(m.index), double(m.count),
-                      m.point.x(), m.point.y(), m.point.z()};
+                      m.point.x(), m.point.y(), m.point.z(), 0.0};
   return pack_id(kMissionCommandId, v, f);
 }
 Status decode(const CanFrame& f, MissionCommand& m) {
@@ -274,7 +324,7 @@ Status decode(const CanFrame& f, MissionCommand& m) {
 Status encode(const PlannerStatus& m, CanFrame& f) {
   const double v[] = {double(static_cast<std::uint8_t>(m.mode)), double(m.faults), double(m.plans), m.last_plan_ms * 1e-3,
                       double(m.last_episodes), double(m.deadline_overruns), double(m.waypoint), double(m.command_seq),
-                      double(m.rejected_frames), double(m.dropped_scans), double(m.scans)};
+                      double(m.rejected_frames), double(m.dropped_scans), double(m.scans), double(m.lost_frames), 0.0};
   return pack_id(kPlannerStatusId, v, f);
 }
 Status decode(const CanFrame& f, PlannerStatus& m) {
@@ -292,20 +342,22 @@ Status decode(const CanFrame& f, PlannerStatus& m) {
   m.rejected_frames = static_cast<std::uint32_t>(std::llround(v[8]));
   m.dropped_scans = static_cast<std::uint32_t>(std::llround(v[9]));
   m.scans = as<std::uint16_t>(v[10]);
+  m.lost_frames = static_cast<std::uint32_t>(std::llround(v[11]));
   return Status::kOk;
 }
 
 Status encode(const Heartbeat& m, CanFrame& f) {
-  const double v[] = {m.uptime_s, double(m.counter), double(static_cast<std::uint8_t>(m.mode))};
+  const double v[] = {m.time_s, double(m.counter), double(static_cast<std::uint8_t>(m.mode)), double(m.clock_origin_s), 0.0};
   return pack_id(kHeartbeatId, v, f);
 }
 Status decode(const CanFrame& f, Heartbeat& m) {
   double v[kMaxValues];
   const Status st = unpack_id(kHeartbeatId, f, v);
   if (st != Status::kOk) return st;
-  m.uptime_s = v[0];
+  m.time_s = v[0];
   m.counter = as<std::uint16_t>(v[1]);
   m.mode = static_cast<NodeMode>(as<std::uint8_t>(v[2]));
+  m.clock_origin_s = static_cast<std::uint32_t>(std::llround(v[3]));
   return Status::kOk;
 }
 

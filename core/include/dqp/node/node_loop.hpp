@@ -4,14 +4,24 @@
 // allocation-free; it runs unchanged in dqp-node (CAN bus, planner thread),
 // in-process in dqp-sim fly (simulated time, plans inline) and in tests.
 //
+// Time: every input carries the node time it arrived at; step(now) takes
+// the inputs and runs the periodic outputs and timeouts in time order up to
+// `now`. Outputs run on a fixed grid of node time (whole heartbeat periods
+// from the first step); each is computed from the inputs that arrived up to
+// its own time, not from when step() happened to run. So the node's decisions
+// follow message time: a log of its inputs, replayed, gives the same outputs.
+// What wall time still decides is when a plan running on another thread is
+// taken; each setpoint says how many had been (SetpointMsg::plans_taken).
+//
 // Call step() often (every frame received, and at least every setpoint
-// period); it never blocks: plans go to the PlanExecutor, and while one runs
-// the vehicle keeps getting setpoints on the checked part of its trajectory.
+// period; next_event_s() says when the next output is due); it never blocks:
+// plans go to the PlanExecutor, and while one runs the vehicle keeps getting
+// setpoints on the checked part of its trajectory.
 //
 // Modes (protocol::NodeMode): idle until a goal list and START arrive;
 // flying; holding (HOLD); failsafe: no vehicle state, or no scan while
-// flying, for input_timeout_s -> hold at the last known position, resume when
-// both are back; landing (LAND); reached (last waypoint); failed (no path).
+// flying, for input_timeout_s -> hold at the last known position at once (a
+// setpoint goes out at the timeout itself), resume when both are back; landing (LAND); reached (last waypoint); failed (no path).
 #include <cstdint>
 
 #include "dqp/mission.hpp"
@@ -47,10 +57,14 @@ class NodeLoop {
   void configure(NodeStorage& storage, Planner& planner, PathRefiner& refiner, PlanExecutor& executor,
                  const Clock* clock, const NodeParams& params);
 
-  // One pass at node time `now` (s): read every input that has arrived, run
-  // the mission, send what is due. Cost: the scans' ray casting, one mission
-  // update per setpoint period, a map copy when a plan starts.
-  void step(double now, VehicleLink& vehicle, RangeSensor& sensor);
+  // Runs everything up to node time `now` (s), in time order: the inputs
+  // that arrived by then, the outputs and timeouts due by then. Inputs that
+  // arrived before the first step's grid time are dropped. Cost: the scans'
+  // ray casting, one mission update per setpoint period, a map copy when a
+  // plan starts.
+  void step(double now, VehicleLink& vehicle);
+  // When the next output or timeout is due (node time, s); +inf before the first step.
+  double next_event_s() const;
 
   protocol::NodeMode mode() const { return mode_; }
   const Mission& mission() const { return storage_->mission; }
@@ -63,6 +77,8 @@ class NodeLoop {
   int waypoint() const { return waypoint_; }
   int waypoint_count() const { return waypoint_count_; }
   std::uint8_t faults() const { return faults_; }
+  // Node time 0 as a UTC second, announced in the heartbeat (0: not set).
+  void set_clock_origin(std::uint32_t utc_s) { clock_origin_s_ = utc_s; }
   // Times the failsafe hold was entered.
   int failsafe_entries() const { return failsafe_entries_; }
 
@@ -70,7 +86,10 @@ class NodeLoop {
   void take_command(double now, const protocol::MissionCommand& c);
   void start_or_resume(double now);
   void hold_here(protocol::NodeMode mode);
+  void take(const NodeInput& in);
   void check_inputs(double now);
+  void run_due(double t, VehicleLink& vehicle);
+  double next_timeout_s() const;
   protocol::SetpointMsg next_setpoint(double now);
   void send_status(VehicleLink& vehicle);
 
@@ -85,6 +104,7 @@ class NodeLoop {
   protocol::NodeMode resume_mode_ = protocol::NodeMode::kIdle;  // what failsafe returns to
   bool started_ = false;
   bool have_state_ = false;
+  bool start_pending_ = false;
   protocol::VehicleState state_{};
   double state_at_ = 0.0, scan_at_ = 0.0, land_at_ = 0.0;
   Vec3 hold_point_ = Vec3::Zero();
@@ -100,8 +120,13 @@ class NodeLoop {
   std::uint8_t command_seq_ = 0;
   std::uint8_t faults_ = 0;
   int failsafe_entries_ = 0;
-  double next_setpoint_ = 0.0, next_status_ = 0.0, next_heartbeat_ = 0.0, start_time_ = -1.0;
+  // The output grid: the k-th setpoint is due at start_time_ + k * period.
+  double start_time_ = -1.0;
+  std::uint64_t setpoint_k_ = 0, heartbeat_k_ = 0, status_k_ = 0;
+  bool setpoint_now_ = false;  // failsafe entered: a hold setpoint at once
+  double setpoint_now_at_ = 0.0;
   std::uint16_t heartbeats_ = 0;
+  std::uint32_t clock_origin_s_ = 0;
   std::uint32_t scans_ = 0, setpoints_ = 0;
 };
 

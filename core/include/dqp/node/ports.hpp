@@ -1,9 +1,9 @@
 #pragma once
 // What the node loop reads and writes, as interfaces the core declares and
-// hal/ (or the simulator, in-process) implements: the vehicle link (state and
-// mission commands in; setpoints, status and heartbeat out) and the range
-// sensor (scans in). The same node loop runs behind a CAN bus, in-process in
-// the simulator, and in tests.
+// hal/ (or the simulator, in-process) implements: the vehicle link (state,
+// mission commands and scans in, each with its arrival time; setpoints,
+// status and heartbeat out). The same node loop runs behind a CAN bus,
+// in-process in the simulator, on a recorded bus log, and in tests.
 #include <cstdint>
 
 #include "dqp/protocol/messages.hpp"
@@ -15,15 +15,27 @@ namespace dqp {
 struct LinkCounters {
   std::uint32_t rejected_frames = 0;  // unknown id, wrong length, value out of range
   std::uint32_t dropped_scans = 0;    // scans with a lost, repeated or corrupt segment
+  std::uint32_t lost_frames = 0;      // frames lost to full receive queues
   bool bus_fault = false;             // the port reports error-passive, bus-off or failed sends
+};
+
+// One input from the vehicle side, stamped with the node time it arrived at
+// (for a CAN frame: the kernel's receive time, so a bus log replays it
+// exactly). A scan is delivered into the Scan the caller passes.
+struct NodeInput {
+  enum class Kind : std::uint8_t { kState, kCommand, kScan };
+  Kind kind = Kind::kState;
+  double time_s = 0.0;
+  protocol::VehicleState state{};
+  protocol::MissionCommand command{};
 };
 
 class VehicleLink {
  public:
-  // Each returns true and fills its argument while there is something new;
-  // never blocks.
-  virtual bool poll_state(protocol::VehicleState& state) = 0;
-  virtual bool poll_command(protocol::MissionCommand& command) = 0;
+  // The oldest input not yet taken that arrived at or before `up_to` (node
+  // time, s), in arrival order; returns false when there is none (yet). Never
+  // blocks. Scans are written to `scan`, which is left alone otherwise.
+  virtual bool poll(double up_to, NodeInput& input, Scan& scan) = 0;
   virtual void send_setpoint(const protocol::SetpointMsg& setpoint) = 0;
   virtual void send_status(const protocol::PlannerStatus& status) = 0;
   virtual void send_heartbeat(const protocol::Heartbeat& heartbeat) = 0;
@@ -33,6 +45,7 @@ class VehicleLink {
   ~VehicleLink() = default;
 };
 
+// A source of scans by time: the simulated LIDAR (an in-process link reads it).
 class RangeSensor {
  public:
   // Fills `scan` and returns true when a new sweep is there at time t (s);

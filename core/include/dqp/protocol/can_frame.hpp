@@ -17,6 +17,10 @@ struct CanFrame {
   std::uint8_t flags = 0;
   std::uint8_t len = 0;
   std::uint8_t data[kMaxData]{};
+  // When the frame was received, UTC microseconds, as the port stamped it
+  // (SocketCAN: the kernel's receive time, the one candump logs); 0 on frames
+  // being sent.
+  std::int64_t timestamp_us = 0;
 
   bool fd() const { return (flags & kFd) != 0; }
 };

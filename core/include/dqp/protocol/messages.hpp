@@ -10,7 +10,10 @@
 // 1, 2 or 4 bytes with physical = raw * scale + offset. Encoding rejects a
 // value outside the signal's range (or NaN) with kInvalidArgument instead of
 // clamping it: a setpoint that does not fit is a bug, not a smaller setpoint.
-// Decoding rejects a frame with a wrong length or an enum value out of range.
+// Decoding rejects a frame with a wrong length, a failed end-to-end check (the
+// control messages carry a CRC-32C over identifier and payload, so a frame
+// damaged above the CAN controller, by a gateway or in memory, is caught), or
+// an enum value out of range.
 // Pure functions: no state, no allocation; cost linear in the signal count.
 #include <cstddef>
 #include <cstdint>
@@ -35,6 +38,10 @@ struct SignalDef {
   // Value names for an enumeration ("0=idle 1=flying ..."), nullptr otherwise.
   const char* values = nullptr;
   std::uint8_t repeat = 1;  // an array: name00, name01, ... at consecutive places
+  // The frame's end-to-end check: CRC-32C over the identifier (4 bytes, little
+  // endian) and every byte before this signal. pack() writes it whatever value
+  // it is given; unpack() rejects a frame whose check does not match.
+  bool checksum = false;
 };
 
 struct MessageDef {
@@ -104,6 +111,9 @@ struct SetpointMsg {
   Vec3 position = Vec3::Zero();
   Vec3 velocity = Vec3::Zero();
   double yaw = 0.0;
+  // Plans whose result the node had taken when it computed this setpoint
+  // (wraps at 256): where a plan took effect, for log replay.
+  std::uint8_t plans_taken = 0;
 };
 
 enum class CommandAction : std::uint8_t { kGoto = 0, kStart = 1, kHold = 2, kLand = 3 };
@@ -150,12 +160,17 @@ struct PlannerStatus {
   std::uint32_t rejected_frames = 0;   // malformed or unknown frames
   std::uint32_t dropped_scans = 0;     // scans with a lost, duplicated or corrupt segment
   std::uint16_t scans = 0;             // complete scans taken (wraps)
+  std::uint32_t lost_frames = 0;       // frames the node's receive queues overflowed on
 };
 
+// The node's clock is seconds since `clock_origin_s`, a whole second of UTC
+// (CLOCK_REALTIME) taken at its start: the frames' receive times convert to it,
+// so a bus log replays on the node's own time line.
 struct Heartbeat {
-  double uptime_s = 0.0;
+  double time_s = 0.0;                 // node clock
   std::uint16_t counter = 0;
   NodeMode mode = NodeMode::kIdle;
+  std::uint32_t clock_origin_s = 0;    // UTC seconds (since 1970) of node time 0
 };
 
 // First frame of a scan transfer: everything but the ranges, and the CRC-32C

@@ -29,14 +29,16 @@ struct CanStats {
   std::uint64_t tx_dropped = 0;    // send() that returned anything but kOk
   std::uint64_t error_frames = 0;  // error frames received from the controller
   std::uint64_t bus_off = 0;       // times the controller reported bus-off
+  std::uint64_t rx_overflows = 0;  // frames the receive queue dropped because it was full
 };
 
 class CanPort {
  public:
   // Queues one frame; never blocks.
   virtual CanResult send(const CanFrame& frame) = 0;
-  // The next data frame, waiting up to timeout_ns (0: only what is queued).
-  // Error frames are taken into the state and counters, not returned.
+  // The next data frame, waiting up to timeout_ns (0: only what is queued),
+  // with its receive time in frame.timestamp_us. Error frames are taken into
+  // the state and counters, not returned.
   virtual CanResult receive(CanFrame& frame, std::int64_t timeout_ns) = 0;
   virtual BusState state() const = 0;
   virtual const CanStats& stats() const = 0;

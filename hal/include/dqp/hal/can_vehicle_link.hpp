@@ -1,8 +1,10 @@
 #pragma once
-// The node's side of the vehicle bus: the core's VehicleLink and RangeSensor
-// over one CanPort. Frames are decoded with the core's codec as they are
-// read; scans are reassembled (ScanAssembler). What cannot be decoded is
-// counted, never passed on. Allocation-free; single-threaded (the node loop's).
+// The node's side of the vehicle bus: the core's VehicleLink over one
+// CanPort. pump() moves received frames into a fixed queue; poll() decodes
+// them in arrival order with the core's codec, each stamped with its receive
+// time on the node's clock, and reassembles scans (ScanAssembler). What cannot
+// be decoded is counted, never passed on. Allocation-free; single-threaded
+// (the node loop's).
 #include <cstdint>
 
 #include "dqp/hal/can_port.hpp"
@@ -11,18 +13,25 @@
 
 namespace dqp::hal {
 
-class CanVehicleLink final : public VehicleLink, public RangeSensor {
+class CanVehicleLink final : public VehicleLink {
  public:
+  // Frames read but not yet taken by the node loop. A flood beyond it stays
+  // in the port's own queue (and is lost there when that fills, counted).
+  static constexpr int kQueue = 512;
+
   explicit CanVehicleLink(CanPort& port) : port_(port) {}
 
-  // Waits up to timeout_ns for the first frame, then reads every frame queued.
-  // Returns the frames read. The polls below only hand out what pump() read:
-  // call it before each node-loop step.
+  // Node time 0 as UTC microseconds: a frame received at T us arrived at node
+  // time (T - origin) * 1e-6 s.
+  void set_time_origin_us(std::int64_t origin_us) { origin_us_ = origin_us; }
+  std::int64_t time_origin_us() const { return origin_us_; }
+
+  // Waits up to timeout_ns for the first frame, then reads every frame queued
+  // (up to the queue's room). Returns the frames read. poll() only hands out
+  // what pump() read: call it before each node-loop step.
   int pump(std::int64_t timeout_ns);
 
-  bool poll_state(protocol::VehicleState& state) override;
-  bool poll_command(protocol::MissionCommand& command) override;
-  bool poll(double t, Scan& scan) override;
+  bool poll(double up_to, NodeInput& input, Scan& scan) override;
   void send_setpoint(const protocol::SetpointMsg& setpoint) override;
   void send_status(const protocol::PlannerStatus& status) override;
   void send_heartbeat(const protocol::Heartbeat& heartbeat) override;
@@ -33,18 +42,16 @@ class CanVehicleLink final : public VehicleLink, public RangeSensor {
   std::uint32_t foreign_node_frames() const { return foreign_; }
 
  private:
-  void take(const CanFrame& f);
+  double node_time(const CanFrame& f) const { return static_cast<double>(f.timestamp_us - origin_us_) * 1e-6; }
+  // Decodes one frame; true when it makes an input.
+  bool take(const CanFrame& f, NodeInput& input, Scan& scan);
   void send(const CanFrame& f, Status encoded);
 
-  static constexpr int kCommandQueue = 64;
   CanPort& port_;
+  std::int64_t origin_us_ = 0;
+  CanFrame queue_[kQueue];
+  int head_ = 0, count_ = 0;
   protocol::ScanAssembler scans_;
-  bool scan_ready_ = false;
-  Scan scan_{};
-  bool state_ready_ = false;
-  protocol::VehicleState state_{};
-  protocol::MissionCommand commands_[kCommandQueue];
-  int command_head_ = 0, command_count_ = 0;
   std::uint32_t rejected_ = 0, send_failures_ = 0, foreign_ = 0;
 };
 

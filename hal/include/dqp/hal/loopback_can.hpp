@@ -19,8 +19,10 @@ class LoopbackCanPair {
     CanResult receive(CanFrame& frame, std::int64_t timeout_ns) override;
     BusState state() const override { return state_; }
     const CanStats& stats() const override { return stats_; }
-    // Test hooks: the state this end reports, and frames waiting for it.
+    // Test hooks: the state this end reports, frames waiting for it, and the
+    // time (UTC us) it stamps on what it sends (the receive time at the peer).
     void set_state(BusState s) { state_ = s; }
+    void set_time_us(std::int64_t t) { time_us_ = t; }
     std::size_t queued() const { return count_; }
 
    private:
@@ -30,6 +32,7 @@ class LoopbackCanPair {
     std::size_t head_ = 0, count_ = 0;
     BusState state_ = BusState::kActive;
     CanStats stats_{};
+    std::int64_t time_us_ = 0;
   };
 
   LoopbackCanPair() {
