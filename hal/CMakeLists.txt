@@ -10,6 +10,7 @@ add_library(dqp_hal STATIC
   src/socketcan_port.cpp
   src/loopback_can.cpp
   src/can_vehicle_link.cpp
+  src/candump.cpp
   src/plan_thread.cpp
 )
 target_include_directories(dqp_hal PUBLIC include)

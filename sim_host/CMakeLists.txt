@@ -35,5 +35,5 @@ target_compile_options(dqp-sim PRIVATE -Wall -Wextra -Werror)
 
 # dqp-can: DBC, documentation table, candump decoding with the core's codec.
 add_executable(dqp-can src/dqp_can.cpp)
-target_link_libraries(dqp-can PRIVATE dqp_core dqp_options nlohmann_json::nlohmann_json dqp_cli11)
+target_link_libraries(dqp-can PRIVATE dqp_core dqp_hal dqp_options nlohmann_json::nlohmann_json dqp_cli11)
 target_compile_options(dqp-can PRIVATE -Wall -Wextra -Werror)

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include "dqp/hal/candump.hpp"
 #include "dqp/protocol/messages.hpp"
 #include "dqp/protocol/scan_transfer.hpp"
 #include "input_error.hpp"
@@ -126,7 +127,8 @@ std::string make_table() {
   return o.str();
 }
 
-// One line of a candump log (-l / -L): "(SECONDS) IFACE ID#DATA" or "ID##FDATA".
+// One line of a candump log, parsed by the HAL's candump codec (the one
+// dqp-node --replay reads logs with).
 struct LogFrame {
   double t = 0;
   std::string iface;
@@ -135,60 +137,16 @@ struct LogFrame {
 };
 
 bool parse_line(const std::string& line, LogFrame& out, std::string& why) {
-  std::istringstream in(line);
-  std::string stamp, body;
-  if (!(in >> stamp >> out.iface >> body) || stamp.size() < 3 || stamp.front() != '(' || stamp.back() != ')') {
-    why = "not a candump log line";
+  hal::CandumpLine parsed;
+  const char* reason = "";
+  if (!hal::parse_candump_line(line, parsed, reason)) {
+    why = reason;
     return false;
   }
-  try {
-    out.t = std::stod(stamp.substr(1, stamp.size() - 2));
-  } catch (const std::exception&) {
-    why = "bad timestamp";
-    return false;
-  }
-  const std::size_t hash = body.find('#');
-  if (hash == std::string::npos || hash == 0 || hash > 8) {
-    why = "no ID#DATA";
-    return false;
-  }
-  out.frame = CanFrame{};
-  const std::string id = body.substr(0, hash);
-  if (id.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos) {
-    why = "bad id";
-    return false;
-  }
-  const unsigned long raw_id = std::stoul(id, nullptr, 16);
-  out.error_frame = (raw_id & 0x20000000ul) != 0;
-  out.frame.id = static_cast<std::uint32_t>(raw_id & 0x1FFFFFFFul);
-  if (id.size() == 8) out.frame.flags |= CanFrame::kExtended;
-  std::string data = body.substr(hash + 1);
-  if (!data.empty() && data[0] == '#') {
-    if (data.size() < 2) {
-      why = "CAN FD frame without flags";
-      return false;
-    }
-    out.frame.flags |= CanFrame::kFd;
-    const int flags = std::isxdigit(static_cast<unsigned char>(data[1])) ? std::stoi(data.substr(1, 1), nullptr, 16) : -1;
-    if (flags < 0) {
-      why = "bad CAN FD flags";
-      return false;
-    }
-    if (flags & 1) out.frame.flags |= CanFrame::kBitRateSwitch;
-    data = data.substr(2);
-  } else if (!data.empty() && (data[0] == 'R' || data[0] == 'r')) {
-    why = "remote frame";
-    return false;
-  }
-  std::string hex;
-  for (char c : data)
-    if (c != '.') hex += c;
-  if (hex.size() % 2 != 0 || hex.size() / 2 > CanFrame::kMaxData || hex.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos) {
-    why = "bad data";
-    return false;
-  }
-  out.frame.len = static_cast<std::uint8_t>(hex.size() / 2);
-  for (std::size_t i = 0; i < out.frame.len; ++i) out.frame.data[i] = static_cast<std::uint8_t>(std::stoi(hex.substr(2 * i, 2), nullptr, 16));
+  out.t = static_cast<double>(parsed.frame.timestamp_us) * 1e-6;
+  out.iface = std::string(parsed.interface);
+  out.frame = parsed.frame;
+  out.error_frame = parsed.error_frame;
   return true;
 }
 
@@ -299,12 +257,13 @@ int log_stats(const std::string& path) {
 // One frame of every message at the bottom and the top of every signal's
 // range, and one real scan: a log for the DBC test that needs no bus.
 int example_log() {
-  double t = 1.0;
-  auto print = [&](const CanFrame& f) {
-    std::printf("(%.6f) vcan0 %03X##%d", t, f.id, (f.flags & CanFrame::kBitRateSwitch) ? 1 : 0);
-    for (int i = 0; i < f.len; ++i) std::printf("%02X", f.data[i]);
-    std::printf("\n");
-    t += 0.001;
+  std::int64_t t_us = 1'000'000;
+  auto print = [&](CanFrame f) {
+    f.timestamp_us = t_us;
+    char line[192];
+    hal::format_candump_line(f, "vcan0", line, sizeof line);
+    std::printf("%s\n", line);
+    t_us += 1000;
   };
   for (std::size_t m = 0; m < kMessageCount; ++m) {
     const MessageDef& d = kMessages[m];

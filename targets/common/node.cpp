@@ -21,6 +21,7 @@
 #include "dqp/node/node_loop.hpp"
 #include "input_error.hpp"
 #include "planner_options.hpp"
+#include "replay.hpp"
 
 namespace dqp::node {
 
@@ -44,6 +45,7 @@ struct NodeOptions {
   bool lock_memory = false;
   int cpu = -1, planner_cpu = -1;
   std::string report;
+  ReplayOptions replay;
   double duration_s = 0.0;
   bool exit_when_done = false;
   bool memory = false;
@@ -142,7 +144,10 @@ void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& 
     std::fprintf(stderr, "dqp-node: cannot write the report %s: %s\n", o.report.c_str(), std::strerror(errno));
 }
 
-int fly(const BoardInfo& board, const NodeOptions& o) {
+// Start-up shared by flight and replay: options checked, planner chosen, the
+// map and the node's parameters set. Everything the loop uses is reserved
+// here; after it, no heap.
+Planner& prepare(const NodeOptions& o, NodeParams& params) {
   PlannerSetup setup;
   configure_planners(o.planner, setup);
   check_flight_options(o.flight);
@@ -151,13 +156,18 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
       throw InputError(std::string(name) + " must be a CPU number 0.." + std::to_string(CPU_SETSIZE - 1));
   if (!(o.input_timeout_ms >= 20 && o.input_timeout_ms <= 10000))
     throw InputError("--input-timeout-ms must be in [20, 10000]");
-  // Start-up: everything the loop uses is reserved here, then no heap.
   g_planners.q.params() = setup.set->q.params();
   Planner& planner = g_planners.select(setup.spec);
   configure_map(o.area, o.planner.resolution, planning_safety(setup, o.flight));
-  NodeParams params = make_node_params(setup, o.flight, o.planner.seed);
+  params = make_node_params(setup, o.flight, o.planner.seed);
   params.input_timeout_s = o.input_timeout_ms * 1e-3;
   params.mission.charge_plan_time = false;  // real time: a plan takes the time it takes
+  return planner;
+}
+
+int fly(const BoardInfo& board, const NodeOptions& o) {
+  NodeParams params;
+  Planner& planner = prepare(o, params);
 
   hal::SocketCanPort port;
   char why[256];
@@ -238,7 +248,11 @@ int run(const BoardInfo& board, int argc, char** argv) {
   app.add_flag("--mlockall", o.lock_memory, "lock all memory (no page faults in flight)");
   app.add_option("--cpu", o.cpu, "pin the node loop to this CPU");
   app.add_option("--planner-cpu", o.planner_cpu, "pin the planner thread to this CPU");
-  app.add_option("--report", o.report, "write the run's figures (JSON) here at exit");
+  app.add_option("--report", o.report, "write the run's figures (JSON) here at exit (with --replay: the replay's findings)");
+  app.add_option("--replay", o.replay.log,
+                 "no bus: feed this candump -L log of a flight through the node loop at its recorded times, with the "
+                 "flight's options; compare the setpoints with the recorded ones (exit 0 identical, 1 different)");
+  app.add_option("--replay-out", o.replay.out, "with --replay: write the replayed node's frames here (candump -L)");
   app.add_option("--duration", o.duration_s, "exit after this many seconds (0: run until SIGINT/SIGTERM)")->capture_default_str();
   app.add_flag("--exit-when-done", o.exit_when_done, "exit a second after the mission is reached or has failed");
   app.add_flag("--memory", o.memory, "print the static storage of the planner (JSON, bytes) and exit");
@@ -248,6 +262,16 @@ int run(const BoardInfo& board, int argc, char** argv) {
     if (o.memory) {
       print_memory(board);
       return 0;
+    }
+    if (o.area.empty() && !o.replay.log.empty())
+      throw InputError("--replay needs the flight's options too: --area and the planner options (node-args.txt of a HIL run)");
+    if (!o.replay.log.empty()) {
+      if (!o.can.empty()) throw InputError("--replay runs without a bus: leave out --can");
+      NodeParams params;
+      Planner& planner = prepare(o, params);
+      o.replay.report = o.report;
+      o.replay.quiet = o.quiet;
+      return replay(o.replay, board.name, g_storage, planner, g_planners.refiner, params);
     }
     if (o.can.empty()) throw InputError("--can IFACE is required (try --help)");
     if (o.area.empty()) throw InputError("--area XMIN,YMIN,XMAX,YMAX is required (dqp-sim fly --node-args prints it for a world)");

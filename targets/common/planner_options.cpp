@@ -39,7 +39,7 @@ void add_planner_options(CLI::App& cmd, PlannerOptions& o) {
   cmd.add_flag("--paper", o.paper, "Q-learning exactly as the paper (4 moves, uniform init, no warm start, no replay)");
   cmd.add_option("--q-init", o.q_init, "Q-table initialisation: uniform (paper) or potential (default)");
   cmd.add_option("--warm-start", o.warm_start, "replans reuse the Q-table: on (default) or off");
-  cmd.add_option("--replay", o.replay, "replay each Q episode backwards: on (default) or off");
+  cmd.add_option("--episode-replay", o.replay, "replay each Q episode backwards: on (default) or off");
   cmd.add_option("--moves", o.moves, "Q-learning moves in 2D: 4 (paper) or 8 (default, with diagonals)");
   cmd.add_option("--max-episodes", o.max_episodes, "hard cap on Q-learning episodes per plan")->capture_default_str();
 }
@@ -67,7 +67,7 @@ void configure_planners(const PlannerOptions& o, PlannerSetup& setup) {
     q.init = o.q_init == "uniform" ? QInit::kUniform : QInit::kPotential;
   }
   on_off(o.warm_start, "--warm-start", q.warm_start);
-  on_off(o.replay, "--replay", q.backward_replay);
+  on_off(o.replay, "--episode-replay", q.backward_replay);
   if (o.moves != 0) {
     if (o.moves != 4 && o.moves != 8) throw InputError("--moves must be 4 or 8");
     q.diagonal_moves = o.moves == 8;
@@ -114,7 +114,7 @@ std::vector<std::string> option_args(const PlannerOptions& o, const FlightOption
   // 0 (no deadline) is what simulated time needs; the node then keeps its own default.
   if (f.plan_deadline_ms > 0) a.insert(a.end(), {"--plan-deadline-ms", num(f.plan_deadline_ms)});
   if (o.paper) a.push_back("--paper");
-  for (const auto& [name, value] : {std::pair{"--q-init", o.q_init}, {"--warm-start", o.warm_start}, {"--replay", o.replay}})
+  for (const auto& [name, value] : {std::pair{"--q-init", o.q_init}, {"--warm-start", o.warm_start}, {"--episode-replay", o.replay}})
     if (!value.empty()) a.insert(a.end(), {name, value});
   if (o.moves != 0) a.insert(a.end(), {"--moves", std::to_string(o.moves)});
   if (f.charge_plan_time) a.push_back("--charge-plan-time");

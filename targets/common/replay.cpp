@@ -1,0 +1,237 @@
+#include "replay.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "dqp/hal/can_vehicle_link.hpp"
+#include "dqp/hal/candump.hpp"
+#include "input_error.hpp"
+
+namespace dqp::node {
+
+namespace {
+
+using namespace dqp::protocol;
+
+// The bus as the log recorded it: what the node received comes out of
+// receive() up to the time the replay has reached; what it sends is kept.
+class LogPort final : public hal::CanPort {
+ public:
+  std::vector<CanFrame> inputs;
+  std::size_t next = 0;
+  std::int64_t release_us = 0;  // frames received up to here are in
+  std::int64_t now_us = 0;      // stamped on what the node sends
+  std::vector<CanFrame> sent;
+
+  hal::CanResult send(const CanFrame& f) override {
+    sent.push_back(f);
+    sent.back().timestamp_us = now_us;
+    ++stats_.tx_frames;
+    return hal::CanResult::kOk;
+  }
+  hal::CanResult receive(CanFrame& f, std::int64_t) override {
+    if (next == inputs.size() || inputs[next].timestamp_us > release_us) return hal::CanResult::kTimeout;
+    f = inputs[next++];
+    ++stats_.rx_frames;
+    return hal::CanResult::kOk;
+  }
+  hal::BusState state() const override { return hal::BusState::kActive; }
+  const hal::CanStats& stats() const override { return stats_; }
+
+ private:
+  hal::CanStats stats_{};
+};
+
+// Plans run at once, on this thread; the node loop is told a plan has
+// finished at the setpoint where the flight's node had taken it (the one
+// decision wall time made in flight: when the planner thread was done).
+class ReplayExecutor final : public PlanExecutor {
+ public:
+  void start(PlanJob& job) override {
+    ++started_;
+    run_plan_job(job);
+  }
+  bool finished() override { return started_ == 0 || static_cast<std::uint8_t>(taken_ - started_) < 128; }
+  void taken_by_now(std::uint8_t recorded) { taken_ = recorded; }
+  std::uint32_t started() const { return started_; }
+
+ private:
+  std::uint32_t started_ = 0;
+  std::uint8_t taken_ = 0;
+};
+
+bool is_node_output(std::uint32_t id) { return id == kSetpointId || id == kHeartbeatId || id == kPlannerStatusId; }
+
+long ms_key(double t) { return std::lround(t * 1000.0); }
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+}  // namespace
+
+int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Planner& planner, PathRefiner& refiner,
+           const NodeParams& params) {
+  std::ifstream in(o.log);
+  if (!in) throw InputError("--replay " + o.log + ": cannot read file");
+  LogPort port;
+  struct Recorded {
+    CanFrame frame;
+    SetpointMsg msg;
+  };
+  std::map<long, Recorded> setpoints;  // by node time, ms
+  std::vector<std::pair<double, PlannerStatus>> statuses;
+  std::uint32_t origin_s = 0;
+  double start_s = -1.0;
+  std::int64_t end_us = std::numeric_limits<std::int64_t>::max(), restart_us = -1, last_us = 0;
+  long lines = 0, unparsed = 0;
+  std::string line;
+  std::vector<CanFrame> outputs;  // the node's recorded frames, decoded after the session is known
+  while (std::getline(in, line)) {
+    ++lines;
+    if (line.empty()) continue;
+    hal::CandumpLine l;
+    const char* why = "";
+    if (!hal::parse_candump_line(line, l, why)) {
+      if (++unparsed == 1 && lines == 1) throw InputError("--replay " + o.log + ": line 1: " + why + " (a candump -L log is expected)");
+      continue;
+    }
+    if (l.error_frame) continue;
+    last_us = l.frame.timestamp_us;
+    if (!is_node_output(l.frame.id)) {
+      port.inputs.push_back(l.frame);
+      continue;
+    }
+    Heartbeat hb;
+    if (l.frame.id == kHeartbeatId && decode(l.frame, hb) == Status::kOk) {
+      if (start_s < 0) {
+        origin_s = hb.clock_origin_s;
+        start_s = hb.time_s;
+      } else if (hb.clock_origin_s != origin_s && restart_us < 0) {
+        restart_us = l.frame.timestamp_us;  // another run of the node: replay the first
+      }
+    }
+    outputs.push_back(l.frame);
+  }
+  if (port.inputs.empty()) throw InputError("--replay " + o.log + ": no vehicle frames in the log");
+  if (start_s < 0) {
+    // No heartbeat: the node's start is taken to be the first frame's second.
+    origin_s = static_cast<std::uint32_t>(port.inputs.front().timestamp_us / 1'000'000);
+    start_s = static_cast<double>(port.inputs.front().timestamp_us % 1'000'000) * 1e-6;
+  }
+  if (restart_us >= 0) end_us = restart_us;
+  end_us = std::min(end_us, last_us);
+  const std::int64_t origin_us = static_cast<std::int64_t>(origin_s) * 1'000'000;
+  auto node_time = [&](std::int64_t us) { return static_cast<double>(us - origin_us) * 1e-6; };
+  for (const CanFrame& f : outputs) {
+    if (f.timestamp_us > end_us) break;
+    SetpointMsg sp;
+    PlannerStatus st;
+    if (f.id == kSetpointId && decode(f, sp) == Status::kOk) setpoints[ms_key(sp.time_s)] = {f, sp};
+    else if (f.id == kPlannerStatusId && decode(f, st) == Status::kOk) statuses.emplace_back(node_time(f.timestamp_us), st);
+  }
+
+  hal::CanVehicleLink link(port);
+  link.set_time_origin_us(origin_us);
+  ReplayExecutor executor;
+  NodeLoop node;
+  node.configure(storage, planner, refiner, executor, nullptr, params);
+  node.set_clock_origin(origin_s);
+  const double end_s = node_time(end_us);
+  double now = start_s;
+  while (now <= end_s) {
+    // The setpoint about to be computed: the flight's node had taken this many
+    // plans by then. (Between setpoints the count stays what it was.)
+    if (node.next_event_s() <= now + 1e-6)
+      if (const auto it = setpoints.find(ms_key(node.next_event_s())); it != setpoints.end())
+        executor.taken_by_now(it->second.msg.plans_taken);
+    port.release_us = origin_us + std::llround(now * 1e6);
+    port.now_us = port.release_us;
+    link.pump(0);
+    node.step(now, link);
+    const double next_input = port.next < port.inputs.size() ? node_time(port.inputs[port.next].timestamp_us)
+                                                             : std::numeric_limits<double>::infinity();
+    now = std::max(now, std::min(next_input, node.next_event_s()));
+    if (!std::isfinite(now)) break;
+  }
+
+  // Compare what the node sent in flight with what it sends now.
+  long identical = 0, different = 0, not_in_log = 0;
+  double first_difference = -1.0;
+  std::vector<std::string> differing;
+  for (const CanFrame& f : port.sent) {
+    SetpointMsg sp;
+    if (f.id != kSetpointId || decode(f, sp) != Status::kOk) continue;
+    const auto it = setpoints.find(ms_key(sp.time_s));
+    if (it == setpoints.end()) {
+      ++not_in_log;
+      continue;
+    }
+    const bool same = it->second.frame.len == f.len && std::memcmp(it->second.frame.data, f.data, f.len) == 0;
+    if (same) {
+      ++identical;
+      continue;
+    }
+    ++different;
+    if (first_difference < 0) first_difference = sp.time_s;
+    if (differing.size() < 5)
+      differing.push_back(fmt("%.3f", sp.time_s) + " s (plans taken: flight " + std::to_string(it->second.msg.plans_taken) +
+                          ", replay " + std::to_string(sp.plans_taken) + ")");
+  }
+  // Where a deadline cut a plan in flight, the replay (which runs every plan
+  // to its end) cannot follow: those plans are named.
+  std::vector<std::string> cut;
+  std::uint16_t overruns = 0;
+  for (const auto& [t, st] : statuses) {
+    if (st.deadline_overruns != overruns && cut.size() < 10)
+      cut.push_back(fmt("%.2f", t) + " s (plan " + std::to_string(st.plans) + ", " + std::to_string(st.last_episodes) + " episodes)");
+    overruns = st.deadline_overruns;
+  }
+  const long recorded = static_cast<long>(setpoints.size());
+  std::string why;
+  if (different == 0 && not_in_log == 0) why = "every replayed setpoint equals the recorded one";
+  else if (!cut.empty()) why = "plans were cut by their deadline in flight (see deadline_cuts): the replay runs them to the end, so what follows differs";
+  else why = "the replay left the flight's path with no deadline cut to explain it: a bug, or a log that is not the node's full input";
+  char head[1024];
+  std::snprintf(head, sizeof head,
+                "{\"board\": \"%s\", \"log\": \"%s\", \"clock_origin_s\": %u, \"start_s\": %.3f, \"end_s\": %.3f, \"node_restart_at_s\": %s,\n"
+                " \"input_frames\": %zu, \"unparsed_lines\": %ld, \"plans\": %u, \"mode\": \"%s\",\n"
+                " \"setpoints\": {\"recorded\": %ld, \"replayed\": %ld, \"identical\": %ld, \"different\": %ld, \"not_in_log\": %ld},\n"
+                " \"first_difference_s\": %s,",
+                board, o.log.c_str(), origin_s, start_s, end_s,
+                restart_us >= 0 ? fmt("%.3f", node_time(restart_us)).c_str() : "null", port.inputs.size(), unparsed,
+                executor.started(), to_string(node.mode()), recorded, identical + different + not_in_log, identical, different,
+                not_in_log, first_difference >= 0 ? fmt("%.3f", first_difference).c_str() : "null");
+  std::string json = head;
+  auto list = [](const std::vector<std::string>& v) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", \"" : "\"") + v[i] + "\"";
+    return s + "]";
+  };
+  json += " \"differing\": " + list(differing) + ", \"deadline_cuts\": " + list(cut) + ",\n \"verdict\": \"" + why + "\"}\n";
+  if (!o.quiet) std::fputs(json.c_str(), stderr);
+  auto write = [&](const std::string& path, const std::string& text) {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    if (f == nullptr || std::fputs(text.c_str(), f) < 0 || std::fclose(f) != 0)
+      throw InputError(path + ": cannot write file: " + std::strerror(errno));
+  };
+  if (!o.report.empty()) write(o.report, json);
+  if (!o.out.empty()) {
+    std::string text;
+    char buf[192];
+    for (const CanFrame& f : port.sent)
+      if (hal::format_candump_line(f, "replay", buf, sizeof buf) > 0) text += std::string(buf) + "\n";
+    write(o.out, text);
+  }
+  return different == 0 && not_in_log == 0 ? 0 : 1;
+}
+
+}  // namespace dqp::node
