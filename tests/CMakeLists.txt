@@ -36,7 +36,9 @@ add_test(NAME budget.no_heap_check_catches_planted_allocation
           -P ${CMAKE_CURRENT_SOURCE_DIR}/budget/check_no_heap.cmake)
 set_tests_properties(budget.core_has_no_heap budget.no_heap_check_catches_planted_allocation PROPERTIES LABELS "budget;unit")
 
-if(DQP_BUILD_SIM)
+# The integration and HIL suites run on the host; a cross build's dqp-sim is
+# for the aarch64 host-in-the-loop run (toolchains/vm/hil.sh aarch64).
+if(DQP_BUILD_SIM AND NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(integration)
   # Host-in-the-loop needs release binaries: not in sanitized builds.
   if(NOT DQP_SANITIZE)

@@ -79,6 +79,7 @@ LinkCounters CanVehicleLink::counters() const {
   LinkCounters c;
   c.rejected_frames = rejected_ + scans_.rejected();
   c.dropped_scans = scans_.dropped();
+  c.partial_scans = scans_.partial();
   c.lost_frames = static_cast<std::uint32_t>(port_.stats().rx_overflows);
   c.bus_fault = port_.state() != BusState::kActive;
   return c;

@@ -9,6 +9,7 @@
 #include <deque>
 #include <map>
 #include <numeric>
+#include <random>
 #include <thread>
 
 #include <algorithm>
@@ -180,11 +181,40 @@ class InProcessLink final : public VehicleLink {
   std::deque<protocol::MissionCommand> commands_;
 };
 
+// What the vehicle's end of the bus does to the traffic, for the fault tests:
+// it loses frames at random both ways, damages some of its own (a bit flipped
+// in the payload or in its CRC, a wrong length, an unknown identifier), and
+// floods the bus with unknown frames. Seeded: a run is repeatable.
+struct BusFaults {
+  double drop = 0.0, corrupt = 0.0;
+  double flood_at = -1.0, flood_for = 0.0;
+  std::uint64_t seed = 1;
+};
+
 // The vehicle's end of the CAN bus: sends state, scans and commands, takes
 // setpoints, status and heartbeat, and keeps the bus statistics of the run.
 class BusVehicle {
  public:
-  explicit BusVehicle(hal::CanPort& port) : port_(port) {}
+  BusVehicle(hal::CanPort& port, const BusFaults& faults) : port_(port), faults_(faults), rng_(faults.seed * 7919 + 17) {}
+
+  // Unknown frames at the bus's full rate while the flood lasts: as many
+  // 64-byte frames as fit the time since the last call at 1 / 5 Mbit/s.
+  void flood(double t) {
+    if (faults_.flood_at < 0 || t < faults_.flood_at || t >= faults_.flood_at + faults_.flood_for) {
+      flood_until_ = t;
+      return;
+    }
+    CanFrame f;
+    f.id = 0x7FF;  // no message of the protocol: lowest priority
+    f.flags = CanFrame::kFd | CanFrame::kBitRateSwitch;
+    f.len = 64;
+    const double each = protocol::frame_time_s(f, 1e6, 5e6);
+    for (; flood_until_ + each <= t; flood_until_ += each) {
+      for (auto& b : f.data) b = static_cast<std::uint8_t>(rng_());
+      put(f);
+      ++flooded;
+    }
+  }
 
   void send_state(const protocol::VehicleState& s) {
     CanFrame f;
@@ -204,6 +234,10 @@ class BusVehicle {
     CanFrame f;
     while (port_.receive(f, 0) == hal::CanResult::kOk) {
       count(f);
+      if (lose()) {  // lost on its way to the vehicle
+        ++dropped_rx;
+        continue;
+      }
       if (f.id == protocol::kSetpointId && protocol::decode(f, setpoint) == Status::kOk) {
         if (setpoints > 0) largest_setpoint_gap_s = std::max(largest_setpoint_gap_s, t - setpoint_at);
         setpoint_at = t;
@@ -242,8 +276,11 @@ class BusVehicle {
             {"bit_rates", "1 Mbit/s nominal, 5 Mbit/s data (BRS); stuff bits not counted"},
             {"largest_setpoint_gap_ms", largest_setpoint_gap_s * 1e3},
             {"setpoint_gap_resolution_ms", 2.5},
-            {"send_failures", send_failures_}};
+            {"send_failures", send_failures_},
+            {"injected_faults", {{"dropped_to_node", dropped_tx}, {"dropped_to_vehicle", dropped_rx},
+                                 {"corrupted", corrupted}, {"flood_frames", flooded}}}};
   }
+  long dropped_tx = 0, dropped_rx = 0, corrupted = 0, flooded = 0;
 
   protocol::SetpointMsg setpoint;
   protocol::PlannerStatus status;
@@ -261,7 +298,34 @@ class BusVehicle {
     ++c.frames;
     c.busy_s += protocol::frame_time_s(f, 1e6, 5e6);
   }
-  void send(const CanFrame& f) {
+  bool lose() { return faults_.drop > 0 && unit_(rng_) < faults_.drop; }
+  // One of four kinds of damage, in turn at random.
+  void damage(CanFrame& f) {
+    static constexpr std::uint8_t kShorter[] = {8, 12, 16, 20, 24, 32, 48};
+    switch (rng_() % 4) {
+      case 0: f.data[rng_() % (f.len - 4)] ^= static_cast<std::uint8_t>(1u << (rng_() % 8)); break;  // payload bit
+      case 1: f.data[f.len - 1 - rng_() % 4] ^= static_cast<std::uint8_t>(1u << (rng_() % 8)); break;  // CRC bit
+      case 2: {  // a valid CAN FD length, but not this message's
+        std::uint8_t len = kShorter[rng_() % (sizeof kShorter)];
+        if (len >= f.len) len = 8;
+        f.len = len;
+        break;
+      }
+      default: f.id = 0x400 + static_cast<std::uint32_t>(rng_() % 0x100); break;  // an identifier no message has
+    }
+  }
+  void send(CanFrame f) {
+    if (lose()) {  // lost on its way to the node
+      ++dropped_tx;
+      return;
+    }
+    if (faults_.corrupt > 0 && unit_(rng_) < faults_.corrupt) {
+      damage(f);
+      ++corrupted;
+    }
+    put(f);
+  }
+  void put(const CanFrame& f) {
     // vcan never refuses for long: wait a little rather than lose the frame.
     for (int attempt = 0; attempt < 50; ++attempt) {
       const hal::CanResult r = port_.send(f);
@@ -276,6 +340,10 @@ class BusVehicle {
   }
 
   hal::CanPort& port_;
+  BusFaults faults_;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> unit_{0.0, 1.0};
+  double flood_until_ = 0.0;
   std::uint16_t scan_seq_ = 0;
   CanFrame frames_[protocol::kMaxScanFrames];
   std::map<std::uint32_t, Count> counts_;
@@ -322,6 +390,8 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   if (src.truth.clearance(goal.x(), goal.y(), 5.0) < safety.robot_radius)
     throw InputError("--goal is closer than robot radius + margin to an obstacle");
   const bool on_bus = !a.bus.empty();
+  if (!on_bus && !a.node_args && (a.bus_drop > 0 || a.bus_corrupt > 0 || !a.bus_flood.empty()))
+    throw InputError("--bus-drop, --bus-corrupt and --bus-flood act on a bus: they need --bus IFACE");
   double unplug_at = -1.0, unplug_for = 0.0;
   if (!a.unplug.empty()) {
     const Vec3 u = parse_point(a.unplug, "--unplug");
@@ -373,7 +443,17 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   if (on_bus) {
     char why[256];
     if (!port.open(a.bus.c_str(), why, sizeof why)) throw InputError(std::string("--bus: ") + why);
-    bus = std::make_unique<BusVehicle>(port);
+    BusFaults faults;
+    faults.drop = a.bus_drop;
+    faults.corrupt = a.bus_corrupt;
+    faults.seed = a.planner.seed;
+    if (!a.bus_flood.empty()) {
+      const Vec3 f = parse_point(a.bus_flood, "--bus-flood");
+      if (!(f.x() >= 0 && f.y() > 0 && f.y() <= 60)) throw InputError("--bus-flood T,D: T >= 0 and 0 < D <= 60 seconds");
+      faults.flood_at = f.x();
+      faults.flood_for = f.y();
+    }
+    bus = std::make_unique<BusVehicle>(port, faults);
     if (!a.quiet) std::fprintf(stderr, "dqp-sim fly: waiting for dqp-node's heartbeat on %s\n", a.bus.c_str());
     if (!bus->wait_for_node(a.node_wait_s)) {
       char msg[160];
@@ -470,13 +550,18 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
           bus->send_scan(*scan);
           integrate_scan(map, *scan);  // the picture's map: the same scans the node got
         }
-        if (!node_took_mission && t >= next_command) {  // until the node says it flies
+        // The mission goes out until the node's status shows it taken, and
+        // again whenever a node shows up without it (one that restarted).
+        const bool node_has_mission =
+            bus->statuses > 0 && bus->status.command_seq == go.seq && bus->status.mode != protocol::NodeMode::kIdle;
+        if (!node_has_mission && t >= next_command) {
           bus->send_command(go_to);
           bus->send_command(go);
           next_command = t + 0.5;
         }
         bus->pump(t);
-        if (bus->status.command_seq == go.seq && bus->status.mode != protocol::NodeMode::kIdle) node_took_mission = true;
+        if (bus->statuses > 0 && bus->status.command_seq == go.seq && bus->status.mode != protocol::NodeMode::kIdle)
+          node_took_mission = true;
         // The vehicle's own failsafe: no setpoint or heartbeat for 500 ms -> hold.
         const bool node_silent = t - bus->setpoint_at > 0.5 || t - bus->heartbeat_at > 0.5;
         if (node_silent && !vehicle_holding) {
@@ -526,6 +611,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
       const auto now = std::chrono::steady_clock::now();
       if (now < due) std::this_thread::sleep_until(due);
       else behind_s = std::max(behind_s, std::chrono::duration<double>(now - due).count());
+      bus->flood(t);
       bus->pump(t);
     }
     // A real vehicle that touches an obstacle has crashed: the mission ends there.
@@ -728,6 +814,13 @@ void register_fly(CLI::App& app, int& exit_code) {
   cmd->add_option("--node-wait", args->node_wait_s, "--bus: seconds to wait for dqp-node's heartbeat")->capture_default_str();
   cmd->add_option("--bus-log", args->bus_log_note, "--bus: where the bus log of this run is (recorded in the report)");
   cmd->add_option("--unplug", args->unplug, "T,D: the vehicle sends no state and no scans from T s for D s (failsafe test)");
+  cmd->add_option("--bus-drop", args->bus_drop, "--bus: lose this share of the frames at random, both ways (fault test)")
+      ->check(CLI::Range(0.0, 0.5));
+  cmd->add_option("--bus-corrupt", args->bus_corrupt,
+                  "--bus: damage this share of the vehicle's frames: a flipped payload or CRC bit, a wrong length, an "
+                  "unknown id (fault test)")
+      ->check(CLI::Range(0.0, 0.5));
+  cmd->add_option("--bus-flood", args->bus_flood, "--bus: T,D: unknown frames at the bus's full rate from T s for D s (fault test)");
   cmd->callback([args, &exit_code]() {
     nlohmann::json report;
     exit_code = run_fly(*args, report, true);

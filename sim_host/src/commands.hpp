@@ -36,6 +36,11 @@ struct FlyArgs {
   double node_wait_s = 30.0;  // for the node's first heartbeat
   std::string bus_log_note;   // where the run's candump log is, for the report
   std::string unplug;         // "T,D": no vehicle state and no scans from T s for D s
+  // Bus faults the vehicle's end injects (--bus only): frames lost at random
+  // both ways, its own frames corrupted, a flood of unknown frames.
+  double bus_drop = 0.0;      // probability per frame
+  double bus_corrupt = 0.0;   // probability per frame sent
+  std::string bus_flood;      // "T,D": unknown frames at the bus's full rate from T s for D s
   std::string report_json, trace_csv, svg;
 };
 

@@ -41,6 +41,7 @@ struct NodeOptions {
   PlannerOptions planner;
   FlightOptions flight;
   double input_timeout_ms = 200.0;
+  double scan_timeout_ms = 500.0;
   int realtime = 0;        // SCHED_FIFO priority of the node loop; 0: normal. Planning stays background work.
   bool lock_memory = false;
   int cpu = -1, planner_cpu = -1;
@@ -125,14 +126,14 @@ void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& 
                 " \"plans\": %d, \"replans\": %d, \"plan_ms\": {\"min\": %.3f, \"mean\": %.3f, \"max\": %.3f},\n"
                 " \"deadline_overruns\": %d, \"failsafe_holds\": %d, \"scans\": %u, \"setpoints\": %u,\n"
                 " \"largest_setpoint_interval_ms\": %.3f, \"largest_loop_step_ms\": %.3f,\n"
-                " \"rejected_frames\": %u, \"dropped_scans\": %u, \"lost_frames\": %u, \"send_failures\": %u,\n"
+                " \"rejected_frames\": %u, \"dropped_scans\": %u, \"partial_scans\": %u, \"lost_frames\": %u, \"send_failures\": %u,\n"
                 " \"bus\": {\"state\": \"%s\", \"tx_frames\": %llu, \"rx_frames\": %llu, \"error_frames\": %llu, \"bus_off\": %llu}}\n",
                 board.name, o.can.c_str(), protocol::to_string(node.mode()), node.failure_reason(), fig.runtime_s,
                 started ? m.plans() : 0, started ? m.replans() : 0, started ? m.plan_ms_min() : 0.0,
                 started ? m.plan_ms_mean() : 0.0, started ? m.plan_ms_max() : 0.0, started ? m.deadline_overruns() : 0,
                 fig.failsafe_holds >= 0 ? fig.failsafe_holds : node.failsafe_entries(), node.scans_taken(),
                 node.setpoints_sent(), fig.largest_setpoint_interval_s * 1e3,
-                fig.largest_step_s * 1e3, c.rejected_frames, c.dropped_scans, c.lost_frames, link.send_failures(),
+                fig.largest_step_s * 1e3, c.rejected_frames, c.dropped_scans, c.partial_scans, c.lost_frames, link.send_failures(),
                 hal::to_string(port.state()), static_cast<unsigned long long>(port.stats().tx_frames),
                 static_cast<unsigned long long>(port.stats().rx_frames),
                 static_cast<unsigned long long>(port.stats().error_frames),
@@ -156,11 +157,13 @@ Planner& prepare(const NodeOptions& o, NodeParams& params) {
       throw InputError(std::string(name) + " must be a CPU number 0.." + std::to_string(CPU_SETSIZE - 1));
   if (!(o.input_timeout_ms >= 20 && o.input_timeout_ms <= 10000))
     throw InputError("--input-timeout-ms must be in [20, 10000]");
+  if (!(o.scan_timeout_ms >= 50 && o.scan_timeout_ms <= 10000)) throw InputError("--scan-timeout-ms must be in [50, 10000]");
   g_planners.q.params() = setup.set->q.params();
   Planner& planner = g_planners.select(setup.spec);
   configure_map(o.area, o.planner.resolution, planning_safety(setup, o.flight));
   params = make_node_params(setup, o.flight, o.planner.seed);
   params.input_timeout_s = o.input_timeout_ms * 1e-3;
+  params.scan_timeout_s = o.scan_timeout_ms * 1e-3;
   params.mission.charge_plan_time = false;  // real time: a plan takes the time it takes
   return planner;
 }
@@ -240,7 +243,9 @@ int run(const BoardInfo& board, int argc, char** argv) {
   app.add_option("--area", o.area, "the area the node maps and plans in: XMIN,YMIN,XMAX,YMAX, m");
   add_planner_options(app, o.planner);
   add_flight_options(app, o.flight);
-  app.add_option("--input-timeout-ms", o.input_timeout_ms, "hold when vehicle state or scans stop for this long, ms")
+  app.add_option("--input-timeout-ms", o.input_timeout_ms, "hold when the vehicle state stops for this long, ms")
+      ->capture_default_str();
+  app.add_option("--scan-timeout-ms", o.scan_timeout_ms, "hold when no scan arrives for this long while flying, ms")
       ->capture_default_str();
   app.add_option("--realtime", o.realtime,
                  "SCHED_FIFO priority of the node loop, 1-99 (the planner thread stays a normal thread); 0: off")

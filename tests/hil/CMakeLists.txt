@@ -30,3 +30,30 @@ add_test(NAME hil.canmatrix_decodes_the_mission_log_like_the_codec
           ${DQP_HIL_OUT}/indoor/bus.log $<TARGET_FILE:dqp-can>)
 set_tests_properties(hil.canmatrix_decodes_the_mission_log_like_the_codec PROPERTIES LABELS hil
                      FIXTURES_REQUIRED hil_indoor_log)
+
+# The bus misbehaving (docs/node.md, "Bus faults"): each mission must still
+# reach the goal, with what went wrong counted in the node's status and report.
+foreach(fault drop10 corrupt5 flood2s)
+  if(fault STREQUAL drop10)
+    set(fault_args --bus-drop 0.1)
+  elseif(fault STREQUAL corrupt5)
+    set(fault_args --bus-corrupt 0.05)
+  else()
+    set(fault_args --bus-flood 8,2)
+  endif()
+  add_test(NAME hil.fault_${fault}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/${fault}
+            --world indoor ${fault_args})
+  set_tests_properties(hil.fault_${fault} PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)
+endforeach()
+add_test(NAME hil.fault_node_killed_and_restarted
+  COMMAND env DQP_HIL_RESTART_NODE_AT=10 bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/restart --world indoor)
+set_tests_properties(hil.fault_node_killed_and_restarted PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)
+
+# Replay: the nominal indoor mission's log through dqp-node --replay gives its
+# setpoint frames back, byte for byte.
+add_test(NAME hil.replay_of_the_indoor_log_gives_its_setpoints_exactly
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_log.sh $<TARGET_FILE:dqp-node> ${DQP_HIL_OUT}/indoor)
+set_tests_properties(hil.replay_of_the_indoor_log_gives_its_setpoints_exactly PROPERTIES LABELS hil
+                     FIXTURES_REQUIRED hil_indoor_log)

@@ -19,6 +19,10 @@ import sys
 
 out, rc, args = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
 failures = []
+# Bus faults (tests/hil/CMakeLists.txt): the mission must still reach the goal
+# with the faults counted; the route may differ, so its length is not judged.
+restarted = os.path.exists(f"{out}/node-first.txt")
+faults = [f for f in ("--bus-drop", "--bus-corrupt", "--bus-flood") if f in args] + (["restart"] if restarted else [])
 
 
 def check(ok, what):
@@ -40,8 +44,8 @@ check(rc == 0, f"dqp-sim fly --bus exited {rc}: {fly.get('end_reason', '')}")
 check(fly["reached_goal"] and fly["collisions"] == 0,
       f"goal reached over the bus, {fly['collisions']} collisions, min clearance {fly['min_clearance_m']:.2f} m")
 ratio = fly["flown_length_m"] / ref["flown_length_m"] - 1
-check(ratio <= 0.15, f"flown {fly['flown_length_m']:.2f} m over the bus vs {ref['flown_length_m']:.2f} m in-process "
-      f"(charged plan time): {100 * ratio:+.1f} % (limit +15 %)")
+check(ratio <= 0.15 or faults, f"flown {fly['flown_length_m']:.2f} m over the bus vs {ref['flown_length_m']:.2f} m in-process "
+      f"(charged plan time): {100 * ratio:+.1f} % (limit +15 %" + (", not judged under faults" if faults else "") + ")")
 print(f"      plans over the bus: {node['plans']}, {node['plan_ms']['mean']:.1f} ms mean / {node['plan_ms']['max']:.1f} ms max; "
       f"in-process: {len(ref['plans'])}, {ref['plan_ms']['mean']:.1f} / {ref['plan_ms']['max']:.1f} ms")
 
@@ -67,19 +71,38 @@ for a, b in zip(flying, flying[1:]):
     raw_gap = max(raw_gap, b - a)
     if b - a - stalled > node_gap:
         node_gap, at = b - a - stalled, a - t_start
-check(node_gap <= 0.040, f"largest gap between setpoint frames in flight: {node_gap * 1e3:.1f} ms at t = {at:.1f} s "
+check(node_gap <= 0.040 or restarted, f"largest gap between setpoint frames in flight: {node_gap * 1e3:.1f} ms at t = {at:.1f} s "
       f"(limit 40 ms = two periods); on the bus, counting stops of the whole VM too: {raw_gap * 1e3:.1f} ms; "
-      f"{len(flying)} setpoints in {t_end - t_start:.1f} s")
+      f"{len(flying)} setpoints in {t_end - t_start:.1f} s" + (" (not judged: the node was killed)" if restarted else ""))
 print(f"      bus load {stats['bus_load_percent']:.2f} % of 1 / 5 Mbit/s CAN FD; frames/s: " +
       ", ".join(f"{k} {v['per_s']:.1f}" for k, v in sorted(stats["messages"].items())))
 
 with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "docs", "dqp.dbc")) as f:
     dbc_ids = {int(m.group(1)) for m in re.finditer(r"^BO_ (\d+) ", f.read(), re.M)}
-unknown = sorted({i for _, i in frames} - dbc_ids)
+# The fault tests put unknown identifiers on the bus themselves: 0x400-0x4FF
+# (--bus-corrupt) and 0x7FF (--bus-flood); nothing else may be unknown.
+injected_ids = (set(range(0x400, 0x500)) if "--bus-corrupt" in args else set()) | ({0x7FF} if "--bus-flood" in args else set())
+unknown = sorted({i for _, i in frames} - dbc_ids - injected_ids)
 check(not unknown, f"every frame id of the log is in docs/dqp.dbc ({len({i for _, i in frames})} ids)" +
       (f"; not in it: {[hex(i) for i in unknown]}" if unknown else ""))
-check(node["rejected_frames"] == 0 and node["dropped_scans"] == 0,
-      f"node rejected {node['rejected_frames']} frames, dropped {node['dropped_scans']} scans")
+injected = fly["bus"].get("injected_faults", {})
+counted = (f"node rejected {node['rejected_frames']} frames, dropped {node['dropped_scans']} scans, took "
+           f"{node.get('partial_scans', 0)} with segments missing, lost {node.get('lost_frames', 0)} frames to full queues; "
+           f"injected: {injected}")
+if "--bus-corrupt" in args or "--bus-flood" in args:
+    check(node["rejected_frames"] > 0, "the damaged or unknown frames were counted: " + counted)
+elif "--bus-drop" in args:
+    check(node.get("partial_scans", 0) + node["dropped_scans"] > 0, "the lost frames show in the scan counters: " + counted)
+elif restarted:
+    print("      " + counted)
+else:
+    check(node["rejected_frames"] == 0 and node["dropped_scans"] == 0 and node.get("partial_scans", 0) == 0, counted)
+if restarted:
+    holds = fly["bus"]["vehicle_holds"]
+    check(holds >= 1, f"the vehicle held {holds} time(s) when the node's heartbeat stopped, and the restarted node flew on")
+if "--bus-flood" in args:
+    flood = injected.get("flood_frames", 0)
+    check(flood > 0, f"{flood} flood frames sent at the bus's full rate")
 
 if "--unplug" in args:
     t0, dur = (float(x) for x in args[args.index("--unplug") + 1].split(","))

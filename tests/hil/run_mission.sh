@@ -8,7 +8,14 @@ src="$1" build="$2" out="$3"
 shift 3
 rm -rf "$out"
 mkdir -p "$out"
-"$build/sim_host/dqp-sim" fly "$@" --charge-plan-time --quiet --report "$out/in-process.json" > "$out/in-process.txt" || true
+# The reference flies without the bus faults (they act on a bus only).
+reference=() skip=0
+for arg in "$@"; do
+  if [ "$skip" = 1 ]; then skip=0; continue; fi
+  case "$arg" in --bus-drop|--bus-corrupt|--bus-flood) skip=1; continue ;; esac
+  reference+=("$arg")
+done
+"$build/sim_host/dqp-sim" fly "${reference[@]}" --charge-plan-time --quiet --report "$out/in-process.json" > "$out/in-process.txt" || true
 set +e
 bash "$src/toolchains/vm/hil.sh" x86_64 "$build" "$out" "$@"
 rc=$?

@@ -178,7 +178,7 @@ TEST(Codec, MalformedFramesAreRejected) {
   EXPECT_EQ(decode(same, cb), Status::kOk);
 }
 
-// The control messages carry an end-to-end CRC: any one flipped bit of the
+// Every message carries an end-to-end CRC: any one flipped bit of the
 // payload, or the same payload under another identifier, is refused.
 TEST(Codec, EveryBitFlipOfAControlMessageIsCaught) {
   int protected_messages = 0;
@@ -201,7 +201,7 @@ TEST(Codec, EveryBitFlipOfAControlMessageIsCaught) {
       EXPECT_EQ(unpack(d, flipped, out), Status::kInvalidArgument) << d.name << " bit " << bit;
     }
   }
-  EXPECT_EQ(protected_messages, 5);  // all but the scan transfer, which has its own CRC
+  EXPECT_EQ(protected_messages, static_cast<int>(kMessageCount));  // every message
   VehicleState s;
   CanFrame f;
   ASSERT_EQ(encode(s, f), Status::kOk);
@@ -246,7 +246,7 @@ std::unique_ptr<ScanFrames> frames_of(const Scan& s, std::uint16_t seq) {
 TEST(ScanTransfer, AScanRoundTripsInTwoMillimetreSteps) {
   const auto s = sample_scan(360);
   const auto f = frames_of(*s, 41);
-  ASSERT_EQ(f->count, 1u + 12u);  // META + ceil(360 / 30)
+  ASSERT_EQ(f->count, 1u + 13u);  // META + ceil(360 / 28)
   auto rx = std::make_unique<ScanAssembler>();
   for (std::size_t i = 0; i + 1 < f->count; ++i) EXPECT_EQ(rx->accept(f->frames[i]), ScanAssembler::Result::kPending);
   ASSERT_EQ(rx->accept(f->frames[f->count - 1]), ScanAssembler::Result::kComplete);
@@ -270,51 +270,72 @@ TEST(ScanTransfer, AScanRoundTripsInTwoMillimetreSteps) {
   EXPECT_EQ(rx->dropped(), 0u);
 }
 
-TEST(ScanTransfer, SegmentsInAnyOrderMakeTheScan) {
+TEST(ScanTransfer, SegmentsInAnyOrderBeforeTheLastMakeTheScan) {
   const auto s = sample_scan(200);
   const auto f = frames_of(*s, 7);
   auto rx = std::make_unique<ScanAssembler>();
   EXPECT_EQ(rx->accept(f->frames[0]), ScanAssembler::Result::kPending);
-  for (std::size_t i = f->count - 1; i >= 2; --i) EXPECT_EQ(rx->accept(f->frames[i]), ScanAssembler::Result::kPending);
-  EXPECT_EQ(rx->accept(f->frames[1]), ScanAssembler::Result::kComplete);
+  for (std::size_t i = f->count - 2; i >= 1; --i) EXPECT_EQ(rx->accept(f->frames[i]), ScanAssembler::Result::kPending);
+  EXPECT_EQ(rx->accept(f->frames[f->count - 1]), ScanAssembler::Result::kComplete);
   EXPECT_NEAR(rx->scan().ranges[199], s->ranges[199], 0.0011);
+  EXPECT_NEAR(rx->scan().ranges[0], s->ranges[0], 0.0011);
+  EXPECT_EQ(rx->partial(), 0u);
 }
 
-TEST(ScanTransfer, ALostSegmentDropsTheScanWholeAndTheNextOneStillArrives) {
+TEST(ScanTransfer, ALostSegmentCostsItsBeamsNotTheScan) {
+  const auto a = sample_scan(120);  // 5 segments
+  const auto fa = frames_of(*a, 1);
+  auto rx = std::make_unique<ScanAssembler>();
+  for (std::size_t i = 0; i + 1 < fa->count; ++i)
+    if (i != 2) EXPECT_EQ(rx->accept(fa->frames[i]), ScanAssembler::Result::kPending);
+  ASSERT_EQ(rx->accept(fa->frames[fa->count - 1]), ScanAssembler::Result::kComplete);
+  // Frame 2 is segment 1: beams 28..55 read "no return"; the rest are there.
+  for (int i = 0; i < 120; ++i)
+    if (i >= 28 && i < 56) EXPECT_EQ(rx->scan().ranges[i], 0.0f) << i;
+    else if (i > 5) EXPECT_NEAR(rx->scan().ranges[i], a->ranges[i], 0.0011) << i;
+  EXPECT_EQ(rx->partial(), 1u);
+  EXPECT_EQ(rx->missing_segments(), 1u);
+  EXPECT_EQ(rx->dropped(), 0u);
+}
+
+TEST(ScanTransfer, ALostLastSegmentHandsTheScanOverWithTheNextMeta) {
   const auto a = sample_scan(120);
   const auto fa = frames_of(*a, 1), fb = frames_of(*a, 2);
   auto rx = std::make_unique<ScanAssembler>();
-  for (std::size_t i = 0; i < fa->count; ++i)
-    if (i != 2) EXPECT_NE(rx->accept(fa->frames[i]), ScanAssembler::Result::kComplete);
-  // The next META shows the first scan incomplete: dropped, counted.
-  EXPECT_EQ(rx->accept(fb->frames[0]), ScanAssembler::Result::kDropped);
+  for (std::size_t i = 0; i + 1 < fa->count; ++i) EXPECT_EQ(rx->accept(fa->frames[i]), ScanAssembler::Result::kPending);
+  EXPECT_EQ(rx->accept(fb->frames[0]), ScanAssembler::Result::kComplete);  // scan 1, without its last segment
+  EXPECT_EQ(rx->scan().ranges[119], 0.0f);
   for (std::size_t i = 1; i + 1 < fb->count; ++i) rx->accept(fb->frames[i]);
   EXPECT_EQ(rx->accept(fb->frames[fb->count - 1]), ScanAssembler::Result::kComplete);
-  EXPECT_EQ(rx->dropped(), 1u);
-  EXPECT_EQ(rx->completed(), 1u);
+  EXPECT_EQ(rx->completed(), 2u);
+  EXPECT_EQ(rx->partial(), 1u);
 }
 
-TEST(ScanTransfer, ARepeatedSegmentDropsTheScan) {
+TEST(ScanTransfer, ARepeatedSegmentIsRejectedAndTheScanStillArrives) {
   const auto s = sample_scan(90);
   const auto f = frames_of(*s, 3);
   auto rx = std::make_unique<ScanAssembler>();
   rx->accept(f->frames[0]);
   rx->accept(f->frames[1]);
-  EXPECT_EQ(rx->accept(f->frames[1]), ScanAssembler::Result::kDropped);
-  for (std::size_t i = 2; i < f->count; ++i) EXPECT_NE(rx->accept(f->frames[i]), ScanAssembler::Result::kComplete);
-  EXPECT_EQ(rx->completed(), 0u);
-  EXPECT_EQ(rx->dropped(), 1u);
+  EXPECT_EQ(rx->accept(f->frames[1]), ScanAssembler::Result::kRejected);
+  for (std::size_t i = 2; i + 1 < f->count; ++i) EXPECT_EQ(rx->accept(f->frames[i]), ScanAssembler::Result::kPending);
+  EXPECT_EQ(rx->accept(f->frames[f->count - 1]), ScanAssembler::Result::kComplete);
+  EXPECT_EQ(rx->partial(), 0u);
+  EXPECT_EQ(rx->rejected(), 1u);
 }
 
-TEST(ScanTransfer, ACorruptRangeFailsTheCrc) {
+TEST(ScanTransfer, ACorruptRangeFailsItsSegmentsCheck) {
   const auto s = sample_scan(90);
   auto f = frames_of(*s, 4);
-  f->frames[2].data[10] ^= 0x04;  // one bit of one range: still a valid frame
+  f->frames[2].data[10] ^= 0x04;  // one bit of one range of segment 1
   auto rx = std::make_unique<ScanAssembler>();
-  for (std::size_t i = 0; i + 1 < f->count; ++i) rx->accept(f->frames[i]);
-  EXPECT_EQ(rx->accept(f->frames[f->count - 1]), ScanAssembler::Result::kDropped);
-  EXPECT_EQ(rx->completed(), 0u);
-  EXPECT_EQ(rx->dropped(), 1u);
+  rx->accept(f->frames[0]);
+  rx->accept(f->frames[1]);
+  EXPECT_EQ(rx->accept(f->frames[2]), ScanAssembler::Result::kRejected);
+  for (std::size_t i = 3; i + 1 < f->count; ++i) rx->accept(f->frames[i]);
+  EXPECT_EQ(rx->accept(f->frames[f->count - 1]), ScanAssembler::Result::kComplete);
+  EXPECT_EQ(rx->scan().ranges[31], 0.0f);  // the corrupt segment's beams are left out
+  EXPECT_EQ(rx->partial(), 1u);
 }
 
 TEST(ScanTransfer, SegmentsWithoutTheirMetaAreDroppedAsOneScan) {

@@ -6,7 +6,12 @@
 # usage: hil-mission.sh BUILD_DIR OUT_DIR [dqp-sim fly options...]
 # Writes OUT_DIR/bus.log (candump -L: replay it with canplayer), fly.json,
 # fly.svg, trace.csv, fly.txt (the simulator's output), node.json (the node's
-# figures), node.txt, bus-stats.json. Exits with dqp-sim fly's exit code.
+# figures), node.txt, node-args.txt (the node's flight options: what
+# `dqp-node --replay` needs), bus-stats.json. Exits with dqp-sim fly's exit code.
+#
+# DQP_HIL_RESTART_NODE_AT=T: kill dqp-node (SIGKILL) T seconds after the start
+# and start it again at once (the node-crash fault test); node.json is then
+# the restarted node's, node-first.txt the killed one's output.
 set -uo pipefail
 build="${1:?usage: hil-mission.sh BUILD_DIR OUT_DIR [fly options]}"
 out="${2:?usage: hil-mission.sh BUILD_DIR OUT_DIR [fly options]}"
@@ -14,6 +19,7 @@ shift 2
 iface="${DQP_HIL_IFACE:-vcan0}"
 sim="$build/sim_host/dqp-sim"
 node="$build/targets/host/dqp-node"
+[ -x "$node" ] || node="$build/targets/jetson/dqp-node"  # the jetson build (aarch64 VM)
 can="$build/sim_host/dqp-can"
 die() { printf 'hil: error: %s\n' "$*" >&2; exit 2; }
 for b in "$sim" "$node" "$can"; do [ -x "$b" ] || die "$b not built"; done
@@ -22,10 +28,12 @@ mkdir -p "$out"
 if ! ip link show "$iface" >/dev/null 2>&1; then
   ip link add dev "$iface" type vcan 2>/dev/null || die "cannot create $iface (ip link add dev $iface type vcan: needs root and the vcan module)"
 fi
-ip link set "$iface" mtu 72 || die "cannot make $iface CAN FD (ip link set $iface mtu 72)"
+# iproute2's ip, or (in the aarch64 VM) busybox's, whose ifconfig sets the mtu.
+ip link set "$iface" mtu 72 2>/dev/null || ifconfig "$iface" mtu 72 || die "cannot make $iface CAN FD (ip link set $iface mtu 72)"
 ip link set up "$iface" || die "cannot bring $iface up"
 
 node_args="$("$sim" fly "$@" --node-args)" || exit 2
+printf '%s\n' "$node_args" > "$out/node-args.txt"
 # The bus log and the trace go to local scratch space while the mission flies
 # (in the VM the run folder is a 9p share: writing it costs the emulator
 # time), then to OUT_DIR.
@@ -36,11 +44,23 @@ dump=$!
 # the last CPU, so a plan never shares a CPU with the loop that sends the
 # setpoints; the simulator takes what is left.
 planner_cpu=$(( $(nproc) - 1 ))
-# shellcheck disable=SC2086  # node_args is a word list by design
-"$node" --can "$iface" $node_args --realtime 20 --cpu 0 --planner-cpu "$planner_cpu" --exit-when-done --report "$out/node.json" > "$out/node.txt" 2>&1 &
-node_pid=$!
+start_node() {
+  # shellcheck disable=SC2086  # node_args is a word list by design
+  "$node" --can "$iface" $node_args --realtime 20 --cpu 0 --planner-cpu "$planner_cpu" --exit-when-done --report "$out/node.json" > "$1" 2>&1 &
+  node_pid=$!
+}
+start_node "$out/node.txt"
 "$sim" fly "$@" --bus "$iface" --report "$out/fly.json" --svg "$out/fly.svg" --trace "$scratch/trace.csv" \
-  --bus-log "$out/bus.log" --quiet > "$out/fly.txt" 2>&1
+  --bus-log "$out/bus.log" --quiet > "$out/fly.txt" 2>&1 &
+sim_pid=$!
+if [ -n "${DQP_HIL_RESTART_NODE_AT:-}" ]; then
+  sleep "$DQP_HIL_RESTART_NODE_AT"
+  kill -KILL "$node_pid" 2>/dev/null && wait "$node_pid" 2>/dev/null
+  mv "$out/node.txt" "$out/node-first.txt"
+  printf 'hil: killed dqp-node (SIGKILL) at %s s, started it again\n' "$DQP_HIL_RESTART_NODE_AT" >&2
+  start_node "$out/node.txt"
+fi
+wait "$sim_pid"
 rc=$?
 # The node leaves a second after the mission ends; give it ten.
 for _ in $(seq 100); do kill -0 "$node_pid" 2>/dev/null || break; sleep 0.1; done

@@ -34,6 +34,7 @@ else
   printf 'hil: no CAN in this kernel: booting the %s VM (no KVM: about 12x slower than native)\n' "$arch" >&2
   {
     printf '#!/bin/bash\n# written by hil.sh: the mission inside the VM\n'
+    [ -n "${DQP_HIL_RESTART_NODE_AT:-}" ] && printf 'export DQP_HIL_RESTART_NODE_AT=%q\n' "$DQP_HIL_RESTART_NODE_AT"
     printf 'exec bash %q %q %q' "$here/hil-mission.sh" "$build" "$out"
     printf ' %q' "$@"
     printf '\n'

@@ -3,6 +3,10 @@
 # kernel has no CAN: Debian's unsigned kernel (it ships vcan, can-raw, can-dev
 # as modules) and a busybox initramfs whose /init loads them, mounts the host's
 # root read-only over virtio-9p and runs one script there (see run-in-vm.sh).
+# For a foreign ARCH (aarch64 on an x86_64 host) the host's programs cannot
+# run in the VM: the initramfs then carries its own arm64 userland (busybox,
+# bash, candump, the C/C++ runtime and yaml-cpp, from arm64-sysroot.sh and
+# the cross compiler's libraries) and binds the host's folders beside it.
 #
 # usage: make-vm.sh ARCH OUTDIR      ARCH: x86_64 or aarch64
 # Writes OUTDIR/vmlinuz and OUTDIR/initramfs.cpio.gz; does nothing when they
@@ -27,7 +31,13 @@ for tool in apt-get dpkg depmod cpio gzip; do
   command -v "$tool" >/dev/null || die "$tool not found (./dqp setup installs it)"
 done
 busybox="/bin/busybox"
-[ "$arch" = "$(uname -m)" ] || busybox=""   # the foreign busybox comes from its .deb below
+sysroot=""
+if [ "$arch" != "$(uname -m)" ]; then
+  sysroot="${DQP_ARM64_SYSROOT:-$here/../../build/sysroot-arm64}"
+  [ "$arch" = aarch64 ] || die "no userland for a foreign $arch VM"
+  bash "$here/../arm64-sysroot.sh" "$sysroot"
+  busybox="$sysroot/root/bin/busybox"
+fi
 
 work="$out/work"
 rm -rf "$work"
@@ -45,12 +55,6 @@ printf 'make-vm: %s kernel from %s\n' "$arch" "$pkg" >&2
   || die "apt-get download $pkg failed"
 dpkg -x "$work"/deb/linux-image-*.deb "$work/kernel"
 kver="$(ls "$work/kernel/lib/modules")"
-if [ -z "$busybox" ]; then
-  (cd "$work/deb" && apt-get download "busybox-static:$deb_arch" >/dev/null) || die "apt-get download busybox-static:$deb_arch failed"
-  dpkg -x "$work"/deb/busybox-static_*.deb "$work/busybox"
-  busybox="$work/busybox/bin/busybox"
-fi
-
 # The modules the VM needs, with what they depend on (from depmod's list).
 depmod -b "$work/kernel" "$kver"
 moddir="lib/modules/$kver"
@@ -74,6 +78,22 @@ depmod -b "$work/root" "$kver"
 
 mkdir -p "$work/root"/{bin,dev,proc,sys,host,tmp}
 cp "$busybox" "$work/root/bin/busybox"
+if [ -n "$sysroot" ]; then
+  # The arm64 userland: bash, candump, and the libraries the cross-built
+  # dqp-node and dqp-sim load, at Debian's arm64 paths.
+  lib="$work/root/lib/aarch64-linux-gnu"
+  mkdir -p "$lib" "$work/root/usr/bin" "$work/root/usr/lib" "$work/root/etc"
+  cp -a "$sysroot/root/bin/bash" "$work/root/bin/bash"
+  cp -a "$sysroot/root/usr/bin/candump" "$work/root/usr/bin/"
+  cp -a "$sysroot"/root/lib/aarch64-linux-gnu/libtinfo.so.6* "$sysroot"/root/usr/lib/aarch64-linux-gnu/libyaml-cpp.so.0.7* "$lib/"
+  for l in ld-linux-aarch64.so.1 libc.so.6 libm.so.6 libgcc_s.so.1 libpthread.so.0 libdl.so.2 librt.so.1 libstdc++.so.6; do
+    cp -aL "/usr/aarch64-linux-gnu/lib/$l" "$lib/$l" || die "/usr/aarch64-linux-gnu/lib/$l missing (g++-aarch64-linux-gnu installs it)"
+  done
+  ln -sf aarch64-linux-gnu/ld-linux-aarch64.so.1 "$work/root/lib/ld-linux-aarch64.so.1"
+  ln -sf /lib/aarch64-linux-gnu "$work/root/usr/lib/aarch64-linux-gnu"
+  ln -sf /bin/bash "$work/root/usr/bin/bash"
+  echo "$arch" > "$work/root/etc/dqp-own-userland"
+fi
 cp "$here/init.sh" "$work/root/init"
 chmod +x "$work/root/init" "$work/root/bin/busybox"
 (cd "$work/root" && find . | cpio -o -H newc --quiet | gzip -1) > "$out/initramfs.cpio.gz.tmp"

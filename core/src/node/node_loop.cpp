@@ -43,7 +43,7 @@ void NodeLoop::configure(NodeStorage& storage, Planner& planner, PathRefiner& re
 double NodeLoop::next_timeout_s() const {
   if (!have_state_ || mode_ == NodeMode::kFailsafe) return kNever;
   double t = state_at_ + params_.input_timeout_s;
-  if (mode_ == NodeMode::kFlying) t = std::min(t, scan_at_ + params_.input_timeout_s);
+  if (mode_ == NodeMode::kFlying) t = std::min(t, scan_at_ + params_.scan_timeout_s);
   return t;
 }
 
@@ -182,7 +182,7 @@ void NodeLoop::start_or_resume(double now) {
   mode_ = NodeMode::kFlying;
   if (!started_) {
     started_ = true;
-    scan_at_ = std::max(scan_at_, now - params_.input_timeout_s / 2);
+    scan_at_ = std::max(scan_at_, now - params_.scan_timeout_s / 2);
     (void)m.begin(storage_->map, *planner_, *refiner_, storage_->work, params_.refine, state_.position,
                   waypoints_[waypoint_], params_.mission, clock_, executor_, &storage_->plan_map);
   } else {
@@ -201,10 +201,9 @@ void NodeLoop::hold_here(NodeMode mode) {
 
 void NodeLoop::check_inputs(double now) {
   // Stale from the instant the timeout has passed (the loop runs that instant as an event).
-  const double fresh = params_.input_timeout_s - kTimeSlack;
-  const bool state_ok = have_state_ && now - state_at_ < fresh;
+  const bool state_ok = have_state_ && now - state_at_ < params_.input_timeout_s - kTimeSlack;
   const NodeMode flying_mode = mode_ == NodeMode::kFailsafe ? resume_mode_ : mode_;
-  const bool scan_ok = flying_mode != NodeMode::kFlying || now - scan_at_ < fresh;
+  const bool scan_ok = flying_mode != NodeMode::kFlying || now - scan_at_ < params_.scan_timeout_s - kTimeSlack;
   faults_ = static_cast<std::uint8_t>((faults_ & ~(protocol::kFaultStateTimeout | protocol::kFaultScanTimeout)) |
                                       (have_state_ && !state_ok ? protocol::kFaultStateTimeout : 0) |
                                       (!scan_ok ? protocol::kFaultScanTimeout : 0));

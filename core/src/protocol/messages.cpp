@@ -106,14 +106,15 @@ constexpr SignalDef kScanMetaSignals[] = {
     narrowed(sig("yaw", 24, 2, true, 0.0001, "rad", "sensor heading"), -kPi, kPi),
     narrowed(sig("angle_min", 26, 2, true, 0.0001, "rad", "angle of beam 0 from the heading"), -kPi, kPi),
     narrowed(sig("angle_increment", 28, 4, false, 2e-9, "rad", "angle between beams"), 0, 2 * kPi),
-    sig("crc", 32, 4, false, 1, "", "CRC-32C over bytes 0-31 of this frame, then every range byte of the scan"),
+    checksum(44),  // at the end, so the reserved bytes 32-43 are checked too
 };
 
 constexpr SignalDef kScanDataSignals[] = {
     sig("seq", 0, 2, false, 1, "", "scan sequence number"),
     sig("segment", 2, 1, false, 1, "", "index of this segment"),
     sig("segments", 3, 1, false, 1, "", "segments of the scan"),
-    array(sig("range", 4, 2, false, 0.002, "m", "range of beam segment * 30 + i; 0: no return"), kBeamsPerSegment),
+    array(sig("range", 4, 2, false, 0.002, "m", "range of beam segment * 28 + i; 0: no return"), kBeamsPerSegment),
+    checksum(60),
 };
 
 #define DQP_SIGNALS(a) a, sizeof(a) / sizeof(a[0])
@@ -132,9 +133,9 @@ const MessageDef kMessages[] = {
     {"MISSION_COMMAND", kMissionCommandId, 20, 0, "VEHICLE", "NODE", DQP_SIGNALS(kMissionCommandSignals),
      "Goal or waypoint list, start, hold, land"},
     {"SCAN_META", kScanMetaId, 48, 100, "VEHICLE", "NODE", DQP_SIGNALS(kScanMetaSignals),
-     "First frame of a LIDAR scan: geometry, segment count, CRC"},
+     "First frame of a LIDAR scan: geometry, segment count"},
     {"SCAN_DATA", kScanDataId, 64, 100, "VEHICLE", "NODE", DQP_SIGNALS(kScanDataSignals),
-     "30 ranges of a LIDAR scan; a scan with a lost, repeated or corrupt segment is dropped whole"},
+     "28 ranges of a LIDAR scan, checked on their own: a lost or corrupt segment leaves its beams out, not the scan"},
 };
 const std::size_t kMessageCount = sizeof(kMessages) / sizeof(kMessages[0]);
 
@@ -364,7 +365,7 @@ Status decode(const CanFrame& f, Heartbeat& m) {
 Status encode(const ScanMeta& m, CanFrame& f) {
   const double v[] = {double(m.seq),  double(m.segments), double(m.beams), m.range_max,   m.stamp_s,
                       m.origin.x(),   m.origin.y(),       m.origin.z(),    m.yaw,         m.angle_min,
-                      m.angle_increment, double(m.crc)};
+                      m.angle_increment, 0.0};
   return pack_id(kScanMetaId, v, f);
 }
 Status decode(const CanFrame& f, ScanMeta& m) {
@@ -380,7 +381,6 @@ Status decode(const CanFrame& f, ScanMeta& m) {
   m.yaw = v[8];
   m.angle_min = v[9];
   m.angle_increment = v[10];
-  m.crc = static_cast<std::uint32_t>(std::llround(v[11]));
   // The segment count must carry exactly the beams.
   if (m.segments != (m.beams + kBeamsPerSegment - 1) / kBeamsPerSegment) return Status::kInvalidArgument;
   return Status::kOk;
@@ -392,6 +392,7 @@ Status encode(const ScanData& m, CanFrame& f) {
   v[1] = m.index;
   v[2] = m.count;
   for (int i = 0; i < kBeamsPerSegment; ++i) v[3 + i] = m.ranges[i];
+  v[3 + kBeamsPerSegment] = 0.0;  // the check
   return pack_id(kScanDataId, v, f);
 }
 Status decode(const CanFrame& f, ScanData& m) {

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstring>
 
-#include "dqp/protocol/crc32.hpp"
 
 namespace dqp::protocol {
 
@@ -11,7 +10,6 @@ namespace {
 
 constexpr double kRangeStep = 0.002;  // m, SCAN_DATA's scale
 constexpr double kMaxRange = 65535 * kRangeStep;
-constexpr std::size_t kMetaCrcBytes = 32;
 constexpr std::size_t kRangeBytes = kBeamsPerSegment * 2;
 
 // A range as the wire carries it: 0 for no return, the sensor range for nothing seen.
@@ -41,7 +39,6 @@ Status scan_to_frames(const Scan& scan, std::uint16_t seq, CanFrame* frames, std
   meta.angle_increment = scan.angle_increment;
   Status st = encode(meta, frames[0]);
   if (st != Status::kOk) return st;
-  std::uint32_t crc = crc32c_update(crc32c_init(), frames[0].data, kMetaCrcBytes);
   for (int k = 0; k < segments; ++k) {
     ScanData d;
     d.seq = seq;
@@ -53,65 +50,19 @@ Status scan_to_frames(const Scan& scan, std::uint16_t seq, CanFrame* frames, std
     }
     st = encode(d, frames[1 + k]);
     if (st != Status::kOk) return st;
-    crc = crc32c_update(crc, frames[1 + k].data + 4, kRangeBytes);
   }
-  meta.crc = crc32c_final(crc);
-  st = encode(meta, frames[0]);
-  if (st != Status::kOk) return st;
   count = static_cast<std::size_t>(segments) + 1;
   return Status::kOk;
 }
 
-ScanAssembler::Result ScanAssembler::drop() {
+ScanAssembler::Result ScanAssembler::finish() {
   active_ = false;
   have_last_ = true;
   last_seq_ = meta_.seq;
-  ++dropped_;
-  return Result::kDropped;
-}
-
-ScanAssembler::Result ScanAssembler::accept(const CanFrame& frame) {
-  if (frame.id == kScanMetaId) {
-    ScanMeta m;
-    if (decode(frame, m) != Status::kOk || m.beams > Scan::kMaxBeams) {
-      ++rejected_;
-      // A broken META also breaks the scan in progress, if any.
-      return active_ ? drop() : Result::kRejected;
-    }
-    Result r = Result::kPending;
-    if (active_) r = drop();  // the previous scan never completed: a segment was lost
-    active_ = true;
-    meta_ = m;
-    std::memcpy(meta_bytes_, frame.data, sizeof meta_bytes_);
-    std::memset(received_, 0, sizeof received_);
-    received_count_ = 0;
-    return r == Result::kDropped ? r : Result::kPending;
-  }
-  ScanData d;
-  if (frame.id != kScanDataId || decode(frame, d) != Status::kOk) {
-    ++rejected_;
-    return Result::kRejected;
-  }
-  if (!active_ || d.seq != meta_.seq) {
-    // A segment of no scan in progress: its META was lost (or it repeats a
-    // segment of a scan already taken or dropped).
-    ++rejected_;
-    if (have_last_ && d.seq == last_seq_) return Result::kRejected;
-    if (active_) return drop();
-    have_last_ = true;
-    last_seq_ = d.seq;
+  if (received_count_ == 0) {
     ++dropped_;
     return Result::kDropped;
   }
-  if (d.count != meta_.segments || received_[d.index]) return drop();  // inconsistent, or a repeat
-  received_[d.index] = 1;
-  ++received_count_;
-  std::memcpy(range_bytes_ + d.index * kRangeBytes, frame.data + 4, kRangeBytes);
-  if (received_count_ < meta_.segments) return Result::kPending;
-
-  std::uint32_t crc = crc32c_update(crc32c_init(), meta_bytes_, sizeof meta_bytes_);
-  crc = crc32c_final(crc32c_update(crc, range_bytes_, static_cast<std::size_t>(meta_.segments) * kRangeBytes));
-  if (crc != meta_.crc) return drop();
   scan_.stamp_s = meta_.stamp_s;
   scan_.origin = meta_.origin;
   scan_.yaw = meta_.yaw;
@@ -121,13 +72,59 @@ ScanAssembler::Result ScanAssembler::accept(const CanFrame& frame) {
   scan_.beams = meta_.beams;
   for (int i = 0; i < meta_.beams; ++i) {
     const unsigned raw = range_bytes_[2 * i] | (range_bytes_[2 * i + 1] << 8);
-    scan_.ranges[i] = static_cast<float>(raw * kRangeStep);
+    scan_.ranges[i] = static_cast<float>(raw * kRangeStep);  // a missing segment's zeros: no return
   }
-  active_ = false;
-  have_last_ = true;
-  last_seq_ = meta_.seq;
   ++completed_;
+  if (received_count_ < meta_.segments) {
+    ++partial_;
+    missing_segments_ += static_cast<std::uint32_t>(meta_.segments - received_count_);
+  }
   return Result::kComplete;
+}
+
+ScanAssembler::Result ScanAssembler::accept(const CanFrame& frame) {
+  if (frame.id == kScanMetaId) {
+    ScanMeta m;
+    const bool ok = decode(frame, m) == Status::kOk && m.beams <= Scan::kMaxBeams;
+    if (!ok) ++rejected_;
+    // A new META ends the scan in progress (its last segment was lost).
+    const Result previous = active_ ? finish() : Result::kPending;
+    if (ok) {
+      active_ = true;
+      meta_ = m;
+      std::memset(received_, 0, sizeof received_);
+      std::memset(range_bytes_, 0, sizeof range_bytes_);
+      received_count_ = 0;
+    }
+    if (previous != Result::kPending) return previous;
+    return ok ? Result::kPending : Result::kRejected;
+  }
+  ScanData d;
+  if (frame.id != kScanDataId || decode(frame, d) != Status::kOk) {
+    ++rejected_;  // a corrupt segment: its beams will be missing
+    return Result::kRejected;
+  }
+  if (!active_ || d.seq != meta_.seq) {
+    // A segment of no scan in progress: its META was lost (or it belongs to
+    // a scan already handed over). One lost scan, however many segments.
+    ++rejected_;
+    if (have_last_ && d.seq == last_seq_) return Result::kRejected;
+    if (active_) (void)finish();
+    have_last_ = true;
+    last_seq_ = d.seq;
+    ++dropped_;
+    return Result::kDropped;
+  }
+  if (d.count != meta_.segments || received_[d.index]) {
+    ++rejected_;  // inconsistent with its META, or a repeat
+    return Result::kRejected;
+  }
+  received_[d.index] = 1;
+  ++received_count_;
+  std::memcpy(range_bytes_ + d.index * kRangeBytes, frame.data + 4, kRangeBytes);
+  // Segments go out in order: after the last one, no other is coming.
+  if (received_count_ < meta_.segments && d.index + 1 < meta_.segments) return Result::kPending;
+  return finish();
 }
 
 }  // namespace dqp::protocol

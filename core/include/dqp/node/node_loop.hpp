@@ -19,8 +19,8 @@
 // setpoints on the checked part of its trajectory.
 //
 // Modes (protocol::NodeMode): idle until a goal list and START arrive;
-// flying; holding (HOLD); failsafe: no vehicle state, or no scan while
-// flying, for input_timeout_s -> hold at the last known position at once (a
+// flying; holding (HOLD); failsafe: no vehicle state for input_timeout_s, or
+// no scan while flying for scan_timeout_s -> hold at the last known position at once (a
 // setpoint goes out at the timeout itself), resume when both are back; landing (LAND); reached (last waypoint); failed (no path).
 #include <cstdint>
 
@@ -35,7 +35,10 @@ struct NodeParams {
   double setpoint_period_s = 0.02;   // 50 Hz
   double heartbeat_period_s = 0.1;   // 10 Hz
   double status_period_s = 0.2;      // 5 Hz
-  double input_timeout_s = 0.2;      // vehicle state or scans older than this: failsafe hold
+  double input_timeout_s = 0.2;      // vehicle state older than this: failsafe hold
+  // No scan for this long while flying: failsafe hold. Longer than the state's
+  // timeout: scans come at 10 Hz, and on a lossy bus a scan's META may be lost.
+  double scan_timeout_s = 0.5;
   double land_speed = 0.5;           // m/s, descent when landing
 };
 

@@ -14,7 +14,8 @@ namespace dqp {
 // Counters a link keeps of what it could not deliver; they go out in the status.
 struct LinkCounters {
   std::uint32_t rejected_frames = 0;  // unknown id, wrong length, value out of range
-  std::uint32_t dropped_scans = 0;    // scans with a lost, repeated or corrupt segment
+  std::uint32_t dropped_scans = 0;    // scans lost whole (their META lost or corrupt)
+  std::uint32_t partial_scans = 0;    // scans taken with segments missing (their beams left out)
   std::uint32_t lost_frames = 0;      // frames lost to full receive queues
   bool bus_fault = false;             // the port reports error-passive, bus-off or failed sends
 };

@@ -73,7 +73,7 @@ inline constexpr std::uint32_t kScanMetaId = 0x300;
 inline constexpr std::uint32_t kScanDataId = 0x301;
 
 // Beams carried by one SCAN_DATA frame, and the most segments a scan may have.
-inline constexpr int kBeamsPerSegment = 30;
+inline constexpr int kBeamsPerSegment = 28;
 inline constexpr int kMaxScanSegments = 255;
 // The most waypoints one mission command list may carry.
 inline constexpr int kMaxWaypoints = 32;
@@ -173,8 +173,7 @@ struct Heartbeat {
   std::uint32_t clock_origin_s = 0;    // UTC seconds (since 1970) of node time 0
 };
 
-// First frame of a scan transfer: everything but the ranges, and the CRC-32C
-// over this frame's first 32 bytes followed by every SCAN_DATA range byte.
+// First frame of a scan transfer: everything but the ranges.
 struct ScanMeta {
   std::uint16_t seq = 0;
   std::uint8_t segments = 0;
@@ -185,10 +184,9 @@ struct ScanMeta {
   double yaw = 0.0;
   double angle_min = 0.0;
   double angle_increment = 0.0;
-  std::uint32_t crc = 0;
 };
 
-// One segment of ranges: beams [index * 30, index * 30 + 30) of scan `seq`,
+// One segment of ranges: beams [index * 28, index * 28 + 28) of scan `seq`,
 // in metres; 0 = no return.
 struct ScanData {
   std::uint16_t seq = 0;

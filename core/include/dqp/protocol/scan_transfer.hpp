@@ -1,10 +1,13 @@
 #pragma once
-// A LIDAR scan over CAN FD: one SCAN_META frame, then ceil(beams / 30)
-// SCAN_DATA frames (messages.hpp). The META carries a CRC-32C over its own
-// first 32 bytes and every range byte, so a scan reassembled from the wrong
-// segments is caught end to end. The receiver takes a scan only when every
-// segment arrived exactly once (in any order) and the CRC matches; otherwise
-// the scan is dropped whole and counted. Ranges travel in 2 mm steps.
+// A LIDAR scan over CAN FD: one SCAN_META frame, then ceil(beams / 28)
+// SCAN_DATA frames (messages.hpp), sent in order. Every frame carries its own
+// end-to-end CRC and the scan's sequence number, so each one is checked on its
+// own: a lost or corrupt segment costs its 28 beams (they arrive as "no
+// return", which the map skips), not the scan. On a bus that loses 10 % of its
+// frames a 13-frame scan would otherwise arrive whole one time in four. A
+// scan is handed over when its last segment arrives (or, if that one is lost,
+// when the next scan's META does); without its META a scan is dropped. Ranges
+// travel in 2 mm steps.
 #include <cstddef>
 #include <cstdint>
 
@@ -27,35 +30,36 @@ class ScanAssembler {
  public:
   enum class Result {
     kPending,   // frame taken, the scan is not complete yet
-    kComplete,  // scan() holds a new scan
-    kDropped,   // this frame showed the current scan broken: dropped whole
-    kRejected,  // the frame was malformed or belongs to no scan (counted in rejected())
+    kComplete,  // scan() holds a scan (maybe with segments missing: partial())
+    kDropped,   // a scan was lost: its META never arrived, or none of its segments
+    kRejected,  // the frame was malformed, a repeat, or belongs to no scan (counted in rejected())
   };
-  // Takes a SCAN_META or SCAN_DATA frame. Cost: a 32-byte copy per META, a
-  // 60-byte copy per DATA, and on the last segment a CRC over the scan and the
-  // conversion of its ranges.
+  // Takes a SCAN_META or SCAN_DATA frame. Cost: the frame's CRC, a 56-byte
+  // copy per DATA, and when a scan is handed over the conversion of its ranges.
   Result accept(const CanFrame& frame);
-  // The last complete scan; valid until the next accept().
+  // The scan last handed over; valid until the next accept().
   const Scan& scan() const { return scan_; }
+  // Scans handed over, and of them those with segments missing.
   std::uint32_t completed() const { return completed_; }
-  // Scans that started (a META arrived) but were not taken: a segment lost,
-  // repeated, inconsistent, or the CRC did not match.
+  std::uint32_t partial() const { return partial_; }
+  // Segments of handed-over scans that never arrived (their beams read "no return").
+  std::uint32_t missing_segments() const { return missing_segments_; }
+  // Scans lost whole (no META, or no segment).
   std::uint32_t dropped() const { return dropped_; }
   std::uint32_t rejected() const { return rejected_; }
 
  private:
-  Result drop();
+  Result finish();  // hand over the scan in progress, or count it dropped
 
   bool active_ = false;
   ScanMeta meta_{};
-  std::uint8_t meta_bytes_[32]{};
   std::uint8_t received_[kMaxScanDataFrames]{};
   int received_count_ = 0;
   std::uint8_t range_bytes_[kMaxScanDataFrames * kBeamsPerSegment * 2]{};
   bool have_last_ = false;
   std::uint16_t last_seq_ = 0;   // of the scan that last completed or was dropped
   Scan scan_{};
-  std::uint32_t completed_ = 0, dropped_ = 0, rejected_ = 0;
+  std::uint32_t completed_ = 0, partial_ = 0, missing_segments_ = 0, dropped_ = 0, rejected_ = 0;
 };
 
 }  // namespace dqp::protocol
