@@ -13,6 +13,7 @@ set_property(CACHE DQP_BOARD PROPERTY STRINGS host jetson)
 option(DQP_BUILD_SIM "Build the host simulator dqp-sim (needs yaml-cpp, nlohmann-json, CLI11)" ON)
 option(DQP_BUILD_BENCH "Build Google Benchmark benchmarks" ON)
 option(DQP_SANITIZE "Build everything with ASan + UBSan" OFF)
+option(DQP_FUZZ "Build only the libFuzzer targets (clang; tests/fuzz)" OFF)
 
 if(DQP_SANITIZE)
   # vptr checks need RTTI, which the core is built without.

@@ -1,3 +1,9 @@
+# The fuzz preset builds the libFuzzer targets and nothing else.
+if(DQP_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 # GoogleTest from Debian's sources, built with the same compiler and flags as
 # the code under test (host, sanitized host, aarch64 cross).
 set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)

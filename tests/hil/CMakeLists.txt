@@ -57,3 +57,12 @@ add_test(NAME hil.replay_of_the_indoor_log_gives_its_setpoints_exactly
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_log.sh $<TARGET_FILE:dqp-node> ${DQP_HIL_OUT}/indoor)
 set_tests_properties(hil.replay_of_the_indoor_log_gives_its_setpoints_exactly PROPERTIES LABELS hil
                      FIXTURES_REQUIRED hil_indoor_log)
+
+# The jetson-nano build of dqp-node (and of dqp-sim) on its own instruction
+# set: an emulated Cortex-A57 machine (qemu-system-aarch64 -M virt, Debian's
+# arm64 kernel), the same mission and checks.
+add_test(NAME hil.aarch64_indoor_mission_in_a_cortex_a57_vm
+  COMMAND env DQP_HIL_ARCH=aarch64 DQP_HIL_BUILD=${CMAKE_SOURCE_DIR}/build/jetson-nano
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/aarch64-indoor
+          --world indoor)
+set_tests_properties(hil.aarch64_indoor_mission_in_a_cortex_a57_vm PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)

@@ -17,7 +17,9 @@ for arg in "$@"; do
 done
 "$build/sim_host/dqp-sim" fly "${reference[@]}" --charge-plan-time --quiet --report "$out/in-process.json" > "$out/in-process.txt" || true
 set +e
-bash "$src/toolchains/vm/hil.sh" x86_64 "$build" "$out" "$@"
+# DQP_HIL_ARCH=aarch64 with DQP_HIL_BUILD=<the jetson-nano build>: the
+# Cortex-A57 VM with that build's dqp-node and dqp-sim.
+bash "$src/toolchains/vm/hil.sh" "${DQP_HIL_ARCH:-x86_64}" "${DQP_HIL_BUILD:-$build}" "$out" "$@"
 rc=$?
 set -e
 /usr/bin/python3 "$src/tests/hil/check_mission.py" "$out" "$rc" "$@"

@@ -1,0 +1,16 @@
+# libFuzzer targets (the `fuzz` preset: clang, ASan + UBSan + libFuzzer).
+# Each runs a bounded time in ctest (label fuzz) from its seed corpus in
+# tests/fuzz/corpus/<target>; `./dqp fuzz --minutes M` runs them longer.
+# A crash leaves its input in build/fuzz/findings/<target>/; it then becomes
+# a file of tests/fuzz/regressions/<target>/, which every run replays first.
+set(DQP_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz target runs in ctest")
+foreach(target bus)
+  add_executable(fuzz_${target} fuzz_${target}.cpp)
+  target_link_libraries(fuzz_${target} PRIVATE dqp_core dqp_hal)
+  target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  add_test(NAME fuzz.${target}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh $<TARGET_FILE:fuzz_${target}> ${CMAKE_CURRENT_SOURCE_DIR} ${target}
+            ${CMAKE_BINARY_DIR}/fuzz ${DQP_FUZZ_SECONDS})
+  set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz TIMEOUT 3600)
+endforeach()

@@ -1,0 +1,105 @@
+// libFuzzer target: the node's bus side, as a hostile bus drives it. The
+// input is a stream of frames (2 bytes id, 1 byte length, the data; see
+// make_corpus.py), fed to the codec (every message definition and the typed
+// decoders), the scan reassembly and the CAN vehicle link in front of the
+// node loop. Any crash, sanitizer report or broken invariant is a finding.
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+
+#include "dqp/hal/can_vehicle_link.hpp"
+#include "dqp/hal/loopback_can.hpp"
+#include "dqp/protocol/messages.hpp"
+#include "dqp/protocol/scan_transfer.hpp"
+
+namespace {
+
+using namespace dqp;
+using namespace dqp::protocol;
+
+void require(bool ok, const char* what) {
+  if (ok) return;
+  std::fprintf(stderr, "fuzz_bus: invariant broken: %s\n", what);
+  std::abort();
+}
+
+// A frame that decodes packs back to the same bytes (the codec is exact on
+// whatever it accepts), and what it decodes to is inside the signals' ranges.
+void check_codec(const CanFrame& f) {
+  const MessageDef* d = find_message(f.id);
+  if (d == nullptr) return;
+  double values[kMaxValues];
+  if (unpack(*d, f, values) != Status::kOk) return;
+  CanFrame again;
+  require(pack(*d, values, again) == Status::kOk, "a decoded frame does not encode");
+  require(again.len == f.len && std::memcmp(again.data, f.data, f.len) == 0, "decode then encode changed the frame");
+  VehicleState s;
+  SetpointMsg sp;
+  MissionCommand c;
+  PlannerStatus st;
+  Heartbeat hb;
+  ScanMeta m;
+  ScanData sd;
+  switch (f.id) {
+    case kVehicleStateId: (void)decode(f, s); break;
+    case kSetpointId: (void)decode(f, sp); break;
+    case kMissionCommandId:
+      if (decode(f, c) == Status::kOk) require(c.action != CommandAction::kGoto || c.index < c.count, "a waypoint past its list");
+      break;
+    case kPlannerStatusId: (void)decode(f, st); break;
+    case kHeartbeatId: (void)decode(f, hb); break;
+    case kScanMetaId: (void)decode(f, m); break;
+    case kScanDataId:
+      if (decode(f, sd) == Status::kOk) require(sd.index < sd.count, "a segment past its scan");
+      break;
+    default: break;
+  }
+}
+
+struct Rig {
+  hal::LoopbackCanPair bus;
+  hal::CanVehicleLink link{bus.a};
+  ScanAssembler scans;
+  Scan scan;
+};
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto rig = std::make_unique<Rig>();  // a fresh bus, link and assembler per input
+  std::int64_t t_us = 0;
+  std::size_t at = 0;
+  while (at + 3 <= size) {
+    CanFrame f;
+    f.id = static_cast<std::uint32_t>(data[at] | (data[at + 1] << 8)) & 0x7FF;
+    f.len = static_cast<std::uint8_t>(data[at + 2] & 0x7F);
+    f.flags = CanFrame::kFd | CanFrame::kBitRateSwitch;
+    if (data[at + 2] & 0x80) f.flags = 0;  // a classic frame
+    at += 3;
+    if (f.len > CanFrame::kMaxData) f.len = CanFrame::kMaxData;
+    const std::size_t n = f.len <= size - at ? f.len : size - at;
+    std::memcpy(f.data, data + at, n);
+    at += n;
+    check_codec(f);
+    const ScanAssembler::Result r = rig->scans.accept(f);
+    if (r == ScanAssembler::Result::kComplete) {
+      const Scan& s = rig->scans.scan();
+      require(s.beams >= 1 && s.beams <= Scan::kMaxBeams, "a scan with no beams or too many");
+      for (int i = 0; i < s.beams; ++i) require(s.ranges[i] >= 0.0f && s.ranges[i] <= 131.07f, "a range off the wire's scale");
+    }
+    require(rig->scans.partial() <= rig->scans.completed(), "more partial scans than scans");
+    // The same frame through the node's link, at 1 ms steps of receive time.
+    rig->bus.b.set_time_us(t_us += 1000);
+    (void)rig->bus.b.send(f);
+    rig->link.pump(0);
+    NodeInput in;
+    while (rig->link.poll(static_cast<double>(t_us) * 1e-6, in, rig->scan)) {
+      require(in.time_s <= static_cast<double>(t_us) * 1e-6 + 1e-9, "an input from the future");
+      if (in.kind == NodeInput::Kind::kScan) require(rig->scan.beams >= 1 && rig->scan.beams <= Scan::kMaxBeams, "a bad scan from the link");
+    }
+  }
+  return 0;
+}
