@@ -15,6 +15,10 @@ option(DQP_BUILD_BENCH "Build Google Benchmark benchmarks" ON)
 option(DQP_SANITIZE "Build everything with ASan + UBSan" OFF)
 option(DQP_FUZZ "Build only the libFuzzer targets (clang; tests/fuzz)" OFF)
 
+if(DQP_FUZZ)
+  # Coverage feedback from the code under test, not only the fuzz target.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(DQP_SANITIZE)
   # vptr checks need RTTI, which the core is built without.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

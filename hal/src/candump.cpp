@@ -46,15 +46,15 @@ bool parse_candump_line(std::string_view line, CandumpLine& out, const char*& wh
     why = "not a candump log line";
     return false;
   }
-  // "(SECONDS.MICROSECONDS)": six digits after the point, as candump writes them.
+  // "(SECONDS.MICROSECONDS)": six digits after the point, as candump writes them (up to six taken).
   const std::string_view t = stamp.substr(1, stamp.size() - 2);
   const std::size_t dot = t.find('.');
   std::int64_t sec = 0, usec = 0;
-  if (dot == std::string_view::npos || !digits(t.substr(0, dot), sec, 12) || t.size() - dot - 1 != 6 ||
-      !digits(t.substr(dot + 1), usec, 6)) {
+  if (dot == std::string_view::npos || !digits(t.substr(0, dot), sec, 12) || !digits(t.substr(dot + 1), usec, 6)) {
     why = "bad timestamp (expected (SECONDS.MICROSECONDS))";
     return false;
   }
+  for (std::size_t d = t.size() - dot - 1; d < 6; ++d) usec *= 10;  // fewer than six digits: a hand-written log
   out.frame.timestamp_us = sec * 1'000'000 + usec;
   const std::size_t hash = body.find('#');
   if (hash == std::string_view::npos || (hash != 3 && hash != 8)) {

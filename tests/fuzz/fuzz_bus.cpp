@@ -59,9 +59,11 @@ void check_codec(const CanFrame& f) {
   }
 }
 
+// Per input: a fresh link and assembler (small); the loopback bus is drained
+// after every frame, so one serves every input.
 struct Rig {
-  hal::LoopbackCanPair bus;
-  hal::CanVehicleLink link{bus.a};
+  explicit Rig(hal::CanPort& port) : link(port) {}
+  hal::CanVehicleLink link;
   ScanAssembler scans;
   Scan scan;
 };
@@ -69,7 +71,8 @@ struct Rig {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto rig = std::make_unique<Rig>();  // a fresh bus, link and assembler per input
+  static auto bus = std::make_unique<hal::LoopbackCanPair>();
+  const auto rig = std::make_unique<Rig>(bus->a);
   std::int64_t t_us = 0;
   std::size_t at = 0;
   while (at + 3 <= size) {
@@ -92,8 +95,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     require(rig->scans.partial() <= rig->scans.completed(), "more partial scans than scans");
     // The same frame through the node's link, at 1 ms steps of receive time.
-    rig->bus.b.set_time_us(t_us += 1000);
-    (void)rig->bus.b.send(f);
+    bus->b.set_time_us(t_us += 1000);
+    (void)bus->b.send(f);
     rig->link.pump(0);
     NodeInput in;
     while (rig->link.poll(static_cast<double>(t_us) * 1e-6, in, rig->scan)) {

@@ -172,6 +172,14 @@ TEST(Codec, MalformedFramesAreRejected) {
   index.data[3] = 1;
   reseal(index);
   EXPECT_EQ(decode(index, cb), Status::kInvalidArgument);
+  // A reserved byte that is not zero, even under a valid check (found by
+  // the bus fuzzer: such a frame decoded, then encoded to other bytes).
+  SetpointMsg sp;
+  CanFrame reserved;
+  ASSERT_EQ(encode(sp, reserved), Status::kOk);
+  reserved.data[26] = 1;  // SETPOINT bytes 25-27 are reserved
+  reseal(reserved);
+  EXPECT_EQ(decode(reserved, sp), Status::kInvalidArgument);
   // Resealed, the unchanged frame decodes: the rejections above were the values'.
   CanFrame same = f;
   reseal(same);

@@ -223,6 +223,13 @@ Status unpack(const MessageDef& def, const CanFrame& frame, double* values) {
   if (frame.id != def.id || frame.len != def.length || (frame.flags & CanFrame::kError)) return Status::kInvalidArgument;
   if (const SignalDef* c = checksum_of(def); c && read_u32(frame.data + c->start_byte) != frame_check(frame, c->start_byte))
     return Status::kInvalidArgument;
+  // Reserved bytes must be zero: a frame that decodes encodes back to itself
+  // (a finding of the bus fuzzer: a CRC-valid frame with data in them).
+  bool used[CanFrame::kMaxData] = {};
+  for (std::size_t i = 0; i < def.signal_count; ++i)
+    for (int b = 0; b < def.signals[i].bytes * def.signals[i].repeat; ++b) used[def.signals[i].start_byte + b] = true;
+  for (std::size_t b = 0; b < frame.len; ++b)
+    if (!used[b] && frame.data[b] != 0) return Status::kInvalidArgument;
   std::size_t v = 0;
   for (std::size_t i = 0; i < def.signal_count; ++i) {
     const SignalDef& s = def.signals[i];
