@@ -22,6 +22,8 @@ add_library(dqp_sim STATIC
   src/outputs.cpp
   src/quadrotor.cpp
   src/cmd_fly.cpp
+  src/mission_picture.cpp
+  src/cmd_draw_log.cpp
   src/cmd_bench.cpp
   ${DQP_WORLDS_CPP}
 )

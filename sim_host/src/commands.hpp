@@ -57,5 +57,6 @@ std::string vehicle_options_changed(const FlyArgs& a);
 void register_plan(CLI::App& app, int& exit_code);
 void register_fly(CLI::App& app, int& exit_code);
 void register_bench(CLI::App& app, int& exit_code);
+void register_draw_log(CLI::App& app, int& exit_code);
 
 }  // namespace dqp::sim

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   dqp::sim::register_plan(app, exit_code);
   dqp::sim::register_fly(app, exit_code);
   dqp::sim::register_bench(app, exit_code);
+  dqp::sim::register_draw_log(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -188,9 +188,12 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
   }
   // Where a deadline cut a plan in flight, the replay (which runs every plan
   // to its end) cannot follow: those plans are named.
-  std::vector<std::string> cut;
-  std::uint16_t overruns = 0;
+  std::vector<std::string> cut, plan_ms;
+  std::uint16_t overruns = 0, plans_seen = 0;
   for (const auto& [t, st] : statuses) {
+    // The flight's plan times, as its status reported them (the newest plan's, every 200 ms).
+    if (st.plans != plans_seen) plan_ms.push_back(fmt("%.1f", st.last_plan_ms));
+    plans_seen = st.plans;
     if (st.deadline_overruns != overruns && cut.size() < 10)
       cut.push_back(fmt("%.2f", t) + " s (plan " + std::to_string(st.plans) + ", " + std::to_string(st.last_episodes) + " episodes)");
     overruns = st.deadline_overruns;
@@ -216,7 +219,10 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
     for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", \"" : "\"") + v[i] + "\"";
     return s + "]";
   };
-  json += " \"differing\": " + list(differing) + ", \"deadline_cuts\": " + list(cut) + ",\n \"verdict\": \"" + why + "\"}\n";
+  std::string times = "[";
+  for (std::size_t i = 0; i < plan_ms.size(); ++i) times += (i ? ", " : "") + plan_ms[i];
+  json += " \"differing\": " + list(differing) + ", \"deadline_cuts\": " + list(cut) + ",\n \"flight_plan_ms\": " + times +
+          "],\n \"verdict\": \"" + why + "\"}\n";
   if (!o.quiet) std::fputs(json.c_str(), stderr);
   auto write = [&](const std::string& path, const std::string& text) {
     std::FILE* f = std::fopen(path.c_str(), "w");

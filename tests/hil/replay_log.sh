@@ -19,3 +19,9 @@ print(f"replayed {sp['replayed']} setpoints of {sp['recorded']} recorded: {sp['i
 ok = rc == 0 and sp["recorded"] > 500 and sp["identical"] == sp["recorded"] == sp["replayed"]
 sys.exit(0 if ok else 1)
 PY
+# The picture of the replayed mission, as fly draws it: the flown path and the
+# replayed setpoints must be in it.
+"$(dirname "$node")/../../sim_host/dqp-sim" draw-log --log "$run/bus.log" --replayed "$run/replayed.log" --world indoor \
+  --svg "$run/replay.svg"
+grep -q 'stroke="#1040ff"' "$run/replay.svg" && grep -q 'stroke-dasharray="3,2"' "$run/replay.svg" \
+  || { echo "replay.svg lacks the flown path or the setpoints" >&2; exit 1; }

@@ -4,7 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <fstream>
+#include <iterator>
 #include <sstream>
+
+#include "dqp/hal/candump.hpp"
+#include "dqp/protocol/messages.hpp"
 
 #include "support.hpp"
 
@@ -115,4 +120,61 @@ TEST(CanCli, StatsCountsFramesAndTheSetpointGap) {
   EXPECT_GT(j["bus_load_percent"].get<double>(), 0.0);
 }
 
+}  // namespace dqp::sim
+
+namespace dqp::sim {
+namespace {
+
+// Replay and its picture refuse what they cannot use with one line.
+TEST(ReplayCli, BadLogsAreRefusedWithOneLine) {
+  const auto dir = test::temp_dir("replay");
+  test::write_file(dir / "junk.log", "this is not a candump log\n");
+  test::write_file(dir / "empty-bus.log", "(1.000000) vcan0 7FF##100\n");
+  const std::string area = " --area 0,0,30,30";
+  expect_one_line_refusal(kNode + " --replay " + (dir / "nope.log").string() + area, "cannot read");
+  expect_one_line_refusal(kNode + " --replay " + (dir / "junk.log").string() + area, "candump");
+  expect_one_line_refusal(kNode + " --replay " + (dir / "junk.log").string(), "--area");
+  expect_one_line_refusal(kNode + " --replay " + (dir / "junk.log").string() + area + " --can vcan0", "without a bus");
+  expect_one_line_refusal(kSim + " draw-log --log " + (dir / "junk.log").string() + " --svg " + (dir / "a.svg").string(),
+                                "candump");
+  expect_one_line_refusal(kSim + " draw-log --log " + (dir / "empty-bus.log").string() + " --svg " + (dir / "a.svg").string(),
+                                "VEHICLE_STATE");
+}
+
+// A log of the node's own inputs, made here: the replay of it must equal it.
+// (The HIL test replays a real flight; this one needs no bus.)
+TEST(ReplayCli, AReplayOfAReplayIsTheSame) {
+  const auto dir = test::temp_dir("replay2");
+  // The vehicle: one state per 20 ms at a fixed place, and a goal it cannot
+  // plan to (outside the area): the node holds, idle, and its setpoints are
+  // a function of the log alone.
+  std::string log;
+  char line[160];
+  for (int i = 0; i < 100; ++i) {
+    CanFrame f;
+    ASSERT_EQ(protocol::encode(protocol::VehicleState{0.02 * i, Vec3(3, 4, 1), Vec3::Zero(), 0.5}, f), Status::kOk);
+    f.timestamp_us = 1'700'000'000'000'000 + 20'000 * i + 137;
+    ASSERT_GT(hal::format_candump_line(f, "vcan0", line, sizeof line), 0u);
+    log += std::string(line) + "\n";
+  }
+  test::write_file(dir / "bus.log", log);
+  const std::string args = " --area 0,0,30,30 --planner astar --resolution 0.5";
+  const auto first = run(kNode + " --replay " + (dir / "bus.log").string() + args + " --replay-out " +
+                         (dir / "out.log").string() + " --quiet");
+  ASSERT_EQ(first.exit_code, 1) << first.err;  // nothing recorded to compare with: every setpoint "not in the log"
+  // The replayed frames, as a log of their own with the vehicle's frames: identical on a second replay.
+  std::ifstream out(dir / "out.log");
+  std::string all((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(all.empty());
+  test::write_file(dir / "both.log", log + all);
+  const auto second = run(kNode + " --replay " + (dir / "both.log").string() + args + " --report " +
+                          (dir / "r.json").string() + " --quiet");
+  std::ifstream r(dir / "r.json");
+  const auto j = nlohmann::json::parse(r);
+  EXPECT_EQ(second.exit_code, 0) << j.dump();
+  EXPECT_GT(j["setpoints"]["identical"].get<int>(), 40);
+  EXPECT_EQ(j["setpoints"]["different"].get<int>(), 0);
+}
+
+}  // namespace
 }  // namespace dqp::sim

@@ -10,8 +10,9 @@
 # `dqp-node --replay` needs), bus-stats.json. Exits with dqp-sim fly's exit code.
 #
 # DQP_HIL_RESTART_NODE_AT=T: kill dqp-node (SIGKILL) T seconds after the start
-# and start it again at once (the node-crash fault test); node.json is then
-# the restarted node's, node-first.txt the killed one's output.
+# and start it again 1.5 s later, as a supervisor would (the node-crash fault
+# test: the vehicle's own 500 ms hold must act); node.json is then the
+# restarted node's, node-first.txt the killed one's output.
 set -uo pipefail
 build="${1:?usage: hil-mission.sh BUILD_DIR OUT_DIR [fly options]}"
 out="${2:?usage: hil-mission.sh BUILD_DIR OUT_DIR [fly options]}"
@@ -57,7 +58,8 @@ if [ -n "${DQP_HIL_RESTART_NODE_AT:-}" ]; then
   sleep "$DQP_HIL_RESTART_NODE_AT"
   kill -KILL "$node_pid" 2>/dev/null && wait "$node_pid" 2>/dev/null
   mv "$out/node.txt" "$out/node-first.txt"
-  printf 'hil: killed dqp-node (SIGKILL) at %s s, started it again\n' "$DQP_HIL_RESTART_NODE_AT" >&2
+  sleep 1.5
+  printf 'hil: killed dqp-node (SIGKILL) at %s s, started it again 1.5 s later\n' "$DQP_HIL_RESTART_NODE_AT" >&2
   start_node "$out/node.txt"
 fi
 wait "$sim_pid"
