@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -167,6 +168,7 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
   long identical = 0, different = 0, not_in_log = 0;
   double first_difference = -1.0;
   std::vector<std::string> differing;
+  std::set<long> differs_at;
   for (const CanFrame& f : port.sent) {
     SetpointMsg sp;
     if (f.id != kSetpointId || decode(f, sp) != Status::kOk) continue;
@@ -181,6 +183,7 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
       continue;
     }
     ++different;
+    differs_at.insert(ms_key(sp.time_s));
     if (first_difference < 0) first_difference = sp.time_s;
     if (differing.size() < 5)
       differing.push_back(fmt("%.3f", sp.time_s) + " s (plans taken: flight " + std::to_string(it->second.msg.plans_taken) +
@@ -188,31 +191,51 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
   }
   // Where a deadline cut a plan in flight, the replay (which runs every plan
   // to its end) cannot follow: those plans are named.
+  // The first plan a deadline cut in flight, as the plans the node had taken
+  // when its status reported the cut: every setpoint computed from it or a
+  // later plan may differ, none before it may.
   std::vector<std::string> cut, plan_ms;
   std::uint16_t overruns = 0, plans_seen = 0;
+  int first_cut_job = -1;
   for (const auto& [t, st] : statuses) {
     // The flight's plan times, as its status reported them (the newest plan's, every 200 ms).
     if (st.plans != plans_seen) plan_ms.push_back(fmt("%.1f", st.last_plan_ms));
     plans_seen = st.plans;
-    if (st.deadline_overruns != overruns && cut.size() < 10)
-      cut.push_back(fmt("%.2f", t) + " s (plan " + std::to_string(st.plans) + ", " + std::to_string(st.last_episodes) + " episodes)");
+    if (st.deadline_overruns != overruns) {
+      if (cut.size() < 10)
+        cut.push_back(fmt("%.2f", t) + " s (plan " + std::to_string(st.plans) + ", " + std::to_string(st.last_episodes) + " episodes)");
+      if (first_cut_job < 0) {
+        auto it = setpoints.upper_bound(ms_key(t));
+        first_cut_job = it == setpoints.begin() ? 0 : std::prev(it)->second.msg.plans_taken;
+      }
+    }
     overruns = st.deadline_overruns;
+  }
+  bool explained = first_cut_job >= 0 && not_in_log == 0;
+  for (const auto& [key, rec] : setpoints) {
+    (void)key;
+    if (!explained) break;
+    // A differing setpoint from before the first cut plan was taken: not the deadline's doing.
+    if (differs_at.count(ms_key(rec.msg.time_s)) && static_cast<int>(rec.msg.plans_taken) < first_cut_job) explained = false;
   }
   const long recorded = static_cast<long>(setpoints.size());
   std::string why;
   if (different == 0 && not_in_log == 0) why = "every replayed setpoint equals the recorded one";
-  else if (!cut.empty()) why = "plans were cut by their deadline in flight (see deadline_cuts): the replay runs them to the end, so what follows differs";
+  else if (explained)
+    why = "setpoints differ only after the first plan a deadline cut in flight (see deadline_cuts): the replay runs "
+          "plans to the end, so what follows that plan differs; everything before it is identical";
   else why = "the replay left the flight's path with no deadline cut to explain it: a bug, or a log that is not the node's full input";
-  char head[1024];
+  char head[2048];
   std::snprintf(head, sizeof head,
                 "{\"board\": \"%s\", \"log\": \"%s\", \"clock_origin_s\": %u, \"start_s\": %.3f, \"end_s\": %.3f, \"node_restart_at_s\": %s,\n"
                 " \"input_frames\": %zu, \"unparsed_lines\": %ld, \"plans\": %u, \"mode\": \"%s\",\n"
                 " \"setpoints\": {\"recorded\": %ld, \"replayed\": %ld, \"identical\": %ld, \"different\": %ld, \"not_in_log\": %ld},\n"
-                " \"first_difference_s\": %s,",
+                " \"first_difference_s\": %s, \"explained_by_deadline_cuts\": %s,",
                 board, o.log.c_str(), origin_s, start_s, end_s,
                 restart_us >= 0 ? fmt("%.3f", node_time(restart_us)).c_str() : "null", port.inputs.size(), unparsed,
                 executor.started(), to_string(node.mode()), recorded, identical + different + not_in_log, identical, different,
-                not_in_log, first_difference >= 0 ? fmt("%.3f", first_difference).c_str() : "null");
+                not_in_log, first_difference >= 0 ? fmt("%.3f", first_difference).c_str() : "null",
+                different == 0 && not_in_log == 0 ? "false" : (explained ? "true" : "false"));
   std::string json = head;
   auto list = [](const std::vector<std::string>& v) {
     std::string s = "[";

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # ctest: dqp-node --replay on a HIL run's bus log, with the node options that
-# run used; passes when every replayed setpoint equals the recorded frame.
+# run used; passes when every replayed setpoint equals the recorded frame, or,
+# when a plan was cut by its deadline in flight (the emulated CPU is slow, and
+# a loaded host makes it slower), when every setpoint before the first cut
+# plan took effect is identical and the report names the cut.
 # usage: replay_log.sh DQP_NODE HIL_OUT_DIR
 set -euo pipefail
 node="$1" run="$2"
@@ -16,8 +19,11 @@ r, rc = json.load(open(sys.argv[1])), int(sys.argv[2])
 sp = r["setpoints"]
 print(f"replayed {sp['replayed']} setpoints of {sp['recorded']} recorded: {sp['identical']} identical, "
       f"{sp['different']} different, {sp['not_in_log']} not in the log; {r['plans']} plans; {r['verdict']}")
-ok = rc == 0 and sp["recorded"] > 500 and sp["identical"] == sp["recorded"] == sp["replayed"]
-sys.exit(0 if ok else 1)
+exact = rc == 0 and sp["identical"] == sp["recorded"] == sp["replayed"]
+explained = rc == 1 and r["explained_by_deadline_cuts"] and sp["not_in_log"] == 0 and sp["identical"] > 0
+if explained:
+    print(f"not exact, explained: first difference at {r['first_difference_s']} s, after the deadline cut(s) {r['deadline_cuts']}")
+sys.exit(0 if sp["recorded"] > 500 and (exact or explained) else 1)
 PY
 # The picture of the replayed mission, as fly draws it: the flown path and the
 # replayed setpoints must be in it.

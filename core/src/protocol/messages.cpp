@@ -80,7 +80,7 @@ constexpr SignalDef kPlannerStatusSignals[] = {
     sig("waypoint", 10, 1, false, 1, "", "index of the waypoint being flown to"),
     sig("command_seq", 11, 1, false, 1, "", "seq of the last mission command taken"),
     sig("rejected_frames", 12, 4, false, 1, "", "frames rejected: unknown id, wrong length, bad value"),
-    sig("dropped_scans", 16, 4, false, 1, "", "scans dropped whole: lost, duplicated or corrupt segment"),
+    sig("dropped_scans", 16, 4, false, 1, "", "scans lost whole: their SCAN_META lost or corrupt"),
     sig("scans", 20, 2, false, 1, "", "complete scans taken (wraps)"),
     sig("lost_frames", 22, 4, false, 1, "", "frames lost to full receive queues (flood or stall)"),
     checksum(28),
