@@ -75,6 +75,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto rig = std::make_unique<Rig>(bus->a);
   std::int64_t t_us = 0;
   std::size_t at = 0;
+  std::uint32_t handed_over = 0;
   while (at + 3 <= size) {
     CanFrame f;
     f.id = static_cast<std::uint32_t>(data[at] | (data[at + 1] << 8)) & 0x7FF;
@@ -88,6 +89,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     at += n;
     check_codec(f);
     const ScanAssembler::Result r = rig->scans.accept(f);
+    if (r == ScanAssembler::Result::kComplete) ++handed_over;
+    require(rig->scans.completed() == handed_over, "a scan counted as taken but never handed over");
     if (r == ScanAssembler::Result::kComplete) {
       const Scan& s = rig->scans.scan();
       require(s.beams >= 1 && s.beams <= Scan::kMaxBeams, "a scan with no beams or too many");

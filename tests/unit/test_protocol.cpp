@@ -319,6 +319,22 @@ TEST(ScanTransfer, ALostLastSegmentHandsTheScanOverWithTheNextMeta) {
   EXPECT_EQ(rx->partial(), 1u);
 }
 
+// Scan 1 loses its last segment and scan 2 its META: scan 1 is still handed
+// over, by scan 2's first segment, and scan 2 counts as one lost scan.
+TEST(ScanTransfer, APartialScanIsHandedOverWhenTheNextScansMetaIsLostToo) {
+  const auto a = sample_scan(120);
+  const auto fa = frames_of(*a, 1), fb = frames_of(*a, 2);
+  auto rx = std::make_unique<ScanAssembler>();
+  for (std::size_t i = 0; i + 1 < fa->count; ++i) EXPECT_EQ(rx->accept(fa->frames[i]), ScanAssembler::Result::kPending);
+  ASSERT_EQ(rx->accept(fb->frames[1]), ScanAssembler::Result::kComplete);
+  EXPECT_NEAR(rx->scan().ranges[10], a->ranges[10], 0.0011);
+  EXPECT_EQ(rx->scan().ranges[119], 0.0f);
+  for (std::size_t i = 2; i < fb->count; ++i) EXPECT_EQ(rx->accept(fb->frames[i]), ScanAssembler::Result::kRejected);
+  EXPECT_EQ(rx->completed(), 1u);
+  EXPECT_EQ(rx->partial(), 1u);
+  EXPECT_EQ(rx->dropped(), 1u);
+}
+
 TEST(ScanTransfer, ARepeatedSegmentIsRejectedAndTheScanStillArrives) {
   const auto s = sample_scan(90);
   const auto f = frames_of(*s, 3);

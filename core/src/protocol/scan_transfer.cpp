@@ -109,11 +109,12 @@ ScanAssembler::Result ScanAssembler::accept(const CanFrame& frame) {
     // a scan already handed over). One lost scan, however many segments.
     ++rejected_;
     if (have_last_ && d.seq == last_seq_) return Result::kRejected;
-    if (active_) (void)finish();
+    // The scan in progress ends here (handed over if it has segments).
+    const Result previous = active_ ? finish() : Result::kDropped;
     have_last_ = true;
     last_seq_ = d.seq;
     ++dropped_;
-    return Result::kDropped;
+    return previous == Result::kComplete ? previous : Result::kDropped;
   }
   if (d.count != meta_.segments || received_[d.index]) {
     ++rejected_;  // inconsistent with its META, or a repeat

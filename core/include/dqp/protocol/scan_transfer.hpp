@@ -4,7 +4,7 @@
 // end-to-end CRC and the scan's sequence number, so each one is checked on its
 // own: a lost or corrupt segment costs its 28 beams (they arrive as "no
 // return", which the map skips), not the scan. On a bus that loses 10 % of its
-// frames a 13-frame scan would otherwise arrive whole one time in four. A
+// frames a 14-frame scan would otherwise arrive whole one time in four. A
 // scan is handed over when its last segment arrives (or, if that one is lost,
 // when the next scan's META does); without its META a scan is dropped. Ranges
 // travel in 2 mm steps.
@@ -32,6 +32,7 @@ class ScanAssembler {
     kPending,   // frame taken, the scan is not complete yet
     kComplete,  // scan() holds a scan (maybe with segments missing: partial())
     kDropped,   // a scan was lost: its META never arrived, or none of its segments
+                // (kComplete wins when the same frame also ends a scan with segments)
     kRejected,  // the frame was malformed, a repeat, or belongs to no scan (counted in rejected())
   };
   // Takes a SCAN_META or SCAN_DATA frame. Cost: the frame's CRC, a 56-byte
