@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <fstream>
 
 namespace dqp::hal {
 
@@ -139,6 +140,36 @@ std::size_t format_candump_line(const CanFrame& f, std::string_view interface, c
   }
   buf[at] = '\0';
   return at;
+}
+
+bool read_candump_file(const std::string& path, std::vector<CanFrame>& frames, long& unparsed, std::string& why) {
+  frames.clear();
+  unparsed = 0;
+  std::ifstream in(path);
+  if (!in) {
+    why = path + ": cannot read file";
+    return false;
+  }
+  std::string line;
+  for (long n = 1; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    CandumpLine l;
+    const char* reason = "";
+    if (!parse_candump_line(line, l, reason)) {
+      if (n == 1) {
+        why = path + ": line 1: " + reason + " (a candump -L log is expected)";
+        return false;
+      }
+      ++unparsed;
+      continue;
+    }
+    if (!l.error_frame) frames.push_back(l.frame);
+  }
+  if (frames.empty()) {
+    why = path + ": no frames";
+    return false;
+  }
+  return true;
 }
 
 }  // namespace dqp::hal

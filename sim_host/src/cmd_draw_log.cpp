@@ -6,7 +6,6 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <memory>
 #include <string>
@@ -28,23 +27,10 @@ namespace {
 using namespace dqp::protocol;
 
 std::vector<CanFrame> read_log(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read file");
   std::vector<CanFrame> frames;
-  std::string line;
-  long n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    hal::CandumpLine l;
-    const char* why = "";
-    if (line.empty()) continue;
-    if (!hal::parse_candump_line(line, l, why)) {
-      if (n == 1) throw InputError(path + ": line 1: " + why + " (a candump -L log is expected)");
-      continue;
-    }
-    if (!l.error_frame) frames.push_back(l.frame);
-  }
-  if (frames.empty()) throw InputError(path + ": no frames");
+  long unparsed = 0;
+  std::string why;
+  if (!hal::read_candump_file(path, frames, unparsed, why)) throw InputError(why);
   return frames;
 }
 

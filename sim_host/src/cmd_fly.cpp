@@ -323,6 +323,9 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   if (src.truth.clearance(goal.x(), goal.y(), 5.0) < safety.robot_radius)
     throw InputError("--goal is closer than robot radius + margin to an obstacle");
   const bool on_bus = !a.bus.empty();
+  // CLI11's range check lets NaN through.
+  require(a.bus_drop >= 0 && a.bus_drop <= 0.5, "--bus-drop must be in [0, 0.5]");
+  require(a.bus_corrupt >= 0 && a.bus_corrupt <= 0.5, "--bus-corrupt must be in [0, 0.5]");
   if (!on_bus && !a.node_args && (a.bus_drop > 0 || a.bus_corrupt > 0 || !a.bus_flood.empty()))
     throw InputError("--bus-drop, --bus-corrupt and --bus-flood act on a bus: they need --bus IFACE");
   double unplug_at = -1.0, unplug_for = 0.0;

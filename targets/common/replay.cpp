@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
@@ -81,8 +80,6 @@ std::string fmt(const char* f, double v) {
 
 int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Planner& planner, PathRefiner& refiner,
            const NodeParams& params) {
-  std::ifstream in(o.log);
-  if (!in) throw InputError("--replay " + o.log + ": cannot read file");
   LogPort port;
   struct Recorded {
     CanFrame frame;
@@ -93,34 +90,26 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
   std::uint32_t origin_s = 0;
   double start_s = -1.0;
   std::int64_t end_us = std::numeric_limits<std::int64_t>::max(), restart_us = -1, last_us = 0;
-  long lines = 0, unparsed = 0;
-  std::string line;
-  std::vector<CanFrame> outputs;  // the node's recorded frames, decoded after the session is known
-  while (std::getline(in, line)) {
-    ++lines;
-    if (line.empty()) continue;
-    hal::CandumpLine l;
-    const char* why = "";
-    if (!hal::parse_candump_line(line, l, why)) {
-      if (++unparsed == 1 && lines == 1) throw InputError("--replay " + o.log + ": line 1: " + why + " (a candump -L log is expected)");
-      continue;
-    }
-    if (l.error_frame) continue;
-    last_us = l.frame.timestamp_us;
-    if (!is_node_output(l.frame.id)) {
-      port.inputs.push_back(l.frame);
+  std::vector<CanFrame> frames, outputs;  // outputs: the node's recorded frames, decoded once the session is known
+  long unparsed = 0;
+  std::string read_error;
+  if (!hal::read_candump_file(o.log, frames, unparsed, read_error)) throw InputError("--replay " + read_error);
+  for (const CanFrame& f : frames) {
+    last_us = f.timestamp_us;
+    if (!is_node_output(f.id)) {
+      port.inputs.push_back(f);
       continue;
     }
     Heartbeat hb;
-    if (l.frame.id == kHeartbeatId && decode(l.frame, hb) == Status::kOk) {
+    if (f.id == kHeartbeatId && decode(f, hb) == Status::kOk) {
       if (start_s < 0) {
         origin_s = hb.clock_origin_s;
         start_s = hb.time_s;
       } else if (hb.clock_origin_s != origin_s && restart_us < 0) {
-        restart_us = l.frame.timestamp_us;  // another run of the node: replay the first
+        restart_us = f.timestamp_us;  // another run of the node: replay the first
       }
     }
-    outputs.push_back(l.frame);
+    outputs.push_back(f);
   }
   if (port.inputs.empty()) throw InputError("--replay " + o.log + ": no vehicle frames in the log");
   if (start_s < 0) {
@@ -147,6 +136,11 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
   node.configure(storage, planner, refiner, executor, nullptr, params);
   node.set_clock_origin(origin_s);
   const double end_s = node_time(end_us);
+  // The node loop steps through every output period from start to end: broken
+  // timestamps (a clock origin of 0, a year ahead) would make that endless.
+  if (end_s - start_s > 24 * 3600.0)
+    throw InputError("--replay " + o.log + ": the node's time in this log runs from " + fmt("%.0f", start_s) + " s to " +
+                     fmt("%.0f", end_s) + " s, more than a day: its timestamps or clock origin are broken");
   double now = start_s;
   while (now <= end_s) {
     // The setpoint about to be computed: the flight's node had taken this many

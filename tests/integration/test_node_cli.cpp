@@ -130,6 +130,7 @@ TEST(ReplayCli, BadLogsAreRefusedWithOneLine) {
   const auto dir = test::temp_dir("replay");
   test::write_file(dir / "junk.log", "this is not a candump log\n");
   test::write_file(dir / "empty-bus.log", "(1.000000) vcan0 7FF##100\n");
+  test::write_file(dir / "broken-time.log", "(1.000000) vcan0 7FF##100\n(200000.000000) vcan0 7FF##100\n");
   const std::string area = " --area 0,0,30,30";
   expect_one_line_refusal(kNode + " --replay " + (dir / "nope.log").string() + area, "cannot read");
   expect_one_line_refusal(kNode + " --replay " + (dir / "junk.log").string() + area, "candump");
@@ -174,6 +175,21 @@ TEST(ReplayCli, AReplayOfAReplayIsTheSame) {
   EXPECT_EQ(second.exit_code, 0) << j.dump();
   EXPECT_GT(j["setpoints"]["identical"].get<int>(), 40);
   EXPECT_EQ(j["setpoints"]["different"].get<int>(), 0);
+}
+
+}  // namespace
+}  // namespace dqp::sim
+
+namespace dqp::sim {
+namespace {
+
+// The bus fault options take a share in [0, 0.5]; NaN is not one (CLI11's own
+// range check lets it through), and without a bus they are refused.
+TEST(FaultOptions, OutOfRangeOrWithoutABusAreRefused) {
+  expect_one_line_refusal(kSim + " fly --bus-drop nan --node-args", "--bus-drop must be in [0, 0.5]");
+  expect_one_line_refusal(kSim + " fly --bus-corrupt nan --max-time 1", "--bus-corrupt must be in [0, 0.5]");
+  expect_one_line_refusal(kSim + " fly --bus-drop 0.6 --node-args", "--bus-drop");
+  expect_one_line_refusal(kSim + " fly --bus-flood 8,2 --max-time 1", "need --bus IFACE");
 }
 
 }  // namespace

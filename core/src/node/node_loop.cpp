@@ -47,11 +47,14 @@ double NodeLoop::next_timeout_s() const {
   return t;
 }
 
+double NodeLoop::grid_time(std::uint64_t k, double period) const {
+  return start_time_ + static_cast<double>(k) * period;
+}
+
 double NodeLoop::next_event_s() const {
   if (start_time_ < 0) return kNever;
-  double t = std::min({start_time_ + static_cast<double>(setpoint_k_) * params_.setpoint_period_s,
-                       start_time_ + static_cast<double>(heartbeat_k_) * params_.heartbeat_period_s,
-                       start_time_ + static_cast<double>(status_k_) * params_.status_period_s, next_timeout_s()});
+  double t = std::min({grid_time(setpoint_k_, params_.setpoint_period_s), grid_time(heartbeat_k_, params_.heartbeat_period_s),
+                       grid_time(status_k_, params_.status_period_s), next_timeout_s()});
   if (setpoint_now_) t = std::min(t, setpoint_now_at_);
   return t;
 }
@@ -104,8 +107,7 @@ void NodeLoop::take(const NodeInput& in) {
 
 void NodeLoop::run_due(double t, VehicleLink& vehicle) {
   check_inputs(t);  // a timeout due now
-  const double setpoint_at = start_time_ + static_cast<double>(setpoint_k_) * params_.setpoint_period_s;
-  const bool grid_setpoint = setpoint_at <= t + kTimeSlack;
+  const bool grid_setpoint = grid_time(setpoint_k_, params_.setpoint_period_s) <= t + kTimeSlack;
   if (grid_setpoint) ++setpoint_k_;
   if (grid_setpoint || (setpoint_now_ && setpoint_now_at_ <= t + kTimeSlack)) {
     setpoint_now_ = false;
@@ -114,7 +116,7 @@ void NodeLoop::run_due(double t, VehicleLink& vehicle) {
       ++setpoints_;
     }
   }
-  if (start_time_ + static_cast<double>(heartbeat_k_) * params_.heartbeat_period_s <= t + kTimeSlack) {
+  if (grid_time(heartbeat_k_, params_.heartbeat_period_s) <= t + kTimeSlack) {
     ++heartbeat_k_;
     protocol::Heartbeat hb;
     hb.time_s = std::clamp(t, 0.0, 4294967.0);
@@ -123,7 +125,7 @@ void NodeLoop::run_due(double t, VehicleLink& vehicle) {
     hb.clock_origin_s = clock_origin_s_;
     vehicle.send_heartbeat(hb);
   }
-  if (start_time_ + static_cast<double>(status_k_) * params_.status_period_s <= t + kTimeSlack) {
+  if (grid_time(status_k_, params_.status_period_s) <= t + kTimeSlack) {
     ++status_k_;
     send_status(vehicle);
   }

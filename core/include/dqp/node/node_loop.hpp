@@ -20,8 +20,9 @@
 //
 // Modes (protocol::NodeMode): idle until a goal list and START arrive;
 // flying; holding (HOLD); failsafe: no vehicle state for input_timeout_s, or
-// no scan while flying for scan_timeout_s -> hold at the last known position at once (a
-// setpoint goes out at the timeout itself), resume when both are back; landing (LAND); reached (last waypoint); failed (no path).
+// no scan while flying for scan_timeout_s -> hold at the last known position
+// at once (a setpoint goes out at the timeout itself), resume when both are
+// back; landing (LAND); reached (last waypoint); failed (no path).
 #include <cstdint>
 
 #include "dqp/mission.hpp"
@@ -93,6 +94,8 @@ class NodeLoop {
   void check_inputs(double now);
   void run_due(double t, VehicleLink& vehicle);
   double next_timeout_s() const;
+  // When the k-th output of that period is due.
+  double grid_time(std::uint64_t k, double period) const;
   protocol::SetpointMsg next_setpoint(double now);
   void send_status(VehicleLink& vehicle);
 

@@ -6,7 +6,9 @@
 // kernel's receive time), so a log replays on exactly the time line the node
 // saw. Allocation-free: string views in, a caller's buffer out.
 #include <cstddef>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "dqp/protocol/can_frame.hpp"
 
@@ -26,5 +28,12 @@ bool parse_candump_line(std::string_view line, CandumpLine& out, const char*& wh
 // length, or 0 when `buf` is too small (128 bytes always suffice for an
 // interface name of up to 15 characters).
 std::size_t format_candump_line(const CanFrame& frame, std::string_view interface, char* buf, std::size_t size);
+
+// A whole log file, for the host tools (dqp-node --replay, dqp-sim draw-log);
+// allocates, so not for the flight path. Error frames are left out, lines that
+// do not parse after the first are skipped and counted in `unparsed`. Returns
+// false with `why` set when the file cannot be read, its first line is not a
+// candump line, or it holds no frame.
+bool read_candump_file(const std::string& path, std::vector<CanFrame>& frames, long& unparsed, std::string& why);
 
 }  // namespace dqp::hal
