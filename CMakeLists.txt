@@ -6,10 +6,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-# Which board this tree is built for: selects targets/<board>/board.cmake
-# (capacities, budgets) and whether the host-only simulator is built.
-set(DQP_BOARD "host" CACHE STRING "Board composition root: host or jetson")
-set_property(CACHE DQP_BOARD PROPERTY STRINGS host jetson)
+# Which board this tree is built for: targets/*/<board>.board holds its
+# capacities and budgets and names its composition root (targets/<root>/).
+set(DQP_BOARD "host" CACHE STRING "Board: host, jetson-nano or jetson-orin (targets/*/<board>.board)")
+set_property(CACHE DQP_BOARD PROPERTY STRINGS host jetson-nano jetson-orin)
 option(DQP_BUILD_SIM "Build the host simulator dqp-sim (needs yaml-cpp, nlohmann-json, CLI11)" ON)
 option(DQP_BUILD_BENCH "Build Google Benchmark benchmarks" ON)
 option(DQP_SANITIZE "Build everything with ASan + UBSan" OFF)
@@ -25,7 +25,8 @@ if(DQP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-include(targets/${DQP_BOARD}/board.cmake)
+include(targets/board.cmake)
+dqp_read_board(${DQP_BOARD})
 
 # Eigen is header-only and architecture independent: the host copy serves the
 # cross builds too, so look outside the cross sysroot.

@@ -25,17 +25,20 @@ target_compile_definitions(dqp_core PUBLIC
   # -ffp-contract=off cannot reach, so aarch64 would round differently from
   # x86_64. (3-vectors gain nothing from SIMD.)
   EIGEN_DONT_VECTORIZE
-  DQP_MAX_CELLS=${DQP_MAX_CELLS}
-  DQP_MAX_PATH=${DQP_MAX_PATH}
-  DQP_MAX_EPISODES=${DQP_MAX_EPISODES}
-  DQP_MAX_TREE=${DQP_MAX_TREE}
+  # Capacities from the board file (targets/*/<board>.board).
+  DQP_MAX_CELLS=${DQP_BOARD_MAX_CELLS}
+  DQP_MAX_PATH=${DQP_BOARD_MAX_PATH}
+  DQP_MAX_EPISODES=${DQP_BOARD_MAX_EPISODES}
+  DQP_MAX_EPISODE_TRACE=${DQP_BOARD_MAX_EPISODE_TRACE}
+  DQP_MAX_TREE=${DQP_BOARD_MAX_TREE}
 )
 target_compile_options(dqp_core PRIVATE
   -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic -Wshadow -Werror
-  -Wframe-larger-than=${DQP_CORE_FRAME_LIMIT}
+  -Wframe-larger-than=${DQP_BOARD_BUDGET_STACK_LARGEST_FRAME}
   # Same floating-point results on x86_64 and aarch64: no fused multiply-add.
   -ffp-contract=off
 )
 # Users of the core (tests, simulator) must round the same way when they
 # recompute core results inline.
 target_compile_options(dqp_core INTERFACE -ffp-contract=off)
+dqp_stack_report(dqp_core)

@@ -24,23 +24,20 @@ add_executable(dqp_unit_tests
   unit/test_mission.cpp
   unit/test_protocol.cpp
   unit/test_node_loop.cpp
+  unit/test_capacity.cpp
 )
-target_link_libraries(dqp_unit_tests PRIVATE dqp_core dqp_hal GTest::gtest_main)
+target_link_libraries(dqp_unit_tests PRIVATE dqp_core dqp_hal dqp_board GTest::gtest_main)
 gtest_discover_tests(dqp_unit_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit)
 
 # Prints a digest of plans on seeded random maps: compared across architectures.
 add_executable(dqp-digest digest/digest_main.cpp)
 target_link_libraries(dqp-digest PRIVATE dqp_core)
 
-# Budget: the core library must not reference the heap or exceptions.
-add_library(dqp_planted_allocation OBJECT budget/planted_allocation.cpp)
-add_test(NAME budget.core_has_no_heap
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DFILES=$<TARGET_FILE:dqp_core> -DEXPECT=clean
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/budget/check_no_heap.cmake)
-add_test(NAME budget.no_heap_check_catches_planted_allocation
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DFILES=$<TARGET_OBJECTS:dqp_planted_allocation>" -DEXPECT=violation
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/budget/check_no_heap.cmake)
-set_tests_properties(budget.core_has_no_heap budget.no_heap_check_catches_planted_allocation PROPERTIES LABELS "budget;unit")
+# The per-board budgets: release builds only (a sanitizer's runtime owns the
+# heap and grows every frame).
+if(NOT DQP_SANITIZE)
+  add_subdirectory(budget)
+endif()
 
 # The integration and HIL suites run on the host; a cross build's dqp-sim is
 # for the aarch64 host-in-the-loop run (toolchains/vm/hil.sh aarch64).

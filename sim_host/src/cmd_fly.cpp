@@ -21,6 +21,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "dqp/hal/heap_watch.hpp"
 #include "dqp/hal/clock.hpp"
 #include "dqp/hal/socketcan_port.hpp"
 #include "dqp/node/node_loop.hpp"
@@ -517,7 +518,10 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
         }
       } else {
         link.tick(t, unplugged ? nullptr : &vs, unplugged ? nullptr : &lidar);
-        node.step(t, link);
+        {
+          const hal::HeapWatchScope node_takes_no_heap;  // the heap budget counts what the node loop allocates: 0
+          node.step(t, link);
+        }
         node_took_mission = node.mission_started();
         sp.position = link.setpoint.position;
         sp.velocity = link.setpoint.velocity;

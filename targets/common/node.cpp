@@ -13,12 +13,14 @@
 #include <cstring>
 #include <string>
 
+#include "dqp/board.hpp"
 #include "dqp/capacity.hpp"
 #include "dqp/hal/can_vehicle_link.hpp"
 #include "dqp/hal/clock.hpp"
 #include "dqp/hal/plan_thread.hpp"
 #include "dqp/hal/socketcan_port.hpp"
 #include "dqp/node/node_loop.hpp"
+#include "flight_loop.hpp"
 #include "input_error.hpp"
 #include "planner_options.hpp"
 #include "replay.hpp"
@@ -31,6 +33,21 @@ namespace {
 // the memory report and in the per-board budgets.
 NodeStorage g_storage;
 PlannerSet g_planners;
+// The planner thread's stack, sized by the board file; the stack budget
+// checks that the deepest planning call path fits in it.
+alignas(64) std::byte g_planner_stack[board::kPLANNER_STACK_KB * 1024];
+
+// The sizes the board file budgets, checked where they are fixed: at compile
+// time. (The budget tests check them again from `--memory`, with one line each.)
+static_assert(sizeof(GridMap) <= board::kBUDGET_BYTES_GRID_MAP, "budget bytes.grid_map: GridMap is over the board's limit");
+static_assert(sizeof(QPlanner) <= board::kBUDGET_BYTES_Q_PLANNER, "budget bytes.q_planner: QPlanner is over the board's limit");
+static_assert(sizeof(AStarPlanner) <= board::kBUDGET_BYTES_ASTAR, "budget bytes.astar: AStarPlanner is over the board's limit");
+static_assert(sizeof(RrtPlanner) <= board::kBUDGET_BYTES_RRT, "budget bytes.rrt: RrtPlanner is over the board's limit");
+static_assert(sizeof(PsoPlanner) <= board::kBUDGET_BYTES_PSO, "budget bytes.pso: PsoPlanner is over the board's limit");
+static_assert(sizeof(PathRefiner) <= board::kBUDGET_BYTES_REFINER, "budget bytes.refiner: PathRefiner is over the board's limit");
+static_assert(sizeof(Mission) <= board::kBUDGET_BYTES_MISSION, "budget bytes.mission: Mission is over the board's limit");
+static_assert(sizeof(NodeStorage) <= board::kBUDGET_BYTES_NODE_STORAGE,
+              "budget bytes.node_storage: NodeStorage is over the board's limit");
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
@@ -53,15 +70,22 @@ struct NodeOptions {
   bool quiet = false;
 };
 
+// What --memory prints: the board's capacities and the bytes of each
+// planner and of the mission state, with the names the board file budgets
+// them under (budget.bytes.<name>).
 void print_memory(const BoardInfo& board) {
   std::printf(
-      "{\"board\": \"%s\", \"max_cells\": %zu, \"max_path\": %zu, \"max_episodes\": %zu,\n"
-      " \"grid_map_bytes\": %zu, \"node_storage_bytes\": %zu, \"mission_bytes\": %zu,\n"
-      " \"q_planner_bytes\": %zu, \"astar_bytes\": %zu, \"rrt_bytes\": %zu, \"pso_bytes\": %zu, \"refiner_bytes\": %zu,\n"
-      " \"plan_output_bytes\": %zu, \"total_static_bytes\": %zu}\n",
-      board.name, kMaxCells, kMaxPath, kMaxEpisodes, sizeof(GridMap), sizeof(g_storage), sizeof(Mission),
-      sizeof(g_planners.q), sizeof(g_planners.astar), sizeof(g_planners.rrt), sizeof(g_planners.pso),
-      sizeof(g_planners.refiner), sizeof(PlanOutput), sizeof(g_storage) + sizeof(g_planners));
+      "{\"board\": \"%s\",\n"
+      " \"capacities\": {\"max_cells\": %zu, \"max_path\": %zu, \"max_episodes\": %zu, \"max_episode_trace\": %zu, "
+      "\"max_tree\": %zu},\n"
+      " \"bytes\": {\"grid_map\": %zu, \"q_planner\": %zu, \"astar\": %zu, \"rrt\": %zu, \"pso\": %zu, "
+      "\"refiner\": %zu, \"mission\": %zu, \"plan_output\": %zu, \"node_storage\": %zu, \"planner_set\": %zu, "
+      "\"planner_stack\": %zu},\n"
+      " \"static_total_bytes\": %zu}\n",
+      board.name, kMaxCells, kMaxPath, kMaxEpisodes, kMaxEpisodeTrace, kMaxTree, sizeof(GridMap), sizeof(QPlanner),
+      sizeof(AStarPlanner), sizeof(RrtPlanner), sizeof(PsoPlanner), sizeof(PathRefiner), sizeof(Mission),
+      sizeof(PlanOutput), sizeof(NodeStorage), sizeof(PlannerSet), sizeof(g_planner_stack),
+      sizeof(g_storage) + sizeof(g_planners) + sizeof(g_planner_stack));
 }
 
 // "X0,Y0,X1,Y1" -> the node's all-unknown map at the planner's resolution.
@@ -107,13 +131,6 @@ void apply_realtime(const NodeOptions& o, hal::PlanThread& planner) {
       throw InputError("--realtime " + std::to_string(o.realtime) + ": " + std::strerror(errno) + " (needs root or CAP_SYS_NICE)");
   }
 }
-
-struct RunFigures {
-  int failsafe_holds = -1;  // during the mission (-1: it has not ended); the hold when the vehicle goes quiet after it does not count
-  double largest_setpoint_interval_s = 0.0;
-  double largest_step_s = 0.0;
-  double runtime_s = 0.0;
-};
 
 void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& node, const hal::CanVehicleLink& link,
                   const hal::SocketCanPort& port, const RunFigures& fig) {
@@ -176,6 +193,9 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
   char why[256];
   if (!port.open(o.can.c_str(), why, sizeof why)) throw InputError(std::string("--can: ") + why);
   hal::PlanThread planner_thread;
+  int error = 0;
+  if (!planner_thread.launch(g_planner_stack, error))
+    throw InputError(std::string("cannot start the planner thread: ") + std::strerror(error));
   apply_realtime(o, planner_thread);
   struct sigaction sa {};
   sa.sa_handler = on_signal;
@@ -190,41 +210,13 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
     std::fprintf(stderr, "dqp-node (%s): planning on %s, %s at %g m, %dx%d cells\n", board.name, o.can.c_str(),
                  planner.name(), o.planner.resolution, g_storage.map.geometry().nx, g_storage.map.geometry().ny);
 
-  // The event loop: wait for frames or the next output, then run the node
-  // loop up to now. Node time runs on the frames' receive clock (UTC) from a
-  // whole second; outputs are computed a settling time behind it, so every
-  // frame stamped before an output's time is in before it is computed.
-  constexpr double kSettle_s = 0.001;
   const std::int64_t origin_us = hal::utc_now_us() / 1'000'000 * 1'000'000;
   link.set_time_origin_us(origin_us);
   node.set_clock_origin(static_cast<std::uint32_t>(origin_us / 1'000'000));
-  auto node_now = [&]() { return static_cast<double>(hal::utc_now_us() - origin_us) * 1e-6 - kSettle_s; };
-  RunFigures fig;
-  const std::int64_t t0 = clock.now_ns();
-  double last_setpoint = -1.0, done_at = -1.0;
-  std::uint32_t setpoints = 0;
-  while (!g_stop.load()) {
-    const double wait_s = std::clamp(node.next_event_s() - node_now(), 0.0, 0.005);
-    link.pump(static_cast<std::int64_t>(wait_s * 1e9));
-    const std::int64_t before = clock.now_ns();
-    const double now = node_now();
-    node.step(now, link);
-    fig.largest_step_s = std::max(fig.largest_step_s, static_cast<double>(clock.now_ns() - before) * 1e-9);
-    if (node.setpoints_sent() != setpoints) {
-      if (last_setpoint >= 0) fig.largest_setpoint_interval_s = std::max(fig.largest_setpoint_interval_s, now - last_setpoint);
-      last_setpoint = now;
-      setpoints = node.setpoints_sent();
-    }
-    // Done once reached or failed (a failsafe hold after the vehicle went quiet does not undo it).
-    const bool done = node.mode() == protocol::NodeMode::kReached || node.mode() == protocol::NodeMode::kFailed;
-    if (done && done_at < 0) {
-      done_at = now;
-      fig.failsafe_holds = node.failsafe_entries();
-    }
-    if (o.exit_when_done && done_at >= 0 && now - done_at > 1.0) break;  // a second of status for the vehicle to see
-    if (o.duration_s > 0 && static_cast<double>(clock.now_ns() - t0) * 1e-9 >= o.duration_s) break;
-  }
-  fig.runtime_s = static_cast<double>(clock.now_ns() - t0) * 1e-9;
+  FlightLimits limits;
+  limits.duration_s = o.duration_s;
+  limits.exit_when_done = o.exit_when_done;
+  const RunFigures fig = run_flight_loop(node, link, clock, origin_us, g_stop, limits);
   write_report(o, board, node, link, port, fig);
   return node.mode() == protocol::NodeMode::kFailed ? 1 : 0;
 }
@@ -235,7 +227,7 @@ int run(const BoardInfo& board, int argc, char** argv) {
   NodeOptions o;
   // On the vehicle every plan has a deadline: about two braking distances at
   // cruise speed; a plan cut by it flies its best path so far, or holds.
-  o.flight.plan_deadline_ms = 1000.0;
+  o.flight.plan_deadline_ms = static_cast<double>(board::kPLAN_DEADLINE_MS);
   CLI::App app{std::string("dqp-node (") + board.name + ": " + board.description +
                "): the onboard Dynamic Q-planning planner. Takes vehicle state, LIDAR scans and mission commands from a "
                "CAN FD bus, sends setpoints, status and heartbeat (docs/can-protocol.md)."};

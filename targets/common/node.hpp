@@ -7,7 +7,7 @@
 namespace dqp::node {
 
 struct BoardInfo {
-  const char* name;         // "host", "jetson"
+  const char* name;         // the board file's name: "host", "jetson-nano", "jetson-orin"
   const char* description;
 };
 

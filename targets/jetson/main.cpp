@@ -1,6 +1,7 @@
 // Composition root for NVIDIA Jetson boards (aarch64: Nano Cortex-A57, Orin Cortex-A78AE).
+#include "dqp/board.hpp"
 #include "node.hpp"
 
 int main(int argc, char** argv) {
-  return dqp::node::run({"jetson", "NVIDIA Jetson, aarch64"}, argc, argv);
+  return dqp::node::run({dqp::board::kName, dqp::board::kDESCRIPTION}, argc, argv);
 }

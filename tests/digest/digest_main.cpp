@@ -1,6 +1,8 @@
 // Prints one line per plan on seeded random maps: status, episodes, window and
 // an FNV-1a hash of the trajectory's positions. The cross-architecture test
-// runs this on x86_64 and on aarch64 (qemu-user) and requires equal output.
+// runs this on x86_64 and on aarch64 (qemu-user) and requires equal output;
+// the timing budget runs it for one planner under qemu's instruction counter
+// on both instruction sets (tests/budget: the aarch64/x86_64 factor).
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -20,8 +22,12 @@ std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h) {
 
 int main(int argc, char** argv) {
   int maps = 6;
-  if (argc > 1 && (std::strcmp(argv[1], "--help") == 0 || std::sscanf(argv[1], "%d", &maps) != 1 || maps < 1)) {
-    std::printf("usage: dqp-digest [MAPS]\n  plans on MAPS seeded random maps and prints a digest line per plan\n");
+  const char* only = argc > 2 ? argv[2] : nullptr;
+  dqp::PlannerSpec only_spec;
+  if (argc > 3 || (argc > 1 && (std::strcmp(argv[1], "--help") == 0 || std::sscanf(argv[1], "%d", &maps) != 1 || maps < 1)) ||
+      (only != nullptr && !dqp::parse_planner(only, only_spec))) {
+    std::printf("usage: dqp-digest [MAPS [PLANNER]]\n  plans on MAPS seeded random maps (default 6) with every planner, or "
+                "only PLANNER, and prints a digest line per plan\n");
     return argc > 1 && std::strcmp(argv[1], "--help") == 0 ? 0 : 2;
   }
   auto map = std::make_unique<dqp::GridMap>();
@@ -47,6 +53,7 @@ int main(int argc, char** argv) {
     const dqp::Vec3 start = map->cell_center(dqp::CellCoord{1, 1, 0});
     const dqp::Vec3 goal = map->cell_center(dqp::CellCoord{g.nx - 2, g.ny - 2, 0});
     for (const char* name : names) {
+      if (only != nullptr && std::strcmp(name, only) != 0) continue;
       const bool is_q = std::strstr(name, "-q") != nullptr;
       for (int paper = 0; paper < (is_q ? 2 : 1); ++paper) {
         dqp::PlannerSpec spec;

@@ -3,9 +3,12 @@
 # emulates the CPU about 12x slower than native, and sanitizers would add more.
 # One at a time: a mission runs in real time and needs both cores.
 set(DQP_HIL_OUT ${CMAKE_BINARY_DIR}/hil)
+# Both missions run dqp-node under the heap budget's malloc interposer: its
+# flight loop must allocate nothing (check_mission.py reads node-heap.json).
 foreach(world indoor outdoor)
   add_test(NAME hil.${world}_mission_over_vcan
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/${world}
+    COMMAND env DQP_HIL_HEAP_COUNTER=$<TARGET_FILE:dqp_heap_counter>
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/${world}
             --world ${world})
   set_tests_properties(hil.${world}_mission_over_vcan PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900
                        FIXTURES_SETUP hil_${world}_log)
@@ -63,6 +66,7 @@ set_tests_properties(hil.replay_of_the_indoor_log_gives_its_setpoints_exactly PR
 # arm64 kernel), the same mission and checks.
 add_test(NAME hil.aarch64_indoor_mission_in_a_cortex_a57_vm
   COMMAND env DQP_HIL_ARCH=aarch64 DQP_HIL_BUILD=${CMAKE_SOURCE_DIR}/build/jetson-nano
+          DQP_HIL_HEAP_COUNTER=${CMAKE_SOURCE_DIR}/build/jetson-nano/tests/budget/libdqp_heap_counter.so
           bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/aarch64-indoor
           --world indoor)
 set_tests_properties(hil.aarch64_indoor_mission_in_a_cortex_a57_vm PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)

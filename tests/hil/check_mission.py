@@ -49,6 +49,14 @@ check(ratio <= 0.15 or faults, f"flown {fly['flown_length_m']:.2f} m over the bu
 print(f"      plans over the bus: {node['plans']}, {node['plan_ms']['mean']:.1f} ms mean / {node['plan_ms']['max']:.1f} ms max; "
       f"in-process: {len(ref['plans'])}, {ref['plan_ms']['mean']:.1f} / {ref['plan_ms']['max']:.1f} ms")
 
+# The heap budget, where the node ran under its malloc interposer: dqp-node's
+# flight loop (and its planner thread) allocated nothing.
+if os.path.exists(f"{out}/node-heap.json"):
+    heap = load("node-heap.json")
+    check(heap["watched_spans"] >= 1 and heap["allocations_in_spans"] == 0,
+          f"dqp-node allocated {heap['allocations_in_spans']} times in flight ({heap['bytes_in_spans']} bytes), "
+          f"{heap['allocations_outside']} at start-up and exit (budget heap.allocations_after_startup: 0)")
+
 # The setpoint gap while the mission flew: from the node's first setpoint after
 # the start command to the end of the simulator's run (the log goes on a little).
 frames = []

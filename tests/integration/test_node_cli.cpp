@@ -59,9 +59,11 @@ TEST(NodeCli, MemoryListsEveryPlannerAndTheMission) {
   const auto r = run(kNode + " --memory");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* k : {"grid_map_bytes", "mission_bytes", "q_planner_bytes", "astar_bytes", "rrt_bytes", "pso_bytes",
-                        "refiner_bytes", "node_storage_bytes", "total_static_bytes"})
-    EXPECT_GT(j.at(k).get<long>(), 0) << k;
+  // The names the board files budget them under (budget.bytes.<name>).
+  for (const char* k : {"grid_map", "mission", "q_planner", "astar", "rrt", "pso", "refiner", "node_storage", "planner_stack"})
+    EXPECT_GT(j.at("bytes").at(k).get<long>(), 0) << k;
+  EXPECT_GT(j.at("static_total_bytes").get<long>(), j["bytes"]["node_storage"].get<long>());
+  EXPECT_GE(j.at("capacities").at("max_cells").get<long>(), 40000);  // 100 x 100 m at 0.5 m
 }
 
 TEST(NodeCli, TheSimulatorPrintsTheNodeOptionsOfAFlight) {

@@ -3,12 +3,16 @@
 // flies the setpoints it gets and sends state and scans of a small world.
 #include <gtest/gtest.h>
 
+#include <sched.h>
+
 #include <cmath>
 #include <memory>
 #include <vector>
 
 #include "dqp/hal/can_vehicle_link.hpp"
+#include "dqp/hal/heap_watch.hpp"
 #include "dqp/hal/loopback_can.hpp"
+#include "dqp/hal/plan_thread.hpp"
 #include "dqp/node/node_loop.hpp"
 #include "dqp/protocol/scan_transfer.hpp"
 
@@ -59,6 +63,7 @@ struct Rig {
   double t = 0.0;
   std::uint16_t scan_seq = 0;
   bool unplugged = false;
+  hal::PlanThread* planner_thread = nullptr;  // when set, each step waits for its plan
   // What the vehicle saw from the node.
   std::vector<std::pair<double, protocol::SetpointMsg>> setpoints;
   std::vector<double> heartbeats;
@@ -113,8 +118,13 @@ struct Rig {
         ASSERT_EQ(protocol::scan_to_frames(*scan, scan_seq++, frames, protocol::kMaxScanFrames, n), Status::kOk);
         for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(bus.b.send(frames[i]), hal::CanResult::kOk);
       }
-      link.pump(0);
-      node.step(t, link);
+      {
+        // The node's side of a step: the heap budget's interposer counts what it allocates (0).
+        const hal::HeapWatchScope node_side;
+        link.pump(0);
+        node.step(t, link);
+        while (planner_thread != nullptr && !planner_thread->finished()) sched_yield();  // deterministic plans
+      }
       CanFrame f;
       while (bus.b.receive(f, 0) == hal::CanResult::kOk) {
         if (f.id == protocol::kSetpointId) {
@@ -170,6 +180,24 @@ TEST(NodeLoop, FliesRoundTheWallToTheGoalWithEveryOutputAtItsRate) {
   EXPECT_EQ(last.rejected_frames, 0u);
   EXPECT_EQ(last.dropped_scans, 0u);
   EXPECT_GT(last.scans, 300);
+}
+
+// The node's flight configuration over the loopback port: CAN link, codec,
+// dynamic-q on the planner thread (on its own static stack, as in dqp-node).
+// The heap budget runs this test under its malloc interposer: no allocation
+// in any node-side step, planner thread included.
+TEST(NodeLoop, AMissionOnThePlannerThreadTakesNoHeap) {
+  alignas(64) static std::byte stack[256 * 1024];
+  hal::PlanThread plans;
+  int error = 0;
+  ASSERT_TRUE(plans.launch(stack, error)) << error;
+  Rig rig(plans, "dynamic-q");
+  rig.planner_thread = &plans;
+  rig.go_to({{17.0, 2.5, 0.0}}, 1);
+  rig.start(1);
+  rig.run(40.0);
+  EXPECT_EQ(rig.node.mode(), NodeMode::kReached) << rig.node.failure_reason();
+  EXPECT_GE(rig.node.mission().replans(), 1);
 }
 
 TEST(NodeLoop, LostInputsHoldWithin200msAndTheMissionResumes) {

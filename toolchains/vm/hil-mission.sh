@@ -9,6 +9,7 @@
 # figures), node.txt, node-args.txt (the node's flight options: what
 # `dqp-node --replay` needs), bus-stats.json. Exits with dqp-sim fly's exit code.
 #
+# DQP_HIL_HEAP_COUNTER: see start_node below.
 # DQP_HIL_RESTART_NODE_AT=T: kill dqp-node (SIGKILL) T seconds after the start
 # and start it again 1.5 s later, as a supervisor would (the node-crash fault
 # test: the vehicle's own 500 ms hold must act); node.json is then the
@@ -45,9 +46,13 @@ dump=$!
 # the last CPU, so a plan never shares a CPU with the loop that sends the
 # setpoints; the simulator takes what is left.
 planner_cpu=$(( $(nproc) - 1 ))
+# DQP_HIL_HEAP_COUNTER=<libdqp_heap_counter.so>: the node runs under the heap
+# budget's malloc interposer; node-heap.json counts what its flight loop allocated.
+heap=()
+[ -z "${DQP_HIL_HEAP_COUNTER:-}" ] || heap=(env "LD_PRELOAD=$DQP_HIL_HEAP_COUNTER" "DQP_HEAP_REPORT=$out/node-heap.json")
 start_node() {
   # shellcheck disable=SC2086  # node_args is a word list by design
-  "$node" --can "$iface" $node_args --realtime 20 --cpu 0 --planner-cpu "$planner_cpu" --exit-when-done --report "$out/node.json" > "$1" 2>&1 &
+  "${heap[@]}" "$node" --can "$iface" $node_args --realtime 20 --cpu 0 --planner-cpu "$planner_cpu" --exit-when-done --report "$out/node.json" > "$1" 2>&1 &
   node_pid=$!
 }
 start_node "$out/node.txt"

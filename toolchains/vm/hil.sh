@@ -35,6 +35,7 @@ else
   {
     printf '#!/bin/bash\n# written by hil.sh: the mission inside the VM\n'
     [ -n "${DQP_HIL_RESTART_NODE_AT:-}" ] && printf 'export DQP_HIL_RESTART_NODE_AT=%q\n' "$DQP_HIL_RESTART_NODE_AT"
+    [ -n "${DQP_HIL_HEAP_COUNTER:-}" ] && printf 'export DQP_HIL_HEAP_COUNTER=%q\n' "$DQP_HIL_HEAP_COUNTER"
     printf 'exec bash %q %q %q' "$here/hil-mission.sh" "$build" "$out"
     printf ' %q' "$@"
     printf '\n'

@@ -1,5 +1,5 @@
 #pragma once
-// Compile-time capacities. Each board's targets/<board>/board.cmake sets them;
+// Compile-time capacities. Each board file (targets/*/<board>.board) sets them;
 // these defaults only apply when core is compiled outside the project build.
 #include <cstddef>
 

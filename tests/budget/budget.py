@@ -1,0 +1,682 @@
+#!/usr/bin/env python3
+"""The per-board memory and timing budgets: measure each figure, compare it
+with the limit in the board file, say so in one line.
+
+  budget.py check NAME --build-info B [--limit L]   one budget; exit 1 when over
+  budget.py prove NAME --build-info B               the check, run with its limit
+                                                    below the actual value, must fail
+  budget.py table --build-info B [--json OUT]       every budget of the board
+  budget.py instructions --sim DQP_SIM --out F      callgrind over the reference
+                                                    scenarios (one dump per plan)
+  budget.py reach --objdump O --readelf R --nm N --elf E --root SYM...
+                                                    allocator/throw calls reachable
+                                                    from the roots in a linked ELF
+
+B is the build tree's budget/build-info.json (written by CMake): the board
+file, the binaries, the object folders and the tools of that tree's
+toolchain. docs/budgets.md explains every budget. Only the standard library.
+"""
+import argparse
+import concurrent.futures
+import glob
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+# ---------------------------------------------------------------- board file
+
+
+def read_board(path):
+    entries = {}
+    with open(path) as f:
+        for number, raw in enumerate(f, 1):
+            line = raw.split("#", 1)[0].strip()
+            if not line:
+                continue
+            m = re.match(r"^([a-z0-9_.]+)\s*=\s*(.+)$", line)
+            if not m:
+                sys.exit(f"{path}:{number}: not 'key = value': {line}")
+            entries[m.group(1)] = m.group(2).strip()
+    return entries
+
+
+def number(text):
+    return float(text) if re.search(r"[.eE]", text) else int(text)
+
+
+# ------------------------------------------------------------- measurements
+# Each returns (actual, unit, detail): actual a number, detail a short text.
+
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, capture_output=True, text=True, **kw)
+
+
+def static_ram(info):
+    """Allocated, writable sections of the linked dqp-node: .data, .bss and
+    their kin (.tbss, .data.rel.ro, .got, .init_array...)."""
+    out = run([info["readelf"], "-SW", info["node"]])
+    if out.returncode != 0:
+        sys.exit(f"readelf failed on {info['node']}: {out.stderr.strip()}")
+    total, parts = 0, {}
+    for line in out.stdout.splitlines():
+        m = re.match(r"^\s*\[\s*\d+\]\s+(\S+)\s+\S+\s+[0-9a-f]+\s+[0-9a-f]+\s+([0-9a-f]+)\s+[0-9a-f]+\s+([A-Z]*)", line)
+        if m and "W" in m.group(3) and "A" in m.group(3):
+            size = int(m.group(2), 16)
+            total += size
+            parts[m.group(1)] = size
+    if not parts:
+        sys.exit(f"no writable section found in {info['node']}: readelf output not understood")
+    main = ", ".join(f"{k} {v}" for k, v in sorted(parts.items(), key=lambda kv: -kv[1])[:3])
+    return total, "bytes", f"{main} (all writable sections)"
+
+
+def memory_report(info):
+    cmd = info["emulator"] + [info["node"], "--memory"]
+    out = run(cmd)
+    if out.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed: {out.stderr.strip()}")
+    return json.loads(out.stdout)
+
+
+def object_size(item):
+    def measure(info):
+        report = memory_report(info)
+        if item not in report["bytes"]:
+            sys.exit(f"dqp-node --memory has no item '{item}'")
+        return report["bytes"][item], "bytes", f"sizeof, from dqp-node --memory ({report['board']})"
+
+    return measure
+
+
+def stack_files(info, ext):
+    files = []
+    for folder in info["stack_dirs"]:
+        files += glob.glob(os.path.join(folder, "**", "*" + ext), recursive=True)
+    if not files:
+        sys.exit(f"no *{ext} files under {info['stack_dirs']}: is the tree built with GCC (-fstack-usage)?")
+    return files
+
+
+def largest_frame(info):
+    worst, where, dynamic = 0, "", []
+    for path in stack_files(info, ".su"):
+        with open(path) as f:
+            for line in f:
+                parts = line.rstrip("\n").split("\t")
+                if len(parts) != 3:
+                    continue
+                size, kind = int(parts[1]), parts[2]
+                if "dynamic" in kind and "bounded" not in kind:
+                    dynamic.append(parts[0])
+                if size > worst:
+                    worst, where = size, parts[0]
+    if dynamic:
+        return float("inf"), "bytes", f"unbounded (dynamic) frames: {', '.join(dynamic[:3])}"
+    return worst, "bytes", f"in {where}"
+
+
+def read_call_graph(info):
+    """Nodes (title -> frame bytes, label) and edges from GCC's -fcallgraph-info=su."""
+    frames, labels, edges = {}, {}, {}
+    node_re = re.compile(r'^node: \{ title: "([^"]+)" label: "([^"]*)"')
+    edge_re = re.compile(r'^edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')
+    for path in stack_files(info, ".ci"):
+        with open(path) as f:
+            for line in f:
+                m = node_re.match(line)
+                if m:
+                    title, label = m.group(1), m.group(2)
+                    # A file-local function is titled "file:name": keep the name.
+                    name = title.split(":")[-1] if ":" in title and not title.startswith("_Z") else title
+                    size = re.search(r"\\n(\d+) bytes \((static|dynamic[^)]*)\)", label)
+                    if size:
+                        frames[name] = int(size.group(1))
+                        labels[name] = label.split("\\n")[0]
+                    continue
+                m = edge_re.match(line)
+                if m:
+                    src = m.group(1).split(":")[-1] if not m.group(1).startswith("_Z") else m.group(1)
+                    dst = m.group(2).split(":")[-1] if not m.group(2).startswith("_Z") else m.group(2)
+                    edges.setdefault(src, set()).add(dst)
+    return frames, labels, edges
+
+
+def deepest_path(info, roots):
+    """Worst-case stack depth from the roots: frame sizes summed along the
+    deepest call path of the compiler's call graph. An indirect (virtual)
+    call counts as the deepest of the virtual functions in the graph that the
+    linked dqp-node has in its vtables (the implementations it can call);
+    functions outside the graph (libc, libm, libstdc++) count 0 and are named."""
+    frames, labels, edges = read_call_graph(info)
+    in_node = vtable_functions(info["readelf"], info["nm"], info["node"])
+    virtuals = [f for f, label in labels.items() if label.startswith("virtual ") and f in in_node]
+    memo, outside, on_path = {}, set(), []
+
+    def depth(fn):
+        if fn in memo:
+            return memo[fn]
+        if fn in on_path:
+            cycle = " -> ".join(labels.get(f, f) for f in on_path[on_path.index(fn):] + [fn])
+            raise RecursionError(f"recursion, no bound: {cycle}")
+        if fn == "__indirect_call":
+            # Each call site is one placeholder: the deepest implementation
+            # not already on this path (a virtual reaching itself again would
+            # need the same object to call back into itself).
+            best = (0, [])
+            for v in virtuals:
+                if v not in on_path:
+                    d, path = depth(v)
+                    if d > best[0]:
+                        best = (d, [v] + path)
+            return best
+        if fn not in frames:
+            outside.add(fn)
+            return 0, []
+        on_path.append(fn)
+        best = (0, [])
+        for callee in edges.get(fn, ()):
+            d, path = depth(callee)
+            if d > best[0]:
+                best = (d, [callee] + path)
+        on_path.pop()
+        memo[fn] = (frames[fn] + best[0], best[1])
+        return memo[fn]
+
+    found = [r for r in frames if any(r.startswith(p) for p in roots)]
+    if not found:
+        sys.exit(f"no root {roots} in the call graph")
+    try:
+        results = [(depth(r), r) for r in found]
+    except RecursionError as e:
+        return float("inf"), "bytes", str(e)
+    (worst, path), root = max(results)
+    chain = [root] + path
+    shown = " > ".join("::".join(short_name(f).split("::")[-2:]) for f in chain if f != "__indirect_call")
+    libs = sorted(o for o in outside if not o.startswith("_Z"))
+    return worst, "bytes", f"{len(chain)} calls: {shown}; not seen: {', '.join(libs[:6])}{'...' if len(libs) > 6 else ''}"
+
+
+def stack_path(roots):
+    return lambda info: deepest_path(info, roots)
+
+
+FORBIDDEN = re.compile(
+    r"^(malloc|calloc|realloc|free|aligned_alloc|posix_memalign|memalign|valloc|pvalloc|strdup|strndup|"
+    r"_Znw\w*|_Zna\w*|_Zdl\w*|_Zda\w*|__cxa_allocate_exception|__cxa_throw|__cxa_rethrow|_ZSt\d+__throw_\w+)$"
+)
+
+
+def forbidden(symbol):
+    return FORBIDDEN.match(symbol.split("@")[0]) is not None  # versioned: malloc@GLIBC_2.2.5
+
+
+def heap_symbol_refs(nm, files):
+    refs = []
+    for path in files:
+        out = run([nm, "-u", path])
+        if out.returncode != 0:
+            sys.exit(f"{nm} failed on {path}: {out.stderr.strip()}")
+        member = os.path.basename(path)
+        for line in out.stdout.splitlines():
+            line = line.strip()
+            if line.endswith(":"):
+                member = line[:-1]
+                continue
+            sym = line.split()[-1] if line else ""
+            if sym and forbidden(sym):
+                refs.append(f"{member}: {demangle(sym)}")
+    return sorted(set(refs))
+
+
+_demangled = {}
+
+
+def demangle(sym):
+    if sym not in _demangled:
+        out = run(["c++filt", sym])
+        _demangled[sym] = out.stdout.strip() if out.returncode == 0 else sym
+    return _demangled[sym]
+
+
+def heap_symbols(info):
+    refs = heap_symbol_refs(info["nm"], info["onboard_archives"])
+    names = ", ".join(os.path.basename(a) for a in info["onboard_archives"])
+    return len(refs), "references", ("; ".join(refs[:4]) if refs else f"none in {names}")
+
+
+# Implementations dqp-node links but never flies with: in-process plans
+# (InlineExecutor, the simulator's), --replay's log port and executor, and
+# the start-up's exception type (InputError: thrown before the flight loop;
+# the code of the flight loop is built without exceptions). An indirect call
+# in flight cannot reach them; counting them would also make a false cycle
+# (InlineExecutor::start runs the plan job itself).
+NOT_IN_FLIGHT = re.compile(r"\b(InlineExecutor|LogPort|ReplayExecutor|InputError)::")
+
+
+def vtable_functions(readelf, nm, elf):
+    """Mangled names of the functions in the dqp:: vtables of a linked ELF
+    (read from its RELATIVE relocations), less NOT_IN_FLIGHT: what an
+    indirect call of the node in flight can reach."""
+    vtables, by_address = [], {}
+    for line in run([nm, "-S", "--defined-only", elf]).stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 4 and parts[3].startswith("_ZTVN3dqp"):
+            vtables.append((int(parts[0], 16), int(parts[1], 16)))
+        if len(parts) >= 3 and parts[-2] in "tTwW":
+            by_address[int(parts[0], 16)] = parts[-1]
+    targets = set()
+    for line in run([readelf, "-rW", elf]).stdout.splitlines():
+        parts = line.split()
+        if len(parts) >= 4 and parts[2].endswith("_RELATIVE"):
+            offset, addend = int(parts[0], 16), int(parts[-1], 16)
+            if any(lo <= offset < lo + size for lo, size in vtables) and addend in by_address:
+                targets.add(by_address[addend])
+    return {t for t in targets if not NOT_IN_FLIGHT.search(demangle(t))}
+
+
+def short_name(mangled):
+    """A demangled name without its parameter list, for call chains."""
+    name = demangle(mangled.replace("@plt", ""))
+    depth, cut = 0, len(name)
+    for i, ch in enumerate(name):  # the first '(' at template depth 0 that is not "(anonymous namespace)"
+        if ch == "<":
+            depth += 1
+        elif ch == ">":
+            depth -= 1
+        elif ch == "(" and depth == 0 and not name.startswith("(anonymous", i):
+            cut = i
+            break
+    return name[:cut]
+
+
+def reach(objdump, readelf, nm, elf, roots):
+    """Allocator and throw calls reachable from `roots` (mangled-name prefixes)
+    in a linked ELF: its direct calls and tail calls from the disassembly;
+    an indirect call may reach any function whose address sits in a dqp::
+    vtable (the node's interfaces: VehicleLink, Planner, PlanExecutor...).
+    Returns (violations as call chains, the ELF's allocator imports)."""
+    dis = run([objdump, "-d", "--no-show-raw-insn", elf])
+    if dis.returncode != 0:
+        sys.exit(f"{objdump} failed on {elf}: {dis.stderr.strip()}")
+    func_re = re.compile(r"^([0-9a-f]+) <([^>]+)>:$")
+    call_re = re.compile(r"\s(?:call|callq|jmp|jmpq|bl|b|b\.\w+|cbz|cbnz|tbz|tbnz)\s+(?:\S+,\s*)*[0-9a-f]+ <([^>+]+)>")
+    indirect_re = re.compile(r"\s(?:call|callq|jmp|jmpq)\s+\*|\s(?:blr|br)\s+x\d+")
+    edges, indirect, current, starts = {}, set(), None, {}
+    for line in dis.stdout.splitlines():
+        m = func_re.match(line)
+        if m:
+            # PLT stubs are the ELF's imports: leaves (their jump is not a call of ours).
+            current = None if m.group(2).endswith("@plt") else m.group(2)
+            if current:
+                starts[int(m.group(1), 16)] = current
+                edges.setdefault(current, set())
+            continue
+        if current is None:
+            continue
+        m = call_re.search(line)
+        if m and m.group(1) != current:
+            edges[current].add(m.group(1))
+        elif indirect_re.search(line):
+            indirect.add(current)
+    targets = vtable_functions(readelf, nm, elf)
+    for fn in indirect:
+        edges[fn] |= targets
+    found = [f for f in edges if any(f.startswith(r) for r in roots)]
+    if not found:
+        sys.exit(f"no root {roots} in {elf}")
+    parent, queue = {f: None for f in found}, list(found)
+    violations = []
+    while queue:
+        fn = queue.pop()
+        for callee in edges.get(fn, ()):
+            if callee in parent:
+                continue
+            parent[callee] = fn
+            if forbidden(callee.replace("@plt", "")):
+                chain, f = [], callee
+                while f is not None:
+                    chain.append(short_name(f))
+                    f = parent[f]
+                violations.append(" > ".join(reversed(chain)))
+            else:
+                queue.append(callee)
+    imports = sorted({demangle(s.split("@")[0]) for s in run([nm, "-D", "-u", elf]).stdout.split() if forbidden(s)})
+    return violations, imports
+
+
+FLIGHT_ROOTS = ["_ZN3dqp4node15run_flight_loop", "_ZN3dqp3hal10PlanThread5entryEPv"]
+
+
+def flight_reach(info):
+    violations, imports = reach(info["objdump"], info["readelf"], info["nm"], info["node"], FLIGHT_ROOTS)
+    if violations:
+        return len(violations), "calls", "; ".join(violations[:2])
+    return 0, "calls", f"none from the flight loop or the planner thread; the ELF imports {len(imports)} (start-up only)"
+
+
+def heap_runtime(info):
+    """Allocations inside the watched spans of two missions, each under the
+    malloc interposer: the node loop over the loopback CAN port with the
+    planner thread (a unit test of this board's build, under qemu-user for
+    aarch64), and, where this tree has the simulator, an in-process dqp-sim
+    mission."""
+    runs = []
+    with tempfile.TemporaryDirectory() as tmp:
+        cases = [("loopback node mission", info["unit_tests"] + ["--gtest_filter=" + info["heap_test"]])]
+        if info.get("sim"):
+            cases.append(("in-process mission", [info["sim"], "fly", "--world", "indoor", "--quiet"]))
+        for name, cmd in cases:
+            report = os.path.join(tmp, "heap.json")
+            env = dict(os.environ)
+            full = list(cmd)
+            if info["emulator"]:
+                full = info["emulator"] + ["-E", "LD_PRELOAD=" + info["heap_counter"], "-E", "DQP_HEAP_REPORT=" + report] + full
+            else:
+                env.update(LD_PRELOAD=info["heap_counter"], DQP_HEAP_REPORT=report)
+            out = run(full, env=env)
+            if out.returncode != 0:
+                sys.exit(f"{name}: {' '.join(full)} failed ({out.returncode}): {(out.stdout + out.stderr).strip()[-300:]}")
+            if not os.path.exists(report):
+                sys.exit(f"{name}: the interposer wrote no report (was it preloaded?)")
+            with open(report) as f:
+                r = json.load(f)
+            if r["watched_spans"] == 0:
+                sys.exit(f"{name}: no watched span: the heap watch marks did not reach the interposer")
+            runs.append((name, r))
+    total = sum(r["allocations_in_spans"] for _, r in runs)
+    detail = "; ".join(
+        f"{name}: {r['allocations_in_spans']} in {r['watched_spans']} spans"
+        + (f" (first from {r['first_caller']})" if r["allocations_in_spans"] else f", {r['allocations_outside']} at start-up/exit")
+        for name, r in runs
+    )
+    return total, "allocations", detail
+
+
+# Reference scenarios of the timing budget: one in-process mission each, the
+# planner's defaults (dynamic-q), seed 1. Instructions are counted on the
+# host's x86_64 build (valgrind has no aarch64-on-x86 mode).
+SCENARIOS = {
+    "indoor_1m": ["--world", "indoor", "--resolution", "1"],
+    "outdoor_1m": ["--world", "outdoor", "--resolution", "1"],
+    "indoor_0.5m": ["--world", "indoor", "--resolution", "0.5"],
+    "outdoor_0.5m": ["--world", "outdoor", "--resolution", "0.5"],
+    "forest100_0.5m": ["--world", "@SOURCE@/tests/budget/worlds/forest-100x100.json", "--resolution", "0.5"],
+}
+PLAN_FUNCTION = "dqp::run_plan_job(dqp::PlanJob&)"
+
+
+def count_plan_instructions(sim, source, name):
+    args = [a.replace("@SOURCE@", source) for a in SCENARIOS[name]]
+    with tempfile.TemporaryDirectory() as work:
+        report = os.path.join(work, "fly.json")
+        sim = os.path.abspath(sim)
+        cmd = ["valgrind", "--tool=callgrind", "--collect-atstart=no", f"--toggle-collect={PLAN_FUNCTION}",
+               f"--dump-after={PLAN_FUNCTION}", f"--callgrind-out-file={work}/cg.%p", sim, "fly", *args,
+               "--seed", "1", "--quiet", "--report", report]
+        out = run(cmd, cwd=work)
+        if out.returncode not in (0, 1):  # 1: the mission failed, its plans still count
+            sys.exit(f"{name}: {' '.join(cmd)} failed: {out.stderr.strip()[-400:]}")
+        dumps = sorted(glob.glob(f"{work}/cg.*.*"), key=lambda p: int(p.rsplit(".", 1)[1]))
+        counts = []
+        for path in dumps:
+            with open(path) as f:
+                m = re.search(r"^summary: (\d+)", f.read(), re.M)
+            if m:
+                counts.append(int(m.group(1)))
+        with open(report) as f:
+            fly = json.load(f)
+    if not counts:
+        sys.exit(f"{name}: callgrind counted no plan")
+    return {"plans": len(counts), "mean": sum(counts) / len(counts), "max": max(counts), "each": counts,
+            "outcome": fly.get("end_reason") or ("goal reached" if fly.get("reached_goal") else "?"),
+            "flown_m": fly.get("flown_length_m"), "command": "dqp-sim fly " + " ".join(SCENARIOS[name])}
+
+
+# The planning workload whose instruction count is compared across
+# instruction sets: dqp-digest with the missions' planner.
+DIGEST_WORKLOAD = ["6", "dynamic-q"]
+
+
+def digest_instructions(plugin, board, digest):
+    """Instructions of dqp-digest's dynamic-q plans under qemu-user's
+    instruction counter (tests/budget/qemu_insn_count.c)."""
+    if not os.path.exists(digest):
+        sys.exit(f"no dqp-digest for {board} at {digest}: build that board first (./dqp build {board})")
+    with open(digest, "rb") as f:
+        machine = f.read(20)[18]  # e_machine: 62 x86-64, 183 aarch64
+    qemu = {62: ["qemu-x86_64"], 183: ["qemu-aarch64", "-L", "/usr/aarch64-linux-gnu"]}.get(machine)
+    if qemu is None:
+        sys.exit(f"{digest}: neither x86-64 nor aarch64")
+    out = run(qemu + ["-plugin", plugin, digest] + DIGEST_WORKLOAD)
+    m = re.search(r"^instructions (\d+)$", out.stderr, re.M)
+    if out.returncode != 0 or not m:
+        sys.exit(f"{' '.join(qemu)} -plugin {plugin} {digest}: {out.stderr.strip()[-300:]}")
+    return int(m.group(1)), "aarch64" if machine == 183 else "x86_64"
+
+
+def instructions_main(args):
+    names = args.scenario or list(SCENARIOS)
+    results = {}
+    factors = {}
+    digests = dict(d.split("=", 1) for d in args.digest or [])
+    if digests and "host" not in digests:
+        sys.exit("--digest host=PATH is the reference of every other board's ratio")
+    if digests:
+        reference, _ = digest_instructions(args.plugin, "host", digests["host"])
+        for board, path in digests.items():
+            count, isa = digest_instructions(args.plugin, board, path)
+            factors[board] = {"factor": count / reference, "instructions": count, "isa": isa}
+            print(f"{board}: dqp-digest {' '.join(DIGEST_WORKLOAD)}: {count / 1e6:.1f} M {isa} instructions, "
+                  f"{count / reference:.3f} x the host's", file=sys.stderr)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
+        futures = {pool.submit(count_plan_instructions, args.sim, args.source, n): n for n in names}
+        for fut in concurrent.futures.as_completed(futures):
+            n = futures[fut]
+            results[n] = fut.result()
+            r = results[n]
+            print(f"{n}: {r['plans']} plans, mean {r['mean'] / 1e6:.1f} M, worst {r['max'] / 1e6:.1f} M instructions ({r['outcome']})",
+                  file=sys.stderr)
+    with open(args.out, "w") as f:
+        json.dump({"isa": "x86_64", "plan_function": PLAN_FUNCTION, "isa_factors": factors,
+                   "digest_workload": "dqp-digest " + " ".join(DIGEST_WORKLOAD), "scenarios": results}, f, indent=1)
+        f.write("\n")
+
+
+def replan_time(scenario):
+    """Estimated worst replan on the board: callgrind's x86_64 instructions
+    of the scenario's worst plan, times the board's measured instruction
+    ratio (aarch64 per x86_64 on the same planning work), over the board's
+    clock times its assumed instructions per cycle."""
+    def measure(info):
+        path = info["instructions"]
+        if not os.path.exists(path):
+            sys.exit(f"no instruction counts at {path}: run the host-release budget tests first (./dqp budget host)")
+        with open(path) as f:
+            counts = json.load(f)
+        if scenario not in counts["scenarios"]:
+            sys.exit(f"{path} has no scenario {scenario}")
+        factor = counts.get("isa_factors", {}).get(info["board"], {}).get("factor")
+        if factor is None:
+            sys.exit(f"{path} has no instruction ratio for {info['board']}: build that board, then ./dqp budget host")
+        r, board = counts["scenarios"][scenario], info["board_entries"]
+        per_ms = float(board["cpu_mhz"]) * 1e3 * float(board["ipc"])  # instructions per millisecond
+        worst, mean = r["max"] * factor, r["mean"] * factor
+        deadline = float(board["plan_deadline_ms"])
+        isa = "x86_64" if factor == 1.0 else f"x86_64 x {factor:.3f} (this board's ratio)"
+        return worst / per_ms, "ms", (
+            f"worst {worst / 1e6:.1f} M instructions, mean {mean / 1e6:.1f} M = {mean / per_ms:.1f} ms over "
+            f"{r['plans']} plans ({isa}) at {board['cpu_mhz']} MHz x {board['ipc']} IPC; the deadline {deadline:g} ms "
+            f"is {deadline * per_ms / 1e6:.0f} M instructions; {r['outcome']}")
+
+    return measure
+
+
+# ------------------------------------------------------------ the budgets
+
+
+def budgets(entries):
+    """Every budget the board file names, with its measurement."""
+    table = {
+        "static_ram_bytes": static_ram,
+        "stack.largest_frame": largest_frame,
+        "stack.plan_path": stack_path(["_ZN3dqp3hal10PlanThread5entryEPv", "_ZN3dqp12run_plan_job"]),
+        "stack.node_loop_path": stack_path(["_ZN3dqp4node15run_flight_loop"]),
+        "heap.symbols": heap_symbols,
+        "heap.flight_reach": flight_reach,
+        "heap.allocations_after_startup": heap_runtime,
+    }
+    out = {}
+    for key in entries:
+        if not key.startswith("budget."):
+            continue
+        name = key[len("budget."):]
+        if name in table:
+            out[name] = table[name]
+        elif name.startswith("bytes."):
+            out[name] = object_size(name[len("bytes."):])
+        elif name.startswith("replan_ms."):
+            out[name] = replan_time(name[len("replan_ms."):])
+        else:
+            sys.exit(f"{entries['_file']}: unknown budget '{key}' (docs/budgets.md lists them)")
+    return out
+
+
+def load_info(path):
+    with open(path) as f:
+        info = json.load(f)
+    entries = read_board(info["board_file"])
+    entries["_file"] = info["board_file"]
+    info["board_entries"] = entries
+    # Checks of the board file itself: a budget the deadline or the stack would cut first is a contradiction.
+    deadline = float(entries["plan_deadline_ms"])
+    for key, value in entries.items():
+        if key.startswith("budget.replan_ms.") and float(value) > deadline:
+            sys.exit(f"{entries['_file']}: {key} = {value} is beyond plan_deadline_ms = {deadline:g}: the deadline cuts first")
+    stack = int(entries["planner_stack_kb"]) * 1024
+    if int(entries.get("budget.stack.plan_path", 0)) > stack:
+        sys.exit(f"{entries['_file']}: budget.stack.plan_path is beyond planner_stack_kb ({stack} bytes)")
+    return info
+
+
+def fmt(value, unit):
+    if value == float("inf"):
+        return "unbounded"
+    if unit == "ms":
+        return f"{value:.1f} ms"
+    return f"{int(value):,} {unit}"
+
+
+def evaluate(info, name, limit=None):
+    entries = info["board_entries"]
+    measure = budgets(entries).get(name)
+    if measure is None:
+        sys.exit(f"{entries['_file']} has no budget.{name}")
+    actual, unit, detail = measure(info)
+    limit = number(entries["budget." + name]) if limit is None else limit
+    ok = actual <= limit
+    headroom = "" if limit == 0 or actual == float("inf") else f", headroom {100.0 * (limit - actual) / limit:.0f} %"
+    line = (f"budget {name} [{info['board']}]: actual {fmt(actual, unit)}, limit {fmt(limit, unit)}{headroom}: "
+            f"{'ok' if ok else 'OVER BUDGET'} ({detail})")
+    return ok, line, {"budget": name, "actual": actual if actual != float("inf") else None, "limit": limit,
+                      "unit": unit, "ok": ok, "detail": detail}
+
+
+def apply_overrides(info, overrides):
+    """--override KEY=JSON replaces one entry of the build info: how the
+    planted-violation tests point a check at a planted object or program."""
+    for item in overrides or []:
+        key, _, value = item.partition("=")
+        if key not in info:
+            sys.exit(f"--override {key}: no such build-info entry")
+        info[key] = json.loads(value)
+
+
+def check_main(args):
+    info = load_info(args.build_info)
+    apply_overrides(info, args.override)
+    ok, line, _ = evaluate(info, args.name, number(args.limit) if args.limit is not None else None)
+    print(line)
+    return 0 if ok else 1
+
+
+def prove_main(args):
+    """The check with its limit set below the actual value must fail, with its line."""
+    info = load_info(args.build_info)
+    ok, line, row = evaluate(info, args.name)
+    actual = row["actual"]
+    if actual is None or actual <= 0:
+        sys.exit(f"budget {args.name}: actual {actual}: no limit below it; this budget is proven by a planted violation")
+    below = actual - 1 if row["unit"] != "ms" else actual * 0.99
+    cmd = [sys.executable, __file__, "check", args.name, "--build-info", args.build_info, "--limit", repr(below)]
+    out = run(cmd)
+    print(out.stdout.strip())
+    if out.returncode == 1 and "OVER BUDGET" in out.stdout and f"budget {args.name} " in out.stdout:
+        print(f"proven: with its limit at {below:g}, below the actual {actual:g}, the check fails as it should")
+        return 0
+    print(f"NOT proven: the check with limit {below:g} exited {out.returncode}: {out.stderr.strip()}")
+    return 1
+
+
+def table_main(args):
+    info = load_info(args.build_info)
+    rows, failed = [], 0
+    for name in budgets(info["board_entries"]):
+        ok, line, row = evaluate(info, name)
+        print(line, flush=True)
+        failed += not ok
+        rows.append(row)
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"board": info["board"], "board_file": info["board_file"], "budgets": rows}, f, indent=1)
+            f.write("\n")
+    return 1 if failed else 0
+
+
+def reach_main(args):
+    violations, imports = reach(args.objdump, args.readelf, args.nm, args.elf, args.root)
+    for v in violations:
+        print("reachable:", v)
+    print(f"{len(violations)} allocator/throw calls reachable from {args.root}; imports: {', '.join(imports) or 'none'}")
+    if args.expect == "violation":
+        return 0 if violations else 1
+    return 1 if violations else 0
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+    for name in ("check", "prove"):
+        s = sub.add_parser(name)
+        s.add_argument("name")
+        s.add_argument("--build-info", required=True)
+        if name == "check":
+            s.add_argument("--limit")
+            s.add_argument("--override", action="append", metavar="KEY=JSON")
+    s = sub.add_parser("table")
+    s.add_argument("--build-info", required=True)
+    s.add_argument("--json")
+    s = sub.add_parser("instructions")
+    s.add_argument("--sim", required=True)
+    s.add_argument("--source", required=True)
+    s.add_argument("--out", required=True)
+    s.add_argument("--scenario", action="append")
+    s.add_argument("--plugin", help="qemu_insn_count plugin, for --digest")
+    s.add_argument("--digest", action="append", metavar="BOARD=PATH",
+                   help="a board's dqp-digest: its instruction ratio to the host's (host=PATH required)")
+    s = sub.add_parser("reach")
+    for tool in ("objdump", "readelf", "nm", "elf"):
+        s.add_argument("--" + tool, required=True)
+    s.add_argument("--root", action="append", required=True)
+    s.add_argument("--expect", choices=["clean", "violation"], default="clean")
+    args = p.parse_args()
+    if args.command == "instructions":
+        return instructions_main(args)
+    return {"check": check_main, "prove": prove_main, "table": table_main, "reach": reach_main}[args.command](args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
