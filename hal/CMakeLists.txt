@@ -18,7 +18,7 @@ add_library(dqp_hal_onboard STATIC
 )
 target_include_directories(dqp_hal_onboard PUBLIC include)
 target_link_libraries(dqp_hal_onboard PUBLIC dqp_core Threads::Threads)
-target_compile_options(dqp_hal_onboard PRIVATE -Wall -Wextra -Werror -fno-exceptions)
+target_compile_options(dqp_hal_onboard PRIVATE -Wall -Wextra -Werror -fno-exceptions -fno-rtti)
 dqp_stack_report(dqp_hal_onboard)
 
 add_library(dqp_hal STATIC

@@ -28,7 +28,7 @@ add_library(dqp_sim STATIC
   ${DQP_WORLDS_CPP}
 )
 target_include_directories(dqp_sim PUBLIC src)
-target_link_libraries(dqp_sim PUBLIC dqp_core dqp_hal dqp_options yaml-cpp nlohmann_json::nlohmann_json dqp_cli11)
+target_link_libraries(dqp_sim PUBLIC dqp_core dqp_hal dqp_options_cli yaml-cpp nlohmann_json::nlohmann_json dqp_cli11)
 target_compile_options(dqp_sim PRIVATE -Wall -Wextra -Werror)
 
 add_executable(dqp-sim src/main.cpp)
@@ -37,5 +37,5 @@ target_compile_options(dqp-sim PRIVATE -Wall -Wextra -Werror)
 
 # dqp-can: DBC, documentation table, candump decoding with the core's codec.
 add_executable(dqp-can src/dqp_can.cpp)
-target_link_libraries(dqp-can PRIVATE dqp_core dqp_hal dqp_options nlohmann_json::nlohmann_json dqp_cli11)
+target_link_libraries(dqp-can PRIVATE dqp_core dqp_hal dqp_options_cli nlohmann_json::nlohmann_json dqp_cli11)
 target_compile_options(dqp-can PRIVATE -Wall -Wextra -Werror)

@@ -1,27 +1,44 @@
-# One composition root per board: targets/<board>/ wires HAL backends to the
-# core and builds dqp-node. targets/common holds what the boards share: the
-# node process and the planner/flight options (also used by dqp-sim, which
-# runs the same node loop in-process).
-add_library(dqp_options STATIC common/planner_options.cpp)
-target_include_directories(dqp_options PUBLIC common)
-target_link_libraries(dqp_options PUBLIC dqp_core dqp_cli11)
-target_compile_options(dqp_options PRIVATE -Wall -Wextra -Werror)
+# One composition root per board family: targets/<root>/ wires HAL backends
+# to the core and builds dqp-node; its board files (<board>.board) hold each
+# board's capacities and budgets (targets/board.cmake reads them).
+# targets/common holds what the boards share.
 
 # The generated <dqp/board.hpp>: this tree's board file as constants.
 add_library(dqp_board INTERFACE)
 target_include_directories(dqp_board INTERFACE ${CMAKE_BINARY_DIR}/generated)
 
-# The node's flight loop: allocation- and exception-free, like the core (the
-# heap and stack budgets read its object and call graph).
+# Allocation- and exception-free, like the core: dqp-node is built from these
+# and the core and hal's onboard backends only, so the linked program
+# references no allocator and no exception machinery (the heap budget checks
+# the ELF). The flight loop is also held to the stack budget.
+set(dqp_no_heap_flags -Wall -Wextra -Werror -fno-exceptions -fno-rtti)
 add_library(dqp_node_flight STATIC common/flight_loop.cpp)
 target_include_directories(dqp_node_flight PUBLIC common)
 target_link_libraries(dqp_node_flight PUBLIC dqp_core dqp_hal_onboard)
-target_compile_options(dqp_node_flight PRIVATE -Wall -Wextra -Werror -fno-exceptions -fno-rtti)
+target_compile_options(dqp_node_flight PRIVATE ${dqp_no_heap_flags})
 dqp_stack_report(dqp_node_flight)
 
-# Start-up (command line, checks: may allocate and throw) and replay.
-add_library(dqp_node_common STATIC common/node.cpp common/replay.cpp)
+# The options (planner, flight, node setup), declared once, with the
+# allocation-free parser and the start-up both dqp-node and dqp-replay use.
+add_library(dqp_options STATIC common/planner_options.cpp common/option_parser.cpp common/node_setup.cpp)
+target_include_directories(dqp_options PUBLIC common)
+target_link_libraries(dqp_options PUBLIC dqp_core)
+target_compile_options(dqp_options PRIVATE ${dqp_no_heap_flags})
+
+# dqp-node's process: start-up, static storage, the flight (one per board root).
+add_library(dqp_node_common STATIC common/node.cpp)
 target_include_directories(dqp_node_common PUBLIC common)
-target_link_libraries(dqp_node_common PUBLIC dqp_core dqp_hal dqp_node_flight dqp_options dqp_board)
-target_compile_options(dqp_node_common PRIVATE -Wall -Wextra -Werror)
+target_link_libraries(dqp_node_common PUBLIC dqp_core dqp_hal_onboard dqp_node_flight dqp_options dqp_board)
+target_compile_options(dqp_node_common PRIVATE ${dqp_no_heap_flags})
+
+# The same options through CLI11, for dqp-sim (may allocate and throw).
+add_library(dqp_options_cli STATIC common/planner_options_cli.cpp)
+target_link_libraries(dqp_options_cli PUBLIC dqp_options dqp_cli11)
+target_compile_options(dqp_options_cli PRIVATE -Wall -Wextra -Werror)
+
+# dqp-replay: a flight's bus log through the node loop, on the host.
+add_executable(dqp-replay common/replay_main.cpp common/replay.cpp)
+target_link_libraries(dqp-replay PRIVATE dqp_options dqp_hal dqp_board)
+target_compile_options(dqp-replay PRIVATE -Wall -Wextra -Werror)
+
 add_subdirectory(${DQP_BOARD_ROOT})

@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
 # Instructions of each plan of a recorded flight: the flight's bus log replayed
-# through dqp-node --replay under callgrind, counting only inside
+# through dqp-replay under callgrind, counting only inside
 # run_plan_job (one dump per plan). Deterministic: the same plans as in flight
 # (the replay reproduces them), counted in this machine's instruction set.
 #
-# usage: plan-instructions.sh DQP_NODE LOG NODE_OPTIONS...
+# usage: plan-instructions.sh DQP_REPLAY LOG NODE_OPTIONS...
 # Prints one JSON line: {"plans": N, "mean": I, "max": I, "each": [...]}.
 set -euo pipefail
-node="$(realpath "${1:?usage: plan-instructions.sh DQP_NODE LOG NODE_OPTIONS...}")"
+replay="$(realpath "${1:?usage: plan-instructions.sh DQP_REPLAY LOG NODE_OPTIONS...}")"
 log="$(realpath "${2:?}")"
 shift 2
 command -v valgrind >/dev/null || { echo "plan-instructions: valgrind not found (./dqp setup installs it)" >&2; exit 2; }
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 (cd "$work" && valgrind --tool=callgrind --collect-atstart=no --toggle-collect='dqp::run_plan_job(dqp::PlanJob&)' \
-  --dump-after='dqp::run_plan_job(dqp::PlanJob&)' "$node" --replay "$log" "$@" --quiet > replay.out 2> valgrind.err) || {
+  --dump-after='dqp::run_plan_job(dqp::PlanJob&)' "$replay" --replay "$log" "$@" --quiet > replay.out 2> valgrind.err) || {
   rc=$?
   [ "$rc" -le 1 ] || { tail -5 "$work/valgrind.err" >&2; exit "$rc"; }
 }

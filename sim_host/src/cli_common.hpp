@@ -1,11 +1,11 @@
 #pragma once
 // Helpers shared by the dqp-sim subcommands (plan, fly, bench); the planner
-// and safety options themselves are shared with dqp-node (planner_options.hpp).
+// and safety options themselves are shared with dqp-node (planner_options.hpp; through CLI11: planner_options_cli.hpp).
 #include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
 
-#include "planner_options.hpp"
+#include "planner_options_cli.hpp"
 #include "world.hpp"
 
 namespace dqp::sim {

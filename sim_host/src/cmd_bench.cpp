@@ -81,9 +81,9 @@ int run_bench(BenchArgs a) {
   // What this run changed from the defaults (Q-learning mode, vehicle, sensor).
   std::string changed;
   if (po.paper) changed += " paper";
-  if (!po.q_init.empty()) changed += " q-init=" + po.q_init;
-  if (!po.warm_start.empty()) changed += " warm-start=" + po.warm_start;
-  if (!po.replay.empty()) changed += " replay=" + po.replay;
+  if (!po.q_init.empty()) changed += std::string(" q-init=") + po.q_init.c_str();
+  if (!po.warm_start.empty()) changed += std::string(" warm-start=") + po.warm_start.c_str();
+  if (!po.replay.empty()) changed += std::string(" replay=") + po.replay.c_str();
   if (po.moves != 0) changed += " moves=" + std::to_string(po.moves);
   if (fly) changed += vehicle_options_changed(a.fly);
   std::printf("%s %s %s%s res=%.2f: success %d/%d", a.mode.c_str(), world.c_str(), po.planner.c_str(), changed.c_str(),
@@ -105,7 +105,7 @@ int run_bench(BenchArgs a) {
     nlohmann::json doc;
     doc["mode"] = a.mode;
     doc["world"] = world;
-    doc["planner"] = po.planner;
+    doc["planner"] = po.planner.c_str();
     doc["resolution"] = po.resolution;
     doc["seeds"] = a.seeds;
     doc["first_seed"] = a.first_seed;

@@ -2,7 +2,7 @@
 // drawing as `fly`: where the vehicle flew (VEHICLE_STATE), what its LIDAR
 // found (the scans, reassembled and mapped as the node does), the goal, the
 // node's setpoints and each plan's time (from PLANNER_STATUS). With
-// --replayed, setpoints and plans are those of `dqp-node --replay`.
+// --replayed, setpoints and plans are those of `dqp-replay`.
 #include <CLI/CLI.hpp>
 
 #include <cmath>

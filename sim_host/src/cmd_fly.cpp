@@ -597,7 +597,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
 
   report = nlohmann::json::object();
   report["world"] = a.world;
-  report["planner"] = a.planner.planner;
+  report["planner"] = a.planner.planner.c_str();
   report["seed"] = a.planner.seed;
   report["resolution"] = a.planner.resolution;
   report["reached_goal"] = reached;

@@ -28,7 +28,7 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
 
   report = plan_report_json(out->report, plan_ms);
   report["world"] = a.world;
-  report["planner"] = a.planner.planner;
+  report["planner"] = a.planner.planner.c_str();
   report["resolution"] = a.planner.resolution;
   report["seed"] = a.planner.seed;
   report["start"] = {start.x(), start.y()};

@@ -128,7 +128,7 @@ std::string make_table() {
 }
 
 // One line of a candump log, parsed by the HAL's candump codec (the one
-// dqp-node --replay reads logs with).
+// dqp-replay reads logs with).
 struct LogFrame {
   double t = 0;
   std::string iface;

@@ -4,14 +4,13 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
-#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <string>
 
 #include "dqp/board.hpp"
 #include "dqp/capacity.hpp"
@@ -21,9 +20,8 @@
 #include "dqp/hal/socketcan_port.hpp"
 #include "dqp/node/node_loop.hpp"
 #include "flight_loop.hpp"
-#include "input_error.hpp"
-#include "planner_options.hpp"
-#include "replay.hpp"
+#include "node_setup.hpp"
+#include "option_parser.hpp"
 
 namespace dqp::node {
 
@@ -49,26 +47,29 @@ static_assert(sizeof(Mission) <= board::kBUDGET_BYTES_MISSION, "budget bytes.mis
 static_assert(sizeof(NodeStorage) <= board::kBUDGET_BYTES_NODE_STORAGE,
               "budget bytes.node_storage: NodeStorage is over the board's limit");
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
-
 struct NodeOptions {
-  std::string can;
-  std::string area;
-  PlannerOptions planner;
-  FlightOptions flight;
-  double input_timeout_ms = 200.0;
-  double scan_timeout_ms = 500.0;
-  int realtime = 0;        // SCHED_FIFO priority of the node loop; 0: normal. Planning stays background work.
+  NodeSetupOptions setup;
+  FixedText<32> can;
+  int realtime = 0;  // SCHED_FIFO priority of the node loop; 0: normal. Planning stays background work.
   bool lock_memory = false;
   int cpu = -1, planner_cpu = -1;
-  std::string report;
-  ReplayOptions replay;
+  FixedText<256> report;
   double duration_s = 0.0;
   bool exit_when_done = false;
   bool memory = false;
   bool quiet = false;
 };
+NodeOptions g_options;  // static, like the rest: its text fields are a few hundred bytes
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+
+// Every error of the node's start-up: one line on stderr, exit 2.
+int refuse(const char* why) {
+  std::fprintf(stderr, "dqp-node: %s\n", why);
+  return 2;
+}
 
 // What --memory prints: the board's capacities and the bytes of each
 // planner and of the mission state, with the names the board file budgets
@@ -88,48 +89,39 @@ void print_memory(const BoardInfo& board) {
       sizeof(g_storage) + sizeof(g_planners) + sizeof(g_planner_stack));
 }
 
-// "X0,Y0,X1,Y1" -> the node's all-unknown map at the planner's resolution.
-void configure_map(const std::string& area, double resolution, const SafetyParams& safety) {
-  double v[4];
-  char tail = 0;
-  if (std::sscanf(area.c_str(), "%lf,%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &v[3], &tail) != 4 ||
-      !std::isfinite(v[0] + v[1] + v[2] + v[3]) || !(v[2] > v[0]) || !(v[3] > v[1]))
-    throw InputError("--area '" + area + "': expected XMIN,YMIN,XMAX,YMAX in metres with XMAX > XMIN, YMAX > YMIN");
-  GridGeometry g;
-  const double nx = std::ceil((v[2] - v[0]) / resolution - 1e-9), ny = std::ceil((v[3] - v[1]) / resolution - 1e-9);
-  if (nx * ny > static_cast<double>(kMaxCells))
-    throw InputError("--area " + area + " at " + std::to_string(resolution) + " m is " + std::to_string(static_cast<long>(nx)) +
-                     " x " + std::to_string(static_cast<long>(ny)) + " cells, over this board's capacity of " +
-                     std::to_string(kMaxCells) + "; use a coarser --resolution or a smaller area");
-  g.nx = static_cast<int>(nx);
-  g.ny = static_cast<int>(ny);
-  g.resolution = resolution;
-  g.origin = Vec3(v[0], v[1], 0.0);
-  const Status st = g_storage.map.configure(g, safety);
-  if (st != Status::kOk) throw InputError(std::string("--area: cannot build the map: ") + to_string(st));
-  g_storage.map.fill(CellState::kUnknown);
-  g_storage.map.update_layers();
-}
-
-void apply_realtime(const NodeOptions& o, hal::PlanThread& planner) {
-  if (o.realtime < 0 || o.realtime > 99) throw InputError("--realtime must be 0 (off) or a SCHED_FIFO priority 1..99");
-  if (o.lock_memory && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    throw InputError(std::string("--mlockall: ") + std::strerror(errno) + " (needs root or CAP_IPC_LOCK)");
+bool apply_realtime(const NodeOptions& o, hal::PlanThread& planner, char* why, std::size_t n) {
+  if (o.realtime < 0 || o.realtime > 99) {
+    std::snprintf(why, n, "--realtime must be 0 (off) or a SCHED_FIFO priority 1..99");
+    return false;
+  }
+  if (o.lock_memory && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    std::snprintf(why, n, "--mlockall: %s (needs root or CAP_IPC_LOCK)", std::strerror(errno));
+    return false;
+  }
   if (o.cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(o.cpu, &set);
-    if (::sched_setaffinity(0, sizeof set, &set) != 0) throw InputError("--cpu " + std::to_string(o.cpu) + ": " + std::strerror(errno));
+    if (::sched_setaffinity(0, sizeof set, &set) != 0) {
+      std::snprintf(why, n, "--cpu %d: %s", o.cpu, std::strerror(errno));
+      return false;
+    }
   }
-  if (o.planner_cpu >= 0 && !planner.pin_to_cpu(o.planner_cpu))
-    throw InputError("--planner-cpu " + std::to_string(o.planner_cpu) + ": the OS refused");
+  if (o.planner_cpu >= 0 && !planner.pin_to_cpu(o.planner_cpu)) {
+    std::snprintf(why, n, "--planner-cpu %d: the OS refused", o.planner_cpu);
+    return false;
+  }
   if (o.realtime > 0) {
     // Only this thread: the planner thread was created before, as a normal thread.
     sched_param p{};
     p.sched_priority = o.realtime;
-    if (::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &p) != 0)
-      throw InputError("--realtime " + std::to_string(o.realtime) + ": " + std::strerror(errno) + " (needs root or CAP_SYS_NICE)");
+    const int err = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &p);
+    if (err != 0) {
+      std::snprintf(why, n, "--realtime %d: %s (needs root or CAP_SYS_NICE)", o.realtime, std::strerror(err));
+      return false;
+    }
   }
+  return true;
 }
 
 void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& node, const hal::CanVehicleLink& link,
@@ -158,45 +150,35 @@ void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& 
   if (!o.quiet) std::fputs(json, stderr);
   if (o.report.empty()) return;
   std::FILE* f = std::fopen(o.report.c_str(), "w");
-  if (f == nullptr || std::fputs(json, f) < 0 || std::fclose(f) != 0)
+  const bool written = f != nullptr && std::fputs(json, f) >= 0;
+  if (f == nullptr || std::fclose(f) != 0 || !written)
     std::fprintf(stderr, "dqp-node: cannot write the report %s: %s\n", o.report.c_str(), std::strerror(errno));
 }
 
-// Start-up shared by flight and replay: options checked, planner chosen, the
-// map and the node's parameters set. Everything the loop uses is reserved
-// here; after it, no heap.
-Planner& prepare(const NodeOptions& o, NodeParams& params) {
-  PlannerSetup setup;
-  configure_planners(o.planner, setup);
-  check_flight_options(o.flight);
-  for (const auto& [name, cpu] : {std::pair{"--cpu", o.cpu}, {"--planner-cpu", o.planner_cpu}})
-    if (cpu < -1 || cpu >= CPU_SETSIZE)
-      throw InputError(std::string(name) + " must be a CPU number 0.." + std::to_string(CPU_SETSIZE - 1));
-  if (!(o.input_timeout_ms >= 20 && o.input_timeout_ms <= 10000))
-    throw InputError("--input-timeout-ms must be in [20, 10000]");
-  if (!(o.scan_timeout_ms >= 50 && o.scan_timeout_ms <= 10000)) throw InputError("--scan-timeout-ms must be in [50, 10000]");
-  g_planners.q.params() = setup.set->q.params();
-  Planner& planner = g_planners.select(setup.spec);
-  configure_map(o.area, o.planner.resolution, planning_safety(setup, o.flight));
-  params = make_node_params(setup, o.flight, o.planner.seed);
-  params.input_timeout_s = o.input_timeout_ms * 1e-3;
-  params.scan_timeout_s = o.scan_timeout_ms * 1e-3;
-  params.mission.charge_plan_time = false;  // real time: a plan takes the time it takes
-  return planner;
-}
-
 int fly(const BoardInfo& board, const NodeOptions& o) {
+  char why[320];
   NodeParams params;
-  Planner& planner = prepare(o, params);
+  Planner* planner = nullptr;
+  if (!prepare(o.setup, g_storage, g_planners, planner, params, why, sizeof why)) return refuse(why);
 
   hal::SocketCanPort port;
-  char why[256];
-  if (!port.open(o.can.c_str(), why, sizeof why)) throw InputError(std::string("--can: ") + why);
+  char port_why[256];
+  if (!port.open(o.can.c_str(), port_why, sizeof port_why)) {
+    std::snprintf(why, sizeof why, "--can: %s", port_why);
+    return refuse(why);
+  }
   hal::PlanThread planner_thread;
   int error = 0;
-  if (!planner_thread.launch(g_planner_stack, error))
-    throw InputError(std::string("cannot start the planner thread: ") + std::strerror(error));
-  apply_realtime(o, planner_thread);
+  if (!planner_thread.launch(g_planner_stack, error)) {
+    const long least = ::sysconf(_SC_THREAD_STACK_MIN);
+    if (error == EINVAL && least > 0 && sizeof g_planner_stack < static_cast<std::size_t>(least))
+      std::snprintf(why, sizeof why, "cannot start the planner thread: its stack (planner_stack_kb %lld of the board file) is below "
+                    "this system's minimum of %ld KB", static_cast<long long>(board::kPLANNER_STACK_KB), least / 1024);
+    else
+      std::snprintf(why, sizeof why, "cannot start the planner thread: %s", std::strerror(error));
+    return refuse(why);
+  }
+  if (!apply_realtime(o, planner_thread, why, sizeof why)) return refuse(why);
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   ::sigaction(SIGINT, &sa, nullptr);
@@ -205,10 +187,10 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
   hal::SteadyClock clock;
   hal::CanVehicleLink link(port);
   NodeLoop node;
-  node.configure(g_storage, planner, g_planners.refiner, planner_thread, &clock, params);
+  node.configure(g_storage, *planner, g_planners.refiner, planner_thread, &clock, params);
   if (!o.quiet)
     std::fprintf(stderr, "dqp-node (%s): planning on %s, %s at %g m, %dx%d cells\n", board.name, o.can.c_str(),
-                 planner.name(), o.planner.resolution, g_storage.map.geometry().nx, g_storage.map.geometry().ny);
+                 planner->name(), o.setup.planner.resolution, g_storage.map.geometry().nx, g_storage.map.geometry().ny);
 
   const std::int64_t origin_us = hal::utc_now_us() / 1'000'000 * 1'000'000;
   link.set_time_origin_us(origin_us);
@@ -224,68 +206,55 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
 }  // namespace
 
 int run(const BoardInfo& board, int argc, char** argv) {
-  NodeOptions o;
-  // On the vehicle every plan has a deadline: about two braking distances at
-  // cruise speed; a plan cut by it flies its best path so far, or holds.
-  o.flight.plan_deadline_ms = static_cast<double>(board::kPLAN_DEADLINE_MS);
-  CLI::App app{std::string("dqp-node (") + board.name + ": " + board.description +
-               "): the onboard Dynamic Q-planning planner. Takes vehicle state, LIDAR scans and mission commands from a "
-               "CAN FD bus, sends setpoints, status and heartbeat (docs/can-protocol.md)."};
-  app.add_option("--can", o.can, "SocketCAN interface of the vehicle bus (CAN FD, mtu 72), e.g. can0 or vcan0");
-  app.add_option("--area", o.area, "the area the node maps and plans in: XMIN,YMIN,XMAX,YMAX, m");
-  add_planner_options(app, o.planner);
-  add_flight_options(app, o.flight);
-  app.add_option("--input-timeout-ms", o.input_timeout_ms, "hold when the vehicle state stops for this long, ms")
-      ->capture_default_str();
-  app.add_option("--scan-timeout-ms", o.scan_timeout_ms, "hold when no scan arrives for this long while flying, ms")
-      ->capture_default_str();
-  app.add_option("--realtime", o.realtime,
-                 "SCHED_FIFO priority of the node loop, 1-99 (the planner thread stays a normal thread); 0: off")
-      ->capture_default_str();
-  app.add_flag("--mlockall", o.lock_memory, "lock all memory (no page faults in flight)");
-  app.add_option("--cpu", o.cpu, "pin the node loop to this CPU");
-  app.add_option("--planner-cpu", o.planner_cpu, "pin the planner thread to this CPU");
-  app.add_option("--report", o.report, "write the run's figures (JSON) here at exit (with --replay: the replay's findings)");
-  app.add_option("--replay", o.replay.log,
-                 "no bus: feed this candump -L log of a flight through the node loop at its recorded times, with the "
-                 "flight's options; compare the setpoints with the recorded ones (exit 0 identical, 1 different)");
-  app.add_option("--replay-out", o.replay.out, "with --replay: write the replayed node's frames here (candump -L)");
-  app.add_option("--duration", o.duration_s, "exit after this many seconds (0: run until SIGINT/SIGTERM)")->capture_default_str();
-  app.add_flag("--exit-when-done", o.exit_when_done, "exit a second after the mission is reached or has failed");
-  app.add_flag("--memory", o.memory, "print the static storage of the planner (JSON, bytes) and exit");
-  app.add_flag("--quiet", o.quiet, "no start-up line and no report on stderr");
-  try {
-    app.parse(argc, argv);
-    if (o.memory) {
-      print_memory(board);
+  NodeOptions& o = g_options;
+  // On the vehicle every plan has a deadline (the board file's): a plan cut
+  // by it flies its best path so far, or holds.
+  o.setup.flight.plan_deadline_ms = static_cast<double>(board::kPLAN_DEADLINE_MS);
+  OptionParser cmd;
+  cmd.text("--can", o.can, "SocketCAN interface of the vehicle bus (CAN FD, mtu 72), e.g. can0 or vcan0");
+  declare_node_setup_options(cmd, o.setup);
+  cmd.integer("--realtime", o.realtime,
+              "SCHED_FIFO priority of the node loop, 1-99 (the planner thread stays a normal thread); 0: off");
+  cmd.flag("--mlockall", o.lock_memory, "lock all memory (no page faults in flight)");
+  cmd.integer("--cpu", o.cpu, "pin the node loop to this CPU (-1: no pinning)");
+  cmd.integer("--planner-cpu", o.planner_cpu, "pin the planner thread to this CPU (-1: no pinning)");
+  cmd.text("--report", o.report, "write the run's figures (JSON) here at exit");
+  cmd.number("--duration", o.duration_s, "exit after this many seconds (0: run until SIGINT/SIGTERM)");
+  cmd.flag("--exit-when-done", o.exit_when_done, "exit a second after the mission is reached or has failed");
+  cmd.flag("--memory", o.memory, "print the static storage of the planner (JSON, bytes) and exit");
+  cmd.flag("--quiet", o.quiet, "no start-up line and no report on stderr");
+  char why[320];
+  switch (cmd.parse(argc, argv, why, sizeof why)) {
+    case OptionParser::Result::kHelp: {
+      char intro[512];
+      std::snprintf(intro, sizeof intro,
+                    "dqp-node (%s: %s): the onboard Dynamic Q-planning planner. Takes vehicle state, LIDAR scans and "
+                    "mission commands from a CAN FD bus, sends setpoints, status and heartbeat (docs/can-protocol.md). "
+                    "A flight's bus log replays with dqp-replay.\n\nusage: dqp-node --can IFACE --area X0,Y0,X1,Y1 "
+                    "[OPTIONS]",
+                    board.name, board.description);
+      cmd.print_help(stdout, intro);
       return 0;
     }
-    if (o.area.empty() && !o.replay.log.empty())
-      throw InputError("--replay needs the flight's options too: --area and the planner options (node-args.txt of a HIL run)");
-    if (!o.replay.log.empty()) {
-      if (!o.can.empty()) throw InputError("--replay runs without a bus: leave out --can");
-      NodeParams params;
-      Planner& planner = prepare(o, params);
-      o.replay.report = o.report;
-      o.replay.quiet = o.quiet;
-      return replay(o.replay, board.name, g_storage, planner, g_planners.refiner, params);
-    }
-    if (o.can.empty()) throw InputError("--can IFACE is required (try --help)");
-    if (o.area.empty()) throw InputError("--area XMIN,YMIN,XMAX,YMAX is required (dqp-sim fly --node-args prints it for a world)");
-    if (!(o.duration_s >= 0) || !std::isfinite(o.duration_s)) throw InputError("--duration must be >= 0 s");
-    return fly(board, o);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "dqp-node: %s (try --help)\n", e.what());
-    return 2;
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "dqp-node: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "dqp-node: internal error: %s\n", e.what());
-    return 3;
+    case OptionParser::Result::kError:
+      std::fprintf(stderr, "dqp-node: %s (try --help)\n", why);
+      return 2;
+    case OptionParser::Result::kOk: break;
   }
+  if (o.memory) {
+    print_memory(board);
+    return 0;
+  }
+  if (o.can.empty()) return refuse("--can IFACE is required (try --help)");
+  for (const int cpu : {o.cpu, o.planner_cpu}) {
+    if (cpu < -1 || cpu >= CPU_SETSIZE) {
+      std::snprintf(why, sizeof why, "%s must be a CPU number 0..%d", cpu == o.cpu ? "--cpu" : "--planner-cpu",
+                    CPU_SETSIZE - 1);
+      return refuse(why);
+    }
+  }
+  if (!(o.duration_s >= 0) || !std::isfinite(o.duration_s)) return refuse("--duration must be >= 0 s");
+  return fly(board, o);
 }
 
 }  // namespace dqp::node

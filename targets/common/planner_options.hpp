@@ -1,22 +1,21 @@
 #pragma once
-// The planner and safety options, one definition shared by dqp-sim (plan,
-// fly, bench) and dqp-node, parsed the same way; and the node parameters a
-// flight's options make. Outside the core: may allocate and throw InputError.
-#include <CLI/CLI.hpp>
-#include <memory>
-#include <string>
-#include <vector>
+// The planner and flight options, defined once for dqp-sim (plan, fly,
+// bench) and dqp-node: their fields, their declaration (names and help,
+// driving both dqp-node's allocation-free OptionParser and CLI11 in the
+// simulator, see planner_options_cli.hpp), and what they make of a planner
+// and of the node's parameters. Allocation-free and exception-free: a value
+// out of range is refused with one line in `why`.
+#include <cstddef>
+#include <cstdint>
 
 #include "dqp/node/node_loop.hpp"
 #include "dqp/planning.hpp"
+#include "fixed_text.hpp"
 
 namespace dqp {
 
-// "X,Y" or "X,Y,Z" in metres. Throws InputError naming `option`.
-Vec3 parse_point(const std::string& text, const std::string& option);
-
 struct PlannerOptions {
-  std::string planner = "dynamic-q";
+  FixedText<32> planner = "dynamic-q";
   double resolution = 1.0;
   std::uint64_t seed = 1;
   double robot_radius = 0.4;
@@ -25,26 +24,44 @@ struct PlannerOptions {
   // Q-learning: --paper selects paper mode, otherwise QParams::recommended();
   // each option below, when given, overrides that choice.
   bool paper = false;
-  std::string q_init;
-  std::string warm_start;
-  std::string replay;
+  FixedText<16> q_init;
+  FixedText<16> warm_start;
+  FixedText<16> replay;
   int moves = 0;
   int max_episodes = 3000;
 };
 
-void add_planner_options(CLI::App& cmd, PlannerOptions& o);
+// "planner: dynamic-q, fixed-q:N, ..." (static storage).
+const char* planner_option_help();
 
-// Parsed planner choice and the configured planner set (heap-allocated here,
-// outside the core: the objects are large).
-struct PlannerSetup {
+// Declares the options into `cmd`: an OptionParser, or the CLI11 adapter
+// (anything with number / integer / flag / text).
+template <class Cmd>
+void declare_planner_options(Cmd& cmd, PlannerOptions& o) {
+  cmd.text("--planner", o.planner, planner_option_help());
+  cmd.number("--resolution", o.resolution, "planning grid cell size, m");
+  cmd.integer("--seed", o.seed, "random seed (same seed, same result)");
+  cmd.number("--robot-radius", o.robot_radius, "inflation radius, m");
+  cmd.number("--risk-zone", o.risk_zone, "risk zone around obstacles, m (penalised, not forbidden)");
+  cmd.number("--risk-weight", o.risk_weight, "extra cost per metre inside the risk zone");
+  cmd.flag("--paper", o.paper, "Q-learning exactly as the paper (4 moves, uniform init, no warm start, no replay)");
+  cmd.text("--q-init", o.q_init, "Q-table initialisation: uniform (paper) or potential (default)");
+  cmd.text("--warm-start", o.warm_start, "replans reuse the Q-table: on (default) or off");
+  cmd.text("--episode-replay", o.replay, "replay each Q episode backwards: on (default) or off");
+  cmd.integer("--moves", o.moves, "Q-learning moves in 2D: 4 (paper) or 8 (default, with diagonals)");
+  cmd.integer("--max-episodes", o.max_episodes, "hard cap on Q-learning episodes per plan");
+}
+
+// The planner the options choose and how it is configured: what a caller
+// applies to its PlannerSet (the node's static one, the simulator's).
+struct PlannerChoice {
   PlannerSpec spec;
-  std::unique_ptr<PlannerSet> set = std::make_unique<PlannerSet>();
+  QParams q;
   RefineParams refine;
   SafetyParams safety;
-  Planner& planner();
 };
-// Throws InputError on an unknown planner or option value.
-void configure_planners(const PlannerOptions& o, PlannerSetup& setup);
+// False, with one line in `why`, on an unknown planner or a value out of range.
+[[nodiscard]] bool choose_planner(const PlannerOptions& o, PlannerChoice& out, char* why, std::size_t why_size);
 
 // What a flight's options make of the node: the mission and refinement
 // parameters, and the safety the map is built with (the robot radius plus
@@ -56,15 +73,21 @@ struct FlightOptions {
   bool charge_plan_time = false;
   double plan_deadline_ms = 0.0; // 0: none
 };
-void add_flight_options(CLI::App& cmd, FlightOptions& f);
-// Throws InputError for a value out of its range.
-void check_flight_options(const FlightOptions& f);
-NodeParams make_node_params(const PlannerSetup& setup, const FlightOptions& f, std::uint64_t seed);
-// The command-line arguments that give another program (dqp-node) the same
-// planner and flight options: what `dqp-sim fly --node-args` prints.
-std::vector<std::string> option_args(const PlannerOptions& o, const FlightOptions& f);
-// The flight options that differ from their defaults, as " name=value ...".
-std::string flight_options_changed(const FlightOptions& f);
-SafetyParams planning_safety(const PlannerSetup& setup, const FlightOptions& f);
+
+template <class Cmd>
+void declare_flight_options(Cmd& cmd, FlightOptions& f) {
+  cmd.number("--speed", f.speed, "cruise speed, m/s");
+  cmd.number("--height", f.flight_height, "flight height of 2D missions, m");
+  cmd.number("--margin", f.margin, "planning clearance beyond the robot radius, m");
+  cmd.flag("--charge-plan-time", f.charge_plan_time,
+           "the vehicle keeps flying the old trajectory while a replan runs (measured time)");
+  cmd.number("--plan-deadline-ms", f.plan_deadline_ms,
+             "wall-clock deadline of a plan, ms: then the best path so far, or a hold (0: none)");
+}
+
+// False, with one line in `why`, for a value out of its range.
+[[nodiscard]] bool flight_options_valid(const FlightOptions& f, char* why, std::size_t why_size);
+NodeParams make_node_params(const PlannerChoice& choice, const FlightOptions& f, std::uint64_t seed);
+SafetyParams planning_safety(const PlannerChoice& choice, const FlightOptions& f);
 
 }  // namespace dqp

@@ -1,5 +1,5 @@
 #pragma once
-// dqp-node --replay: a recorded bus log (candump -L) through the same node
+// dqp-replay: a recorded bus log (candump -L) through the same node
 // loop, codec and link as on the vehicle, without a bus. The node's inputs
 // (vehicle state, scans, commands) are fed at their recorded receive times;
 // the setpoints and status it sends are written out and compared with the

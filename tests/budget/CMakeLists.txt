@@ -7,10 +7,10 @@ find_program(DQP_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 set(budget_py ${CMAKE_CURRENT_SOURCE_DIR}/budget.py)
 
 # The malloc interposer of the heap budget, and the planted violations.
+# dlsym is in the C library itself (glibc 2.34 and later): nothing to link.
 add_library(dqp_heap_counter SHARED heap_counter.c)
-target_link_libraries(dqp_heap_counter PRIVATE ${CMAKE_DL_LIBS})
 add_library(dqp_planted_allocation OBJECT planted_allocation.cpp)
-add_executable(dqp-planted-flight-loop planted_flight_loop.cpp)
+add_executable(dqp-planted-program planted_program.cpp)
 add_executable(dqp-planted-heap-use planted_heap_use.cpp)
 target_link_libraries(dqp-planted-heap-use PRIVATE dqp_hal_onboard)
 
@@ -89,12 +89,12 @@ endforeach()
 add_test(NAME budget.heap.symbols.catches_a_planted_allocation
   COMMAND ${DQP_PYTHON} ${budget_py} check heap.symbols --build-info ${build_info}
           "--override=onboard_archives=[\"$<TARGET_OBJECTS:dqp_planted_allocation>\"]")
-add_test(NAME budget.heap.flight_reach.catches_a_planted_allocation
-  COMMAND ${DQP_PYTHON} ${budget_py} check heap.flight_reach --build-info ${build_info}
-          "--override=node=\"$<TARGET_FILE:dqp-planted-flight-loop>\"")
+add_test(NAME budget.heap.symbols.catches_a_planted_allocating_program
+  COMMAND ${DQP_PYTHON} ${budget_py} check heap.symbols --build-info ${build_info}
+          "--override=node=\"$<TARGET_FILE:dqp-planted-program>\"")
 add_test(NAME budget.heap.allocations_after_startup.catches_a_planted_allocation
   COMMAND ${DQP_PYTHON} ${budget_py} check heap.allocations_after_startup --build-info ${build_info}
           "--override=unit_tests=[\"$<TARGET_FILE:dqp-planted-heap-use>\"]" "--override=sim=\"\"")
-set_tests_properties(budget.heap.symbols.catches_a_planted_allocation budget.heap.flight_reach.catches_a_planted_allocation
+set_tests_properties(budget.heap.symbols.catches_a_planted_allocation budget.heap.symbols.catches_a_planted_allocating_program
                      budget.heap.allocations_after_startup.catches_a_planted_allocation
                      PROPERTIES LABELS budget TIMEOUT 300 PASS_REGULAR_EXPRESSION "OVER BUDGET")

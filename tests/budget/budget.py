@@ -8,9 +8,6 @@ with the limit in the board file, say so in one line.
   budget.py table --build-info B [--json OUT]       every budget of the board
   budget.py instructions --sim DQP_SIM --out F      callgrind over the reference
                                                     scenarios (one dump per plan)
-  budget.py reach --objdump O --readelf R --nm N --elf E --root SYM...
-                                                    allocator/throw calls reachable
-                                                    from the roots in a linked ELF
 
 B is the build tree's budget/build-info.json (written by CMake): the board
 file, the binaries, the object folders and the tools of that tree's
@@ -214,10 +211,12 @@ def forbidden(symbol):
     return FORBIDDEN.match(symbol.split("@")[0]) is not None  # versioned: malloc@GLIBC_2.2.5
 
 
-def heap_symbol_refs(nm, files):
+def heap_symbol_refs(nm, files, dynamic=False):
+    """Allocator and exception symbols that objects or archives (nm -u), or a
+    linked program's dynamic imports (nm -D -u), reference."""
     refs = []
     for path in files:
-        out = run([nm, "-u", path])
+        out = run([nm, "-D", "-u", path] if dynamic else [nm, "-u", path])
         if out.returncode != 0:
             sys.exit(f"{nm} failed on {path}: {out.stderr.strip()}")
         member = os.path.basename(path)
@@ -228,7 +227,7 @@ def heap_symbol_refs(nm, files):
                 continue
             sym = line.split()[-1] if line else ""
             if sym and forbidden(sym):
-                refs.append(f"{member}: {demangle(sym)}")
+                refs.append(f"{member}: {demangle(sym.split('@')[0])}{'@' + sym.split('@', 1)[1] if '@' in sym else ''}")
     return sorted(set(refs))
 
 
@@ -243,18 +242,21 @@ def demangle(sym):
 
 
 def heap_symbols(info):
-    refs = heap_symbol_refs(info["nm"], info["onboard_archives"])
-    names = ", ".join(os.path.basename(a) for a in info["onboard_archives"])
-    return len(refs), "references", ("; ".join(refs[:4]) if refs else f"none in {names}")
+    """The onboard objects (core, hal's onboard backends, the flight loop) and
+    the linked dqp-node, whose start-up is as allocation-free as its flight."""
+    refs = heap_symbol_refs(info["nm"], info["onboard_archives"]) + heap_symbol_refs(info["nm"], [info["node"]], dynamic=True)
+    names = ", ".join(os.path.basename(a) for a in info["onboard_archives"] + [info["node"]])
+    if refs:
+        return len(refs), "references", "; ".join(refs[:4])
+    imports = len([l for l in run([info["nm"], "-D", "-u", info["node"]]).stdout.splitlines() if l.strip()])
+    return 0, "references", f"none in {names} (the ELF's {imports} imports)"
 
 
-# Implementations dqp-node links but never flies with: in-process plans
-# (InlineExecutor, the simulator's), --replay's log port and executor, and
-# the start-up's exception type (InputError: thrown before the flight loop;
-# the code of the flight loop is built without exceptions). An indirect call
-# in flight cannot reach them; counting them would also make a false cycle
-# (InlineExecutor::start runs the plan job itself).
-NOT_IN_FLIGHT = re.compile(r"\b(InlineExecutor|LogPort|ReplayExecutor|InputError)::")
+# An implementation dqp-node links but never flies with: InlineExecutor,
+# the node loop's default executor (the simulator's in-process plans); the
+# node gives it the planner thread. Counting it would also make a false
+# cycle: InlineExecutor::start runs the plan job itself.
+NOT_IN_FLIGHT = re.compile(r"\bInlineExecutor::")
 
 
 def vtable_functions(readelf, nm, elf):
@@ -291,71 +293,6 @@ def short_name(mangled):
             cut = i
             break
     return name[:cut]
-
-
-def reach(objdump, readelf, nm, elf, roots):
-    """Allocator and throw calls reachable from `roots` (mangled-name prefixes)
-    in a linked ELF: its direct calls and tail calls from the disassembly;
-    an indirect call may reach any function whose address sits in a dqp::
-    vtable (the node's interfaces: VehicleLink, Planner, PlanExecutor...).
-    Returns (violations as call chains, the ELF's allocator imports)."""
-    dis = run([objdump, "-d", "--no-show-raw-insn", elf])
-    if dis.returncode != 0:
-        sys.exit(f"{objdump} failed on {elf}: {dis.stderr.strip()}")
-    func_re = re.compile(r"^([0-9a-f]+) <([^>]+)>:$")
-    call_re = re.compile(r"\s(?:call|callq|jmp|jmpq|bl|b|b\.\w+|cbz|cbnz|tbz|tbnz)\s+(?:\S+,\s*)*[0-9a-f]+ <([^>+]+)>")
-    indirect_re = re.compile(r"\s(?:call|callq|jmp|jmpq)\s+\*|\s(?:blr|br)\s+x\d+")
-    edges, indirect, current, starts = {}, set(), None, {}
-    for line in dis.stdout.splitlines():
-        m = func_re.match(line)
-        if m:
-            # PLT stubs are the ELF's imports: leaves (their jump is not a call of ours).
-            current = None if m.group(2).endswith("@plt") else m.group(2)
-            if current:
-                starts[int(m.group(1), 16)] = current
-                edges.setdefault(current, set())
-            continue
-        if current is None:
-            continue
-        m = call_re.search(line)
-        if m and m.group(1) != current:
-            edges[current].add(m.group(1))
-        elif indirect_re.search(line):
-            indirect.add(current)
-    targets = vtable_functions(readelf, nm, elf)
-    for fn in indirect:
-        edges[fn] |= targets
-    found = [f for f in edges if any(f.startswith(r) for r in roots)]
-    if not found:
-        sys.exit(f"no root {roots} in {elf}")
-    parent, queue = {f: None for f in found}, list(found)
-    violations = []
-    while queue:
-        fn = queue.pop()
-        for callee in edges.get(fn, ()):
-            if callee in parent:
-                continue
-            parent[callee] = fn
-            if forbidden(callee.replace("@plt", "")):
-                chain, f = [], callee
-                while f is not None:
-                    chain.append(short_name(f))
-                    f = parent[f]
-                violations.append(" > ".join(reversed(chain)))
-            else:
-                queue.append(callee)
-    imports = sorted({demangle(s.split("@")[0]) for s in run([nm, "-D", "-u", elf]).stdout.split() if forbidden(s)})
-    return violations, imports
-
-
-FLIGHT_ROOTS = ["_ZN3dqp4node15run_flight_loop", "_ZN3dqp3hal10PlanThread5entryEPv"]
-
-
-def flight_reach(info):
-    violations, imports = reach(info["objdump"], info["readelf"], info["nm"], info["node"], FLIGHT_ROOTS)
-    if violations:
-        return len(violations), "calls", "; ".join(violations[:2])
-    return 0, "calls", f"none from the flight loop or the planner thread; the ELF imports {len(imports)} (start-up only)"
 
 
 def heap_runtime(info):
@@ -396,44 +333,60 @@ def heap_runtime(info):
     return total, "allocations", detail
 
 
-# Reference scenarios of the timing budget: one in-process mission each, the
-# planner's defaults (dynamic-q), seed 1. Instructions are counted on the
+# Reference scenarios of the timing budget: one in-process mission each
+# ("fly": every replan counted), or one plan on the known map ("plan", the
+# whole world known at once: what a replan costs once the map is complete),
+# the planner's defaults (dynamic-q), seed 1. Instructions are counted on the
 # host's x86_64 build (valgrind has no aarch64-on-x86 mode).
 SCENARIOS = {
-    "indoor_1m": ["--world", "indoor", "--resolution", "1"],
-    "outdoor_1m": ["--world", "outdoor", "--resolution", "1"],
-    "indoor_0.5m": ["--world", "indoor", "--resolution", "0.5"],
-    "outdoor_0.5m": ["--world", "outdoor", "--resolution", "0.5"],
-    "forest100_0.5m": ["--world", "@SOURCE@/tests/budget/worlds/forest-100x100.json", "--resolution", "0.5"],
+    "indoor_1m": ("fly", ["--world", "indoor", "--resolution", "1"]),
+    "outdoor_1m": ("fly", ["--world", "outdoor", "--resolution", "1"]),
+    "indoor_1m_known": ("plan", ["--world", "indoor", "--resolution", "1"]),
+    "outdoor_1m_known": ("plan", ["--world", "outdoor", "--resolution", "1"]),
+    "indoor_0.5m": ("fly", ["--world", "indoor", "--resolution", "0.5"]),
+    "outdoor_0.5m": ("fly", ["--world", "outdoor", "--resolution", "0.5"]),
+    "forest100_0.5m": ("fly", ["--world", "@SOURCE@/tests/budget/worlds/forest-100x100.json", "--resolution", "0.5"]),
 }
-PLAN_FUNCTION = "dqp::run_plan_job(dqp::PlanJob&)"
+PLAN_FUNCTION = "dqp::run_plan_job(dqp::PlanJob&)"  # a mission's plan jobs
+KNOWN_MAP_FUNCTION = "dqp::plan_path(*"  # dqp-sim plan's one plan (run_plan_job calls it too)
 
 
 def count_plan_instructions(sim, source, name):
-    args = [a.replace("@SOURCE@", source) for a in SCENARIOS[name]]
+    command, scenario_args = SCENARIOS[name]
+    args = [a.replace("@SOURCE@", source) for a in scenario_args]
     with tempfile.TemporaryDirectory() as work:
-        report = os.path.join(work, "fly.json")
+        report = os.path.join(work, "out.json")
         sim = os.path.abspath(sim)
-        cmd = ["valgrind", "--tool=callgrind", "--collect-atstart=no", f"--toggle-collect={PLAN_FUNCTION}",
-               f"--dump-after={PLAN_FUNCTION}", f"--callgrind-out-file={work}/cg.%p", sim, "fly", *args,
-               "--seed", "1", "--quiet", "--report", report]
+        if command == "fly":
+            counting = [f"--toggle-collect={PLAN_FUNCTION}", f"--dump-after={PLAN_FUNCTION}"]
+        else:
+            counting = [f"--toggle-collect={KNOWN_MAP_FUNCTION}"]  # one plan: the whole count
+        quiet = ["--quiet"] if command == "fly" else []
+        cmd = ["valgrind", "--tool=callgrind", "--collect-atstart=no", *counting, f"--callgrind-out-file={work}/cg.%p",
+               sim, command, *args, "--seed", "1", *quiet, "--report", report]
         out = run(cmd, cwd=work)
         if out.returncode not in (0, 1):  # 1: the mission failed, its plans still count
             sys.exit(f"{name}: {' '.join(cmd)} failed: {out.stderr.strip()[-400:]}")
-        dumps = sorted(glob.glob(f"{work}/cg.*.*"), key=lambda p: int(p.rsplit(".", 1)[1]))
+        dumps = glob.glob(f"{work}/cg.*.*") if command == "fly" else glob.glob(f"{work}/cg.*")
+        dumps.sort(key=lambda p: int(p.rsplit(".", 1)[1]))
         counts = []
         for path in dumps:
             with open(path) as f:
                 m = re.search(r"^summary: (\d+)", f.read(), re.M)
-            if m:
+            if m and int(m.group(1)) > 0:
                 counts.append(int(m.group(1)))
         with open(report) as f:
-            fly = json.load(f)
+            result = json.load(f)
     if not counts:
         sys.exit(f"{name}: callgrind counted no plan")
+    if command == "fly":
+        outcome = result.get("end_reason") or ("goal reached" if result.get("reached_goal") else "?")
+        length = result.get("flown_length_m")
+    else:
+        outcome = "planned on the known map" if result.get("ok") else f"no path: {result.get('status')}"
+        length = result.get("path_length_m")
     return {"plans": len(counts), "mean": sum(counts) / len(counts), "max": max(counts), "each": counts,
-            "outcome": fly.get("end_reason") or ("goal reached" if fly.get("reached_goal") else "?"),
-            "flown_m": fly.get("flown_length_m"), "command": "dqp-sim fly " + " ".join(SCENARIOS[name])}
+            "outcome": outcome, "length_m": length, "command": f"dqp-sim {command} " + " ".join(scenario_args)}
 
 
 # The planning workload whose instruction count is compared across
@@ -526,7 +479,6 @@ def budgets(entries):
         "stack.plan_path": stack_path(["_ZN3dqp3hal10PlanThread5entryEPv", "_ZN3dqp12run_plan_job"]),
         "stack.node_loop_path": stack_path(["_ZN3dqp4node15run_flight_loop"]),
         "heap.symbols": heap_symbols,
-        "heap.flight_reach": flight_reach,
         "heap.allocations_after_startup": heap_runtime,
     }
     out = {}
@@ -636,16 +588,6 @@ def table_main(args):
     return 1 if failed else 0
 
 
-def reach_main(args):
-    violations, imports = reach(args.objdump, args.readelf, args.nm, args.elf, args.root)
-    for v in violations:
-        print("reachable:", v)
-    print(f"{len(violations)} allocator/throw calls reachable from {args.root}; imports: {', '.join(imports) or 'none'}")
-    if args.expect == "violation":
-        return 0 if violations else 1
-    return 1 if violations else 0
-
-
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
@@ -667,15 +609,10 @@ def main():
     s.add_argument("--plugin", help="qemu_insn_count plugin, for --digest")
     s.add_argument("--digest", action="append", metavar="BOARD=PATH",
                    help="a board's dqp-digest: its instruction ratio to the host's (host=PATH required)")
-    s = sub.add_parser("reach")
-    for tool in ("objdump", "readelf", "nm", "elf"):
-        s.add_argument("--" + tool, required=True)
-    s.add_argument("--root", action="append", required=True)
-    s.add_argument("--expect", choices=["clean", "violation"], default="clean")
     args = p.parse_args()
     if args.command == "instructions":
         return instructions_main(args)
-    return {"check": check_main, "prove": prove_main, "table": table_main, "reach": reach_main}[args.command](args)
+    return {"check": check_main, "prove": prove_main, "table": table_main}[args.command](args)
 
 
 if __name__ == "__main__":

@@ -8,8 +8,8 @@
  *   {"watched_spans": S, "allocations_in_spans": A, "bytes_in_spans": B,
  *    "allocations_outside": O, "first_caller": "0x..."}
  * first_caller is the return address of the first allocation in a span, for
- * addr2line. The real allocator is found with dlsym(RTLD_NEXT); dlsym itself
- * may call calloc before that, which a small static arena serves. */
+ * addr2line. The real allocator is found with dlsym(RTLD_NEXT); what dlsym
+ * itself allocates meanwhile comes from a small static arena. */
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <fcntl.h>
@@ -52,51 +52,58 @@ static void count(size_t bytes, void* caller) {
   }
 }
 
+static void (*real_free)(void*);
+static int resolving;
+
+/* The real allocator, found once. dlsym may itself allocate: what it asks
+ * for meanwhile comes from the static arena. */
 static void resolve(void) {
-  if (real_malloc) return;
+  if (real_malloc || resolving) return;
+  resolving = 1;
   real_calloc = dlsym(RTLD_NEXT, "calloc");
-  real_malloc = dlsym(RTLD_NEXT, "malloc");
   real_realloc = dlsym(RTLD_NEXT, "realloc");
   real_posix_memalign = dlsym(RTLD_NEXT, "posix_memalign");
   real_aligned_alloc = dlsym(RTLD_NEXT, "aligned_alloc");
   real_memalign = dlsym(RTLD_NEXT, "memalign");
+  real_free = dlsym(RTLD_NEXT, "free");
+  real_malloc = dlsym(RTLD_NEXT, "malloc");
+  resolving = 0;
 }
 
 static int from_bootstrap(const void* p) {
   return (const unsigned char*)p >= bootstrap && (const unsigned char*)p < bootstrap + sizeof bootstrap;
 }
 
+static void* bootstrap_alloc(size_t n) {
+  size_t need = (n + 15) & ~(size_t)15;
+  if (bootstrap_used + need > sizeof bootstrap) return NULL;
+  void* p = bootstrap + bootstrap_used;
+  bootstrap_used += need;
+  return p; /* static storage, never reused: already zero */
+}
+
 void* malloc(size_t n) {
   resolve();
+  if (!real_malloc) return bootstrap_alloc(n);
   count(n, __builtin_return_address(0));
   return real_malloc(n);
 }
 
 void* calloc(size_t k, size_t n) {
-  if (!real_calloc) {
-    /* dlsym's own calloc, before the real one is known. */
-    static int resolving;
-    if (resolving) {
-      size_t need = (k * n + 15) & ~(size_t)15;
-      if (bootstrap_used + need > sizeof bootstrap) return NULL;
-      void* p = bootstrap + bootstrap_used;
-      bootstrap_used += need;
-      return p;  /* static storage: already zero */
-    }
-    resolving = 1;
-    resolve();
-    resolving = 0;
-  }
+  resolve();
+  if (!real_calloc) return k != 0 && n > (size_t)-1 / k ? NULL : bootstrap_alloc(k * n);
   count(k * n, __builtin_return_address(0));
   return real_calloc(k, n);
 }
 
 void* realloc(void* p, size_t n) {
   resolve();
+  if (!real_realloc) return NULL;
   count(n, __builtin_return_address(0));
   if (from_bootstrap(p)) {
     void* q = real_malloc(n);
-    if (q) memcpy(q, p, n < sizeof bootstrap ? n : sizeof bootstrap);
+    size_t room = (size_t)(bootstrap + sizeof bootstrap - (unsigned char*)p);
+    if (q) memcpy(q, p, n < room ? n : room);
     return q;
   }
   return real_realloc(p, n);
@@ -104,27 +111,29 @@ void* realloc(void* p, size_t n) {
 
 int posix_memalign(void** out, size_t align, size_t n) {
   resolve();
+  if (!real_posix_memalign) return 12; /* ENOMEM */
   count(n, __builtin_return_address(0));
   return real_posix_memalign(out, align, n);
 }
 
 void* aligned_alloc(size_t align, size_t n) {
   resolve();
+  if (!real_aligned_alloc) return NULL;
   count(n, __builtin_return_address(0));
   return real_aligned_alloc(align, n);
 }
 
 void* memalign(size_t align, size_t n) {
   resolve();
+  if (!real_memalign) return NULL;
   count(n, __builtin_return_address(0));
   return real_memalign(align, n);
 }
 
 void free(void* p) {
-  static void (*real_free)(void*);
   if (p == NULL || from_bootstrap(p)) return;
-  if (!real_free) real_free = dlsym(RTLD_NEXT, "free");
-  real_free(p);
+  resolve();
+  if (real_free) real_free(p); /* else: freed while resolving, kept */
 }
 
 __attribute__((destructor)) static void report(void) {

@@ -54,10 +54,10 @@ add_test(NAME hil.fault_node_killed_and_restarted
           ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/restart --world indoor)
 set_tests_properties(hil.fault_node_killed_and_restarted PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)
 
-# Replay: the nominal indoor mission's log through dqp-node --replay gives its
+# Replay: the nominal indoor mission's log through dqp-replay gives its
 # setpoint frames back, byte for byte.
 add_test(NAME hil.replay_of_the_indoor_log_gives_its_setpoints_exactly
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_log.sh $<TARGET_FILE:dqp-node> ${DQP_HIL_OUT}/indoor)
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_log.sh $<TARGET_FILE:dqp-replay> ${DQP_HIL_OUT}/indoor)
 set_tests_properties(hil.replay_of_the_indoor_log_gives_its_setpoints_exactly PROPERTIES LABELS hil
                      FIXTURES_REQUIRED hil_indoor_log)
 

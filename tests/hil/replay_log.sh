@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
-# ctest: dqp-node --replay on a HIL run's bus log, with the node options that
+# ctest: dqp-replay on a HIL run's bus log, with the node options that
 # run used; passes when every replayed setpoint equals the recorded frame, or,
 # when a plan was cut by its deadline in flight (the emulated CPU is slow, and
 # a loaded host makes it slower), when every setpoint before the first cut
 # plan took effect is identical and the report names the cut.
-# usage: replay_log.sh DQP_NODE HIL_OUT_DIR
+# usage: replay_log.sh DQP_REPLAY HIL_OUT_DIR
 set -euo pipefail
-node="$1" run="$2"
+replay="$1" run="$2"
 read -r -a args < "$run/node-args.txt"
 set +e
-"$node" --replay "$run/bus.log" "${args[@]}" --replay-out "$run/replayed.log" --report "$run/replay.json" --quiet
+"$replay" --replay "$run/bus.log" "${args[@]}" --replay-out "$run/replayed.log" --report "$run/replay.json" --quiet
 rc=$?
 set -e
 cat "$run/replay.json"
@@ -27,7 +27,7 @@ sys.exit(0 if sp["recorded"] > 500 and (exact or explained) else 1)
 PY
 # The picture of the replayed mission, as fly draws it: the flown path and the
 # replayed setpoints must be in it.
-"$(dirname "$node")/../../sim_host/dqp-sim" draw-log --log "$run/bus.log" --replayed "$run/replayed.log" --world indoor \
+"$(dirname "$replay")/../sim_host/dqp-sim" draw-log --log "$run/bus.log" --replayed "$run/replayed.log" --world indoor \
   --svg "$run/replay.svg"
 grep -q 'stroke="#1040ff"' "$run/replay.svg" && grep -q 'stroke-dasharray="3,2"' "$run/replay.svg" \
   || { echo "replay.svg lacks the flown path or the setpoints" >&2; exit 1; }

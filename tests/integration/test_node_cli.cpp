@@ -24,6 +24,7 @@ namespace {
 const std::string kNode = DQP_NODE_BINARY;
 const std::string kCan = DQP_CAN_BINARY;
 const std::string kSim = DQP_SIM_BINARY;
+const std::string kReplay = DQP_REPLAY_BINARY;
 
 }  // namespace
 
@@ -134,10 +135,10 @@ TEST(ReplayCli, BadLogsAreRefusedWithOneLine) {
   test::write_file(dir / "empty-bus.log", "(1.000000) vcan0 7FF##100\n");
   test::write_file(dir / "broken-time.log", "(1.000000) vcan0 7FF##100\n(200000.000000) vcan0 7FF##100\n");
   const std::string area = " --area 0,0,30,30";
-  expect_one_line_refusal(kNode + " --replay " + (dir / "nope.log").string() + area, "cannot read");
-  expect_one_line_refusal(kNode + " --replay " + (dir / "junk.log").string() + area, "candump");
-  expect_one_line_refusal(kNode + " --replay " + (dir / "junk.log").string(), "--area");
-  expect_one_line_refusal(kNode + " --replay " + (dir / "junk.log").string() + area + " --can vcan0", "without a bus");
+  expect_one_line_refusal(kReplay + " --replay " + (dir / "nope.log").string() + area, "cannot read");
+  expect_one_line_refusal(kReplay + " --replay " + (dir / "junk.log").string() + area, "candump");
+  expect_one_line_refusal(kReplay + " --replay " + (dir / "junk.log").string(), "--area");
+  expect_one_line_refusal(kReplay + " --replay " + (dir / "junk.log").string() + area + " --can vcan0", "without a bus");
   expect_one_line_refusal(kSim + " draw-log --log " + (dir / "junk.log").string() + " --svg " + (dir / "a.svg").string(),
                                 "candump");
   expect_one_line_refusal(kSim + " draw-log --log " + (dir / "empty-bus.log").string() + " --svg " + (dir / "a.svg").string(),
@@ -162,7 +163,7 @@ TEST(ReplayCli, AReplayOfAReplayIsTheSame) {
   }
   test::write_file(dir / "bus.log", log);
   const std::string args = " --area 0,0,30,30 --planner astar --resolution 0.5";
-  const auto first = run(kNode + " --replay " + (dir / "bus.log").string() + args + " --replay-out " +
+  const auto first = run(kReplay + " --replay " + (dir / "bus.log").string() + args + " --replay-out " +
                          (dir / "out.log").string() + " --quiet");
   ASSERT_EQ(first.exit_code, 1) << first.err;  // nothing recorded to compare with: every setpoint "not in the log"
   // The replayed frames, as a log of their own with the vehicle's frames: identical on a second replay.
@@ -170,7 +171,7 @@ TEST(ReplayCli, AReplayOfAReplayIsTheSame) {
   std::string all((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
   ASSERT_FALSE(all.empty());
   test::write_file(dir / "both.log", log + all);
-  const auto second = run(kNode + " --replay " + (dir / "both.log").string() + args + " --report " +
+  const auto second = run(kReplay + " --replay " + (dir / "both.log").string() + args + " --report " +
                           (dir / "r.json").string() + " --quiet");
   std::ifstream r(dir / "r.json");
   const auto j = nlohmann::json::parse(r);

@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "dqp/board.hpp"
 #include "dqp/hal/can_vehicle_link.hpp"
 #include "dqp/hal/heap_watch.hpp"
 #include "dqp/hal/loopback_can.hpp"
@@ -187,7 +188,7 @@ TEST(NodeLoop, FliesRoundTheWallToTheGoalWithEveryOutputAtItsRate) {
 // The heap budget runs this test under its malloc interposer: no allocation
 // in any node-side step, planner thread included.
 TEST(NodeLoop, AMissionOnThePlannerThreadTakesNoHeap) {
-  alignas(64) static std::byte stack[256 * 1024];
+  alignas(64) static std::byte stack[board::kPLANNER_STACK_KB * 1024];  // the board's, as in dqp-node
   hal::PlanThread plans;
   int error = 0;
   ASSERT_TRUE(plans.launch(stack, error)) << error;

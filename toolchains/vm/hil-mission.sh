@@ -7,7 +7,7 @@
 # Writes OUT_DIR/bus.log (candump -L: replay it with canplayer), fly.json,
 # fly.svg, trace.csv, fly.txt (the simulator's output), node.json (the node's
 # figures), node.txt, node-args.txt (the node's flight options: what
-# `dqp-node --replay` needs), bus-stats.json. Exits with dqp-sim fly's exit code.
+# `dqp-replay` needs), bus-stats.json. Exits with dqp-sim fly's exit code.
 #
 # DQP_HIL_HEAP_COUNTER: see start_node below.
 # DQP_HIL_RESTART_NODE_AT=T: kill dqp-node (SIGKILL) T seconds after the start

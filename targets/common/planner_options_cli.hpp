@@ -1,0 +1,39 @@
+#pragma once
+// The planner and flight options in dqp-sim: the one declaration of
+// planner_options.hpp through CLI11, and the simulator's conveniences
+// around it (a heap-allocated planner set, exceptions for bad input, the
+// node options of a flight). Outside the node: may allocate and throw
+// InputError.
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "planner_options.hpp"
+
+namespace dqp {
+
+// "X,Y" or "X,Y,Z" in metres. Throws InputError naming `option`.
+Vec3 parse_point(const std::string& text, const std::string& option);
+
+void add_planner_options(CLI::App& cmd, PlannerOptions& o);
+void add_flight_options(CLI::App& cmd, FlightOptions& f);
+
+// The chosen planner with a configured planner set (heap-allocated here,
+// outside the core: the objects are large).
+struct PlannerSetup : PlannerChoice {
+  std::unique_ptr<PlannerSet> set = std::make_unique<PlannerSet>();
+  Planner& planner();
+};
+// Throws InputError on an unknown planner or option value.
+void configure_planners(const PlannerOptions& o, PlannerSetup& setup);
+// Throws InputError for a value out of its range.
+void check_flight_options(const FlightOptions& f);
+
+// The command-line arguments that give another program (dqp-node) the same
+// planner and flight options: what `dqp-sim fly --node-args` prints.
+std::vector<std::string> option_args(const PlannerOptions& o, const FlightOptions& f);
+// The flight options that differ from their defaults, as " name=value ...".
+std::string flight_options_changed(const FlightOptions& f);
+
+}  // namespace dqp
