@@ -34,11 +34,16 @@ target_compile_definitions(dqp_core PUBLIC
 )
 target_compile_options(dqp_core PRIVATE
   -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic -Wshadow -Werror
-  -Wframe-larger-than=${DQP_BOARD_BUDGET_STACK_LARGEST_FRAME}
   # Same floating-point results on x86_64 and aarch64: no fused multiply-add.
   -ffp-contract=off
 )
 # Users of the core (tests, simulator) must round the same way when they
 # recompute core results inline.
 target_compile_options(dqp_core INTERFACE -ffp-contract=off)
+# The board's largest-frame budget, at compile time too. Not in sanitizer
+# builds: their frames carry redzones and -O0 spills (the budget is the
+# release build's; the budget tests run in release trees only).
+if(NOT DQP_SANITIZE)
+  target_compile_options(dqp_core PRIVATE -Wframe-larger-than=${DQP_BOARD_BUDGET_STACK_LARGEST_FRAME})
+endif()
 dqp_stack_report(dqp_core)

@@ -40,8 +40,11 @@ def read_board(path):
     return entries
 
 
-def number(text):
-    return float(text) if re.search(r"[.eE]", text) else int(text)
+def number(text, where="--limit"):
+    try:
+        return float(text) if re.search(r"[.eE]|nan|inf", text, re.I) else int(text)
+    except ValueError:
+        sys.exit(f"{where} = {text}: not a number")
 
 
 # ------------------------------------------------------------- measurements
@@ -518,7 +521,7 @@ def fmt(value, unit):
     if value == float("inf"):
         return "unbounded"
     if unit == "ms":
-        return f"{value:.1f} ms"
+        return f"{value:.2f} ms" if value < 100 else f"{value:.1f} ms"
     return f"{int(value):,} {unit}"
 
 
@@ -528,9 +531,15 @@ def evaluate(info, name, limit=None):
     if measure is None:
         sys.exit(f"{entries['_file']} has no budget.{name}")
     actual, unit, detail = measure(info)
-    limit = number(entries["budget." + name]) if limit is None else limit
+    if limit is None:
+        limit = number(entries["budget." + name], f"{entries['_file']}: budget.{name}")
+    if limit != limit:  # NaN: every comparison would pass
+        sys.exit(f"budget {name}: the limit is not a number")
     ok = actual <= limit
-    headroom = "" if limit == 0 or actual == float("inf") else f", headroom {100.0 * (limit - actual) / limit:.0f} %"
+    headroom = ""
+    if limit > 0 and actual != float("inf"):
+        share = 100.0 * (limit - actual) / limit
+        headroom = f", headroom {share:.1f} %" if abs(share) < 10 else f", headroom {share:.0f} %"
     line = (f"budget {name} [{info['board']}]: actual {fmt(actual, unit)}, limit {fmt(limit, unit)}{headroom}: "
             f"{'ok' if ok else 'OVER BUDGET'} ({detail})")
     return ok, line, {"budget": name, "actual": actual if actual != float("inf") else None, "limit": limit,
