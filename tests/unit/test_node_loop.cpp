@@ -188,7 +188,12 @@ TEST(NodeLoop, FliesRoundTheWallToTheGoalWithEveryOutputAtItsRate) {
 // The heap budget runs this test under its malloc interposer: no allocation
 // in any node-side step, planner thread included.
 TEST(NodeLoop, AMissionOnThePlannerThreadTakesNoHeap) {
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan's redzones and -O0 frames need far more than the release build the budget sizes.
+  alignas(64) static std::byte stack[4096 * 1024];
+#else
   alignas(64) static std::byte stack[board::kPLANNER_STACK_KB * 1024];  // the board's, as in dqp-node
+#endif
   hal::PlanThread plans;
   int error = 0;
   ASSERT_TRUE(plans.launch(stack, error)) << error;
