@@ -20,7 +20,8 @@ dqp_stack_report(dqp_node_flight)
 
 # The options (planner, flight, node setup), declared once, with the
 # allocation-free parser and the start-up both dqp-node and dqp-replay use.
-add_library(dqp_options STATIC common/planner_options.cpp common/option_parser.cpp common/node_setup.cpp)
+add_library(dqp_options STATIC common/planner_options.cpp common/option_parser.cpp common/node_setup.cpp
+                               common/cli_report.cpp)
 target_include_directories(dqp_options PUBLIC common)
 target_link_libraries(dqp_options PUBLIC dqp_core)
 target_compile_options(dqp_options PRIVATE ${dqp_no_heap_flags})

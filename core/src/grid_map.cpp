@@ -22,9 +22,11 @@ void GridMap::Box::add(const CellCoord& c) {
 }
 
 Status GridMap::configure(const GridGeometry& geometry, const SafetyParams& safety) {
+  // Written so that NaN and the infinities fail.
   if (geometry.nx <= 0 || geometry.ny <= 0 || geometry.nz <= 0 || !(geometry.resolution > 0.0) ||
-      !(safety.robot_radius >= 0.0) || !(safety.risk_zone >= 0.0) || !(safety.risk_weight >= 0.0) ||
-      !geometry.origin.allFinite()) {
+      !std::isfinite(geometry.resolution) || !(safety.robot_radius >= 0.0) || !std::isfinite(safety.robot_radius) ||
+      !(safety.risk_zone >= 0.0) || !std::isfinite(safety.risk_zone) || !(safety.risk_weight >= 0.0) ||
+      !std::isfinite(safety.risk_weight) || !geometry.origin.allFinite()) {
     return Status::kInvalidArgument;
   }
   const long long cells = static_cast<long long>(geometry.nx) * geometry.ny * geometry.nz;
@@ -85,7 +87,10 @@ double GridMap::clearance_cap() const {
 }
 
 int GridMap::window_cells() const {
-  return static_cast<int>(std::ceil(clearance_cap() / geo_.resolution));
+  // No obstacle is farther away than the grid is long: a safety distance of
+  // any size searches at most the whole grid (and overflows no int).
+  const double extent = std::max({geo_.nx, geo_.ny, geo_.nz});
+  return static_cast<int>(std::min(std::ceil(clearance_cap() / geo_.resolution), extent));
 }
 
 // Squared distance from p to the cube of `cell` (a column of infinite height in 2D).
@@ -146,10 +151,14 @@ double GridMap::nearest_occupied_sqdist(const Vec3& p, const CellCoord& around, 
 }
 
 double GridMap::point_clearance(const Vec3& p, double cap) const {
+  if (!p.allFinite() || !(cap >= 0.0)) return 0.0;
+  // Cell coordinates clamped in floating point, one cell beyond the grid at
+  // most: a point far outside finds what a point at the edge finds, or less.
   const Vec3 local = (p - geo_.origin) / geo_.resolution;
-  const CellCoord around{static_cast<int>(std::floor(local.x())), static_cast<int>(std::floor(local.y())),
-                         is_3d() ? static_cast<int>(std::floor(local.z())) : 0};
-  const int k = static_cast<int>(std::ceil(cap / geo_.resolution)) + 1;
+  auto axis = [](double v, int n) { return static_cast<int>(std::clamp(std::floor(v), -1.0, static_cast<double>(n))); };
+  const CellCoord around{axis(local.x(), geo_.nx), axis(local.y(), geo_.ny), is_3d() ? axis(local.z(), geo_.nz) : 0};
+  const double extent = std::max({geo_.nx, geo_.ny, geo_.nz}) + 1.0;
+  const int k = static_cast<int>(std::min(std::ceil(cap / geo_.resolution), extent)) + 1;
   return std::sqrt(nearest_occupied_sqdist(p, around, k, cap * cap));
 }
 
@@ -167,12 +176,11 @@ bool GridMap::segment_clear(const Vec3& a, const Vec3& b, double radius) const {
     const Vec3 pb = a + d * t1;
     const Vec3 lo = (pa.cwiseMin(pb) - geo_.origin).array() - radius;
     const Vec3 hi = (pa.cwiseMax(pb) - geo_.origin).array() + radius;
-    const int x0 = std::max(0, static_cast<int>(std::floor(lo.x() / r)));
-    const int y0 = std::max(0, static_cast<int>(std::floor(lo.y() / r)));
-    const int x1 = std::min(geo_.nx - 1, static_cast<int>(std::floor(hi.x() / r)));
-    const int y1 = std::min(geo_.ny - 1, static_cast<int>(std::floor(hi.y() / r)));
-    const int z0 = is_3d() ? std::max(0, static_cast<int>(std::floor(lo.z() / r))) : 0;
-    const int z1 = is_3d() ? std::min(geo_.nz - 1, static_cast<int>(std::floor(hi.z() / r))) : 0;
+    // Clamped in floating point: a radius of any size overflows no int.
+    auto cell = [r](double v, int n) { return static_cast<int>(std::clamp(std::floor(v / r), 0.0, n - 1.0)); };
+    const int x0 = cell(lo.x(), geo_.nx), x1 = cell(hi.x(), geo_.nx);
+    const int y0 = cell(lo.y(), geo_.ny), y1 = cell(hi.y(), geo_.ny);
+    const int z0 = is_3d() ? cell(lo.z(), geo_.nz) : 0, z1 = is_3d() ? cell(hi.z(), geo_.nz) : 0;
     for (int z = z0; z <= z1; ++z) {
       for (int y = y0; y <= y1; ++y) {
         for (int x = x0; x <= x1; ++x) {
@@ -224,8 +232,11 @@ double GridMap::clearance_at(const Vec3& p) const {
 
 double GridMap::segment_risk_length(const Vec3& a, const Vec3& b) const {
   const double len = (b - a).norm();
-  if (len <= 0.0) return 0.0;
-  const int steps = std::max(1, static_cast<int>(std::ceil(len / (0.25 * geo_.resolution))));
+  if (!(len > 0.0) || !std::isfinite(len)) return 0.0;
+  // Quarter-cell samples; a segment longer than the grid is sampled no finer
+  // than one across the grid (the bound also keeps the count an int).
+  const double most = 4.0 * (geo_.nx + geo_.ny + geo_.nz);
+  const int steps = static_cast<int>(std::clamp(std::ceil(len / (0.25 * geo_.resolution)), 1.0, most));
   const double step_len = len / steps;
   double risk = 0.0;
   for (int i = 0; i < steps; ++i) {

@@ -175,7 +175,10 @@ void Mission::finish_plan() {
     case Status::kStartInvalid:
       failure_ = "the vehicle is closer to an obstacle than the robot radius and no safe point is near";
       break;
-    case Status::kCapacityExceeded: failure_ = "the new trajectory does not fit the trajectory capacity (kMaxPath)"; break;
+    case Status::kCapacityExceeded:
+      failure_ = "the path to the goal is longer than the board's path capacity (max_path cells): plan at a coarser "
+                 "resolution or give a nearer goal";
+      break;
     default: failure_ = "no path to the goal in the known map (unknown space counted as free)"; break;
   }
 }

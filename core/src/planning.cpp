@@ -115,7 +115,15 @@ Status plan_path(Planner& planner, PathRefiner& refiner, const GridMap& map, con
 
   Rng rng(seed);
   const PlanInput input{map, start, goal, start_cell, goal_cell, deadline};
-  report.status = planner.find_path(input, rng, out.raw, report);
+  if (start_cell == goal_cell) {
+    // Nothing to search (and Q-learning could never "reach" the cell it
+    // starts in): the straight line inside the cell, clear by check_endpoint.
+    (void)out.raw.push_back(start);
+    (void)out.raw.push_back(goal);
+    report.status = Status::kOk;
+  } else {
+    report.status = planner.find_path(input, rng, out.raw, report);
+  }
   if (report.status != Status::kOk) return report.status;
   report.status = refiner.refine(map, out.raw, refine, out.pruned, out.trajectory, report);
   return report.status;

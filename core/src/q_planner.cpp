@@ -185,22 +185,25 @@ bool QPlanner::warm_start_possible(const GridMap& map, const PlanInput& in) cons
          table_goal_ == map.index(in.goal_cell);
 }
 
-bool QPlanner::goal_reachable(const GridMap& map, int start, int goal) {
+int QPlanner::goal_distance(const GridMap& map, int start, int goal) {
   std::fill(visited_, visited_ + map.cell_count(), std::uint8_t{0});
   int head = 0, tail = 0;
   queue_[tail++] = start;
   visited_[start] = 1;
-  while (head < tail) {
-    const int s = queue_[head++];
-    if (s == goal) return true;
-    for (int a = 0; a < actions_; ++a) {
-      const int next = neighbour(map, s, a);
-      if (!move_allowed(map, s, a, next) || visited_[next]) continue;
-      visited_[next] = 1;
-      queue_[tail++] = next;
+  // Layer by layer: every cell in queue_[head, layer_end) is `distance` moves away.
+  for (int distance = 0, layer_end = tail; head < tail; ++distance, layer_end = tail) {
+    for (; head < layer_end; ++head) {
+      const int s = queue_[head];
+      if (s == goal) return distance;
+      for (int a = 0; a < actions_; ++a) {
+        const int next = neighbour(map, s, a);
+        if (!move_allowed(map, s, a, next) || visited_[next]) continue;
+        visited_[next] = 1;
+        queue_[tail++] = next;
+      }
     }
   }
-  return false;
+  return -1;
 }
 
 Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) {
@@ -210,7 +213,10 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   const GridGeometry& g = map.geometry();
   const int start = map.index(in.start_cell);
   const int goal = map.index(in.goal_cell);
-  if (!goal_reachable(map, start, goal)) return Status::kNoPath;
+  const int distance = goal_distance(map, start, goal);
+  if (distance < 0) return Status::kNoPath;
+  // start, every cell, goal: no path of this many moves fits a Polyline.
+  if (distance + 3 > static_cast<int>(kMaxPath)) return Status::kCapacityExceeded;
 
   if (warm_start_possible(map, in)) {
     // Re-initialise only the cells whose safety flags changed, and the cells
@@ -247,7 +253,9 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   report.rewards.clear();
   report.converged = false;
   report.deadline_cut = false;
-  for (int episode = 0; episode < episode_budget && !report.deadline_cut; ++episode) {
+  report.step_cap = false;
+  long long total_steps = 0;
+  for (int episode = 0; episode < episode_budget && !report.deadline_cut && !report.step_cap; ++episode) {
     if (in.deadline_expired()) {
       report.deadline_cut = true;
       break;
@@ -260,6 +268,10 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
     for (int steps = 1; steps <= params_.max_steps_per_episode; ++steps) {
       if ((steps & 4095) == 0 && in.deadline_expired()) {
         report.deadline_cut = true;  // this episode is cut short and not counted as stable
+        break;
+      }
+      if (++total_steps > params_.max_total_steps) {
+        report.step_cap = true;  // likewise
         break;
       }
       int a;
@@ -298,6 +310,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
     }
   }
 
+  report.training_steps = std::min(total_steps, params_.max_total_steps);
   table_valid_ = true;
   table_geometry_ = g;
   table_goal_ = goal;

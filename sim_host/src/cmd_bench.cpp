@@ -26,6 +26,9 @@ struct BenchArgs {
   FlyArgs fly;
 };
 
+constexpr Range kSeedsRange = Range::closed(1, 100000);
+constexpr Range kReferenceRange = Range::closed(0, 1e6);
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -37,8 +40,12 @@ double min_of(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min
 
 int run_bench(BenchArgs a) {
   if (a.mode != "plan" && a.mode != "fly") throw InputError("--mode must be plan or fly");
-  if (a.seeds < 1 || a.seeds > 100000) throw InputError("--seeds must be 1..100000");
-  if (!(a.reference >= 0 && std::isfinite(a.reference))) throw InputError("--reference must be a length in metres");
+  char why[160];
+  if (!kSeedsRange.contains(a.seeds) && !refuse_out_of_range("--seeds", a.seeds, kSeedsRange, true, why, sizeof why))
+    throw InputError(why);
+  if (!kReferenceRange.contains(a.reference) &&
+      !refuse_out_of_range("--reference", a.reference, kReferenceRange, false, why, sizeof why))
+    throw InputError(why);
   check_writable(a.json);
   const bool fly = a.mode == "fly";
   const std::string world = fly ? a.fly.world : a.plan.world;
@@ -126,9 +133,10 @@ void register_bench(CLI::App& app, int& exit_code) {
   args->fly.quiet = true;
   CLI::App* cmd = app.add_subcommand("bench", "run plan or fly over many seeds and summarise (success, length, time)");
   cmd->add_option("--mode", args->mode, "plan (known map) or fly (unknown world)")->capture_default_str();
-  cmd->add_option("--seeds", args->seeds, "number of seeds")->capture_default_str();
+  cmd->add_option("--seeds", args->seeds, "number of seeds")->capture_default_str()->check(in_range(kSeedsRange, true));
   cmd->add_option("--first-seed", args->first_seed, "first seed")->capture_default_str();
-  cmd->add_option("--reference", args->reference, "shortest length to compare the worst length with, m");
+  cmd->add_option("--reference", args->reference, "shortest length to compare the worst length with, m (0: none)")
+      ->check(in_range(kReferenceRange));
   cmd->add_option("--json", args->json, "write every run's report and the summary (JSON)");
   cmd->add_flag("--quiet", args->quiet, "no progress line");
   // The options of plan and fly, applied to whichever --mode runs.

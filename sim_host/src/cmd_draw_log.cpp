@@ -34,6 +34,8 @@ std::vector<CanFrame> read_log(const std::string& path) {
   return frames;
 }
 
+constexpr Range kResolutionRange = Range::closed(0.05, 5);
+
 struct DrawArgs {
   std::string log, replayed, svg, world;
   double resolution = 0.25;
@@ -41,7 +43,11 @@ struct DrawArgs {
 
 int draw_log(const DrawArgs& a) {
   if (a.svg.empty()) throw InputError("--svg FILE is required");
-  if (!(a.resolution >= 0.05 && a.resolution <= 5)) throw InputError("--resolution must be in [0.05, 5] m");
+  if (!kResolutionRange.contains(a.resolution)) {
+    char why[120];
+    (void)refuse_out_of_range("--resolution", a.resolution, kResolutionRange, false, why, sizeof why);
+    throw InputError(why);
+  }
   const std::vector<CanFrame> bus = read_log(a.log);
   const std::vector<CanFrame> node = a.replayed.empty() ? bus : read_log(a.replayed);
 
@@ -163,7 +169,9 @@ void register_draw_log(CLI::App& app, int& exit_code) {
   cmd->add_option("--replayed", args->replayed, "the frames dqp-node --replay wrote (--replay-out): draw its setpoints and plans");
   cmd->add_option("--svg", args->svg, "write the picture here (SVG)")->required();
   cmd->add_option("--world", args->world, "draw the truth of this world too (indoor, outdoor, a map file)");
-  cmd->add_option("--resolution", args->resolution, "cell size of the map drawn from the scans, m")->capture_default_str();
+  cmd->add_option("--resolution", args->resolution, "cell size of the map drawn from the scans, m")
+      ->capture_default_str()
+      ->check(in_range(kResolutionRange));
   cmd->callback([args, &exit_code]() { exit_code = draw_log(*args); });
 }
 

@@ -8,6 +8,7 @@
 
 #include <deque>
 #include <map>
+#include <span>
 #include <numeric>
 #include <random>
 #include <thread>
@@ -294,15 +295,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
     if (!ok) throw InputError(why);
   };
   check_flight_options(a.flight);
-  require(a.max_time > 0 && std::isfinite(a.max_time), "--max-time must be a positive number of seconds");
-  require(a.wind >= 0 && std::isfinite(a.wind), "--wind must be >= 0 N");
-  require(a.beams >= 1 && a.beams <= Scan::kMaxBeams, "--beams must be 1.." + std::to_string(Scan::kMaxBeams));
-  require(a.lidar_range > 0 && std::isfinite(a.lidar_range), "--lidar-range must be a positive number of metres");
-  // The LIDAR is polled once per control tick, on the node loop's 50 Hz grid.
-  require(a.lidar_rate > 0 && a.lidar_rate <= kControlHz, "--lidar-rate must be in (0, " + std::to_string(static_cast<int>(kControlHz)) + "] Hz");
-  require(a.lidar_noise >= 0 && a.lidar_noise <= 1, "--lidar-noise must be in [0, 1] m");
-  require(a.lidar_dropout >= 0 && a.lidar_dropout < 1, "--lidar-dropout must be in [0, 1)");
-  require(a.node_wait_s > 0 && a.node_wait_s <= 600, "--node-wait must be in (0, 600] s");
+  check_vehicle_options(a);
   PlannerSetup setup;
   configure_planners(a.planner, setup);
   // The planner keeps `margin` beyond the robot radius: room for tracking error.
@@ -324,9 +317,6 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   if (src.truth.clearance(goal.x(), goal.y(), 5.0) < safety.robot_radius)
     throw InputError("--goal is closer than robot radius + margin to an obstacle");
   const bool on_bus = !a.bus.empty();
-  // CLI11's range check lets NaN through.
-  require(a.bus_drop >= 0 && a.bus_drop <= 0.5, "--bus-drop must be in [0, 0.5]");
-  require(a.bus_corrupt >= 0 && a.bus_corrupt <= 0.5, "--bus-corrupt must be in [0, 0.5]");
   if (!on_bus && !a.node_args && (a.bus_drop > 0 || a.bus_corrupt > 0 || !a.bus_flood.empty()))
     throw InputError("--bus-drop, --bus-corrupt and --bus-flood act on a bus: they need --bus IFACE");
   double unplug_at = -1.0, unplug_for = 0.0;
@@ -633,6 +623,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
     plan_list.push_back({{"t_s", p.event.t_s}, {"plan_ms", p.event.plan_ms}, {"episodes", p.episodes}, {"window", p.window},
                          {"ok", p.event.ok}, {"status", to_string(p.event.status)}});
   report["plans"] = plan_list;
+  if (trace.is_open()) finish_output(trace, a.trace_csv);
   if (!a.report_json.empty()) write_json(a.report_json, report);
 
   if (!a.svg.empty()) {
@@ -686,22 +677,49 @@ struct VehicleOption {
   const char* name;
   double FlyArgs::*field;
   const char* help;
+  Range range;
 };
 constexpr VehicleOption kVehicleOptions[] = {
-    {"max-time", &FlyArgs::max_time, "give up after this much simulated time, s"},
-    {"wind", &FlyArgs::wind, "mean wind gust force, N (0: calm)"},
-    {"lidar-range", &FlyArgs::lidar_range, "LIDAR range, m"},
-    {"lidar-rate", &FlyArgs::lidar_rate, "LIDAR sweeps per second"},
-    {"lidar-noise", &FlyArgs::lidar_noise, "LIDAR range noise (sigma), m"},
-    {"lidar-dropout", &FlyArgs::lidar_dropout, "probability a beam returns nothing"},
+    {"max-time", &FlyArgs::max_time, "give up after this much simulated time, s", Range::above(0, 3600)},
+    {"wind", &FlyArgs::wind, "mean wind gust force, N (0: calm)", Range::closed(0, 50)},
+    {"lidar-range", &FlyArgs::lidar_range, "LIDAR range, m", Range::above(0, 1000)},
+    // The LIDAR is polled once per control tick, on the node loop's 50 Hz grid.
+    {"lidar-rate", &FlyArgs::lidar_rate, "LIDAR sweeps per second", Range::above(0, kControlHz)},
+    {"lidar-noise", &FlyArgs::lidar_noise, "LIDAR range noise (sigma), m", Range::closed(0, 1)},
+    {"lidar-dropout", &FlyArgs::lidar_dropout, "probability a beam returns nothing", Range::below(0, 1)},
 };
+// fly's options for a flight over the bus (bench runs in-process only).
+constexpr VehicleOption kBusOptions[] = {
+    {"node-wait", &FlyArgs::node_wait_s, "--bus: seconds to wait for dqp-node's heartbeat", Range::above(0, 600)},
+    {"bus-drop", &FlyArgs::bus_drop, "--bus: lose this share of the frames at random, both ways (fault test)",
+     Range::closed(0, 0.5)},
+    {"bus-corrupt", &FlyArgs::bus_corrupt,
+     "--bus: damage this share of the vehicle's frames: a flipped payload or CRC bit, a wrong length, an unknown id "
+     "(fault test)",
+     Range::closed(0, 0.5)},
+};
+constexpr Range kBeamsRange = Range::closed(1, Scan::kMaxBeams);
 
 }  // namespace
 
+void check_vehicle_options(const FlyArgs& a) {
+  char why[160];
+  for (const auto& table : {std::span<const VehicleOption>(kVehicleOptions), std::span<const VehicleOption>(kBusOptions)})
+    for (const VehicleOption& o : table)
+      if (!o.range.contains(a.*o.field)) {
+        (void)refuse_out_of_range((std::string("--") + o.name).c_str(), a.*o.field, o.range, false, why, sizeof why);
+        throw InputError(why);
+      }
+  if (!kBeamsRange.contains(a.beams)) {
+    (void)refuse_out_of_range("--beams", a.beams, kBeamsRange, true, why, sizeof why);
+    throw InputError(why);
+  }
+}
+
 void add_vehicle_options(CLI::App& cmd, FlyArgs& a) {
   for (const VehicleOption& o : kVehicleOptions)
-    cmd.add_option(std::string("--") + o.name, a.*o.field, o.help)->capture_default_str();
-  cmd.add_option("--beams", a.beams, "LIDAR beams per sweep")->capture_default_str();
+    cmd.add_option(std::string("--") + o.name, a.*o.field, o.help)->capture_default_str()->check(in_range(o.range));
+  cmd.add_option("--beams", a.beams, "LIDAR beams per sweep")->capture_default_str()->check(in_range(kBeamsRange, true));
   add_flight_options(cmd, a.flight);
 }
 
@@ -735,15 +753,10 @@ void register_fly(CLI::App& app, int& exit_code) {
   cmd->add_option("--bus", args->bus,
                   "fly against a separate dqp-node over this SocketCAN interface (CAN FD, e.g. vcan0), in real time");
   cmd->add_flag("--node-args", args->node_args, "print the dqp-node options that match this flight, and exit");
-  cmd->add_option("--node-wait", args->node_wait_s, "--bus: seconds to wait for dqp-node's heartbeat")->capture_default_str();
+  for (const VehicleOption& o : kBusOptions)
+    cmd->add_option(std::string("--") + o.name, (*args).*o.field, o.help)->capture_default_str()->check(in_range(o.range));
   cmd->add_option("--bus-log", args->bus_log_note, "--bus: where the bus log of this run is (recorded in the report)");
   cmd->add_option("--unplug", args->unplug, "T,D: the vehicle sends no state and no scans from T s for D s (failsafe test)");
-  cmd->add_option("--bus-drop", args->bus_drop, "--bus: lose this share of the frames at random, both ways (fault test)")
-      ->check(CLI::Range(0.0, 0.5));
-  cmd->add_option("--bus-corrupt", args->bus_corrupt,
-                  "--bus: damage this share of the vehicle's frames: a flipped payload or CRC bit, a wrong length, an "
-                  "unknown id (fault test)")
-      ->check(CLI::Range(0.0, 0.5));
   cmd->add_option("--bus-flood", args->bus_flood, "--bus: T,D: unknown frames at the bus's full rate from T s for D s (fault test)");
   cmd->callback([args, &exit_code]() {
     nlohmann::json report;

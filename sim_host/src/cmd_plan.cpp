@@ -25,6 +25,14 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   const Status st = plan_path(setup.planner(), setup.set->refiner, *grid, start, goal, a.planner.seed, setup.refine, *out);
   const double plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (st == Status::kStartInvalid || st == Status::kGoalInvalid) throw InputError(to_string(st));
+  if (st == Status::kCapacityExceeded) {
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "the path needs more than the %zu waypoints this board holds (max_path): plan at a coarser --resolution "
+                  "than %g m, or with a nearer --goal",
+                  kMaxPath, a.planner.resolution);
+    throw InputError(why);
+  }
 
   report = plan_report_json(out->report, plan_ms);
   report["world"] = a.world;
@@ -37,11 +45,13 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   report["warm_start"] = setup.set->q.params().warm_start;
   report["backward_replay"] = setup.set->q.params().backward_replay;
   report["moves"] = setup.set->q.params().diagonal_moves ? 8 : 4;
-  const bool ok = st == Status::kOk;
+  bool ok = st == Status::kOk;
+  bool collision = false;
   if (ok) {
     const double clearance = min_truth_clearance(src.truth, out->trajectory);
     report["min_clearance_m"] = clearance;
-    report["collision_free"] = clearance >= setup.safety.robot_radius - 1e-9;
+    collision = clearance < setup.safety.robot_radius - 1e-9;
+    report["collision_free"] = !collision;
     report["samples"] = out->trajectory.size();
   }
   if (!a.report_json.empty()) write_json(a.report_json, report);
@@ -66,8 +76,14 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
                 out->report.pruned_length_m, plan_ms, out->report.episodes, out->report.window,
                 report["min_clearance_m"].get<double>());
   }
-  if (ok) return 0;
-  if (print) std::fprintf(stderr, "dqp-sim plan: no path: %s\n", to_string(st));
+  if (ok && !collision) return 0;
+  // A path closer to the truth than the robot radius is never a success
+  // (the planning grid hides something the truth has, e.g. unknown pixels).
+  if (print && collision)
+    std::fprintf(stderr, "dqp-sim plan: the path comes within %.2f m of an obstacle, less than the robot radius %.2f m\n",
+                 report["min_clearance_m"].get<double>(), setup.safety.robot_radius);
+  else if (print)
+    std::fprintf(stderr, "dqp-sim plan: no path: %s\n", to_string(st));
   return 1;
 }
 

@@ -52,6 +52,8 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print);
 // The vehicle, sensor and mission options of fly (bench --mode fly takes them too),
 // and the ones a run changed from their defaults, as " name=value ...".
 void add_vehicle_options(CLI::App& cmd, FlyArgs& a);
+// Throws InputError for a vehicle or sensor option outside its range.
+void check_vehicle_options(const FlyArgs& a);
 std::string vehicle_options_changed(const FlyArgs& a);
 
 void register_plan(CLI::App& app, int& exit_code);

@@ -16,6 +16,7 @@
 #include "dqp/hal/candump.hpp"
 #include "dqp/protocol/messages.hpp"
 #include "dqp/protocol/scan_transfer.hpp"
+#include "cli_report.hpp"
 #include "input_error.hpp"
 
 namespace {
@@ -171,7 +172,7 @@ int decode_log(const std::string& path) {
     if (!parse_line(line, f, why)) {
       j = {{"line", n}, {"error", why}};
       ++bad;
-      std::cout << j.dump() << "\n";
+      std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
       continue;
     }
     char id[16];
@@ -195,7 +196,7 @@ int decode_log(const std::string& path) {
       j["signals"] = sig;
     }
     if (j.contains("error")) ++bad;
-    std::cout << j.dump() << "\n";
+    std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   }
   if (!std::cout) throw InputError("cannot write the output");
   std::fprintf(stderr, "dqp-can: %ld frames, %ld not decoded\n", n, bad);
@@ -249,7 +250,7 @@ int log_stats(const std::string& path) {
                               {"bit_rates", "1 Mbit/s nominal, 5 Mbit/s data (BRS); stuff bits not counted"},
                               {"setpoints", setpoints},
                               {"largest_setpoint_gap_ms", gap * 1e3}};
-  std::cout << out.dump(1) << "\n";
+  std::cout << out.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   if (!std::cout) throw InputError("cannot write the output");
   return 0;
 }
@@ -316,18 +317,15 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "dqp-can: %s (try --help)\n", e.what());
+    dqp::print_refusal("dqp-can", e.what(), " (try --help)");
     return 2;
   } catch (const dqp::InputError& e) {
-    std::fprintf(stderr, "dqp-can: %s\n", e.what());
+    dqp::print_refusal("dqp-can", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "dqp-can: internal error: %s\n", e.what());
+    dqp::print_refusal("dqp-can: internal error", e.what());
     return 3;
   }
-  if (std::fflush(stdout) != 0) {
-    std::fprintf(stderr, "dqp-can: cannot write the output\n");
-    return 2;
-  }
-  return code;
+  const int output = dqp::finish_stdout("dqp-can");
+  return output != 0 ? output : code;
 }

@@ -3,6 +3,7 @@
 #include <exception>
 
 #include "commands.hpp"
+#include "cli_report.hpp"
 #include "error.hpp"
 
 int main(int argc, char** argv) {
@@ -21,14 +22,20 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "dqp-sim: %s (try --help)\n", e.what());
+    dqp::print_refusal("dqp-sim", e.what(), " (try --help)");
     return 2;
   } catch (const dqp::InputError& e) {
-    std::fprintf(stderr, "dqp-sim: %s\n", e.what());
+    dqp::print_refusal("dqp-sim", e.what());
     return 2;
+  } catch (const std::bad_alloc&) {
+    // Every input is held to a size limit before it is read: running out of
+    // memory here is the machine's limit, not bad input.
+    dqp::print_refusal("dqp-sim", "out of memory");
+    return 3;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "dqp-sim: internal error: %s\n", e.what());
+    dqp::print_refusal("dqp-sim: internal error", e.what());
     return 3;
   }
-  return exit_code;
+  const int output = dqp::finish_stdout("dqp-sim");
+  return output != 0 ? output : exit_code;
 }

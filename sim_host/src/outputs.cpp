@@ -1,6 +1,8 @@
 #include "outputs.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 
@@ -21,6 +23,9 @@ nlohmann::json plan_report_json(const PlanReport& r, double plan_ms) {
   j["episodes"] = r.episodes;
   j["window"] = r.window;
   j["converged"] = r.converged;
+  j["step_cap"] = r.step_cap;
+  j["training_steps"] = r.training_steps;
+  j["deadline_cut"] = r.deadline_cut;
   j["complexity"] = r.complexity;
   j["from_best_episode"] = r.from_best_episode;
   j["rewards"] = std::vector<float>(r.rewards.begin(), r.rewards.end());
@@ -37,12 +42,21 @@ double min_truth_clearance(const TruthMap& truth, const Trajectory& t) {
   return m;
 }
 
+void finish_output(std::ofstream& out, const std::string& path) {
+  // Buffered data reaches the file at close: only then is a full disk
+  // (/dev/full) or a lost device known.
+  errno = 0;
+  out.close();
+  if (out.fail())
+    throw InputError(path + ": write failed" + (errno != 0 ? std::string(" (") + std::strerror(errno) + ")" : std::string()));
+}
+
 void write_trajectory_csv(const std::string& path, const Trajectory& t, double z_offset) {
   std::ofstream out(path);
   if (!out) throw InputError(path + ": cannot write file");
   out << "x,y,z\n" << std::fixed << std::setprecision(4);
   for (const TrajectorySample& s : t) out << s.position.x() << "," << s.position.y() << "," << s.position.z() + z_offset << "\n";
-  if (!out) throw InputError(path + ": write failed");
+  finish_output(out, path);
 }
 
 void check_writable(const std::string& path) {
@@ -54,8 +68,8 @@ void check_writable(const std::string& path) {
 void write_json(const std::string& path, const nlohmann::json& doc) {
   std::ofstream out(path);
   if (!out) throw InputError(path + ": cannot write file");
-  out << doc.dump(1) << "\n";
-  if (!out) throw InputError(path + ": write failed");
+  out << doc.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+  finish_output(out, path);
 }
 
 void draw_plan(Svg& svg, const Svg::Frame& f, const TruthMap& truth, const GridMap& grid, const PlanOutput& out,

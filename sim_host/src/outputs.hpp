@@ -2,6 +2,7 @@
 // What the subcommands write: report JSON fields of a plan, trajectory CSV,
 // and the plan picture. One place, so plan, fly and bench agree.
 #include <nlohmann/json.hpp>
+#include <fstream>
 #include <string>
 
 #include "dqp/planning.hpp"
@@ -16,6 +17,9 @@ nlohmann::json plan_report_json(const PlanReport& r, double plan_ms);
 double min_truth_clearance(const TruthMap& truth, const Trajectory& t);
 void write_trajectory_csv(const std::string& path, const Trajectory& t, double z_offset);
 void write_json(const std::string& path, const nlohmann::json& doc);
+// Closes `out` and throws InputError naming `path` if anything written to it
+// was lost (a full disk, /dev/full). Every file output ends with it.
+void finish_output(std::ofstream& out, const std::string& path);
 // Throws InputError now, before a long run, if `path` (when not empty) cannot be
 // written: a result is never lost at the end for a typo in its file name.
 void check_writable(const std::string& path);

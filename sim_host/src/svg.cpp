@@ -4,6 +4,7 @@
 #include <iomanip>
 
 #include "error.hpp"
+#include "outputs.hpp"
 
 namespace dqp::sim {
 
@@ -115,7 +116,7 @@ void Svg::write(const std::string& path) const {
   std::ofstream out(path);
   if (!out) throw InputError(path + ": cannot write file");
   out << str();
-  if (!out) throw InputError(path + ": write failed");
+  finish_output(out, path);
 }
 
 std::vector<Vec3> to_points(const Polyline& p) { return {p.begin(), p.end()}; }

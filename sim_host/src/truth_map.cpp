@@ -2,19 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+#include <cstdio>
 
 #include "error.hpp"
 
 namespace dqp::sim {
-
-TruthMap::TruthMap(int width, int height, double resolution, double origin_x, double origin_y)
-    : width_(width),
-      height_(height),
-      resolution_(resolution),
-      origin_x_(origin_x),
-      origin_y_(origin_y),
-      cells_(static_cast<std::size_t>(width) * height, static_cast<std::uint8_t>(Truth::kFree)) {}
 
 bool TruthMap::inside(double x, double y) const {
   return x >= origin_x_ && y >= origin_y_ && x < origin_x_ + size_x() && y < origin_y_ + size_y();
@@ -74,22 +66,41 @@ double TruthMap::raycast(double x, double y, double angle, double max_range) con
   return max_range;
 }
 
+void check_truth_size(double width, double height, const std::string& origin) {
+  if (width >= 1 && height >= 1 && width * height <= static_cast<double>(TruthMap::kMaxPixels)) return;
+  char why[256];
+  std::snprintf(why, sizeof why, "%s: a map of %.6g x %.6g pixels is over the simulator's limit of %lld pixels (4096 x 4096)",
+                origin.c_str(), width, height, TruthMap::kMaxPixels);
+  throw InputError(why);
+}
+
+TruthMap::TruthMap(int width, int height, double resolution, double origin_x, double origin_y)
+    : width_(width), height_(height), resolution_(resolution), origin_x_(origin_x), origin_y_(origin_y) {
+  check_truth_size(width, height, "map");
+  cells_.assign(static_cast<std::size_t>(width) * height, static_cast<std::uint8_t>(Truth::kFree));
+}
+
 void TruthMap::configure_grid(double resolution, const SafetyParams& safety, GridMap& grid) const {
-  if (!(resolution > 0.0)) throw InputError("--resolution must be positive");
-  GridGeometry g;
+  if (!(resolution > 0.0) || !std::isfinite(resolution)) throw InputError("--resolution must be a positive number of metres");
   // Cells covering the whole map; the -1e-9 keeps an exact multiple from gaining a cell.
-  g.nx = static_cast<int>(std::ceil(size_x() / resolution - 1e-9));
-  g.ny = static_cast<int>(std::ceil(size_y() / resolution - 1e-9));
+  // Counted in floating point first: a huge map or a tiny cell overflows no integer.
+  const double nx = std::max(1.0, std::ceil(size_x() / resolution - 1e-9));
+  const double ny = std::max(1.0, std::ceil(size_y() / resolution - 1e-9));
+  if (nx * ny > static_cast<double>(kMaxCells)) {
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "map of %.0f x %.0f cells at %g m exceeds the planner's capacity of %zu cells; use --resolution %.3g or "
+                  "coarser",
+                  nx, ny, resolution, kMaxCells, resolution * std::sqrt(nx * ny / static_cast<double>(kMaxCells)) * 1.001);
+    throw InputError(why);
+  }
+  GridGeometry g;
+  g.nx = static_cast<int>(nx);
+  g.ny = static_cast<int>(ny);
   g.nz = 1;
   g.resolution = resolution;
   g.origin = Vec3(origin_x_, origin_y_, 0.0);
   const Status st = grid.configure(g, safety);
-  if (st == Status::kCapacityExceeded) {
-    std::ostringstream msg;
-    msg << "map of " << g.nx << " x " << g.ny << " cells at " << resolution << " m exceeds the planner's capacity of "
-        << kMaxCells << " cells; use a coarser --resolution";
-    throw InputError(msg.str());
-  }
   if (st != Status::kOk) throw InputError(std::string("cannot build the planning grid: ") + to_string(st));
 }
 
@@ -101,14 +112,16 @@ void TruthMap::to_grid(double resolution, const SafetyParams& safety, GridMap& g
   std::vector<std::uint8_t> any_occupied(static_cast<std::size_t>(g.nx) * g.ny, 0);
   std::vector<std::uint8_t> any_unknown(any_occupied.size(), 0);
   const double eps = 1e-9;
+  // A cell index, clamped in floating point before it becomes an int.
+  auto cell = [](double v, int n) { return static_cast<int>(std::clamp(v, 0.0, n - 1.0)); };
   for (int py = 0; py < height_; ++py) {
-    const int cy0 = std::clamp(static_cast<int>(std::floor(py * resolution_ / resolution + eps)), 0, g.ny - 1);
-    const int cy1 = std::clamp(static_cast<int>(std::ceil((py + 1) * resolution_ / resolution - eps)) - 1, 0, g.ny - 1);
+    const int cy0 = cell(std::floor(py * resolution_ / resolution + eps), g.ny);
+    const int cy1 = cell(std::ceil((py + 1) * resolution_ / resolution - eps) - 1, g.ny);
     for (int px = 0; px < width_; ++px) {
       const Truth t = at(px, py);
       if (t == Truth::kFree) continue;
-      const int cx0 = std::clamp(static_cast<int>(std::floor(px * resolution_ / resolution + eps)), 0, g.nx - 1);
-      const int cx1 = std::clamp(static_cast<int>(std::ceil((px + 1) * resolution_ / resolution - eps)) - 1, 0, g.nx - 1);
+      const int cx0 = cell(std::floor(px * resolution_ / resolution + eps), g.nx);
+      const int cx1 = cell(std::ceil((px + 1) * resolution_ / resolution - eps) - 1, g.nx);
       for (int cy = cy0; cy <= cy1; ++cy)
         for (int cx = cx0; cx <= cx1; ++cx)
           (t == Truth::kOccupied ? any_occupied : any_unknown)[static_cast<std::size_t>(cy) * g.nx + cx] = 1;

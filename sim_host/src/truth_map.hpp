@@ -16,7 +16,13 @@ enum class Truth : std::uint8_t { kFree = 0, kOccupied = 1, kUnknown = 2 };
 
 class TruthMap {
  public:
+  // The largest raster the simulator holds (16 MB): 409.6 m square at the
+  // built-in worlds' 0.1 m; every loader checks a file's size against it
+  // before allocating or reading pixels.
+  static constexpr long long kMaxPixels = 4096LL * 4096LL;
+
   TruthMap() = default;
+  // Throws InputError over kMaxPixels.
   TruthMap(int width, int height, double resolution, double origin_x, double origin_y);
 
   int width() const { return width_; }
@@ -54,5 +60,9 @@ class TruthMap {
   double origin_y_ = 0.0;
   std::vector<std::uint8_t> cells_;
 };
+
+// Throws InputError naming `origin` unless width x height pixels (counted in
+// floating point, so any claim can be checked) fit TruthMap::kMaxPixels.
+void check_truth_size(double width, double height, const std::string& origin);
 
 }  // namespace dqp::sim

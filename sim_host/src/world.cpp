@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "builtin_worlds.hpp"
@@ -19,7 +20,10 @@ using nlohmann::json;
 double number(const json& v, const std::string& origin, const std::string& field) {
   if (!v.is_number()) fail(origin, "field '" + field + "' must be a number");
   const double d = v.get<double>();
-  if (!std::isfinite(d)) fail(origin, "field '" + field + "' must be finite");
+  // No world is bigger than the raster limit (409.6 m at 0.1 m); a bound on
+  // every coordinate keeps differences of them finite.
+  if (!(std::fabs(d) <= kMaxWorldCoordinate))
+    fail(origin, "field '" + field + "' must be a finite number within +-1e6 m");
   return d;
 }
 
@@ -77,12 +81,16 @@ World parse_world_json(const std::string& text, const std::string& origin) {
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // a syntax error, or a number out of double's range (1e999)
     fail(origin, std::string("not valid JSON (") + e.what() + ")");
   }
   if (!doc.is_object()) fail(origin, "top level must be an object");
   World w;
-  w.name = doc.value("name", origin);
+  w.name = origin;
+  if (doc.contains("name")) {
+    if (!doc["name"].is_string()) fail(origin, "field 'name' must be a string");
+    w.name = doc["name"].get<std::string>();
+  }
   if (!doc.contains("size")) fail(origin, "missing field 'size'");
   const auto size = numbers(doc["size"], 2, origin, "size");
   w.size_x = size[0];
@@ -117,10 +125,13 @@ World parse_world_json(const std::string& text, const std::string& origin) {
   return w;
 }
 
-TruthMap rasterise(const World& world, double pixel) {
-  const int width = static_cast<int>(std::ceil(world.size_x / pixel - 1e-9));
-  const int height = static_cast<int>(std::ceil(world.size_y / pixel - 1e-9));
-  TruthMap truth(width, height, pixel, 0.0, 0.0);
+TruthMap rasterise(const World& world, double pixel, const std::string& origin) {
+  // Sizes are checked in floating point before anything is allocated.
+  const double width_px = std::ceil(world.size_x / pixel - 1e-9), height_px = std::ceil(world.size_y / pixel - 1e-9);
+  char what[160];
+  std::snprintf(what, sizeof what, "%s: world of %g x %g m at %g m pixels", origin.c_str(), world.size_x, world.size_y, pixel);
+  check_truth_size(width_px, height_px, what);
+  const int width = static_cast<int>(width_px), height = static_cast<int>(height_px);
   std::vector<Wall> walls = world.walls;
   if (world.border) {
     walls.push_back({0, 0, world.size_x, 0});
@@ -129,25 +140,67 @@ TruthMap rasterise(const World& world, double pixel) {
     walls.push_back({0, world.size_y, 0, 0});
   }
   const double half = 0.5 * world.wall_thickness;
-  auto mark_box = [&](double x0, double y0, double x1, double y1, auto touches) {
-    const int px0 = std::max(0, static_cast<int>(std::floor(x0 / pixel)) - 1);
-    const int py0 = std::max(0, static_cast<int>(std::floor(y0 / pixel)) - 1);
-    const int px1 = std::min(width - 1, static_cast<int>(std::ceil(x1 / pixel)) + 1);
-    const int py1 = std::min(height - 1, static_cast<int>(std::ceil(y1 / pixel)) + 1);
+  // Shapes are drawn through their bounding boxes, clipped to the world in
+  // floating point (a coordinate of 1e300 overflows no integer); a long wall
+  // is drawn in pieces of at most a metre, so a diagonal wall costs its
+  // length, not the square it spans. The work is counted before drawing.
+  auto box_pixels = [&](double x0, double y0, double x1, double y1, int& px0, int& py0, int& px1, int& py1) {
+    auto clip = [](double v, int n) { return static_cast<int>(std::clamp(v, 0.0, n - 1.0)); };
+    px0 = clip(std::floor(x0 / pixel) - 1, width);
+    py0 = clip(std::floor(y0 / pixel) - 1, height);
+    px1 = clip(std::ceil(x1 / pixel) + 1, width);
+    py1 = clip(std::ceil(y1 / pixel) + 1, height);
+    return (px1 - px0 + 1.0) * (py1 - py0 + 1.0);
+  };
+  // Calls draw(wall, px0, py0, px1, py1) for every piece of every wall, in
+  // order, while `go` holds.
+  auto for_each_piece = [&](auto draw, auto go) {
+    for (const Wall& w : walls) {
+      const double n = std::max(1.0, std::min(std::ceil(std::hypot(w.x1 - w.x0, w.y1 - w.y0)), kMaxRasterWork));
+      for (double k = 0; k < n && go(); ++k) {
+        const double t0 = k / n, t1 = (k + 1) / n;
+        const double ax = w.x0 + (w.x1 - w.x0) * t0, ay = w.y0 + (w.y1 - w.y0) * t0;
+        const double bx = w.x0 + (w.x1 - w.x0) * t1, by = w.y0 + (w.y1 - w.y0) * t1;
+        int px0, py0, px1, py1;
+        const double cost = box_pixels(std::min(ax, bx) - half, std::min(ay, by) - half, std::max(ax, bx) + half,
+                                       std::max(ay, by) + half, px0, py0, px1, py1);
+        draw(w, px0, py0, px1, py1, cost);
+      }
+    }
+  };
+  double work = 0.0;
+  for_each_piece([&](const Wall&, int, int, int, int, double cost) { work += cost; },
+                 [&] { return work <= kMaxRasterWork; });
+  for (const Tree& t : world.trees) {
+    int a, b, c, d;
+    work += box_pixels(t.x - t.radius, t.y - t.radius, t.x + t.radius, t.y + t.radius, a, b, c, d);
+  }
+  if (work > kMaxRasterWork) {
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "%s: its walls and trees cover more than %.0f pixel tests at %g m pixels (too many or too large shapes)",
+                  origin.c_str(), kMaxRasterWork, pixel);
+    throw InputError(why);
+  }
+  TruthMap truth(width, height, pixel, 0.0, 0.0);
+  auto mark = [&](int px0, int py0, int px1, int py1, auto touches) {
     for (int py = py0; py <= py1; ++py)
       for (int px = px0; px <= px1; ++px)
         if (touches(px * pixel, py * pixel)) truth.set(px, py, Truth::kOccupied);
   };
   // A pixel touches a wall when its square comes within half the thickness of
   // the wall's centre line; strictly closer, so a wall ending exactly on a
-  // pixel edge does not spill into the next pixel.
-  for (const Wall& w : walls) {
-    mark_box(std::min(w.x0, w.x1) - half, std::min(w.y0, w.y1) - half, std::max(w.x0, w.x1) + half,
-             std::max(w.y0, w.y1) + half,
-             [&](double x, double y) { return segment_box_sqdist(w, x, y, pixel) < half * half - 1e-12; });
-  }
+  // pixel edge does not spill into the next pixel. (Each piece tests against
+  // its whole wall: the pieces only bound the pixels looked at.)
+  for_each_piece(
+      [&](const Wall& w, int px0, int py0, int px1, int py1, double) {
+        mark(px0, py0, px1, py1, [&](double x, double y) { return segment_box_sqdist(w, x, y, pixel) < half * half - 1e-12; });
+      },
+      [] { return true; });
   for (const Tree& t : world.trees) {
-    mark_box(t.x - t.radius, t.y - t.radius, t.x + t.radius, t.y + t.radius, [&](double x, double y) {
+    int px0, py0, px1, py1;
+    box_pixels(t.x - t.radius, t.y - t.radius, t.x + t.radius, t.y + t.radius, px0, py0, px1, py1);
+    mark(px0, py0, px1, py1, [&](double x, double y) {
       const double dx = t.x < x ? x - t.x : (t.x > x + pixel ? t.x - x - pixel : 0.0);
       const double dy = t.y < y ? y - t.y : (t.y > y + pixel ? t.y - y - pixel : 0.0);
       return dx * dx + dy * dy < t.radius * t.radius - 1e-12;
@@ -166,7 +219,7 @@ MapSource load_map_source(const std::string& spec) {
   for (const BuiltinWorld& b : builtin_worlds()) {
     if (spec == b.name) {
       const World w = parse_world_json(b.json, std::string("built-in world ") + b.name);
-      return {spec, rasterise(w), w.start, w.goal};
+      return {spec, rasterise(w, 0.1, spec), w.start, w.goal};
     }
   }
   auto ends_with = [&](const char* suffix) {
@@ -176,8 +229,8 @@ MapSource load_map_source(const std::string& spec) {
   if (ends_with(".yaml") || ends_with(".yml")) return {spec, load_ros_map(spec), {}, {}};
   if (ends_with(".map")) return {spec, load_movingai_map(spec), {}, {}};
   if (ends_with(".json")) {
-    const World w = parse_world_json(read_text_file(spec), spec);
-    return {spec, rasterise(w), w.start, w.goal};
+    const World w = parse_world_json(read_input_file(spec, kMaxTextFileBytes), spec);
+    return {spec, rasterise(w, 0.1, spec), w.start, w.goal};
   }
   std::string known;
   for (const auto& n : builtin_world_names()) known += n + ", ";

@@ -17,6 +17,9 @@ struct Tree {
   double x, y, radius;
 };
 
+// Every number of a world file lies within +-kMaxWorldCoordinate metres.
+inline constexpr double kMaxWorldCoordinate = 1e6;
+
 // JSON schema (see docs/maps.md): name, size [w, h] (m), wall_thickness (m,
 // default 0.2), border (bool), walls [[x0, y0, x1, y1]...], trees [[x, y, r]...],
 // optional start [x, y] and goal [x, y].
@@ -34,8 +37,13 @@ struct World {
 
 // Throws InputError naming `origin` (a file name) and the field on bad input.
 World parse_world_json(const std::string& text, const std::string& origin);
-// Rasterised: a pixel is occupied when any part of its square touches a wall or a tree.
-TruthMap rasterise(const World& world, double pixel = 0.1);
+// Rasterised: a pixel is occupied when any part of its square touches a wall
+// or a tree. Shapes may lie partly or wholly outside the world (clipped).
+// Throws InputError naming `origin` when the raster would exceed
+// TruthMap::kMaxPixels or its shapes would take more than kMaxRasterWork
+// pixel tests.
+inline constexpr double kMaxRasterWork = 5e7;
+TruthMap rasterise(const World& world, double pixel = 0.1, const std::string& origin = "world");
 
 // A map to plan or fly in, with the defaults its source offers.
 struct MapSource {

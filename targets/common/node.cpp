@@ -19,6 +19,7 @@
 #include "dqp/hal/plan_thread.hpp"
 #include "dqp/hal/socketcan_port.hpp"
 #include "dqp/node/node_loop.hpp"
+#include "cli_report.hpp"
 #include "flight_loop.hpp"
 #include "node_setup.hpp"
 #include "option_parser.hpp"
@@ -67,7 +68,7 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 // Every error of the node's start-up: one line on stderr, exit 2.
 int refuse(const char* why) {
-  std::fprintf(stderr, "dqp-node: %s\n", why);
+  print_refusal("dqp-node", why);
   return 2;
 }
 
@@ -90,10 +91,6 @@ void print_memory(const BoardInfo& board) {
 }
 
 bool apply_realtime(const NodeOptions& o, hal::PlanThread& planner, char* why, std::size_t n) {
-  if (o.realtime < 0 || o.realtime > 99) {
-    std::snprintf(why, n, "--realtime must be 0 (off) or a SCHED_FIFO priority 1..99");
-    return false;
-  }
   if (o.lock_memory && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     std::snprintf(why, n, "--mlockall: %s (needs root or CAP_IPC_LOCK)", std::strerror(errno));
     return false;
@@ -214,12 +211,15 @@ int run(const BoardInfo& board, int argc, char** argv) {
   cmd.text("--can", o.can, "SocketCAN interface of the vehicle bus (CAN FD, mtu 72), e.g. can0 or vcan0");
   declare_node_setup_options(cmd, o.setup);
   cmd.integer("--realtime", o.realtime,
-              "SCHED_FIFO priority of the node loop, 1-99 (the planner thread stays a normal thread); 0: off");
+              "SCHED_FIFO priority of the node loop, 1-99 (the planner thread stays a normal thread); 0: off",
+              Range::closed(0, 99));
   cmd.flag("--mlockall", o.lock_memory, "lock all memory (no page faults in flight)");
-  cmd.integer("--cpu", o.cpu, "pin the node loop to this CPU (-1: no pinning)");
-  cmd.integer("--planner-cpu", o.planner_cpu, "pin the planner thread to this CPU (-1: no pinning)");
+  cmd.integer("--cpu", o.cpu, "pin the node loop to this CPU (-1: no pinning)", Range::closed(-1, CPU_SETSIZE - 1));
+  cmd.integer("--planner-cpu", o.planner_cpu, "pin the planner thread to this CPU (-1: no pinning)",
+              Range::closed(-1, CPU_SETSIZE - 1));
   cmd.text("--report", o.report, "write the run's figures (JSON) here at exit");
-  cmd.number("--duration", o.duration_s, "exit after this many seconds (0: run until SIGINT/SIGTERM)");
+  cmd.number("--duration", o.duration_s, "exit after this many seconds (0: run until SIGINT/SIGTERM)",
+             Range::closed(0, 1e7));
   cmd.flag("--exit-when-done", o.exit_when_done, "exit a second after the mission is reached or has failed");
   cmd.flag("--memory", o.memory, "print the static storage of the planner (JSON, bytes) and exit");
   cmd.flag("--quiet", o.quiet, "no start-up line and no report on stderr");
@@ -234,26 +234,18 @@ int run(const BoardInfo& board, int argc, char** argv) {
                     "[OPTIONS]",
                     board.name, board.description);
       cmd.print_help(stdout, intro);
-      return 0;
+      return finish_stdout("dqp-node");
     }
     case OptionParser::Result::kError:
-      std::fprintf(stderr, "dqp-node: %s (try --help)\n", why);
+      print_refusal("dqp-node", why, " (try --help)");
       return 2;
     case OptionParser::Result::kOk: break;
   }
   if (o.memory) {
     print_memory(board);
-    return 0;
+    return finish_stdout("dqp-node");
   }
   if (o.can.empty()) return refuse("--can IFACE is required (try --help)");
-  for (const int cpu : {o.cpu, o.planner_cpu}) {
-    if (cpu < -1 || cpu >= CPU_SETSIZE) {
-      std::snprintf(why, sizeof why, "%s must be a CPU number 0..%d", cpu == o.cpu ? "--cpu" : "--planner-cpu",
-                    CPU_SETSIZE - 1);
-      return refuse(why);
-    }
-  }
-  if (!(o.duration_s >= 0) || !std::isfinite(o.duration_s)) return refuse("--duration must be >= 0 s");
   return fly(board, o);
 }
 

@@ -48,14 +48,10 @@ bool prepare(const NodeSetupOptions& o, NodeStorage& storage, PlannerSet& planne
              char* why, std::size_t n) {
   PlannerChoice choice;
   if (!choose_planner(o.planner, choice, why, n) || !flight_options_valid(o.flight, why, n)) return false;
-  if (!(o.input_timeout_ms >= 20 && o.input_timeout_ms <= 10000)) {
-    std::snprintf(why, n, "--input-timeout-ms must be in [20, 10000]");
-    return false;
-  }
-  if (!(o.scan_timeout_ms >= 50 && o.scan_timeout_ms <= 10000)) {
-    std::snprintf(why, n, "--scan-timeout-ms must be in [50, 10000]");
-    return false;
-  }
+  NodeSetupOptions copy = o;  // the declaration binds non-const fields; the checker only reads them
+  RangeChecker check{why, n};
+  declare_node_setup_options(check, copy);
+  if (!check.ok) return false;
   if (o.area.empty()) {
     std::snprintf(why, n, "--area XMIN,YMIN,XMAX,YMAX is required (dqp-sim fly --node-args prints it for a world)");
     return false;

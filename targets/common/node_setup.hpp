@@ -25,8 +25,10 @@ void declare_node_setup_options(Cmd& cmd, NodeSetupOptions& o) {
   cmd.text("--area", o.area, "the area the node maps and plans in: XMIN,YMIN,XMAX,YMAX, m");
   declare_planner_options(cmd, o.planner);
   declare_flight_options(cmd, o.flight);
-  cmd.number("--input-timeout-ms", o.input_timeout_ms, "hold when the vehicle state stops for this long, ms");
-  cmd.number("--scan-timeout-ms", o.scan_timeout_ms, "hold when no scan arrives for this long while flying, ms");
+  cmd.number("--input-timeout-ms", o.input_timeout_ms, "hold when the vehicle state stops for this long, ms",
+             Range::closed(20, 10000));
+  cmd.number("--scan-timeout-ms", o.scan_timeout_ms, "hold when no scan arrives for this long while flying, ms",
+             Range::closed(50, 10000));
 }
 
 // Checks the options, chooses and configures the planner in `planners`, sets

@@ -27,13 +27,21 @@ void quote(const char* value, char* out, std::size_t n) {
 
 }  // namespace
 
-void OptionParser::add(const char* name, Kind kind, void* field, const char* help, std::size_t text_capacity) {
+bool OptionParser::out_of_range(const Entry& e, const char* shown, char* why, std::size_t why_size) {
+  char range[64];
+  e.range.format(range, sizeof range, e.kind != Kind::kNumber);
+  std::snprintf(why, why_size, "%s '%s': out of range %s", e.name, shown, range);
+  return false;
+}
+
+void OptionParser::add(const char* name, Kind kind, void* field, const char* help, std::size_t text_capacity,
+                       const Range* range) {
   if (count_ == kCapacity) {
     overflow_ = true;
     return;
   }
   Entry& e = entries_[count_++];
-  e = Entry{name, kind, field, help, text_capacity, {}};
+  e = Entry{name, kind, field, help, text_capacity, {}, range != nullptr, range != nullptr ? *range : Range{}};
   switch (kind) {
     case Kind::kNumber: std::snprintf(e.default_text, sizeof e.default_text, "%g", *static_cast<double*>(field)); break;
     case Kind::kInt: std::snprintf(e.default_text, sizeof e.default_text, "%d", *static_cast<int*>(field)); break;
@@ -46,8 +54,12 @@ void OptionParser::add(const char* name, Kind kind, void* field, const char* hel
   }
 }
 
-void OptionParser::number(const char* name, double& field, const char* help) { add(name, Kind::kNumber, &field, help, 0); }
-void OptionParser::integer(const char* name, int& field, const char* help) { add(name, Kind::kInt, &field, help, 0); }
+void OptionParser::number(const char* name, double& field, const char* help, const Range& range) {
+  add(name, Kind::kNumber, &field, help, 0, &range);
+}
+void OptionParser::integer(const char* name, int& field, const char* help, const Range& range) {
+  add(name, Kind::kInt, &field, help, 0, &range);
+}
 void OptionParser::integer(const char* name, std::uint64_t& field, const char* help) {
   add(name, Kind::kU64, &field, help, 0);
 }
@@ -65,7 +77,8 @@ bool OptionParser::set(const Entry& e, const char* value, char* why, std::size_t
         std::snprintf(why, why_size, "%s '%s': not a number", e.name, shown);
         return false;
       }
-      *static_cast<double*>(e.field) = v;  // NaN and infinities pass: the range checks refuse them by name
+      if (!e.range.contains(v)) return out_of_range(e, shown, why, why_size);
+      *static_cast<double*>(e.field) = v;
       return true;
     }
     case Kind::kInt:
@@ -77,6 +90,7 @@ bool OptionParser::set(const Entry& e, const char* value, char* why, std::size_t
         std::snprintf(why, why_size, "%s '%s': not %s", e.name, shown, is_int ? "an integer" : "a whole number >= 0");
         return false;
       }
+      if (is_int && e.has_range && !e.range.contains(static_cast<double>(v))) return out_of_range(e, shown, why, why_size);
       if (is_int) *static_cast<int*>(e.field) = static_cast<int>(v);
       else *static_cast<std::uint64_t*>(e.field) = static_cast<std::uint64_t>(v);
       return true;
@@ -138,6 +152,11 @@ void OptionParser::print_help(std::FILE* out, const char* intro) const {
     const Entry& e = entries_[k];
     const char* value = e.kind == Kind::kFlag ? "" : e.kind == Kind::kText ? " TEXT" : e.kind == Kind::kNumber ? " NUMBER" : " INT";
     std::fprintf(out, "  %s%s\n      %s", e.name, value, e.help);
+    if (e.has_range) {
+      char range[64];
+      e.range.format(range, sizeof range, e.kind != Kind::kNumber);
+      std::fprintf(out, "; %s", range);
+    }
     if (e.kind != Kind::kFlag && e.default_text[0] != '\0') std::fprintf(out, " (default: %s)", e.default_text);
     std::fprintf(out, "\n");
   }

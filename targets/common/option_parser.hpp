@@ -5,13 +5,14 @@
 // flags take no value; `--help` asks for the help. The same option
 // declarations (declare_planner_options, ...) also drive CLI11 in dqp-sim,
 // through an adapter with the same five methods: one definition of each
-// option. Values are only parsed here; ranges are checked by whoever uses
-// them (choose_planner, ...), once, for both programs.
+// option. Every number has its valid range (option_range.hpp), checked here
+// as the value is read and shown in --help.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 
 #include "fixed_text.hpp"
+#include "option_range.hpp"
 
 namespace dqp {
 
@@ -22,8 +23,9 @@ class OptionParser {
 
   // Every name starts with "--"; `help` is one line. The field's value at
   // declaration is its default (shown in --help).
-  void number(const char* name, double& field, const char* help);
-  void integer(const char* name, int& field, const char* help);
+  void number(const char* name, double& field, const char* help, const Range& range);
+  void integer(const char* name, int& field, const char* help, const Range& range);
+  // Any value of the type (a seed).
   void integer(const char* name, std::uint64_t& field, const char* help);
   void flag(const char* name, bool& field, const char* help);
   template <std::size_t N>
@@ -50,9 +52,13 @@ class OptionParser {
     const char* help;
     std::size_t text_capacity;  // kText: the FixedText's N
     char default_text[32];
+    bool has_range;
+    Range range;  // kNumber, kInt
   };
-  void add(const char* name, Kind kind, void* field, const char* help, std::size_t text_capacity);
+  void add(const char* name, Kind kind, void* field, const char* help, std::size_t text_capacity,
+           const Range* range = nullptr);
   bool set(const Entry& e, const char* value, char* why, std::size_t why_size);
+  static bool out_of_range(const Entry& e, const char* shown, char* why, std::size_t why_size);
 
   Entry entries_[kCapacity];
   int count_ = 0;

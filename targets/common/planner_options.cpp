@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 namespace dqp {
 
@@ -26,23 +27,27 @@ bool on_off(const FixedText<16>& v, const char* option, bool& out, char* why, st
 
 }  // namespace
 
+bool options_in_range(const PlannerOptions& o, char* why, std::size_t n) {
+  PlannerOptions copy = o;  // the declaration binds non-const fields; the checker only reads them
+  RangeChecker check{why, n};
+  declare_planner_options(check, copy);
+  return check.ok;
+}
+
 bool choose_planner(const PlannerOptions& o, PlannerChoice& out, char* why, std::size_t n) {
   auto fail = [&](const char* text) {
     std::snprintf(why, n, "%s", text);
     return false;
   };
   if (!parse_planner(o.planner.c_str(), out.spec)) {
-    std::snprintf(why, n, "--planner '%s': unknown planner; valid: %s", o.planner.c_str(), planner_names());
+    if (std::strncmp(o.planner.c_str(), "fixed-q:", 8) == 0)
+      std::snprintf(why, n, "--planner '%s': the episode count N of fixed-q:N must be a whole number 1..%zu",
+                    o.planner.c_str(), kMaxEpisodes);
+    else
+      std::snprintf(why, n, "--planner '%s': unknown planner; valid: %s", o.planner.c_str(), planner_names());
     return false;
   }
-  if (!(o.resolution > 0) || !std::isfinite(o.resolution)) return fail("--resolution must be a positive number of metres");
-  if (!(o.robot_radius >= 0) || !std::isfinite(o.robot_radius)) return fail("--robot-radius must be >= 0");
-  if (!(o.risk_zone >= 0) || !std::isfinite(o.risk_zone)) return fail("--risk-zone must be >= 0");
-  if (!(o.risk_weight >= 0) || !std::isfinite(o.risk_weight)) return fail("--risk-weight must be >= 0");
-  if (o.max_episodes < 1 || o.max_episodes > static_cast<int>(kMaxEpisodes)) {
-    std::snprintf(why, n, "--max-episodes must be 1..%zu", kMaxEpisodes);
-    return false;
-  }
+  if (!options_in_range(o, why, n)) return false;
   QParams q = o.paper ? QParams::paper() : QParams::recommended();
   if (!o.q_init.empty()) {
     if (!(o.q_init == "uniform") && !(o.q_init == "potential")) {
@@ -70,14 +75,10 @@ bool choose_planner(const PlannerOptions& o, PlannerChoice& out, char* why, std:
 }
 
 bool flight_options_valid(const FlightOptions& f, char* why, std::size_t n) {
-  const char* problem = nullptr;
-  if (!(f.speed > 0 && f.speed <= 10)) problem = "--speed must be in (0, 10] m/s";
-  else if (!(f.margin >= 0) || !std::isfinite(f.margin)) problem = "--margin must be >= 0 m";
-  else if (!(f.flight_height > 0 && f.flight_height <= 100)) problem = "--height must be in (0, 100] m";
-  else if (!(f.plan_deadline_ms >= 0 && f.plan_deadline_ms <= 600000)) problem = "--plan-deadline-ms must be in [0, 600000] ms";
-  if (problem == nullptr) return true;
-  std::snprintf(why, n, "%s", problem);
-  return false;
+  FlightOptions copy = f;  // the declaration binds non-const fields; the checker only reads them
+  RangeChecker check{why, n};
+  declare_flight_options(check, copy);
+  return check.ok;
 }
 
 SafetyParams planning_safety(const PlannerChoice& choice, const FlightOptions& f) {

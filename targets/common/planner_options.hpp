@@ -11,6 +11,7 @@
 #include "dqp/node/node_loop.hpp"
 #include "dqp/planning.hpp"
 #include "fixed_text.hpp"
+#include "option_range.hpp"
 
 namespace dqp {
 
@@ -39,17 +40,19 @@ const char* planner_option_help();
 template <class Cmd>
 void declare_planner_options(Cmd& cmd, PlannerOptions& o) {
   cmd.text("--planner", o.planner, planner_option_help());
-  cmd.number("--resolution", o.resolution, "planning grid cell size, m");
-  cmd.integer("--seed", o.seed, "random seed (same seed, same result)");
-  cmd.number("--robot-radius", o.robot_radius, "inflation radius, m");
-  cmd.number("--risk-zone", o.risk_zone, "risk zone around obstacles, m (penalised, not forbidden)");
-  cmd.number("--risk-weight", o.risk_weight, "extra cost per metre inside the risk zone");
+  cmd.number("--resolution", o.resolution, "planning grid cell size, m", Range::closed(0.01, 100));
+  cmd.integer("--seed", o.seed, "random seed, 0..2^64-1 (same seed, same result)");
+  cmd.number("--robot-radius", o.robot_radius, "inflation radius, m", Range::closed(0, 10));
+  cmd.number("--risk-zone", o.risk_zone, "risk zone around obstacles, m (penalised, not forbidden)", Range::closed(0, 20));
+  cmd.number("--risk-weight", o.risk_weight,
+             "extra cost per metre inside the risk zone (to forbid it, raise --robot-radius)", Range::closed(0, 10));
   cmd.flag("--paper", o.paper, "Q-learning exactly as the paper (4 moves, uniform init, no warm start, no replay)");
   cmd.text("--q-init", o.q_init, "Q-table initialisation: uniform (paper) or potential (default)");
   cmd.text("--warm-start", o.warm_start, "replans reuse the Q-table: on (default) or off");
   cmd.text("--episode-replay", o.replay, "replay each Q episode backwards: on (default) or off");
-  cmd.integer("--moves", o.moves, "Q-learning moves in 2D: 4 (paper) or 8 (default, with diagonals)");
-  cmd.integer("--max-episodes", o.max_episodes, "hard cap on Q-learning episodes per plan");
+  cmd.integer("--moves", o.moves, "Q-learning moves in 2D: 4 (paper) or 8 (default, with diagonals)", Range::closed(0, 8));
+  cmd.integer("--max-episodes", o.max_episodes, "hard cap on Q-learning episodes per plan",
+              Range::closed(1, static_cast<double>(kMaxEpisodes)));
 }
 
 // The planner the options choose and how it is configured: what a caller
@@ -60,6 +63,8 @@ struct PlannerChoice {
   RefineParams refine;
   SafetyParams safety;
 };
+// False, with one line in `why`, when a number lies outside its declared range.
+[[nodiscard]] bool options_in_range(const PlannerOptions& o, char* why, std::size_t why_size);
 // False, with one line in `why`, on an unknown planner or a value out of range.
 [[nodiscard]] bool choose_planner(const PlannerOptions& o, PlannerChoice& out, char* why, std::size_t why_size);
 
@@ -76,13 +81,14 @@ struct FlightOptions {
 
 template <class Cmd>
 void declare_flight_options(Cmd& cmd, FlightOptions& f) {
-  cmd.number("--speed", f.speed, "cruise speed, m/s");
-  cmd.number("--height", f.flight_height, "flight height of 2D missions, m");
-  cmd.number("--margin", f.margin, "planning clearance beyond the robot radius, m");
+  cmd.number("--speed", f.speed, "cruise speed, m/s", Range::above(0, 10));
+  cmd.number("--height", f.flight_height, "flight height of 2D missions, m", Range::above(0, 100));
+  cmd.number("--margin", f.margin, "planning clearance beyond the robot radius, m", Range::closed(0, 5));
   cmd.flag("--charge-plan-time", f.charge_plan_time,
            "the vehicle keeps flying the old trajectory while a replan runs (measured time)");
   cmd.number("--plan-deadline-ms", f.plan_deadline_ms,
-             "wall-clock deadline of a plan, ms: then the best path so far, or a hold (0: none)");
+             "wall-clock deadline of a plan, ms: then the best path so far, or a hold (0: none)",
+             Range::closed(0, 600000));
 }
 
 // False, with one line in `why`, for a value out of its range.

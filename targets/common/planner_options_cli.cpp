@@ -1,6 +1,7 @@
 #include "planner_options_cli.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <tuple>
 
@@ -29,14 +30,44 @@ Vec3 parse_point(const std::string& text, const std::string& option) {
   return {v[0], v[1], v.size() == 3 ? v[2] : 0.0};
 }
 
+CLI::Validator in_range(const Range& range, bool integer) {
+  char text[64];
+  range.format(text, sizeof text, integer);
+  return CLI::Validator(
+      [range, integer](std::string& value) -> std::string {
+        double v = 0.0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(value, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        char why[160];
+        if (used == 0 || used != value.size()) return "'" + value.substr(0, 40) + "' is not a number";
+        if (!range.contains(v)) {
+          char r[64];
+          range.format(r, sizeof r, integer);
+          std::snprintf(why, sizeof why, "%s is out of range %s", value.substr(0, 40).c_str(), r);
+          return why;
+        }
+        return {};
+      },
+      text);
+}
+
 namespace {
 
 // The five declaration methods of OptionParser, over CLI11.
 struct Cli11Options {
   CLI::App& app;
-  void number(const char* name, double& field, const char* help) { app.add_option(name, field, help)->capture_default_str(); }
+  void number(const char* name, double& field, const char* help, const Range& range) {
+    app.add_option(name, field, help)->capture_default_str()->check(in_range(range));
+  }
   template <class Int>
-  void integer(const char* name, Int& field, const char* help) {
+  void integer(const char* name, Int& field, const char* help, const Range& range) {
+    app.add_option(name, field, help)->capture_default_str()->check(in_range(range, true));
+  }
+  void integer(const char* name, std::uint64_t& field, const char* help) {
     app.add_option(name, field, help)->capture_default_str();
   }
   void flag(const char* name, bool& field, const char* help) { app.add_flag(name, field, help); }

@@ -16,6 +16,10 @@ namespace dqp {
 // "X,Y" or "X,Y,Z" in metres. Throws InputError naming `option`.
 Vec3 parse_point(const std::string& text, const std::string& option);
 
+// CLI11's check of a declared range (its own CLI::Range lets NaN through):
+// "--wind 1e9: out of range [0, 50]"; the range is shown in --help.
+CLI::Validator in_range(const Range& range, bool integer = false);
+
 void add_planner_options(CLI::App& cmd, PlannerOptions& o);
 void add_flight_options(CLI::App& cmd, FlightOptions& f);
 

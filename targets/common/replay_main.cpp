@@ -6,6 +6,7 @@
 #include <exception>
 #include <memory>
 
+#include "cli_report.hpp"
 #include "dqp/board.hpp"
 #include "input_error.hpp"
 #include "node_setup.hpp"
@@ -35,12 +36,12 @@ int main(int argc, char** argv) {
                      "times, with the flight's node options, and compares the setpoints with the recorded ones (exit 0 "
                      "identical, 1 different, 2 bad input).\n\nusage: dqp-replay --replay LOG --area X0,Y0,X1,Y1 "
                      "[the flight's planner and flight options]");
-      return 0;
-    case OptionParser::Result::kError: std::fprintf(stderr, "dqp-replay: %s (try --help)\n", why); return 2;
+      return finish_stdout("dqp-replay");
+    case OptionParser::Result::kError: print_refusal("dqp-replay", why, " (try --help)"); return 2;
     case OptionParser::Result::kOk: break;
   }
   auto refuse = [](const char* text) {
-    std::fprintf(stderr, "dqp-replay: %s\n", text);
+    print_refusal("dqp-replay", text);
     return 2;
   };
   if (log.empty()) return refuse("--replay LOG is required (try --help)");
@@ -62,7 +63,7 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     return refuse(e.what());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "dqp-replay: internal error: %s\n", e.what());
+    print_refusal("dqp-replay: internal error", e.what());
     return 3;
   }
 }

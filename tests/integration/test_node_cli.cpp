@@ -44,7 +44,7 @@ TEST(NodeCli, BadInputGetsOneLine) {
   expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --planner nope", "unknown planner");
   expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --speed 50", "--speed");
   expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --frobnicate", "frobnicate");
-  expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --cpu 100000", "--cpu must be a CPU number");
+  expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --cpu 100000", "--cpu '100000': out of range -1..1023");
   expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --input-timeout-ms nan", "--input-timeout-ms");
   // No such interface, or (this machine) no CAN in the kernel at all: either
   // way one line that says which, before anything is planned.
@@ -189,8 +189,8 @@ namespace {
 // The bus fault options take a share in [0, 0.5]; NaN is not one (CLI11's own
 // range check lets it through), and without a bus they are refused.
 TEST(FaultOptions, OutOfRangeOrWithoutABusAreRefused) {
-  expect_one_line_refusal(kSim + " fly --bus-drop nan --node-args", "--bus-drop must be in [0, 0.5]");
-  expect_one_line_refusal(kSim + " fly --bus-corrupt nan --max-time 1", "--bus-corrupt must be in [0, 0.5]");
+  expect_one_line_refusal(kSim + " fly --bus-drop nan --node-args", "--bus-drop: nan is out of range [0, 0.5]");
+  expect_one_line_refusal(kSim + " fly --bus-corrupt nan --max-time 1", "--bus-corrupt: nan is out of range [0, 0.5]");
   expect_one_line_refusal(kSim + " fly --bus-drop 0.6 --node-args", "--bus-drop");
   expect_one_line_refusal(kSim + " fly --bus-flood 8,2 --max-time 1", "need --bus IFACE");
 }

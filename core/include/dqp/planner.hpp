@@ -38,6 +38,8 @@ struct PlanReport {
   double complexity = 0.0;        // raw value of the paper's complexity formula
   bool from_best_episode = false; // Q: the greedy rollout failed, the path is the best training episode
   bool deadline_cut = false;      // the plan's deadline ended the search early
+  bool step_cap = false;          // Q: training ended at QParams::max_total_steps
+  long long training_steps = 0;   // Q: moves made in training, all episodes (not counting replay)
   StaticVector<float, kMaxEpisodes> rewards;  // total reward of every episode
   // A*, RRT, PSO
   int expanded_nodes = 0;
@@ -55,6 +57,8 @@ struct PlanReport {
     converged = false;
     from_best_episode = false;
     deadline_cut = false;
+    step_cap = false;
+    training_steps = 0;
     complexity = 0.0;
     rewards.clear();
     expanded_nodes = tree_size = iterations = 0;

@@ -25,6 +25,13 @@ struct QParams {
   int max_steps_per_episode = 100000;  // Plannie
   int max_episodes = 3000;       // hard cap: every plan ends (Plannie caps training at 3000)
   int max_rollout_steps = 10000;  // greedy rollout after training (Plannie)
+  // Every plan ends after at most this many training steps (all episodes
+  // together; backward replay adds at most as many again), whatever the map:
+  // max_episodes * max_steps_per_episode is 3e8, a minute of futile search
+  // where the agent cannot find a long corridor. A few seconds on the host;
+  // the largest plan of the paper's worlds (outdoor at 0.25 m, paper mode)
+  // trains 10.0 M steps, the budget forest at 0.5 m 1.4 M (docs/q-learning.md).
+  long long max_total_steps = 20'000'000;
   IterationPolicy policy = IterationPolicy::kDynamic;
   int fixed_episodes = 300;      // for IterationPolicy::kFixed
   int window_min = 10;           // clamp of W, see docs/dynamic-iterations.md
@@ -106,10 +113,11 @@ class QPlanner final : public Planner {
   void initialise(const GridMap& map, const PlanInput& in, Rng& rng, int x0, int y0, int z0, int x1, int y1, int z1);
   bool warm_start_possible(const GridMap& map, const PlanInput& in) const;
   Status rollout(const GridMap& map, const PlanInput& in, Polyline& raw);
-  // Flood fill over the cells the agent may enter: is the goal reachable at
-  // all? Answers only yes or no (it never guides the learning), and saves
-  // max_episodes * max_steps_per_episode futile steps when the goal is cut off.
-  bool goal_reachable(const GridMap& map, int start, int goal);
+  // Breadth-first flood over the cells the agent may enter: the fewest moves
+  // from start to goal, or -1 when the goal is cut off. Used only to refuse
+  // early (no path at all, or none that fits kMaxPath); it never guides the
+  // learning.
+  int goal_distance(const GridMap& map, int start, int goal);
   // The move the agent makes from `state` with `action`: the next state (the
   // same one after a collision) and the reward, exactly as in training.
   struct Transition {
