@@ -12,10 +12,17 @@ add_custom_command(OUTPUT ${DQP_WORLDS_CPP}
   DEPENDS ${DQP_WORLD_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_worlds.cmake
   COMMENT "Embedding built-in worlds")
 
+# The map sources (files and built-in worlds): their own library, so the
+# fuzz build (which builds no simulator) fuzzes the very loaders dqp-sim uses.
+add_library(dqp_maps STATIC src/truth_map.cpp src/world.cpp src/map_io.cpp ${DQP_WORLDS_CPP})
+target_include_directories(dqp_maps PUBLIC src)
+target_link_libraries(dqp_maps PUBLIC dqp_core dqp_options yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(dqp_maps PRIVATE -Wall -Wextra -Werror)
+if(DQP_FUZZ)
+  return()
+endif()
+
 add_library(dqp_sim STATIC
-  src/truth_map.cpp
-  src/world.cpp
-  src/map_io.cpp
   src/svg.cpp
   src/cli_common.cpp
   src/cmd_plan.cpp
@@ -25,10 +32,9 @@ add_library(dqp_sim STATIC
   src/mission_picture.cpp
   src/cmd_draw_log.cpp
   src/cmd_bench.cpp
-  ${DQP_WORLDS_CPP}
 )
 target_include_directories(dqp_sim PUBLIC src)
-target_link_libraries(dqp_sim PUBLIC dqp_core dqp_hal dqp_options_cli yaml-cpp nlohmann_json::nlohmann_json dqp_cli11)
+target_link_libraries(dqp_sim PUBLIC dqp_maps dqp_core dqp_hal dqp_options_cli yaml-cpp nlohmann_json::nlohmann_json dqp_cli11)
 target_compile_options(dqp_sim PRIVATE -Wall -Wextra -Werror)
 
 add_executable(dqp-sim src/main.cpp)

@@ -26,7 +26,9 @@ Status GridMap::configure(const GridGeometry& geometry, const SafetyParams& safe
   if (geometry.nx <= 0 || geometry.ny <= 0 || geometry.nz <= 0 || !(geometry.resolution > 0.0) ||
       !std::isfinite(geometry.resolution) || !(safety.robot_radius >= 0.0) || !std::isfinite(safety.robot_radius) ||
       !(safety.risk_zone >= 0.0) || !std::isfinite(safety.risk_zone) || !(safety.risk_weight >= 0.0) ||
-      !std::isfinite(safety.risk_weight) || !geometry.origin.allFinite()) {
+      !std::isfinite(safety.risk_weight) || !geometry.origin.allFinite() || safety.robot_radius > kMaxSafetyDistance ||
+      safety.risk_zone > kMaxSafetyDistance || geometry.resolution > kMaxSafetyDistance ||
+      geometry.origin.cwiseAbs().maxCoeff() > kMaxOriginDistance) {
     return Status::kInvalidArgument;
   }
   const long long cells = static_cast<long long>(geometry.nx) * geometry.ny * geometry.nz;
@@ -116,23 +118,73 @@ void GridMap::update_layers() {
                      clampi(stale_.lo.z - kz, 0, geo_.nz - 1)};
   const CellCoord hi{clampi(stale_.hi.x + k, 0, geo_.nx - 1), clampi(stale_.hi.y + k, 0, geo_.ny - 1),
                      clampi(stale_.hi.z + kz, 0, geo_.nz - 1)};
-  for (int z = lo.z; z <= hi.z; ++z) {
-    for (int y = lo.y; y <= hi.y; ++y) {
-      for (int x = lo.x; x <= hi.x; ++x) {
-        const CellCoord c{x, y, z};
-        const int i = index(c);
-        const double best =
-            state(i) == CellState::kOccupied ? 0.0 : nearest_occupied_sqdist(cell_center(c), c, k, cap * cap);
-        const double d = std::min(std::sqrt(best), cap);
-        clearance_[i] = static_cast<float>(d);
-        std::uint8_t f = 0;
-        if (d < safety_.robot_radius) f |= kForbidden;
-        else if (d < safety_.risk_zone) f |= kRisky;
-        flags_[i] = f;
-      }
-    }
+  if (is_3d()) {
+    for (int z = lo.z; z <= hi.z; ++z)
+      for (int y = lo.y; y <= hi.y; ++y)
+        for (int x = lo.x; x <= hi.x; ++x) {
+          const CellCoord c{x, y, z};
+          const int i = index(c);
+          set_layers(i, state(i) == CellState::kOccupied ? 0.0 : nearest_occupied_sqdist(cell_center(c), c, k, cap * cap));
+        }
+  } else {
+    update_layers_2d(lo, hi, k, cap);
   }
   stale_ = Box{};
+}
+
+void GridMap::set_layers(int i, double sqdist) {
+  const double d = std::min(std::sqrt(sqdist), clearance_cap());
+  clearance_[i] = static_cast<float>(d);
+  std::uint8_t f = 0;
+  if (d < safety_.robot_radius) f |= kForbidden;
+  else if (d < safety_.risk_zone) f |= kRisky;
+  flags_[i] = f;
+}
+
+// The squared distance from a cell centre to a cell's square splits into an
+// x and a y part, each growing with the cell offset along its axis. So the
+// nearest occupied cell of each row is the nearest one on its left or right
+// (pass 1, one sweep each way per row, kept in nearest_x_), and a cell's
+// clearance is the least over the rows within the window of that row's part
+// plus the y part (pass 2): O(cells * k) instead of O(cells * k^2), and
+// exactly the values of the search over the whole window (the same formula,
+// box_sqdist, on the same candidates).
+void GridMap::update_layers_2d(const CellCoord& lo, const CellCoord& hi, int k, double cap) {
+  const int y0 = std::max(0, lo.y - k), y1 = std::min(geo_.ny - 1, hi.y + k);
+  const int x0 = std::max(0, lo.x - k), x1 = std::min(geo_.nx - 1, hi.x + k);
+  for (int y = y0; y <= y1; ++y) {
+    const int row = geo_.nx * y;
+    int last = -1;  // the nearest occupied cell so far on the left, in this row
+    for (int x = x0; x <= hi.x; ++x) {
+      if (state(row + x) == CellState::kOccupied) last = x;
+      if (x >= lo.x) nearest_x_[row + x] = last >= 0 && x - last <= k ? last : -1;
+    }
+    last = -1;  // now on the right: the nearer of the two wins
+    for (int x = x1; x >= lo.x; --x) {
+      if (state(row + x) == CellState::kOccupied) last = x;
+      if (x > hi.x || last < 0 || last - x > k) continue;
+      const int left = nearest_x_[row + x];
+      if (left < 0 || last - x < x - left) nearest_x_[row + x] = last;
+    }
+  }
+  const double cap2 = cap * cap;
+  for (int y = lo.y; y <= hi.y; ++y) {
+    for (int x = lo.x; x <= hi.x; ++x) {
+      const CellCoord c{x, y, 0};
+      const int i = index(c);
+      if (state(i) == CellState::kOccupied) {
+        set_layers(i, 0.0);
+        continue;
+      }
+      const Vec3 p = cell_center(c);
+      double best = cap2;
+      for (int yy = std::max(0, y - k); yy <= std::min(geo_.ny - 1, y + k); ++yy) {
+        const int nx = nearest_x_[geo_.nx * yy + x];
+        if (nx >= 0) best = std::min(best, box_sqdist({nx, yy, 0}, p));
+      }
+      set_layers(i, best);
+    }
+  }
 }
 
 double GridMap::nearest_occupied_sqdist(const Vec3& p, const CellCoord& around, int k, double cap2) const {

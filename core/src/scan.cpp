@@ -9,15 +9,16 @@ namespace {
 
 constexpr double kMinRange = 0.05;  // returns closer than this are the airframe, not the world
 
-// Walks the cells from `from` along `dir` for `length` metres (Amanatides-Woo),
-// marking crossed unknown cells free; marks the end cell occupied if `hit`.
-void trace(GridMap& map, const Vec3& from, double dx, double dy, double length, bool hit, ScanUpdate& out) {
+// Walks the cells from `from` (inside the map: its cell is `start`) along
+// `dir` for `length` metres (Amanatides-Woo), marking crossed unknown cells
+// free; marks the end cell occupied if `hit`.
+void trace(GridMap& map, const Vec3& from, const CellCoord& start, double dx, double dy, double length, bool hit,
+           ScanUpdate& out) {
   const GridGeometry& g = map.geometry();
   const double r = g.resolution;
   const double gx = (from.x() - g.origin.x()) / r, gy = (from.y() - g.origin.y()) / r;
-  int cx = static_cast<int>(std::floor(gx)), cy = static_cast<int>(std::floor(gy));
-  int cz = 0;
-  if (map.is_3d()) cz = static_cast<int>(std::floor((from.z() - g.origin.z()) / r));
+  int cx = start.x, cy = start.y;
+  const int cz = start.z;
   const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
   const double inf = 1e300;
   const double delta_x = dx != 0 ? r / std::fabs(dx) : inf, delta_y = dy != 0 ? r / std::fabs(dy) : inf;
@@ -55,14 +56,22 @@ void trace(GridMap& map, const Vec3& from, double dx, double dy, double length, 
 
 ScanUpdate integrate_scan(GridMap& map, const Scan& scan) {
   ScanUpdate out;
+  // A sensor outside the map (or at no finite place) adds nothing: the map
+  // covers the area the vehicle flies in, and its beams start where it is.
+  CellCoord start;
+  if (!map.world_to_cell(scan.origin, start)) {
+    map.update_layers();
+    return out;
+  }
   const int beams = scan.beams < 0 ? 0 : (scan.beams > Scan::kMaxBeams ? Scan::kMaxBeams : scan.beams);
   for (int i = 0; i < beams; ++i) {
     const double range = scan.ranges[i];
     if (!(range > kMinRange)) continue;  // dropout (also NaN)
     const double angle = scan.yaw + scan.angle_min + i * scan.angle_increment;
+    if (!std::isfinite(angle)) continue;
     const double dx = std::cos(angle), dy = std::sin(angle);
     const bool hit = range < scan.range_max;
-    trace(map, scan.origin, dx, dy, hit ? range : scan.range_max, hit, out);
+    trace(map, scan.origin, start, dx, dy, hit ? range : scan.range_max, hit, out);
   }
   map.update_layers();
   return out;

@@ -5,6 +5,7 @@ add_executable(dqp_integration_tests
   test_cli.cpp
   test_flight.cpp
   test_node_cli.cpp
+  test_hostile_input.cpp
 )
 target_link_libraries(dqp_integration_tests PRIVATE dqp_sim GTest::gtest_main)
 target_compile_definitions(dqp_integration_tests PRIVATE DQP_SIM_BINARY="$<TARGET_FILE:dqp-sim>"

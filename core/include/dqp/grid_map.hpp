@@ -42,8 +42,14 @@ struct SafetyParams {
 
 class GridMap {
  public:
+  // Beyond these, distances squared or summed lose their meaning in float
+  // and double: configure() refuses them.
+  static constexpr double kMaxSafetyDistance = 1000.0;  // m: robot radius, risk zone, cell size
+  static constexpr double kMaxOriginDistance = 1e9;     // m from the world origin
+
   // Sets the size and resets every cell to unknown. kCapacityExceeded when
-  // nx*ny*nz > kMaxCells, kInvalidArgument for non-positive sizes.
+  // nx*ny*nz > kMaxCells, kInvalidArgument for non-positive sizes, values
+  // that are not finite, or beyond the limits above.
   Status configure(const GridGeometry& geometry, const SafetyParams& safety);
 
   const GridGeometry& geometry() const { return geo_; }
@@ -108,6 +114,9 @@ class GridMap {
 
   double clearance_cap() const;
   int window_cells() const;
+  // Clearance and flags of cell i from its squared distance to the nearest occupied cell.
+  void set_layers(int i, double sqdist);
+  void update_layers_2d(const CellCoord& lo, const CellCoord& hi, int k, double cap);
   double box_sqdist(const CellCoord& cell, const Vec3& p) const;
   // Smallest squared distance from p to an occupied cell within k cells of
   // `around` (k in z too for 3D maps), or `cap2` when none is closer.
@@ -121,6 +130,9 @@ class GridMap {
   std::uint8_t state_[kMaxCells]{};
   std::uint8_t flags_[kMaxCells]{};
   float clearance_[kMaxCells]{};
+  // update_layers' scratch in 2D: the x of the nearest occupied cell in the
+  // same row within the window, or -1.
+  std::int32_t nearest_x_[kMaxCells]{};
 };
 
 }  // namespace dqp
