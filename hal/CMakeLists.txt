@@ -25,6 +25,7 @@ add_library(dqp_hal STATIC
   src/sim_lidar.cpp
   src/loopback_can.cpp
   src/candump.cpp
+  src/input_file.cpp
 )
 target_link_libraries(dqp_hal PUBLIC dqp_hal_onboard)
 target_compile_options(dqp_hal PRIVATE -Wall -Wextra -Werror)

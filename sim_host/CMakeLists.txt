@@ -16,7 +16,7 @@ add_custom_command(OUTPUT ${DQP_WORLDS_CPP}
 # fuzz build (which builds no simulator) fuzzes the very loaders dqp-sim uses.
 add_library(dqp_maps STATIC src/truth_map.cpp src/world.cpp src/map_io.cpp ${DQP_WORLDS_CPP})
 target_include_directories(dqp_maps PUBLIC src)
-target_link_libraries(dqp_maps PUBLIC dqp_core dqp_options yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(dqp_maps PUBLIC dqp_core dqp_hal dqp_options yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(dqp_maps PRIVATE -Wall -Wextra -Werror)
 if(DQP_FUZZ)
   return()

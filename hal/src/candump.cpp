@@ -1,4 +1,5 @@
 #include "dqp/hal/candump.hpp"
+#include "dqp/hal/input_file.hpp"
 
 #include <cstdint>
 #include <cstdio>
@@ -46,6 +47,17 @@ bool parse_candump_line(std::string_view line, CandumpLine& out, const char*& wh
   if (stamp.size() < 3 || stamp.front() != '(' || stamp.back() != ')' || out.interface.empty() || body.empty()) {
     why = "not a candump log line";
     return false;
+  }
+  // A Linux interface name: 1..15 printable bytes (IFNAMSIZ), no spaces.
+  if (out.interface.size() > 15) {
+    why = "bad interface name (more than 15 characters)";
+    return false;
+  }
+  for (const char c : out.interface) {
+    if (static_cast<unsigned char>(c) <= 0x20 || static_cast<unsigned char>(c) >= 0x7F) {
+      why = "bad interface name (not printable)";
+      return false;
+    }
   }
   // "(SECONDS.MICROSECONDS)": six digits after the point, as candump writes them (up to six taken).
   const std::string_view t = stamp.substr(1, stamp.size() - 2);
@@ -145,6 +157,8 @@ std::size_t format_candump_line(const CanFrame& f, std::string_view interface, c
 bool read_candump_file(const std::string& path, std::vector<CanFrame>& frames, long& unparsed, std::string& why) {
   frames.clear();
   unparsed = 0;
+  std::size_t size = 0;
+  if (!check_input_file(path, kMaxCandumpFileBytes, size, why)) return false;
   std::ifstream in(path);
   if (!in) {
     why = path + ": cannot read file";

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "dqp/hal/candump.hpp"
+#include "dqp/hal/input_file.hpp"
 #include "dqp/protocol/messages.hpp"
 #include "dqp/protocol/scan_transfer.hpp"
 #include "cli_report.hpp"
@@ -152,7 +153,10 @@ bool parse_line(const std::string& line, LogFrame& out, std::string& why) {
 }
 
 std::istream& open_input(const std::string& path, std::ifstream& file) {
-  if (path.empty() || path == "-") return std::cin;
+  if (path.empty() || path == "-") return std::cin;  // a stream, read line by line
+  std::size_t size = 0;
+  std::string why;
+  if (!hal::check_input_file(path, hal::kMaxCandumpFileBytes, size, why)) throw InputError(why);
   file.open(path);
   if (!file) throw InputError(path + ": cannot read file");
   return file;

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "dqp/hal/input_file.hpp"
 #include "error.hpp"
 
 namespace dqp::sim {
@@ -98,23 +99,12 @@ T field(const YAML::Node& doc, const char* key, const std::string& origin) {
 }  // namespace
 
 std::string read_input_file(const std::string& path, std::size_t max_bytes) {
-  if (path.empty()) throw InputError("an empty file name");
-  // Looked at before it is opened: opening a FIFO would block, and a device
-  // (/dev/zero) never ends.
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) throw InputError(path + ": cannot open file (no such file)");
-  if (std::filesystem::is_directory(status)) throw InputError(path + ": is a directory, not a file");
-  if (!std::filesystem::is_regular_file(status))
-    throw InputError(path + ": not a regular file (a FIFO, device or socket); give a file");
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(path + ": cannot read its size (" + ec.message() + ")");
-  if (size > max_bytes)
-    throw InputError(path + ": " + std::to_string(size) + " bytes, over the limit of " + std::to_string(max_bytes) +
-                     " bytes for this kind of file");
+  std::size_t size = 0;
+  std::string why;
+  if (!hal::check_input_file(path, max_bytes, size, why)) throw InputError(why);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file");
-  std::string data(static_cast<std::size_t>(size), '\0');
+  std::string data(size, '\0');
   in.read(data.data(), static_cast<std::streamsize>(size));
   if (static_cast<std::uintmax_t>(in.gcount()) != size) throw InputError(path + ": read failed (the file changed or is unreadable)");
   return data;

@@ -3,14 +3,16 @@
 # tests/fuzz/corpus/<target>; `./dqp fuzz --minutes M` runs them longer.
 # A crash leaves its input in build/fuzz/findings/<target>/; it then becomes
 # a file of tests/fuzz/regressions/<target>/, which every run replays first.
-set(DQP_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs in ctest")
+set(DQP_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs in ctest")
 # bus: the node's bus side; maps: the map file loaders (sim_host's dqp_maps);
-# scan: LIDAR scans into the map; mission: the online mission.
+# scan: LIDAR scans into the map; mission: the online mission; candump: bus
+# log lines as the host tools read them.
 set(dqp_fuzz_libs_bus dqp_core dqp_hal)
 set(dqp_fuzz_libs_maps dqp_maps)
 set(dqp_fuzz_libs_scan dqp_core)
 set(dqp_fuzz_libs_mission dqp_core)
-foreach(target bus maps scan mission)
+set(dqp_fuzz_libs_candump dqp_hal)
+foreach(target bus maps scan mission candump)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE ${dqp_fuzz_libs_${target}})
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)

@@ -35,12 +35,12 @@ struct Outcome {
 // Runs under a memory bound: 1 GB of address space in release builds (the
 // largest map a file may describe needs some 100 MB); ASan, which reserves
 // terabytes of shadow, instead reports any single allocation over 512 MB.
-Outcome run_bounded(const std::string& args) {
+Outcome run_bounded(const std::string& args, const std::string& program = kSim) {
   const std::string bound = kSanitized ? "env ASAN_OPTIONS=max_allocation_size_mb=512:allocator_may_return_null=0 "
                                        : "prlimit --as=1000000000 ";
   const auto t0 = std::chrono::steady_clock::now();
   Outcome o;
-  o.r = test::run(bound + "timeout " + std::to_string(static_cast<int>(kTimeLimitS) + 5) + " " + kSim + " " + args);
+  o.r = test::run(bound + "timeout " + std::to_string(static_cast<int>(kTimeLimitS) + 5) + " " + program + " " + args);
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return o;
 }
@@ -56,8 +56,8 @@ void expect_contract(const Outcome& o, const std::string& args) {
 }
 
 // A bad input: exit 2, one line naming the reason.
-void expect_refused(const std::string& args, const std::string& needle) {
-  const Outcome o = run_bounded(args);
+void expect_refused(const std::string& args, const std::string& needle, const std::string& program = kSim) {
+  const Outcome o = run_bounded(args, program);
   expect_contract(o, args);
   EXPECT_EQ(o.r.exit_code, 2) << args << "\n" << o.r.err;
   EXPECT_EQ(test::count_lines(o.r.err), 1) << args << "\n" << o.r.err;
@@ -163,6 +163,10 @@ TEST(HostileInput, NothingHangs) {
   const auto dir = test::temp_dir("hostile-hangs");
   ASSERT_EQ(::mkfifo((dir / "fifo.json").c_str(), 0600), 0);
   expect_refused("plan --world " + (dir / "fifo.json").string(), "not a regular file");
+  // Bus logs too: every host tool reads files through the same check.
+  expect_refused("draw-log --log " + (dir / "fifo.json").string() + " --svg " + (dir / "x.svg").string(), "not a regular file");
+  expect_refused("decode /dev/zero", "not a regular file", DQP_CAN_BINARY);
+  expect_refused("--replay /dev/zero --area 0,0,10,10", "not a regular file", DQP_REPLAY_BINARY);
   expect_refused("plan --risk-weight 1000", "--risk-weight: 1000 is out of range [0, 10]");
   // A maze whose one corridor Q-learning does not find: training ends at its
   // step cap (20 M steps) instead of running 3000 episodes of 100,000 steps.
@@ -219,7 +223,8 @@ TEST(HostileInput, SweepOfMutatedFilesAndExtremeOptions) {
     return s;
   };
   int runs = 0, refused = 0, loaded = 0;
-  for (int k = 0; k < 30; ++k) {
+  // Fewer under the sanitizers (some 20x slower): the release build runs them all.
+  for (int k = 0; k < (kSanitized ? 12 : 30); ++k) {
     const std::string n = std::to_string(k);
     test::write_file(dir / ("w" + n + ".json"), mutate(world_json));
     test::write_file(dir / ("m" + n + ".map"), mutate(movingai));
@@ -251,8 +256,8 @@ TEST(HostileInput, SweepOfMutatedFilesAndExtremeOptions) {
       ++runs;
     }
   }
-  EXPECT_GT(refused, 20) << "the mutations should break many files";
-  EXPECT_GT(loaded, 5) << "and leave some loadable, so that plans run on them too";
+  EXPECT_GT(refused, kSanitized ? 8 : 20) << "the mutations should break many files";
+  EXPECT_GT(loaded, kSanitized ? 1 : 5) << "and leave some loadable, so that plans run on them too";
   std::printf("hostile sweep: %d runs, %d map files refused, %d planned on\n", runs, refused, loaded);
 }
 

@@ -135,7 +135,7 @@ TEST(ReplayCli, BadLogsAreRefusedWithOneLine) {
   test::write_file(dir / "empty-bus.log", "(1.000000) vcan0 7FF##100\n");
   test::write_file(dir / "broken-time.log", "(1.000000) vcan0 7FF##100\n(200000.000000) vcan0 7FF##100\n");
   const std::string area = " --area 0,0,30,30";
-  expect_one_line_refusal(kReplay + " --replay " + (dir / "nope.log").string() + area, "cannot read");
+  expect_one_line_refusal(kReplay + " --replay " + (dir / "nope.log").string() + area, "cannot open file");
   expect_one_line_refusal(kReplay + " --replay " + (dir / "junk.log").string() + area, "candump");
   expect_one_line_refusal(kReplay + " --replay " + (dir / "junk.log").string(), "--area");
   expect_one_line_refusal(kReplay + " --replay " + (dir / "junk.log").string() + area + " --can vcan0", "without a bus");
@@ -193,6 +193,22 @@ TEST(FaultOptions, OutOfRangeOrWithoutABusAreRefused) {
   expect_one_line_refusal(kSim + " fly --bus-corrupt nan --max-time 1", "--bus-corrupt: nan is out of range [0, 0.5]");
   expect_one_line_refusal(kSim + " fly --bus-drop 0.6 --node-args", "--bus-drop");
   expect_one_line_refusal(kSim + " fly --bus-flood 8,2 --max-time 1", "need --bus IFACE");
+}
+
+// Found by fuzz_candump: a line whose interface name held NUL bytes parsed,
+// and formatted back to a line that did not. Interface names are 1..15
+// printable bytes, as Linux's.
+TEST(Candump, InterfaceNamesArePrintableAndShort) {
+  hal::CandumpLine line;
+  const char* why = "";
+  using namespace std::string_literals;
+  const std::string nul = "(1734280000.123456) \t\0\0\0 123#0102"s;
+  ASSERT_EQ(nul.size(), 33u);
+  EXPECT_FALSE(hal::parse_candump_line(nul, line, why));
+  EXPECT_NE(std::string(why).find("interface"), std::string::npos) << why;
+  EXPECT_FALSE(hal::parse_candump_line("(1.000000) averyveryverylongname 123#01", line, why));
+  EXPECT_TRUE(hal::parse_candump_line("(1.000000) vcan0 123#01", line, why)) << why;
+  EXPECT_EQ(line.interface, "vcan0");
 }
 
 }  // namespace

@@ -1,6 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <memory>
+
+#include "dqp/rng.hpp"
+#include "dqp/scan.hpp"
 
 #include "test_helpers.hpp"
 
@@ -101,6 +106,66 @@ TEST(GridMap, ThreeDimensionalClearanceUsesHeight) {
   EXPECT_NEAR(map->point_clearance({2.5, 2.5, 3.0}, 5.0), 2.0, 1e-12);
   EXPECT_TRUE(map->segment_clear({0.5, 2.5, 1.6}, {5.5, 2.5, 1.6}, 0.4));
   EXPECT_FALSE(map->segment_clear({0.5, 2.5, 0.5}, {5.5, 2.5, 0.5}, 0.4));
+}
+
+// Found by fuzz_scan: a safety distance whose square overflows a float
+// clearance. Refused, like every value that is not finite.
+TEST(GridMap, RefusesSafetyDistancesBeyondTheirLimit) {
+  auto map = std::make_unique<GridMap>();
+  GridGeometry g;
+  g.nx = g.ny = 4;
+  for (const double bad : {1e300, std::numeric_limits<double>::infinity(), std::nan(""), GridMap::kMaxSafetyDistance * 2}) {
+    SafetyParams s;
+    s.robot_radius = bad;
+    EXPECT_EQ(map->configure(g, s), Status::kInvalidArgument) << bad;
+    s = SafetyParams{};
+    s.risk_zone = bad;
+    EXPECT_EQ(map->configure(g, s), Status::kInvalidArgument) << bad;
+  }
+  g.origin = Vec3(1e12, 0, 0);
+  EXPECT_EQ(map->configure(g, {}), Status::kInvalidArgument);
+}
+
+// The 2D layers (rows, then columns) give exactly the clearance of the search
+// over the whole window, for windows from one cell to the whole grid.
+TEST(GridMap, LayersEqualTheFullWindowSearch) {
+  Rng rng(11);
+  for (const double risk : {0.0, 1.0, 3.0, 40.0}) {
+    auto map = test::make_map(37, 23, 1, 0.25, 0.4, risk);
+    ASSERT_NE(map, nullptr);
+    for (int k = 0; k < 40; ++k)
+      map->set_state({static_cast<int>(rng.below(37)), static_cast<int>(rng.below(23)), 0}, CellState::kOccupied);
+    map->update_layers();
+    const double cap = std::max(0.4, risk) + 0.25;
+    for (int i = 0; i < map->cell_count(); ++i) {
+      const double full = std::min(map->point_clearance(map->cell_center(i), cap), cap);
+      const double expected = map->state(i) == CellState::kOccupied ? 0.0 : full;
+      ASSERT_EQ(map->clearance(i), static_cast<float>(expected)) << "cell " << i << " risk " << risk;
+    }
+  }
+}
+
+// Found by fuzz_scan: a scan from far outside the map (or from no finite
+// place) overflowed a cell index. It adds nothing now.
+TEST(GridMap, ScansFromOutsideTheMapAddNothing) {
+  auto map = test::make_map(10, 10);
+  ASSERT_NE(map, nullptr);
+  map->fill(CellState::kUnknown);
+  map->update_layers();
+  auto scan = std::make_unique<Scan>();
+  scan->beams = 4;
+  scan->angle_increment = 1.5;
+  for (int i = 0; i < 4; ++i) scan->ranges[i] = 3.0f;
+  for (const Vec3& origin : {Vec3(-2.8e293, 5, 0), Vec3(5, 2e129, 0), Vec3(std::nan(""), 5, 0), Vec3(-0.5, 5, 0)}) {
+    scan->origin = origin;
+    const ScanUpdate u = integrate_scan(*map, *scan);
+    EXPECT_EQ(u.new_free + u.new_occupied, 0);
+  }
+  scan->origin = Vec3(5, 5, 0);
+  scan->yaw = std::nan("");
+  EXPECT_EQ(integrate_scan(*map, *scan).new_free, 0);
+  scan->yaw = 0.0;
+  EXPECT_GT(integrate_scan(*map, *scan).new_free, 0);
 }
 
 }  // namespace dqp

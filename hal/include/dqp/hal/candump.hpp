@@ -29,7 +29,10 @@ bool parse_candump_line(std::string_view line, CandumpLine& out, const char*& wh
 // interface name of up to 15 characters).
 std::size_t format_candump_line(const CanFrame& frame, std::string_view interface, char* buf, std::size_t size);
 
-// A whole log file, for the host tools (dqp-node --replay, dqp-sim draw-log);
+// A log of 15 minutes of a busy bus (some 1,000 frames/s) is ~60 MB.
+inline constexpr std::size_t kMaxCandumpFileBytes = 256u << 20;
+
+// A whole log file (a regular file of at most kMaxCandumpFileBytes), for the host tools (dqp-node --replay, dqp-sim draw-log);
 // allocates, so not for the flight path. Error frames are left out, lines that
 // do not parse after the first are skipped and counted in `unparsed`. Returns
 // false with `why` set when the file cannot be read, its first line is not a
