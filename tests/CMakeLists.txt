@@ -16,6 +16,7 @@ include(GoogleTest)
 add_executable(dqp_unit_tests
   unit/test_static_vector_rng.cpp
   unit/test_grid_map.cpp
+  unit/test_subcell_geometry.cpp
   unit/test_refine.cpp
   unit/test_q_planner.cpp
   unit/test_complexity.cpp

@@ -111,6 +111,7 @@ Status AStarPlanner::find_path(const PlanInput& in, Rng& /*rng: A* is determinis
       const bool diagonal = dx != 0 && dy != 0;
       // No corner cutting: both cells beside a diagonal move must be free.
       if (diagonal && (!map.traversable({c.x + dx, c.y, c.z}) || !map.traversable({c.x, c.y + dy, c.z}))) continue;
+      if (!map.move_clear(c, dx, dy, dz)) continue;  // the move itself keeps the robot radius
       const int next = map.index(nc);
       if (state_[next] == 2) continue;
       const double length = (diagonal ? kSqrt2 : 1.0) * res;

@@ -1,13 +1,127 @@
 #include "dqp/grid_map.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <limits>
 
 namespace dqp {
 
 namespace {
 
+constexpr int kSub = GridMap::kSubCells;
+constexpr GridMap::SubRow kFullRow = 0xFFFF;
+
 int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+// floor(v) as an int, clamped to [lo, hi] in floating point first: a value of
+// any size (or NaN, which goes to lo) overflows no int.
+int floor_index(double v, int lo, int hi) {
+  const double f = std::floor(v);
+  return !(f >= lo) ? lo : (f > hi ? hi : static_cast<int>(f));
+}
+
+int highest_bit(unsigned bits) { return std::bit_width(bits) - 1; }
+int lowest_bit(unsigned bits) { return std::countr_zero(bits); }
+
+bool is_full(const GridMap::SubMask& m) {
+  return std::all_of(m.rows, m.rows + kSub, [](GridMap::SubRow r) { return r == kFullRow; });
+}
+
+// Distance from u to the interval [lo, hi] along one axis.
+double gap(double u, double lo, double hi) { return u < lo ? lo - u : (u > hi ? u - hi : 0.0); }
+
+// Distance, in sub-cells, from u (sub-cells from the cell's low x edge) to the
+// nearest set sub-cell of one mask row (bits != 0).
+double row_gap(unsigned bits, double u) {
+  if (u <= 0.0) return lowest_bit(bits) - u;
+  if (u >= kSub) return u - (highest_bit(bits) + 1);
+  const int at = std::min(static_cast<int>(u), kSub - 1);
+  if ((bits >> at) & 1U) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  const unsigned left = bits & ((1U << at) - 1U);
+  const unsigned right = bits & ~((2U << at) - 1U);
+  if (left) best = u - (highest_bit(left) + 1);
+  if (right) best = std::min(best, lowest_bit(right) - u);
+  return best;
+}
+
+struct Box3 {
+  Vec3 lo;
+  Vec3 hi;
+};
+
+// Squared distance from p to box b; `with_z` false: b is a column of infinite height.
+double point_box_sqdist(const Vec3& p, const Box3& b, bool with_z) {
+  const double dx = gap(p.x(), b.lo.x(), b.hi.x());
+  const double dy = gap(p.y(), b.lo.y(), b.hi.y());
+  const double dz = with_z ? gap(p.z(), b.lo.z(), b.hi.z()) : 0.0;
+  return dx * dx + dy * dy + dz * dz;
+}
+
+double point_segment_sqdist_2d(double px, double py, const Vec3& a, const Vec3& b) {
+  const double dx = b.x() - a.x(), dy = b.y() - a.y();
+  const double len2 = dx * dx + dy * dy;
+  double t = len2 > 0.0 ? ((px - a.x()) * dx + (py - a.y()) * dy) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  const double ex = a.x() + t * dx - px, ey = a.y() + t * dy - py;
+  return ex * ex + ey * ey;
+}
+
+// Whether segment a-b meets the rectangle (Liang-Barsky clipping in x-y).
+bool segment_meets_rect(const Vec3& a, const Vec3& b, const Box3& r) {
+  double t0 = 0.0, t1 = 1.0;
+  const double d[2] = {b.x() - a.x(), b.y() - a.y()};
+  const double o[2] = {a.x(), a.y()};
+  const double lo[2] = {r.lo.x(), r.lo.y()};
+  const double hi[2] = {r.hi.x(), r.hi.y()};
+  for (int axis = 0; axis < 2; ++axis) {
+    if (d[axis] == 0.0) {
+      if (o[axis] < lo[axis] || o[axis] > hi[axis]) return false;
+      continue;
+    }
+    double ta = (lo[axis] - o[axis]) / d[axis], tb = (hi[axis] - o[axis]) / d[axis];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// Squared distance from segment a-b to box b. In x-y (a 2D map) exact: zero
+// when they meet, else the least of the ends to the rectangle and the
+// corners to the segment (two disjoint convex shapes are nearest at a vertex
+// of one). With z, by ternary search: the distance is convex along the line.
+double segment_box_sqdist(const Vec3& a, const Vec3& b, const Box3& box, bool with_z) {
+  if (!with_z) {
+    if (segment_meets_rect(a, b, box)) return 0.0;
+    double best = std::min(point_box_sqdist(a, box, false), point_box_sqdist(b, box, false));
+    for (const double cx : {box.lo.x(), box.hi.x()})
+      for (const double cy : {box.lo.y(), box.hi.y()}) best = std::min(best, point_segment_sqdist_2d(cx, cy, a, b));
+    return best;
+  }
+  const Vec3 d = b - a;
+  double lo_t = 0.0, hi_t = 1.0;
+  for (int it = 0; it < 48; ++it) {
+    const double m1 = lo_t + (hi_t - lo_t) / 3.0;
+    const double m2 = hi_t - (hi_t - lo_t) / 3.0;
+    if (point_box_sqdist(a + d * m1, box, true) < point_box_sqdist(a + d * m2, box, true)) hi_t = m2;
+    else lo_t = m1;
+  }
+  return point_box_sqdist(a + d * (0.5 * (lo_t + hi_t)), box, true);
+}
+
+// The planners' moves in the order of their bits (GridMap::move_bit).
+constexpr int kMoveOffsets[10][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},   {0, -1, 0}, {1, 1, 0},
+                                     {1, -1, 0}, {-1, 1, 0}, {-1, -1, 0}, {0, 0, 1},  {0, 0, -1}};
+
+constexpr bool offsets_match_bits() {
+  for (int b = 0; b < 10; ++b)
+    if (GridMap::move_bit(kMoveOffsets[b][0], kMoveOffsets[b][1], kMoveOffsets[b][2]) != b) return false;
+  return true;
+}
+static_assert(offsets_match_bits(), "kMoveOffsets must follow GridMap::move_bit");
 
 }  // namespace
 
@@ -19,6 +133,22 @@ void GridMap::Box::add(const CellCoord& c) {
   }
   lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
   hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
+}
+
+GridMap& GridMap::operator=(const GridMap& other) {
+  if (this == &other) return *this;
+  geo_ = other.geo_;
+  safety_ = other.safety_;
+  count_ = other.count_;
+  occupied_ = other.occupied_;
+  stale_ = other.stale_;
+  const int n = count_;
+  std::copy(other.state_, other.state_ + n, state_);
+  std::copy(other.flags_, other.flags_ + n, flags_);
+  std::copy(other.moves_, other.moves_ + n, moves_);
+  std::copy(other.clearance_, other.clearance_ + n, clearance_);
+  std::copy(other.mask_, other.mask_ + n, mask_);
+  return *this;
 }
 
 Status GridMap::configure(const GridGeometry& geometry, const SafetyParams& safety) {
@@ -40,8 +170,20 @@ Status GridMap::configure(const GridGeometry& geometry, const SafetyParams& safe
   return Status::kOk;
 }
 
+Status GridMap::set_robot_radius(double radius) {
+  if (!(radius >= 0.0) || radius > kMaxSafetyDistance) return Status::kInvalidArgument;
+  safety_.robot_radius = radius;
+  stale_ = Box{};
+  stale_.add({0, 0, 0});
+  stale_.add({geo_.nx - 1, geo_.ny - 1, geo_.nz - 1});
+  return Status::kOk;
+}
+
 void GridMap::fill(CellState s) {
   std::fill(state_, state_ + count_, static_cast<std::uint8_t>(s));
+  SubMask m{};
+  if (s == CellState::kOccupied) std::fill(m.rows, m.rows + kSub, kFullRow);
+  std::fill(mask_, mask_ + count_, m);
   occupied_ = s == CellState::kOccupied ? count_ : 0;
   stale_ = Box{};
   stale_.add({0, 0, 0});
@@ -70,17 +212,71 @@ Vec3 GridMap::cell_center(const CellCoord& c) const {
           is_3d() ? geo_.origin.z() + (c.z + 0.5) * r : geo_.origin.z()};
 }
 
+void GridMap::mark_stale(const CellCoord& c) { stale_.add(c); }
+
 void GridMap::set_state(const CellCoord& c, CellState s) {
   if (!in_bounds(c)) return;
-  std::uint8_t& cell = state_[index(c)];
-  const auto v = static_cast<std::uint8_t>(s);
-  if (cell == v) return;
-  const bool was_occupied = cell == static_cast<std::uint8_t>(CellState::kOccupied);
-  const bool now_occupied = s == CellState::kOccupied;
-  cell = v;
-  if (was_occupied != now_occupied) {
-    occupied_ += now_occupied ? 1 : -1;
-    stale_.add(c);
+  const int i = index(c);
+  const bool was_occupied = state_[i] == static_cast<std::uint8_t>(CellState::kOccupied);
+  if (s == CellState::kOccupied) {
+    if (!is_full(mask_[i])) {
+      std::fill(mask_[i].rows, mask_[i].rows + kSub, kFullRow);
+      mark_stale(c);
+    }
+    if (!was_occupied) ++occupied_;
+  } else if (was_occupied) {
+    mask_[i] = SubMask{};
+    --occupied_;
+    mark_stale(c);
+  }
+  state_[i] = static_cast<std::uint8_t>(s);
+}
+
+GridMap::Added GridMap::add_obstacle_point(const Vec3& p) {
+  CellCoord c;
+  if (!world_to_cell(p, c)) return Added::kNothing;
+  const int i = index(c);
+  const double s = geo_.resolution / kSub;
+  const int u = floor_index((p.x() - (geo_.origin.x() + c.x * geo_.resolution)) / s, 0, kSub - 1);
+  const int v = floor_index((p.y() - (geo_.origin.y() + c.y * geo_.resolution)) / s, 0, kSub - 1);
+  const auto bit = static_cast<SubRow>(1U << u);
+  const bool was_occupied = state_[i] == static_cast<std::uint8_t>(CellState::kOccupied);
+  if (was_occupied && (mask_[i].rows[v] & bit)) return Added::kNothing;
+  mask_[i].rows[v] = static_cast<SubRow>(mask_[i].rows[v] | bit);
+  mark_stale(c);
+  if (was_occupied) return Added::kSubCell;
+  state_[i] = static_cast<std::uint8_t>(CellState::kOccupied);
+  ++occupied_;
+  return Added::kCell;
+}
+
+void GridMap::add_obstacle_box(double x0, double y0, double x1, double y1) {
+  const double s = geo_.resolution / kSub;
+  // In sub-cells of the whole grid; the box's interior only (an edge within
+  // a millionth of a sub-cell of a sub-cell edge is on it).
+  const double eps = 1e-6;
+  const double u0 = (x0 - geo_.origin.x()) / s, u1 = (x1 - geo_.origin.x()) / s;
+  const double v0 = (y0 - geo_.origin.y()) / s, v1 = (y1 - geo_.origin.y()) / s;
+  const int sub_nx = geo_.nx * kSub, sub_ny = geo_.ny * kSub;
+  if (!(u1 - u0 > 2 * eps) || !(v1 - v0 > 2 * eps) || !(u1 > 0.0) || !(v1 > 0.0) || !(u0 < sub_nx) || !(v0 < sub_ny))
+    return;  // empty, NaN, or outside the map
+  const int a = floor_index(u0 + eps, 0, sub_nx - 1), b = floor_index(std::ceil(u1 - eps) - 1.0, 0, sub_nx - 1);
+  const int c = floor_index(v0 + eps, 0, sub_ny - 1), d = floor_index(std::ceil(v1 - eps) - 1.0, 0, sub_ny - 1);
+  for (int z = 0; z < geo_.nz; ++z) {
+    for (int cy = c / kSub; cy <= d / kSub; ++cy) {
+      for (int cx = a / kSub; cx <= b / kSub; ++cx) {
+        const int lo_bit = std::max(a - cx * kSub, 0), hi_bit = std::min(b - cx * kSub, kSub - 1);
+        const auto bits = static_cast<SubRow>(((2U << hi_bit) - 1U) & ~((1U << lo_bit) - 1U));
+        const int i = index({cx, cy, z});
+        for (int j = std::max(c - cy * kSub, 0); j <= std::min(d - cy * kSub, kSub - 1); ++j)
+          mask_[i].rows[j] = static_cast<SubRow>(mask_[i].rows[j] | bits);
+        if (state_[i] != static_cast<std::uint8_t>(CellState::kOccupied)) {
+          state_[i] = static_cast<std::uint8_t>(CellState::kOccupied);
+          ++occupied_;
+        }
+        mark_stale({cx, cy, z});
+      }
+    }
   }
 }
 
@@ -98,14 +294,30 @@ int GridMap::window_cells() const {
 // Squared distance from p to the cube of `cell` (a column of infinite height in 2D).
 double GridMap::box_sqdist(const CellCoord& cell, const Vec3& p) const {
   const double r = geo_.resolution;
-  auto axis = [r](double v, double lo) {
-    const double hi = lo + r;
-    return v < lo ? lo - v : (v > hi ? v - hi : 0.0);
-  };
-  const double dx = axis(p.x(), geo_.origin.x() + cell.x * r);
-  const double dy = axis(p.y(), geo_.origin.y() + cell.y * r);
-  const double dz = is_3d() ? axis(p.z(), geo_.origin.z() + cell.z * r) : 0.0;
+  const double dx = gap(p.x(), geo_.origin.x() + cell.x * r, geo_.origin.x() + (cell.x + 1) * r);
+  const double dy = gap(p.y(), geo_.origin.y() + cell.y * r, geo_.origin.y() + (cell.y + 1) * r);
+  const double dz = is_3d() ? gap(p.z(), geo_.origin.z() + cell.z * r, geo_.origin.z() + (cell.z + 1) * r) : 0.0;
   return dx * dx + dy * dy + dz * dz;
+}
+
+double GridMap::cell_sqdist(const CellCoord& cell, const Vec3& p, double best) const {
+  const double box = box_sqdist(cell, p);
+  if (box >= best) return best;
+  const SubMask& m = mask_[index(cell)];
+  if (is_full(m)) return box;
+  const double r = geo_.resolution, s = r / kSub, s2 = s * s;
+  const double u = (p.x() - (geo_.origin.x() + cell.x * r)) / s;
+  const double v = (p.y() - (geo_.origin.y() + cell.y * r)) / s;
+  const double dz = is_3d() ? gap(p.z(), geo_.origin.z() + cell.z * r, geo_.origin.z() + (cell.z + 1) * r) : 0.0;
+  for (int j = 0; j < kSub; ++j) {
+    if (!m.rows[j]) continue;
+    const double dy = gap(v, j, j + 1.0);
+    const double base = dy * dy * s2 + dz * dz;
+    if (base >= best) continue;
+    const double dx = row_gap(m.rows[j], u);
+    best = std::min(best, base + dx * dx * s2);
+  }
+  return best;
 }
 
 void GridMap::update_layers() {
@@ -123,17 +335,19 @@ void GridMap::update_layers() {
       for (int y = lo.y; y <= hi.y; ++y)
         for (int x = lo.x; x <= hi.x; ++x) {
           const CellCoord c{x, y, z};
-          const int i = index(c);
-          set_layers(i, state(i) == CellState::kOccupied ? 0.0 : nearest_occupied_sqdist(cell_center(c), c, k, cap * cap));
+          set_layers(index(c), std::sqrt(nearest_obstacle_sqdist(cell_center(c), c, k, cap * cap)));
         }
   } else {
     update_layers_2d(lo, hi, k, cap);
   }
+  // A move's clearance changes where one of its ends' clearance can: one cell further out.
+  update_moves({clampi(lo.x - 1, 0, geo_.nx - 1), clampi(lo.y - 1, 0, geo_.ny - 1), clampi(lo.z - 1, 0, geo_.nz - 1)},
+               {clampi(hi.x + 1, 0, geo_.nx - 1), clampi(hi.y + 1, 0, geo_.ny - 1), clampi(hi.z + 1, 0, geo_.nz - 1)});
   stale_ = Box{};
 }
 
-void GridMap::set_layers(int i, double sqdist) {
-  const double d = std::min(std::sqrt(sqdist), clearance_cap());
+void GridMap::set_layers(int i, double distance) {
+  const double d = std::min(distance, clearance_cap());
   clearance_[i] = static_cast<float>(d);
   std::uint8_t f = 0;
   if (d < safety_.robot_radius) f |= kForbidden;
@@ -141,53 +355,100 @@ void GridMap::set_layers(int i, double sqdist) {
   flags_[i] = f;
 }
 
-// The squared distance from a cell centre to a cell's square splits into an
-// x and a y part, each growing with the cell offset along its axis. So the
-// nearest occupied cell of each row is the nearest one on its left or right
-// (pass 1, one sweep each way per row, kept in nearest_x_), and a cell's
-// clearance is the least over the rows within the window of that row's part
-// plus the y part (pass 2): O(cells * k) instead of O(cells * k^2), and
-// exactly the values of the search over the whole window (the same formula,
-// box_sqdist, on the same candidates).
+// In sub-cell units (s = resolution / 16) a cell centre sits on a sub-cell
+// corner, so the distance from it to a sub-cell splits into an x and a y part,
+// each a whole number of sub-cells. For each sub-row J in the window, pass 1
+// sweeps the row both ways and keeps, per cell, the x part to the nearest set
+// sub-cell of that sub-row (row_dx_); pass 2 adds the y part for every cell
+// row within the window and keeps the least (best_sq_). All in integers, so
+// the result is the exact distance to the nearest sub-cell, O(cells x 16 x k).
 void GridMap::update_layers_2d(const CellCoord& lo, const CellCoord& hi, int k, double cap) {
-  const int y0 = std::max(0, lo.y - k), y1 = std::min(geo_.ny - 1, hi.y + k);
   const int x0 = std::max(0, lo.x - k), x1 = std::min(geo_.nx - 1, hi.x + k);
-  for (int y = y0; y <= y1; ++y) {
-    const int row = geo_.nx * y;
-    int last = -1;  // the nearest occupied cell so far on the left, in this row
-    for (int x = x0; x <= hi.x; ++x) {
-      if (state(row + x) == CellState::kOccupied) last = x;
-      if (x >= lo.x) nearest_x_[row + x] = last >= 0 && x - last <= k ? last : -1;
-    }
-    last = -1;  // now on the right: the nearer of the two wins
-    for (int x = x1; x >= lo.x; --x) {
-      if (state(row + x) == CellState::kOccupied) last = x;
-      if (x > hi.x || last < 0 || last - x > k) continue;
-      const int left = nearest_x_[row + x];
-      if (left < 0 || last - x < x - left) nearest_x_[row + x] = last;
+  // Farther than k cells in x is beyond the cap: such distances saturate here.
+  const std::int32_t far = (k + 1) * kSub;
+  const std::int64_t far2 = static_cast<std::int64_t>(far) * far * 2;
+  for (int y = lo.y; y <= hi.y; ++y)
+    std::fill(best_sq_ + geo_.nx * y + lo.x, best_sq_ + geo_.nx * y + hi.x + 1, far2);
+  for (int yy = std::max(0, lo.y - k); yy <= std::min(geo_.ny - 1, hi.y + k); ++yy) {
+    const int row = geo_.nx * yy;
+    bool any = false;
+    for (int x = x0; x <= x1 && !any; ++x) any = state(row + x) == CellState::kOccupied;
+    if (!any) continue;
+    for (int j = 0; j < kSub; ++j) {
+      auto bits_at = [&](int x) -> unsigned { return mask_[row + x].rows[j]; };  // zero unless occupied
+      // Pass 1, left to right: the nearest set sub-column at or left of each centre.
+      int last = -1;  // global sub-column, -1: none yet
+      bool found = false;
+      for (int x = x0; x <= hi.x; ++x) {
+        const unsigned bits = bits_at(x);
+        if (x >= lo.x) {
+          const unsigned own_left = bits & 0x00FFU;
+          const int nearest = own_left ? x * kSub + highest_bit(own_left) : last;
+          row_dx_[x] = nearest >= 0 ? std::min(far, x * kSub + kSub / 2 - (nearest + 1)) : far;
+          found = found || nearest >= 0;
+        }
+        if (bits) last = x * kSub + highest_bit(bits);
+      }
+      // ... and right to left: the nearer of the two wins.
+      last = -1;
+      for (int x = x1; x >= lo.x; --x) {
+        const unsigned bits = bits_at(x);
+        if (x <= hi.x) {
+          const unsigned own_right = bits & 0xFF00U;
+          const int nearest = own_right ? x * kSub + lowest_bit(own_right) : last;
+          if (nearest >= 0) {
+            row_dx_[x] = std::min(row_dx_[x], std::min(far, nearest - (x * kSub + kSub / 2)));
+            found = true;
+          }
+        }
+        if (bits) last = x * kSub + lowest_bit(bits);
+      }
+      if (!found) continue;
+      // Pass 2: this sub-row's distance to every cell centre of the rows within the window.
+      const int sub_row = yy * kSub + j;
+      for (int y = std::max(lo.y, yy - k); y <= std::min(hi.y, yy + k); ++y) {
+        const int centre = y * kSub + kSub / 2;
+        const std::int64_t dy = sub_row < centre ? centre - (sub_row + 1) : sub_row - centre;
+        std::int64_t* best = best_sq_ + geo_.nx * y;
+        for (int x = lo.x; x <= hi.x; ++x) {
+          const std::int64_t dx = row_dx_[x];
+          best[x] = std::min(best[x], dx * dx + dy * dy);
+        }
+      }
     }
   }
-  const double cap2 = cap * cap;
-  for (int y = lo.y; y <= hi.y; ++y) {
+  const double s = geo_.resolution / kSub;
+  for (int y = lo.y; y <= hi.y; ++y)
     for (int x = lo.x; x <= hi.x; ++x) {
-      const CellCoord c{x, y, 0};
-      const int i = index(c);
-      if (state(i) == CellState::kOccupied) {
-        set_layers(i, 0.0);
-        continue;
-      }
-      const Vec3 p = cell_center(c);
-      double best = cap2;
-      for (int yy = std::max(0, y - k); yy <= std::min(geo_.ny - 1, y + k); ++yy) {
-        const int nx = nearest_x_[geo_.nx * yy + x];
-        if (nx >= 0) best = std::min(best, box_sqdist({nx, yy, 0}, p));
-      }
-      set_layers(i, best);
+      const int i = geo_.nx * y + x;
+      set_layers(i, std::min(std::sqrt(static_cast<double>(best_sq_[i])) * s, cap));
     }
-  }
 }
 
-double GridMap::nearest_occupied_sqdist(const Vec3& p, const CellCoord& around, int k, double cap2) const {
+void GridMap::update_moves(const CellCoord& lo, const CellCoord& hi) {
+  const double radius = safety_.robot_radius;
+  const int moves = is_3d() ? 10 : 8;
+  for (int z = lo.z; z <= hi.z; ++z)
+    for (int y = lo.y; y <= hi.y; ++y)
+      for (int x = lo.x; x <= hi.x; ++x) {
+        const CellCoord c{x, y, z};
+        const int i = index(c);
+        std::uint16_t bits = 0;
+        for (int b = 0; b < moves && !forbidden(i); ++b) {
+          const CellCoord n{x + kMoveOffsets[b][0], y + kMoveOffsets[b][1], z + kMoveOffsets[b][2]};
+          if (!traversable(n)) continue;
+          // Every point of the move is within half its length of one end, so
+          // ends this clear need no further look.
+          const double half = 0.5 * geo_.resolution * ((n.x != x && n.y != y) ? std::sqrt(2.0) : 1.0);
+          const double ends = std::min(clearance_[i], clearance_[index(n)]);
+          if (ends >= radius + half || segment_clear(cell_center(c), cell_center(n), radius))
+            bits = static_cast<std::uint16_t>(bits | (1U << b));
+        }
+        moves_[i] = bits;
+      }
+}
+
+double GridMap::nearest_obstacle_sqdist(const Vec3& p, const CellCoord& around, int k, double cap2) const {
   const int kz = is_3d() ? k : 0;
   double best = cap2;
   for (int z = std::max(0, around.z - kz); z <= std::min(geo_.nz - 1, around.z + kz); ++z) {
@@ -195,7 +456,7 @@ double GridMap::nearest_occupied_sqdist(const Vec3& p, const CellCoord& around, 
       for (int x = std::max(0, around.x - k); x <= std::min(geo_.nx - 1, around.x + k); ++x) {
         const CellCoord c{x, y, z};
         if (state(index(c)) != CellState::kOccupied) continue;
-        best = std::min(best, box_sqdist(c, p));
+        best = cell_sqdist(c, p, best);
       }
     }
   }
@@ -207,11 +468,33 @@ double GridMap::point_clearance(const Vec3& p, double cap) const {
   // Cell coordinates clamped in floating point, one cell beyond the grid at
   // most: a point far outside finds what a point at the edge finds, or less.
   const Vec3 local = (p - geo_.origin) / geo_.resolution;
-  auto axis = [](double v, int n) { return static_cast<int>(std::clamp(std::floor(v), -1.0, static_cast<double>(n))); };
-  const CellCoord around{axis(local.x(), geo_.nx), axis(local.y(), geo_.ny), is_3d() ? axis(local.z(), geo_.nz) : 0};
+  const CellCoord around{floor_index(local.x(), -1, geo_.nx), floor_index(local.y(), -1, geo_.ny),
+                         is_3d() ? floor_index(local.z(), -1, geo_.nz) : 0};
   const double extent = std::max({geo_.nx, geo_.ny, geo_.nz}) + 1.0;
   const int k = static_cast<int>(std::min(std::ceil(cap / geo_.resolution), extent)) + 1;
-  return std::sqrt(nearest_occupied_sqdist(p, around, k, cap * cap));
+  return std::sqrt(nearest_obstacle_sqdist(p, around, k, cap * cap));
+}
+
+double GridMap::segment_cell_sqdist(const Vec3& a, const Vec3& b, const CellCoord& cell) const {
+  const double r = geo_.resolution, s = r / kSub;
+  const Vec3 corner = geo_.origin + Vec3(cell.x * r, cell.y * r, is_3d() ? cell.z * r : 0.0);
+  const Box3 whole{corner, corner + Vec3::Constant(r)};
+  const SubMask& m = mask_[index(cell)];
+  if (is_full(m)) return segment_box_sqdist(a, b, whole, is_3d());
+  double best = std::numeric_limits<double>::infinity();
+  // Each run of set sub-cells in a mask row is one box.
+  for (int j = 0; j < kSub; ++j) {
+    unsigned bits = m.rows[j];
+    while (bits) {
+      const int first = lowest_bit(bits);
+      const int length = std::countr_one(bits >> first);
+      const Box3 run{Vec3(corner.x() + first * s, corner.y() + j * s, whole.lo.z()),
+                     Vec3(corner.x() + (first + length) * s, corner.y() + (j + 1) * s, whole.hi.z())};
+      best = std::min(best, segment_box_sqdist(a, b, run, is_3d()));
+      bits &= ~(((1U << length) - 1U) << first);
+    }
+  }
+  return best;
 }
 
 bool GridMap::segment_clear(const Vec3& a, const Vec3& b, double radius) const {
@@ -222,36 +505,20 @@ bool GridMap::segment_clear(const Vec3& a, const Vec3& b, double radius) const {
   // Pieces of at most two cells keep each piece's search box small.
   const int pieces = std::max(1, static_cast<int>(std::ceil(d.norm() / (2.0 * r))));
   for (int piece = 0; piece < pieces; ++piece) {
-    const double t0 = static_cast<double>(piece) / pieces;
-    const double t1 = static_cast<double>(piece + 1) / pieces;
-    const Vec3 pa = a + d * t0;
-    const Vec3 pb = a + d * t1;
+    const Vec3 pa = a + d * (static_cast<double>(piece) / pieces);
+    const Vec3 pb = a + d * (static_cast<double>(piece + 1) / pieces);
     const Vec3 lo = (pa.cwiseMin(pb) - geo_.origin).array() - radius;
     const Vec3 hi = (pa.cwiseMax(pb) - geo_.origin).array() + radius;
-    // Clamped in floating point: a radius of any size overflows no int.
-    auto cell = [r](double v, int n) { return static_cast<int>(std::clamp(std::floor(v / r), 0.0, n - 1.0)); };
-    const int x0 = cell(lo.x(), geo_.nx), x1 = cell(hi.x(), geo_.nx);
-    const int y0 = cell(lo.y(), geo_.ny), y1 = cell(hi.y(), geo_.ny);
-    const int z0 = is_3d() ? cell(lo.z(), geo_.nz) : 0, z1 = is_3d() ? cell(hi.z(), geo_.nz) : 0;
-    for (int z = z0; z <= z1; ++z) {
-      for (int y = y0; y <= y1; ++y) {
+    const int x0 = floor_index(lo.x() / r, 0, geo_.nx - 1), x1 = floor_index(hi.x() / r, 0, geo_.nx - 1);
+    const int y0 = floor_index(lo.y() / r, 0, geo_.ny - 1), y1 = floor_index(hi.y() / r, 0, geo_.ny - 1);
+    const int z0 = is_3d() ? floor_index(lo.z() / r, 0, geo_.nz - 1) : 0;
+    const int z1 = is_3d() ? floor_index(hi.z() / r, 0, geo_.nz - 1) : 0;
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y)
         for (int x = x0; x <= x1; ++x) {
           const CellCoord c{x, y, z};
-          if (state(index(c)) != CellState::kOccupied) continue;
-          // Squared distance to a box is convex along a line: a ternary search
-          // on the piece finds its minimum.
-          double lo_t = t0;
-          double hi_t = t1;
-          for (int it = 0; it < 48; ++it) {
-            const double m1 = lo_t + (hi_t - lo_t) / 3.0;
-            const double m2 = hi_t - (hi_t - lo_t) / 3.0;
-            if (box_sqdist(c, a + d * m1) < box_sqdist(c, a + d * m2)) hi_t = m2;
-            else lo_t = m1;
-          }
-          if (box_sqdist(c, a + d * (0.5 * (lo_t + hi_t))) < r2) return false;
+          if (state(index(c)) == CellState::kOccupied && segment_cell_sqdist(pa, pb, c) < r2) return false;
         }
-      }
-    }
   }
   return true;
 }

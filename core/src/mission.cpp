@@ -64,9 +64,15 @@ Status Mission::begin(GridMap& map, Planner& planner, PathRefiner& refiner, Plan
   deadline_overruns_ = 0;
   new_obstacles_ = 0;
   plan_ms_min_ = plan_ms_max_ = plan_ms_sum_ = 0.0;
+  tight_next_ = job_tight_ = false;
+  pending_radius_ = active_radius_ = 0.0;
   map.update_layers();
   start_plan(0.0, start, Vec3::Zero(), 0);
   if (!collect_plan()) return Status::kOk;  // a planner thread is still at it
+  if (tight_next_ && !has_pending_ && state_ != MissionState::kFailed) {  // no path with the margin: again without
+    start_plan(0.0, start, Vec3::Zero(), 0);
+    if (!collect_plan()) return Status::kOk;
+  }
   adopt_pending(pending_ready_t_, start);  // the first plan is waited for on the ground
   return state_ == MissionState::kFailed ? last_event_.status : Status::kOk;
 }
@@ -74,7 +80,7 @@ Status Mission::begin(GridMap& map, Planner& planner, PathRefiner& refiner, Plan
 ScanUpdate Mission::on_scan(const Scan& scan) {
   const ScanUpdate u = integrate_scan(*map_, scan);
   new_obstacles_ += u.new_occupied;
-  if (u.new_occupied > 0) map_changed_ = true;
+  if (u.new_obstacle_points > 0) map_changed_ = true;  // a new cell, or more of an obstacle in one
   return u;
 }
 
@@ -114,6 +120,9 @@ void Mission::start_plan(double t, const Vec3& position, const Vec3& velocity, s
   if (!active_.empty()) end_ = std::min(end_, (stop == kFromVehicle ? blocked - 1 : stop) + 1);
 
   if (plan_map_ != map_) *plan_map_ = *map_;  // the planner's snapshot; scans go on into the live map
+  job_tight_ = tight_next_ && plan_map_ != map_ && plan_map_->set_robot_radius(params_.tight_radius) == Status::kOk;
+  tight_next_ = false;
+  if (job_tight_) plan_map_->update_layers();
   job.map = plan_map_;
   job.planner = planner_;
   job.refiner = refiner_;
@@ -158,9 +167,21 @@ void Mission::finish_plan() {
     return;
   }
   if (st == Status::kOk && !build_pending(commit, job_velocity_)) st = Status::kCapacityExceeded;
+  const bool margin_in_the_way = st == Status::kNoPath || st == Status::kStartInvalid || st == Status::kGoalInvalid;
+  if (margin_in_the_way && !job.deadline_cut && !job_tight_ && plan_map_ != map_ && params_.tight_radius > 0.0 &&
+      params_.tight_radius < map_->safety().robot_radius) {
+    // No path keeps the margin (or the vehicle or goal is within it): try the
+    // robot's own radius before giving up.
+    tight_next_ = true;
+    plan_requested_ = true;
+    return;
+  }
   last_event_ = {job_t_, ms, from, st == Status::kOk, st, job.deadline_cut, job.out->report.episodes};
   if (st == Status::kOk) {
     has_pending_ = true;
+    pending_radius_ = job_tight_ ? params_.tight_radius : map_->safety().robot_radius;
+    // The part kept from the active trajectory was checked at its radius.
+    if (commit != kFromVehicle && active_radius_ > 0.0) pending_radius_ = std::min(pending_radius_, active_radius_);
     pending_ready_t_ = params_.charge_plan_time ? job_t_ + ms * 1e-3 : job_t_;
     return;
   }
@@ -227,6 +248,7 @@ bool Mission::build_pending(std::size_t commit, const Vec3& velocity) {
 bool Mission::adopt_pending(double t, const Vec3& position) {
   if (!has_pending_ || t < pending_ready_t_) return false;
   adopt(pending_, position);
+  active_radius_ = pending_radius_;
   has_pending_ = false;
   return true;
 }
@@ -257,7 +279,7 @@ std::size_t Mission::nearest_ahead(const Trajectory& t, std::size_t from, std::s
 }
 
 std::size_t Mission::first_blocked() const {
-  const double r = map_->safety().robot_radius;
+  const double r = active_radius_ > 0.0 ? active_radius_ : map_->safety().robot_radius;
   for (std::size_t k = std::max<std::size_t>(progress_, 1); k < end_; ++k)
     if (!map_->segment_clear(active_[k - 1].position, active_[k].position, r)) return k;
   return end_;
@@ -265,7 +287,9 @@ std::size_t Mission::first_blocked() const {
 
 double Mission::speed_at(std::size_t index) const {
   const double total = active_[end_ - 1].s;
-  double v = params_.cruise_speed;
+  // A trajectory without the margin is flown slower: less tracking error where there is no room for it.
+  const bool tight = active_radius_ > 0.0 && active_radius_ < map_->safety().robot_radius;
+  double v = params_.cruise_speed * (tight ? params_.tight_speed_factor : 1.0);
   // Curves within the braking distance ahead limit the speed ...
   const double horizon = active_[index].s + v * v / (2.0 * params_.max_decel) + params_.lookahead_m;
   for (std::size_t k = index; k < end_ && active_[k].s <= horizon; ++k) {

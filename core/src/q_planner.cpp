@@ -29,10 +29,11 @@ int QPlanner::neighbour(const GridMap& map, int state, int action) const {
 
 bool QPlanner::move_allowed(const GridMap& map, int state, int action, int next) const {
   if (next < 0 || map.forbidden(next)) return false;
-  const int dx = steps_[action][0], dy = steps_[action][1];
-  if (dx == 0 || dy == 0) return true;
+  const int dx = steps_[action][0], dy = steps_[action][1], dz = steps_[action][2];
   const CellCoord c = map.coord(state);
-  return map.traversable({c.x + dx, c.y, c.z}) && map.traversable({c.x, c.y + dy, c.z});
+  if (dx != 0 && dy != 0 && (!map.traversable({c.x + dx, c.y, c.z}) || !map.traversable({c.x, c.y + dy, c.z})))
+    return false;
+  return map.move_clear(c, dx, dy, dz);  // the move itself keeps the robot radius
 }
 
 int QPlanner::best_action(int state) const {
@@ -111,7 +112,12 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, int
             q_[cell][a] = static_cast<float>(rng.uniform());
           } else {
             const int next = neighbour(map, cell, a);
-            q_[cell][a] = next < 0 ? 0.0f : static_cast<float>(next == goal ? r0 : potential(next));
+            // Sweeping's model of the moves also tells which are blocked: they
+            // start at what bumping earns, so training need not find every
+            // obstacle by collision.
+            if (params_.prioritised_sweeping && !move_allowed(map, cell, a, next))
+              q_[cell][a] = static_cast<float>(params_.collision_reward);
+            else q_[cell][a] = next < 0 ? 0.0f : static_cast<float>(next == goal ? r0 : potential(next));
           }
         }
       }
@@ -142,6 +148,101 @@ void QPlanner::replay_backward(const GridMap& map, int goal, int steps, double e
     const Transition t = step(map, s, a, goal);
     update(s, a, reward_of(t, elapsed), t.next, t.terminal, map.risky(t.next));
   }
+}
+
+void QPlanner::sweep_push(int state, float priority) {
+  int at = sweep_place_[state] - 1;
+  if (at < 0) {
+    at = sweep_size_++;
+    sweep_heap_[at] = state;
+  } else if (priority <= sweep_priority_[state]) {
+    return;  // queued already, as high or higher
+  }
+  sweep_priority_[state] = priority;
+  while (at > 0) {  // sift up
+    const int parent = (at - 1) / 2;
+    if (sweep_priority_[sweep_heap_[parent]] >= priority) break;
+    sweep_heap_[at] = sweep_heap_[parent];
+    sweep_place_[sweep_heap_[at]] = at + 1;
+    at = parent;
+  }
+  sweep_heap_[at] = state;
+  sweep_place_[state] = at + 1;
+}
+
+int QPlanner::sweep_pop() {
+  const int top = sweep_heap_[0];
+  sweep_place_[top] = 0;
+  const int last = sweep_heap_[--sweep_size_];
+  if (sweep_size_ == 0) return top;
+  const float priority = sweep_priority_[last];
+  int at = 0;
+  for (;;) {  // sift down
+    int child = 2 * at + 1;
+    if (child >= sweep_size_) break;
+    if (child + 1 < sweep_size_ && sweep_priority_[sweep_heap_[child + 1]] > sweep_priority_[sweep_heap_[child]]) ++child;
+    if (sweep_priority_[sweep_heap_[child]] <= priority) break;
+    sweep_heap_[at] = sweep_heap_[child];
+    sweep_place_[sweep_heap_[at]] = at + 1;
+    at = child;
+  }
+  sweep_heap_[at] = last;
+  sweep_place_[last] = at + 1;
+  return top;
+}
+
+void QPlanner::sweep(const GridMap& map, int goal, int steps, double quickest, long long budget) {
+  // The states of the episode (the trace holds the state before each step) and the goal.
+  const int kept = std::min(steps, static_cast<int>(kMaxEpisodeTrace));
+  for (int k = steps - kept; k < steps; ++k) {
+    const int s = static_cast<int>(trace_[static_cast<std::size_t>(k) % kMaxEpisodeTrace] >> 3);
+    sweep_push(s, static_cast<float>(max_q(s)));
+  }
+  sweep_push(goal, static_cast<float>(params_.max_reward));
+  if (quickest <= 0.0) return;  // no episode has reached the goal: nothing to spread
+  // The model's goal reward is the quickest episode's: it changes only when a
+  // quicker way is found, so sweeps settle instead of chasing each episode's.
+  const double goal_reward = params_.max_reward / quickest;
+  while (sweep_size_ > 0 && budget > 0) {
+    const int s = sweep_pop();
+    const CellCoord c = map.coord(s);
+    const double value = max_q(s);
+    // Every move that leads into s, from the cell it starts in.
+    for (int a = 0; a < actions_ && budget > 0; ++a) {
+      const CellCoord from{c.x - steps_[a][0], c.y - steps_[a][1], c.z - steps_[a][2]};
+      if (!map.in_bounds(from)) continue;
+      const int p = map.index(from);
+      if (p == goal || !move_allowed(map, p, a, s)) continue;
+      const double target = s == goal ? goal_reward : (map.risky(s) ? gamma_risky_[a] : gamma_free_[a]) * value;
+      const double before = max_q(p);
+      q_[p][a] = static_cast<float>(target);  // a full backup: the model is deterministic
+      --budget;
+      const double after = max_q(p);
+      if (std::fabs(after - before) > params_.reward_tolerance * std::fabs(after)) sweep_push(p, static_cast<float>(after));
+    }
+  }
+  // What the budget left stays queued for the next sweep: a value that fell
+  // and was not yet passed on to the moves into it would leave those moves
+  // overrated, and a greedy walk could circle between them.
+}
+
+// One full backup of every allowed move out of `state`, from the model: what
+// the rollout does before each greedy step when sweeping is on, so a move the
+// sweeps have not reached yet (still at its optimistic start) cannot send
+// the walk in circles.
+void QPlanner::back_up_moves(const GridMap& map, int state, int goal, double quickest) {
+  if (quickest <= 0.0) return;
+  for (int a = 0; a < actions_; ++a) {
+    const int next = neighbour(map, state, a);
+    if (!move_allowed(map, state, a, next)) continue;
+    q_[state][a] = static_cast<float>(next == goal ? params_.max_reward / quickest
+                                                   : (map.risky(next) ? gamma_risky_[a] : gamma_free_[a]) * max_q(next));
+  }
+}
+
+void QPlanner::sweep_clear() {
+  for (int i = 0; i < sweep_size_; ++i) sweep_place_[sweep_heap_[i]] = 0;
+  sweep_size_ = 0;
 }
 
 void QPlanner::keep_best_episode(int goal, int steps) {
@@ -246,6 +347,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
 
   for (const std::int32_t cell : best_episode_) position_in_best_[cell] = 0;
   best_episode_.clear();
+  sweep_clear();
   double best_elapsed = 0.0;
   double epsilon = params_.epsilon;
   int stable_run = 0;
@@ -255,6 +357,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   report.deadline_cut = false;
   report.step_cap = false;
   long long total_steps = 0;
+  double quickest = 0.0;  // the shortest time of an episode that reached the goal, 0: none yet
   for (int episode = 0; episode < episode_budget && !report.deadline_cut && !report.step_cap; ++episode) {
     if (in.deadline_expired()) {
       report.deadline_cut = true;
@@ -280,7 +383,11 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
       epsilon *= params_.epsilon_decay;
       const Transition t = step(map, s, a, goal);
       elapsed += move_length_[a];
-      const double reward = reward_of(t, elapsed);
+      // With sweeping the goal pays what the quickest episode earned (this one
+      // if it is quicker): one goal reward for the whole table, so a slow
+      // episode does not mark its own route as worse than unexplored ones.
+      const double goal_time = params_.prioritised_sweeping && quickest > 0.0 ? std::min(quickest, elapsed) : elapsed;
+      const double reward = reward_of(t, goal_time);
       update(s, a, reward, t.next, t.terminal, map.risky(t.next));
       trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
       episode_steps = steps;
@@ -289,7 +396,11 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
       reached = t.terminal;
       if (reached) break;
     }
-    if (params_.backward_replay) replay_backward(map, goal, episode_steps, elapsed);
+    if (reached && (quickest == 0.0 || elapsed < quickest)) quickest = elapsed;
+    if (params_.backward_replay)
+      replay_backward(map, goal, episode_steps, params_.prioritised_sweeping && reached ? quickest : elapsed);
+    if (params_.prioritised_sweeping)
+      sweep(map, goal, episode_steps, quickest, static_cast<long long>(episode_steps) * params_.sweep_backups_per_step);
     if (params_.best_episode_fallback && reached && (best_elapsed == 0.0 || elapsed < best_elapsed)) {
       keep_best_episode(goal, episode_steps);
       if (!best_episode_.empty()) best_elapsed = elapsed;
@@ -310,6 +421,13 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
     }
   }
 
+  quickest_ = quickest;
+  if (params_.prioritised_sweeping) {
+    // Settle what the sweeps left queued before the greedy rollout reads the
+    // table (bounded: one backup per move of the map).
+    sweep(map, goal, 0, quickest, static_cast<long long>(map.cell_count()) * actions_);
+    sweep_clear();
+  }
   report.training_steps = std::min(total_steps, params_.max_total_steps);
   table_valid_ = true;
   table_geometry_ = g;
@@ -330,6 +448,7 @@ Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Polyline& raw)
   visited_[s] = 1;
   const int limit = std::min(params_.max_rollout_steps, map.cell_count());
   for (int step = 0; step < limit && s != goal; ++step) {
+    if (params_.prioritised_sweeping) back_up_moves(map, s, goal, quickest_);
     const int a = greedy_action(map, s);
     const int next = neighbour(map, s, a);
     // A greedy step into an obstacle or back onto the path would repeat forever.

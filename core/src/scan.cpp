@@ -31,10 +31,14 @@ void trace(GridMap& map, const Vec3& from, const CellCoord& start, double dx, do
     const bool last = exit >= length;
     const int i = map.index(c);
     if (last && hit) {
-      if (map.state(i) != CellState::kOccupied) {
-        map.set_state(c, CellState::kOccupied);
-        ++out.new_occupied;
-      }
+      // The return itself is the obstacle, to a sixteenth of a cell; a point
+      // rounded just past the edge of the traversed cell still lands in it.
+      Vec3 at = from + Vec3(dx, dy, 0.0) * length;
+      const Vec3 lo = map.cell_center(c).array() - 0.5 * r, hi = map.cell_center(c).array() + 0.5 * r;
+      at = at.cwiseMax(lo).cwiseMin(hi - Vec3::Constant(1e-9 * r));
+      const GridMap::Added added = map.add_obstacle_point(at);
+      if (added == GridMap::Added::kCell) ++out.new_occupied;
+      if (added != GridMap::Added::kNothing) ++out.new_obstacle_points;
       return;
     }
     if (map.state(i) == CellState::kUnknown) {

@@ -107,10 +107,10 @@ void TruthMap::configure_grid(double resolution, const SafetyParams& safety, Gri
 void TruthMap::to_grid(double resolution, const SafetyParams& safety, GridMap& grid) const {
   configure_grid(resolution, safety, grid);
   const GridGeometry& g = grid.geometry();
-  // Every pixel votes into the cell holding its area (pixels straddling a
-  // cell edge vote into both): occupied wins, then unknown, then free.
-  std::vector<std::uint8_t> any_occupied(static_cast<std::size_t>(g.nx) * g.ny, 0);
-  std::vector<std::uint8_t> any_unknown(any_occupied.size(), 0);
+  // Unknown pixels make their cells unknown (pixels straddling a cell edge
+  // count in both); then every occupied pixel is added as the obstacle it is,
+  // so the planning grid knows where in a cell the obstacle lies.
+  grid.fill(CellState::kFree);
   const double eps = 1e-9;
   // A cell index, clamped in floating point before it becomes an int.
   auto cell = [](double v, int n) { return static_cast<int>(std::clamp(v, 0.0, n - 1.0)); };
@@ -118,20 +118,19 @@ void TruthMap::to_grid(double resolution, const SafetyParams& safety, GridMap& g
     const int cy0 = cell(std::floor(py * resolution_ / resolution + eps), g.ny);
     const int cy1 = cell(std::ceil((py + 1) * resolution_ / resolution - eps) - 1, g.ny);
     for (int px = 0; px < width_; ++px) {
-      const Truth t = at(px, py);
-      if (t == Truth::kFree) continue;
+      if (at(px, py) != Truth::kUnknown) continue;
       const int cx0 = cell(std::floor(px * resolution_ / resolution + eps), g.nx);
       const int cx1 = cell(std::ceil((px + 1) * resolution_ / resolution - eps) - 1, g.nx);
       for (int cy = cy0; cy <= cy1; ++cy)
-        for (int cx = cx0; cx <= cx1; ++cx)
-          (t == Truth::kOccupied ? any_occupied : any_unknown)[static_cast<std::size_t>(cy) * g.nx + cx] = 1;
+        for (int cx = cx0; cx <= cx1; ++cx) grid.set_state({cx, cy, 0}, CellState::kUnknown);
     }
   }
-  for (int cy = 0; cy < g.ny; ++cy) {
-    for (int cx = 0; cx < g.nx; ++cx) {
-      const std::size_t i = static_cast<std::size_t>(cy) * g.nx + cx;
-      const CellState s = any_occupied[i] ? CellState::kOccupied : (any_unknown[i] ? CellState::kUnknown : CellState::kFree);
-      grid.set_state({cx, cy, 0}, s);
+  for (int py = 0; py < height_; ++py) {
+    const double y = origin_y_ + py * resolution_;
+    for (int px = 0; px < width_; ++px) {
+      if (at(px, py) != Truth::kOccupied) continue;
+      const double x = origin_x_ + px * resolution_;
+      grid.add_obstacle_box(x, y, x + resolution_, y + resolution_);
     }
   }
   grid.update_layers();

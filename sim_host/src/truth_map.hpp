@@ -47,8 +47,9 @@ class TruthMap {
   // An all-unknown planning grid covering this map at `resolution` (what a UAV
   // starts with). Throws InputError when it would exceed the core's capacity.
   void configure_grid(double resolution, const SafetyParams& safety, GridMap& grid) const;
-  // The planning grid at `resolution`: a cell is occupied when any truth pixel
-  // in it is, free when all are free, else unknown. Throws InputError when the
+  // The planning grid at `resolution`: every occupied truth pixel is an
+  // obstacle box in it (so a cell is occupied when any pixel in it is, and
+  // knows where); a cell is unknown when a pixel in it is, else free. Throws InputError when the
   // grid would exceed the core's capacity.
   void to_grid(double resolution, const SafetyParams& safety, GridMap& grid) const;
 

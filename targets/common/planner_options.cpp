@@ -58,6 +58,7 @@ bool choose_planner(const PlannerOptions& o, PlannerChoice& out, char* why, std:
   }
   if (!on_off(o.warm_start, "--warm-start", q.warm_start, why, n)) return false;
   if (!on_off(o.replay, "--episode-replay", q.backward_replay, why, n)) return false;
+  if (!on_off(o.sweeping, "--sweeping", q.prioritised_sweeping, why, n)) return false;
   if (o.moves != 0) {
     if (o.moves != 4 && o.moves != 8) return fail("--moves must be 4 or 8");
     q.diagonal_moves = o.moves == 8;
@@ -95,6 +96,7 @@ NodeParams make_node_params(const PlannerChoice& choice, const FlightOptions& f,
   p.mission.charge_plan_time = f.charge_plan_time;
   p.mission.plan_deadline_ms = f.plan_deadline_ms;
   p.mission.seed = seed;
+  if (f.margin > 0.0) p.mission.tight_radius = choice.safety.robot_radius;  // planning_safety adds the margin
   return p;
 }
 

@@ -28,6 +28,7 @@ struct PlannerOptions {
   FixedText<16> q_init;
   FixedText<16> warm_start;
   FixedText<16> replay;
+  FixedText<16> sweeping;
   int moves = 0;
   int max_episodes = 3000;
 };
@@ -50,6 +51,7 @@ void declare_planner_options(Cmd& cmd, PlannerOptions& o) {
   cmd.text("--q-init", o.q_init, "Q-table initialisation: uniform (paper) or potential (default)");
   cmd.text("--warm-start", o.warm_start, "replans reuse the Q-table: on (default) or off");
   cmd.text("--episode-replay", o.replay, "replay each Q episode backwards: on (default) or off");
+  cmd.text("--sweeping", o.sweeping, "prioritised sweeping after each Q episode: on (default) or off");
   cmd.integer("--moves", o.moves, "Q-learning moves in 2D: 4 (paper) or 8 (default, with diagonals)", Range::closed(0, 8));
   cmd.integer("--max-episodes", o.max_episodes, "hard cap on Q-learning episodes per plan",
               Range::closed(1, static_cast<double>(kMaxEpisodes)));

@@ -123,7 +123,8 @@ std::vector<std::string> option_args(const PlannerOptions& o, const FlightOption
   // 0 (no deadline) is what simulated time needs; the node then keeps its own default.
   if (f.plan_deadline_ms > 0) a.insert(a.end(), {"--plan-deadline-ms", num(f.plan_deadline_ms)});
   if (o.paper) a.push_back("--paper");
-  for (const auto& [name, value] : {std::pair{"--q-init", &o.q_init}, {"--warm-start", &o.warm_start}, {"--episode-replay", &o.replay}})
+  for (const auto& [name, value] : {std::pair{"--q-init", &o.q_init}, {"--warm-start", &o.warm_start}, {"--episode-replay", &o.replay},
+                                            {"--sweeping", &o.sweeping}})
     if (!value->empty()) a.insert(a.end(), {name, value->c_str()});
   if (o.moves != 0) a.insert(a.end(), {"--moves", std::to_string(o.moves)});
   if (f.charge_plan_time) a.push_back("--charge-plan-time");

@@ -6,11 +6,12 @@ add_executable(dqp_integration_tests
   test_flight.cpp
   test_node_cli.cpp
   test_hostile_input.cpp
+  test_map_fidelity.cpp
 )
 target_link_libraries(dqp_integration_tests PRIVATE dqp_sim GTest::gtest_main)
 target_compile_definitions(dqp_integration_tests PRIVATE DQP_SIM_BINARY="$<TARGET_FILE:dqp-sim>"
                            DQP_NODE_BINARY="$<TARGET_FILE:dqp-node>" DQP_CAN_BINARY="$<TARGET_FILE:dqp-can>"
-                           DQP_REPLAY_BINARY="$<TARGET_FILE:dqp-replay>")
+                           DQP_REPLAY_BINARY="$<TARGET_FILE:dqp-replay>" DQP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(dqp_integration_tests dqp-sim dqp-node dqp-can dqp-replay)
 gtest_discover_tests(dqp_integration_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS integration)
 

@@ -82,6 +82,54 @@ TEST(QPlanner, CollisionCostsOneAndTheAgentStays) {
   }
 }
 
+// With sweeping, the potential start knows the map's blocked moves: the
+// agent goes round the obstacle at once, and the blocked move keeps the
+// collision reward (it is never tried, and never backed up).
+TEST(QPlanner, SweepingStartsBlockedMovesAtTheCollisionReward) {
+  auto map = make_map(3, 3, 1, 1.0, 0.4, 0.0);
+  occupy(*map, 1, 1);
+  map->update_layers();
+  Fixture f;
+  QParams& p = f.planners->q.params();
+  p.epsilon = 0.0;
+  p.init = QInit::kPotential;
+  p.prioritised_sweeping = true;
+  p.sweep_backups_per_step = 100;  // one episode: enough backups to settle the optimistic start
+  p.policy = IterationPolicy::kFixed;
+  p.fixed_episodes = 1;
+  ASSERT_EQ(f.plan(*map, {0.5, 1.5, 0}, {2.5, 1.5, 0}, 3), Status::kOk);
+  EXPECT_FLOAT_EQ(f.out->report.rewards[0], 100.0f / 4);  // the 4-step detour, no bump
+  EXPECT_FLOAT_EQ(f.planners->q.q(map->index({0, 1, 0}), 0), -1.0f);  // +x from (0, 1) is the obstacle
+}
+
+// A sweep backs up every move into the states an episode changed, with full
+// backups of the map's model, until nothing changes: after one episode the
+// whole corridor holds the discounted goal reward, Q(x, +x) = Q(7, +x) *
+// gamma^(7 - x), which one episode of Q-learning updates (alpha 0.9) alone does not reach.
+TEST(QPlanner, SweepingLeavesTheCorridorAtItsFixedPointAfterOneEpisode) {
+  auto map = make_map(9, 1, 1, 1.0, 0.4, 0.0);
+  map->update_layers();
+  for (const bool sweeping : {true, false}) {
+    Fixture f;
+    QParams& p = f.planners->q.params();
+    p.epsilon = 0.0;
+    p.init = QInit::kUniform;
+    p.backward_replay = true;
+    p.prioritised_sweeping = sweeping;
+    p.sweep_backups_per_step = 100;
+    p.policy = IterationPolicy::kFixed;
+    p.fixed_episodes = 1;
+    ASSERT_EQ(f.plan(*map, {4.5, 0.5, 0}, {8.5, 0.5, 0}, 1), Status::kOk);
+    const QPlanner& q = f.planners->q;
+    const double into_goal = q.q(7, 0);
+    ASSERT_GT(into_goal, 1.0);
+    double worst = 0.0;
+    for (int x = 0; x < 7; ++x) worst = std::max(worst, std::fabs(q.q(x, 0) / (into_goal * std::pow(0.9, 7 - x)) - 1.0));
+    if (sweeping) EXPECT_LT(worst, 1e-5);
+    else EXPECT_GT(worst, 1e-2);
+  }
+}
+
 TEST(QPlanner, SameSeedSamePathOtherSeedOtherTraining) {
   auto map = make_map(15, 15);
   Rng rng(5);

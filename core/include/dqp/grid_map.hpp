@@ -1,12 +1,19 @@
 #pragma once
 // Fixed-capacity occupancy grid (2D when nz == 1, else 3D) with the safety
-// layers every planner shares:
-//   clearance  distance from a cell centre to the nearest occupied cell (exact,
-//              saturated a little beyond the largest safety distance);
-//   forbidden  clearance < robot radius (the inflation): never entered;
-//   risky      clearance < risk zone: allowed, but every planner pays for it.
+// layers every planner shares. Each occupied cell keeps where in it the
+// obstacle is: a 16 x 16 sub-cell mask in x-y (the whole height of the cell
+// in 3D), so the obstacles are known to 1/16 of a cell whatever grid the
+// planner works on (docs/maps.md: the choice and its error bound).
+//   clearance  distance from a cell centre to the nearest obstacle sub-cell
+//              (exact, saturated a little beyond the largest safety distance);
+//   forbidden  clearance < robot radius: the robot at the centre would touch
+//              an obstacle; never entered;
+//   risky      clearance < risk zone: allowed, but every planner pays for it;
+//   moves      which straight moves to a neighbour centre keep the robot
+//              radius clear of every obstacle (the planners' graph edges).
 // Unknown cells count as free (the paper's optimistic assumption).
 #include <cstdint>
+#include <cstring>
 
 #include "dqp/capacity.hpp"
 #include "dqp/geometry.hpp"
@@ -42,6 +49,13 @@ struct SafetyParams {
 
 class GridMap {
  public:
+  // Sub-cells per cell edge of the obstacle mask.
+  static constexpr int kSubCells = 16;
+  using SubRow = std::uint16_t;  // one row of the mask, bit b = sub-column b (x grows with b)
+  struct SubMask {
+    SubRow rows[kSubCells];  // row j = sub-row j (y grows with j)
+  };
+
   // Beyond these, distances squared or summed lose their meaning in float
   // and double: configure() refuses them.
   static constexpr double kMaxSafetyDistance = 1000.0;  // m: robot radius, risk zone, cell size
@@ -56,6 +70,9 @@ class GridMap {
   const SafetyParams& safety() const { return safety_; }
   // The weight changes no layer, so it may change at any time.
   void set_risk_weight(double w) { safety_.risk_weight = w; }
+  // A new robot radius (within the limits configure() checks): every layer
+  // is recomputed at the next update_layers().
+  Status set_robot_radius(double radius);
   double resolution() const { return geo_.resolution; }
   int cell_count() const { return count_; }
   bool is_3d() const { return geo_.nz > 1; }
@@ -73,10 +90,26 @@ class GridMap {
   Vec3 cell_center(const CellCoord& c) const;
   Vec3 cell_center(int index) const { return cell_center(coord(index)); }
 
+  GridMap() = default;
+  // Copies the cells in use only (a snapshot costs what the map holds, not
+  // what the board could hold).
+  GridMap(const GridMap& other) { *this = other; }
+  GridMap& operator=(const GridMap& other);
+
   CellState state(int index) const { return static_cast<CellState>(state_[index]); }
+  // kOccupied: the whole cell is an obstacle. Free or unknown clears its mask.
   void set_state(const CellCoord& c, CellState s);
   void fill(CellState s);
   int occupied_count() const { return occupied_; }
+  // An obstacle at point p (a LIDAR return): its sub-cell is marked and its
+  // cell becomes occupied. Says what was new; a point outside the map is ignored.
+  enum class Added : std::uint8_t { kNothing, kSubCell, kCell };
+  Added add_obstacle_point(const Vec3& p);
+  // An obstacle filling the x-y box [x0, x1] x [y0, y1] (a map pixel): every
+  // sub-cell the box's interior overlaps is marked (a box edge that falls on
+  // a sub-cell edge marks nothing beyond it). The part outside the map is ignored.
+  void add_obstacle_box(double x0, double y0, double x1, double y1);
+  const SubMask& mask(int index) const { return mask_[index]; }
 
   // Recomputes the safety layers where cells changed since the last call.
   void update_layers();
@@ -87,11 +120,26 @@ class GridMap {
   bool risky(int index) const { return (flags_[index] & kRisky) != 0; }
   // A cell a planner may stand in: inside the map and not forbidden.
   bool traversable(const CellCoord& c) const { return in_bounds(c) && !forbidden(index(c)); }
+  // True when both cells are traversable and the straight move between their
+  // centres keeps the robot radius from every obstacle. (dx, dy, dz) is one
+  // of the planners' moves: the four axis and four diagonal moves in x-y, or
+  // +-z in 3D; any other offset is false.
+  // The bit of moves_ for a move: 0-3 the x-y axis moves (+x, -x, +y, -y),
+  // 4-7 the diagonals (++, +-, -+, --), 8 and 9 up and down; -1 for no move.
+  static constexpr int move_bit(int dx, int dy, int dz) {
+    constexpr int kPlanar[3][3] = {{7, 1, 6}, {3, -1, 2}, {5, 0, 4}};  // [dx + 1][dy + 1]
+    if (dz != 0) return dx == 0 && dy == 0 && (dz == 1 || dz == -1) ? (dz == 1 ? 8 : 9) : -1;
+    return dx < -1 || dx > 1 || dy < -1 || dy > 1 ? -1 : kPlanar[dx + 1][dy + 1];
+  }
+  bool move_clear(const CellCoord& from, int dx, int dy, int dz = 0) const {
+    const int bit = move_bit(dx, dy, dz);
+    return bit >= 0 && in_bounds(from) && ((moves_[index(from)] >> bit) & 1U) != 0;
+  }
 
-  // Exact distance from p to the nearest occupied cell, or `cap` if none is closer.
+  // Exact distance from p to the nearest obstacle sub-cell, or `cap` if none is closer.
   double point_clearance(const Vec3& p, double cap) const;
   // True when every point of segment a-b is inside the map and at least
-  // `radius` from every occupied cell (exact, not sampled).
+  // `radius` from every obstacle sub-cell (exact, not sampled).
   bool segment_clear(const Vec3& a, const Vec3& b, double radius) const;
   // Length of a-b lying inside the risk zone (sampled at a quarter cell).
   double segment_risk_length(const Vec3& a, const Vec3& b) const;
@@ -114,13 +162,21 @@ class GridMap {
 
   double clearance_cap() const;
   int window_cells() const;
-  // Clearance and flags of cell i from its squared distance to the nearest occupied cell.
-  void set_layers(int i, double sqdist);
+  void mark_stale(const CellCoord& c);
+  // Clearance and flags of cell i from its distance to the nearest obstacle.
+  void set_layers(int i, double distance);
   void update_layers_2d(const CellCoord& lo, const CellCoord& hi, int k, double cap);
+  void update_moves(const CellCoord& lo, const CellCoord& hi);
   double box_sqdist(const CellCoord& cell, const Vec3& p) const;
-  // Smallest squared distance from p to an occupied cell within k cells of
+  // Squared distance from p to the obstacle in occupied cell `cell`, or
+  // `best` when that is not farther.
+  double cell_sqdist(const CellCoord& cell, const Vec3& p, double best) const;
+  // Smallest squared distance from p to an obstacle within k cells of
   // `around` (k in z too for 3D maps), or `cap2` when none is closer.
-  double nearest_occupied_sqdist(const Vec3& p, const CellCoord& around, int k, double cap2) const;
+  double nearest_obstacle_sqdist(const Vec3& p, const CellCoord& around, int k, double cap2) const;
+  // Squared distance from segment a-b to the obstacle of occupied cell `cell`
+  // (exact in 2D; in 3D by ternary search, the distance being convex).
+  double segment_cell_sqdist(const Vec3& a, const Vec3& b, const CellCoord& cell) const;
 
   GridGeometry geo_{};
   SafetyParams safety_{};
@@ -129,10 +185,13 @@ class GridMap {
   Box stale_{};
   std::uint8_t state_[kMaxCells]{};
   std::uint8_t flags_[kMaxCells]{};
+  std::uint16_t moves_[kMaxCells]{};  // bit move_bit(d) set: the move d from this cell is clear
   float clearance_[kMaxCells]{};
-  // update_layers' scratch in 2D: the x of the nearest occupied cell in the
-  // same row within the window, or -1.
-  std::int32_t nearest_x_[kMaxCells]{};
+  SubMask mask_[kMaxCells]{};  // all zero unless the cell is occupied
+  // update_layers' scratch in 2D, in sub-cell units: the least squared
+  // distance so far of each cell, and one sub-row's x distances.
+  std::int64_t best_sq_[kMaxCells]{};
+  std::int32_t row_dx_[kMaxCells]{};
 };
 
 }  // namespace dqp

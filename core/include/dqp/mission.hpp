@@ -38,6 +38,12 @@ struct MissionParams {
   // is the comfortable braking of the speed governor).
   double brake_decel = 3.0;       // m/s^2
   int max_plan_attempts = 3;      // a failed plan is retried with a new seed before the mission fails
+  // The robot's own radius, when the map's (the planning radius) adds a
+  // margin to it: a plan that finds no path keeping the margin (or starts or
+  // ends within it) is made again at this radius, so a passage the robot
+  // fits is not closed by the margin alone. 0: never.
+  double tight_radius = 0.0;      // m
+  double tight_speed_factor = 0.5;  // of the cruise speed, along a trajectory planned at tight_radius
   bool charge_plan_time = false;  // a new trajectory takes effect only after its measured planning time
   // A plan's wall-clock deadline, measured with the mission's clock; 0: none
   // (simulated time, where planning takes no time unless charged).
@@ -166,6 +172,10 @@ class Mission {
   int new_obstacles_ = 0;
   double plan_ms_min_ = 0.0, plan_ms_max_ = 0.0, plan_ms_sum_ = 0.0;
   PlanEvent last_event_{};
+  bool tight_next_ = false;     // the next plan is made at params_.tight_radius
+  bool job_tight_ = false;      // the running (or last) job was
+  double pending_radius_ = 0.0; // the radius the pending trajectory was planned (and is checked) at
+  double active_radius_ = 0.0;  // ... and the active one
 };
 
 }  // namespace dqp

@@ -58,6 +58,19 @@ struct QParams {
   // it converged), return the quickest training episode that reached the goal,
   // with its loops cut out: a path the agent really flew, collision-free.
   bool best_episode_fallback = false;
+  // Prioritised sweeping (Moore & Atkeson 1993): after each episode, the
+  // agent also backs up the moves *into* the states whose value changed, from
+  // its map of the moves (which are allowed, where they lead), highest value
+  // first, at most sweep_backups_per_step times the episode's steps. What an
+  // episode learns spreads to the states around its path, above all where an
+  // optimistic start overrated them, so big maps settle in far fewer
+  // episodes. With it: the goal reward, in training too, is the quickest
+  // episode's so far (one value for the whole table, so a slow episode does
+  // not mark its own route worse than unexplored ones), and with the
+  // potential start, moves the model shows blocked start at the collision
+  // reward (the agent need not find each obstacle by bumping into it).
+  bool prioritised_sweeping = false;
+  int sweep_backups_per_step = 4;
 
   // Exactly the paper / Plannie algorithm.
   static QParams paper() { return QParams{}; }
@@ -70,6 +83,7 @@ struct QParams {
     p.tie_break_toward_goal = true;
     p.diagonal_moves = true;
     p.best_episode_fallback = true;
+    p.prioritised_sweeping = true;
     return p;
   }
 };
@@ -131,6 +145,13 @@ class QPlanner final : public Planner {
   // Keeps the episode just finished (in trace_) as best_episode_, loops cut.
   void keep_best_episode(int goal, int steps);
   Status best_episode_path(const GridMap& map, const PlanInput& in, Polyline& raw) const;
+  // Prioritised sweeping after an episode of `steps` steps, at most `budget`
+  // backups; `quickest`: the shortest episode time to the goal so far (0: none).
+  void sweep(const GridMap& map, int goal, int steps, double quickest, long long budget);
+  void sweep_clear();
+  void back_up_moves(const GridMap& map, int state, int goal, double quickest);
+  void sweep_push(int state, float priority);
+  int sweep_pop();
 
   QParams params_{};
   int actions_ = 4;
@@ -153,6 +174,13 @@ class QPlanner final : public Planner {
   // Best episode of the current plan: its cells start..goal without loops.
   StaticVector<std::int32_t, kMaxPath> best_episode_;
   std::int32_t position_in_best_[kMaxCells]{};  // index + 1 in best_episode_, 0 if absent
+  // Prioritised sweeping's queue: a binary max-heap of states by priority
+  // (their value), with each state's place in it plus one (0: not queued).
+  std::int32_t sweep_heap_[kMaxCells]{};
+  float sweep_priority_[kMaxCells]{};
+  std::int32_t sweep_place_[kMaxCells]{};
+  int sweep_size_ = 0;
+  double quickest_ = 0.0;  // the last plan's quickest episode time (the sweeps' goal reward)
 };
 
 }  // namespace dqp

@@ -24,13 +24,15 @@ struct Scan {
 
 struct ScanUpdate {
   int new_occupied = 0;   // cells that became occupied
+  int new_obstacle_points = 0;  // returns that marked a new sub-cell (in a new cell or an occupied one)
   int new_free = 0;       // unknown cells seen free
 };
 
 class GridMap;
 // Ray-casts every beam into the map: cells the beam crossed become free
 // (unless already occupied: obstacles are static, a stray return must not
-// erase one), the cell of a return becomes occupied. Then updates the safety
+// erase one), the point of a return becomes an obstacle (its sub-cell; its
+// cell becomes occupied). Then updates the safety
 // layers where anything changed.
 ScanUpdate integrate_scan(GridMap& map, const Scan& scan);
 
