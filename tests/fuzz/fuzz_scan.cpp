@@ -23,7 +23,13 @@ void check_layers(const GridMap& map) {
     if (!(c >= 0.0f) || !std::isfinite(c)) fuzz::broken("fuzz_scan", "a clearance that is negative or not finite");
     const bool is_occupied = map.state(i) == CellState::kOccupied;
     occupied += is_occupied;
-    if (is_occupied && c != 0.0f) fuzz::broken("fuzz_scan", "an occupied cell with clearance");
+    // An occupied cell holds its obstacle (a marked sub-cell): its centre is at
+    // most half the cell's diagonal from it; a cell not occupied holds none.
+    bool any_mark = false;
+    for (const GridMap::SubRow row : map.mask(i).rows) any_mark = any_mark || row != 0;
+    if (is_occupied != any_mark) fuzz::broken("fuzz_scan", "a cell's obstacle mask disagrees with its state");
+    if (is_occupied && c > 0.70711f * static_cast<float>(map.resolution()) * 1.0001f + 1e-6f)
+      fuzz::broken("fuzz_scan", "an occupied cell farther from its own obstacle than half its diagonal");
     if (c < map.safety().robot_radius - 1e-5 && !map.forbidden(i)) fuzz::broken("fuzz_scan", "a cell inside the radius not forbidden");
   }
   if (occupied != map.occupied_count()) fuzz::broken("fuzz_scan", "the occupied count disagrees with the cells");
