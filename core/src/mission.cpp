@@ -65,7 +65,8 @@ Status Mission::begin(GridMap& map, Planner& planner, PathRefiner& refiner, Plan
   new_obstacles_ = 0;
   plan_ms_min_ = plan_ms_max_ = plan_ms_sum_ = 0.0;
   tight_next_ = job_tight_ = false;
-  pending_radius_ = active_radius_ = 0.0;
+  pending_tight_ = active_tight_ = false;
+  pending_unchecked_ = active_unchecked_ = 0;
   map.update_layers();
   start_plan(0.0, start, Vec3::Zero(), 0);
   if (!collect_plan()) return Status::kOk;  // a planner thread is still at it
@@ -91,9 +92,12 @@ void Mission::retarget(double t, const Vec3& position, const Vec3& velocity, con
   failure_ = "";
   has_pending_ = false;  // planned for the old goal
   plan_requested_ = true;
-  if (!job_running_) start_plan(t, position, velocity, end_);
-  collect_plan();
-  adopt_pending(t, position);
+  // A running job (for the old goal) is left to update(), which takes it and
+  // plans again: plans are taken only there and right after they start, the
+  // points a replay of the bus log can reproduce (setpoints count them).
+  if (job_running_) return;
+  start_plan(t, position, velocity, end_);
+  if (collect_plan()) adopt_pending(t, position);
 }
 
 void Mission::start_plan(double t, const Vec3& position, const Vec3& velocity, std::size_t blocked) {
@@ -179,9 +183,15 @@ void Mission::finish_plan() {
   last_event_ = {job_t_, ms, from, st == Status::kOk, st, job.deadline_cut, job.out->report.episodes};
   if (st == Status::kOk) {
     has_pending_ = true;
-    pending_radius_ = job_tight_ ? params_.tight_radius : map_->safety().robot_radius;
-    // The part kept from the active trajectory was checked at its radius.
-    if (commit != kFromVehicle && active_radius_ > 0.0) pending_radius_ = std::min(pending_radius_, active_radius_);
+    // The part kept of the active trajectory, up to where the vehicle joins
+    // the new plan, was planned before the latest scans: where they came
+    // within its check radius it is flown tight; where even the robot's own
+    // radius is gone (the vehicle is already that close: a LIDAR return a
+    // noise sigma nearer than the last) it is flown out of unchecked, since
+    // every replan would keep it again.
+    const std::size_t kept = commit != kFromVehicle ? commit - progress_ + 1 : 0;
+    pending_tight_ = job_tight_ || (kept > 0 && first_blocked(pending_, 0, kept, check_radius(false)) < kept);
+    pending_unchecked_ = kept > 0 && first_blocked(pending_, 0, kept, check_radius(true)) < kept ? kept - 1 : 0;
     pending_ready_t_ = params_.charge_plan_time ? job_t_ + ms * 1e-3 : job_t_;
     return;
   }
@@ -248,7 +258,8 @@ bool Mission::build_pending(std::size_t commit, const Vec3& velocity) {
 bool Mission::adopt_pending(double t, const Vec3& position) {
   if (!has_pending_ || t < pending_ready_t_) return false;
   adopt(pending_, position);
-  active_radius_ = pending_radius_;
+  active_tight_ = pending_tight_;
+  active_unchecked_ = pending_unchecked_;
   has_pending_ = false;
   return true;
 }
@@ -278,18 +289,27 @@ std::size_t Mission::nearest_ahead(const Trajectory& t, std::size_t from, std::s
   return best;
 }
 
+double Mission::check_radius(bool tight) const {
+  const double planned = map_->safety().robot_radius;
+  const double own = params_.tight_radius;
+  if (!(own > 0.0 && own < planned)) return planned;  // no margin to spend
+  return tight ? own : 0.5 * (own + planned);
+}
+
+std::size_t Mission::first_blocked(const Trajectory& t, std::size_t from, std::size_t end, double radius) const {
+  for (std::size_t k = from + 1; k < end; ++k)
+    if (!map_->segment_clear(t[k - 1].position, t[k].position, radius)) return k;
+  return end;
+}
+
 std::size_t Mission::first_blocked() const {
-  const double r = active_radius_ > 0.0 ? active_radius_ : map_->safety().robot_radius;
-  for (std::size_t k = std::max<std::size_t>(progress_, 1); k < end_; ++k)
-    if (!map_->segment_clear(active_[k - 1].position, active_[k].position, r)) return k;
-  return end_;
+  return first_blocked(active_, std::max(progress_, active_unchecked_), end_, check_radius(active_tight_));
 }
 
 double Mission::speed_at(std::size_t index) const {
   const double total = active_[end_ - 1].s;
   // A trajectory without the margin is flown slower: less tracking error where there is no room for it.
-  const bool tight = active_radius_ > 0.0 && active_radius_ < map_->safety().robot_radius;
-  double v = params_.cruise_speed * (tight ? params_.tight_speed_factor : 1.0);
+  double v = params_.cruise_speed * (active_tight_ ? params_.tight_speed_factor : 1.0);
   // Curves within the braking distance ahead limit the speed ...
   const double horizon = active_[index].s + v * v / (2.0 * params_.max_decel) + params_.lookahead_m;
   for (std::size_t k = index; k < end_ && active_[k].s <= horizon; ++k) {

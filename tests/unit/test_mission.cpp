@@ -120,6 +120,38 @@ TEST(Mission, ReplansExactlyWhenANewObstacleBlocksTheRemainingPath) {
   EXPECT_EQ(mission->state(), MissionState::kFlying);
 }
 
+// The path check spends half the margin: a LIDAR return that is inside the
+// planning radius (robot + margin) but not inside robot + margin / 2 is the
+// noise of a wall already seen, not a reason to replan; one nearer is.
+TEST(Mission, AReturnWithinTheMarginReplansOnlyOnceItIsWithinHalfOfIt) {
+  auto map = make_map(40, 20, 1, 0.5, 0.55);  // planned at 0.4 m + a 0.15 m margin
+  map->update_layers();
+  MissionRig rig;
+  auto& mission = rig.mission;
+  MissionParams mp;
+  mp.tight_radius = 0.4;
+  const Vec3 start{1.0, 5.0, 0}, goal{19.0, 5.0, 0};
+  ASSERT_EQ(rig.begin(*map, "astar", start, goal, mp), Status::kOk);
+  ASSERT_EQ(mission->plans(), 1);
+  auto y_at = [&](double x) {  // where the trajectory crosses x
+    const Trajectory& t = mission->trajectory();
+    for (std::size_t k = 1; k < t.size(); ++k)
+      if (t[k].position.x() >= x) return t[k].position.y();
+    return 0.0;
+  };
+  const Vec3 here = start, sensor{6.0, 5.0, 0};  // the returns come from a sensor within range
+  mission->update(0.1, here, Vec3::Zero());
+  // 0.53 m from the trajectory, its sub-cell at least 0.49 m: within 0.55, beyond 0.475.
+  mission->on_scan(*one_beam(sensor, {10.0, y_at(10.0) + 0.53, 0}));
+  mission->update(0.2, here, Vec3::Zero());
+  EXPECT_EQ(mission->plans(), 1);
+  mission->on_scan(*one_beam(sensor, {12.0, y_at(12.0) + 0.43, 0}));
+  mission->update(0.3, here, Vec3::Zero());
+  EXPECT_EQ(mission->plans(), 2);
+  for (std::size_t k = 1; k < mission->trajectory().size(); ++k)
+    ASSERT_TRUE(map->segment_clear(mission->trajectory()[k - 1].position, mission->trajectory()[k].position, 0.55));
+}
+
 // A pocket: a wall along y = 6.5 m (known from the start) and, seen only once
 // the vehicle is inside, its closed end at x = 13 m. The goal lies beyond, so
 // the replan turns the vehicle round.

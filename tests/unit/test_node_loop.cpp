@@ -237,6 +237,30 @@ TEST(NodeLoop, LostInputsHoldWithin200msAndTheMissionResumes) {
   EXPECT_EQ(rig.node.mode(), NodeMode::kReached) << rig.node.failure_reason();
 }
 
+// Seen in HIL on a slow VM: the vehicle's state paused before START, so
+// START came during the failsafe hold; the node must begin the mission when
+// the inputs are back (it used to resume a mission never begun: "failed").
+TEST(NodeLoop, AStartDuringAFailsafeHoldBeginsTheMissionWhenTheInputsAreBack) {
+  InlineExecutor plans;
+  Rig rig(plans);
+  rig.run(0.5);
+  rig.unplugged = true;
+  rig.run(1.0);
+  ASSERT_EQ(rig.node.mode(), NodeMode::kFailsafe);
+  rig.go_to({{17.0, 2.5, 0.0}}, 1);
+  rig.start(1);
+  rig.run(1.5);
+  EXPECT_EQ(rig.node.mode(), NodeMode::kFailsafe);  // still no state: holding
+  EXPECT_FALSE(rig.node.mission_started());
+  rig.unplugged = false;
+  rig.run(1.6);
+  EXPECT_EQ(rig.node.mode(), NodeMode::kFlying) << rig.node.failure_reason();
+  EXPECT_TRUE(rig.node.mission_started());
+  rig.run(40.0);
+  EXPECT_EQ(rig.node.mode(), NodeMode::kReached) << rig.node.failure_reason();
+  EXPECT_EQ(rig.node.failsafe_entries(), 1);
+}
+
 TEST(NodeLoop, ANewGoalMidFlightIsTakenAtOnceAndWaypointsInOrder) {
   InlineExecutor plans;
   Rig rig(plans);

@@ -41,7 +41,11 @@ struct MissionParams {
   // The robot's own radius, when the map's (the planning radius) adds a
   // margin to it: a plan that finds no path keeping the margin (or starts or
   // ends within it) is made again at this radius, so a passage the robot
-  // fits is not closed by the margin alone. 0: never.
+  // fits is not closed by the margin alone. 0: never. With it, the path
+  // check that starts a replan allows half the margin: a trajectory planned
+  // with the margin is replanned when an obstacle comes within
+  // (robot radius + planning radius) / 2 of it, not at the first LIDAR
+  // return that is a noise sigma nearer than the wall's earlier returns.
   double tight_radius = 0.0;      // m
   double tight_speed_factor = 0.5;  // of the cruise speed, along a trajectory planned at tight_radius
   bool charge_plan_time = false;  // a new trajectory takes effect only after its measured planning time
@@ -123,8 +127,10 @@ class Mission {
   void finish_plan();
   // Polls the executor; true when a job has just finished and was taken.
   bool collect_plan();
-  // Index of the first sample ahead that the vehicle cannot reach along the
-  // trajectory without a collision; active_.size() when the rest is clear.
+  // Index of the first sample of t[from + 1 .. end) that the vehicle cannot
+  // reach from the one before it keeping `radius` clear; `end` when none.
+  std::size_t first_blocked(const Trajectory& t, std::size_t from, std::size_t end, double radius) const;
+  // ... on the active trajectory ahead of the vehicle, at its check radius.
   std::size_t first_blocked() const;
   // The first sample ahead where the vehicle, braking from `speed`, has
   // stopped; kFromVehicle when that is not before `blocked`.
@@ -174,8 +180,11 @@ class Mission {
   PlanEvent last_event_{};
   bool tight_next_ = false;     // the next plan is made at params_.tight_radius
   bool job_tight_ = false;      // the running (or last) job was
-  double pending_radius_ = 0.0; // the radius the pending trajectory was planned (and is checked) at
-  double active_radius_ = 0.0;  // ... and the active one
+  bool pending_tight_ = false;  // the pending trajectory (or the part kept of the old one) was planned tight
+  bool active_tight_ = false;   // ... and the active one
+  std::size_t pending_unchecked_ = 0;  // samples before this one are not path-checked
+  std::size_t active_unchecked_ = 0;
+  double check_radius(bool tight) const;
 };
 
 }  // namespace dqp

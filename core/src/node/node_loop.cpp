@@ -177,11 +177,17 @@ void NodeLoop::start_or_resume(double now) {
     return;
   }
   if (mode_ == NodeMode::kFailsafe) {
-    resume_mode_ = NodeMode::kFlying;
+    resume_mode_ = NodeMode::kFlying;  // check_inputs flies when the inputs are back
     return;
   }
+  fly_from_here(now);
+}
+
+void NodeLoop::fly_from_here(double now) {
   Mission& m = storage_->mission;
   mode_ = NodeMode::kFlying;
+  // The first flight begins the mission (also when START came during a
+  // failsafe hold); any later one replans from where the vehicle is now.
   if (!started_) {
     started_ = true;
     scan_at_ = std::max(scan_at_, now - params_.scan_timeout_s / 2);
@@ -224,8 +230,8 @@ void NodeLoop::check_inputs(double now) {
   }
   if (mode_ == NodeMode::kFailsafe && state_ok && scan_ok) {
     mode_ = resume_mode_;
-    if (mode_ == NodeMode::kFlying)  // replan from where the vehicle is now
-      storage_->mission.retarget(now, state_.position, state_.velocity, waypoints_[waypoint_]);
+    if (mode_ == NodeMode::kFlying)
+      fly_from_here(now);
     else if (mode_ == NodeMode::kHolding || mode_ == NodeMode::kLanding)
       hold_here(mode_);
   }

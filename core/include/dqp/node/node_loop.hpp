@@ -89,6 +89,7 @@ class NodeLoop {
  private:
   void take_command(double now, const protocol::MissionCommand& c);
   void start_or_resume(double now);
+  void fly_from_here(double now);  // mode kFlying: begin the mission, or replan it from the vehicle
   void hold_here(protocol::NodeMode mode);
   void take(const NodeInput& in);
   void check_inputs(double now);
