@@ -287,6 +287,36 @@ class BusVehicle {
 
 }  // namespace
 
+namespace {
+
+// The vehicle's range sensor. The paper's is modelled as the most beams a
+// scan holds (0.18 degree apart: a 0.5 m trunk 100 m away still takes two),
+// reaching the far corner of the world, with neither noise nor dropouts.
+hal::LidarParams lidar_params(const FlyArgs& a, const TruthMap& truth) {
+  hal::LidarParams lp;
+  lp.rate_hz = a.lidar_rate;
+  lp.seed = a.planner.seed;
+  if (a.sensor == "paper") {
+    const FlyArgs defaults;
+    if (a.beams != defaults.beams || a.lidar_range != defaults.lidar_range || a.lidar_noise != defaults.lidar_noise ||
+        a.lidar_dropout != defaults.lidar_dropout)
+      throw InputError("--sensor paper sees every obstacle in line of sight, without noise or range limit: it takes no "
+                       "--beams, --lidar-range, --lidar-noise or --lidar-dropout");
+    lp.beams = Scan::kMaxBeams;
+    lp.range_max = std::hypot(truth.size_x(), truth.size_y());
+    lp.noise_sigma = 0.0;
+    lp.dropout = 0.0;
+    return lp;
+  }
+  lp.beams = a.beams;
+  lp.range_max = a.lidar_range;
+  lp.noise_sigma = a.lidar_noise;
+  lp.dropout = a.lidar_dropout;
+  return lp;
+}
+
+}  // namespace
+
 int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   const MapSource src = load_map_source(a.world);
   Vec3 start, goal;
@@ -301,7 +331,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   // The planner keeps `margin` beyond the robot radius: room for tracking error.
   // Collisions are judged against the truth with the robot radius alone.
   const SafetyParams safety = planning_safety(setup, a.flight);
-  if (a.lidar_range <= safety.robot_radius) {
+  if (a.sensor == "lidar" && a.lidar_range <= safety.robot_radius) {
     char why[160];
     std::snprintf(why, sizeof why, "--lidar-range must exceed robot radius + margin (%.2f m): obstacles would be seen only inside it",
                   safety.robot_radius);
@@ -348,13 +378,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   Wind wind(a.wind, a.planner.seed);
   TruthCaster caster(src.truth);
   QuadPose pose(quad);
-  hal::LidarParams lp;
-  lp.beams = a.beams;
-  lp.range_max = a.lidar_range;
-  lp.rate_hz = a.lidar_rate;
-  lp.noise_sigma = a.lidar_noise;
-  lp.dropout = a.lidar_dropout;
-  lp.seed = a.planner.seed;
+  const hal::LidarParams lp = lidar_params(a, src.truth);
   hal::SimulatedLidar lidar(lp, caster, pose);
   auto scan = std::make_unique<Scan>();
 
@@ -720,6 +744,11 @@ void add_vehicle_options(CLI::App& cmd, FlyArgs& a) {
   for (const VehicleOption& o : kVehicleOptions)
     cmd.add_option(std::string("--") + o.name, a.*o.field, o.help)->capture_default_str()->check(in_range(o.range));
   cmd.add_option("--beams", a.beams, "LIDAR beams per sweep")->capture_default_str()->check(in_range(kBeamsRange, true));
+  cmd.add_option("--sensor", a.sensor,
+                 "lidar: the LIDAR above; paper: the paper framework's sensor, every obstacle in line of sight with no "
+                 "range limit (2048 beams to the world's far corner, no noise)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"lidar", "paper"}));
   add_flight_options(cmd, a.flight);
 }
 
@@ -733,6 +762,7 @@ std::string vehicle_options_changed(const FlyArgs& a) {
     out += buf;
   }
   if (a.beams != defaults.beams) out += " beams=" + std::to_string(a.beams);
+  if (a.sensor != defaults.sensor) out += " sensor=" + a.sensor;
   out += flight_options_changed(a.flight);
   return out;
 }

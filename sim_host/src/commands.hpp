@@ -23,6 +23,10 @@ struct FlyArgs {
   FlightOptions flight;
   double max_time = 300.0;
   double wind = 0.0;
+  // "lidar": the RPLidar model below; "paper": the sensor of the paper's
+  // framework, which reveals every obstacle in line of sight, with no range
+  // limit (its unknown-world numbers were measured with it).
+  std::string sensor = "lidar";
   int beams = 360;
   double lidar_range = 10.0;
   double lidar_rate = 10.0;

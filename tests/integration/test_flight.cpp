@@ -137,6 +137,25 @@ TEST_P(WorldMission, ANoisyLidarNeitherStallsNorReplansAtEveryReturn) {
   }
 }
 
+// The paper's unknown-world numbers come from a sensor that reveals every
+// obstacle in line of sight: with it the indoor detour under the long wall
+// (a dead end a 10 m LIDAR sees too late) is not flown.
+TEST(Fly, ThePaperSensorFliesIndoorsWithinThreePercentOfTheShortest) {
+  const auto dir = test::temp_dir("fly-paper-sensor");
+  const auto r = run(kSim + " fly --quiet --world indoor --sensor paper --seed 2 --report " + (dir / "r.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rep = nlohmann::json::parse(test::read_file(dir / "r.json"));
+  EXPECT_LE(rep["flown_length_m"].get<double>(), 34.44 * 1.03);
+  EXPECT_EQ(rep["collisions"].get<int>(), 0);
+  const auto lidar = run(kSim + " fly --quiet --world indoor --seed 2 --report " + (dir / "l.json").string());
+  ASSERT_EQ(lidar.exit_code, 0) << lidar.err;
+  const auto lrep = nlohmann::json::parse(test::read_file(dir / "l.json"));
+  EXPECT_GT(lrep["flown_length_m"].get<double>(), rep["flown_length_m"].get<double>());
+  const auto mixed = run(kSim + " fly --quiet --sensor paper --lidar-range 5");
+  EXPECT_EQ(mixed.exit_code, 2);
+  EXPECT_NE(mixed.err.find("--sensor paper"), std::string::npos) << mixed.err;
+}
+
 TEST(Fly, SameSeedSameFlight) {
   const auto dir = test::temp_dir("fly-seed");
   auto trace = [&](int seed, const std::string& file) {
