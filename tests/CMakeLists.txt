@@ -44,9 +44,12 @@ endif()
 # for the aarch64 host-in-the-loop run (toolchains/vm/hil.sh aarch64).
 if(DQP_BUILD_SIM AND NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(integration)
-  # Host-in-the-loop needs release binaries: not in sanitized builds.
+  # Host-in-the-loop and the microbenchmarks need release binaries: not in sanitized builds.
   if(NOT DQP_SANITIZE)
     add_subdirectory(hil)
+    if(DQP_BUILD_BENCH)
+      add_subdirectory(bench)
+    endif()
   endif()
 endif()
 
