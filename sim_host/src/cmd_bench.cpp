@@ -1,11 +1,19 @@
-// dqp-sim bench: the same plan or mission over many seeds, one summary line.
-// The numbers in docs/results.md come from this command.
+// dqp-sim bench: the same plan or mission over many seeds, for one planner or
+// a list, one summary line each; spread over worker processes. The numbers in
+// docs/results.md come from this command.
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <numeric>
+#include <sstream>
 
 #include "commands.hpp"
 #include "error.hpp"
@@ -17,6 +25,9 @@ namespace {
 
 struct BenchArgs {
   std::string mode = "plan";
+  std::string planners;  // comma separated; empty: --planner
+  int jobs = 0;          // worker processes; 0: one per core
+  std::string markdown;  // a table of the summaries
   int seeds = 20;
   std::uint64_t first_seed = 1;
   double reference = 0.0;
@@ -27,6 +38,7 @@ struct BenchArgs {
 };
 
 constexpr Range kSeedsRange = Range::closed(1, 100000);
+constexpr Range kJobsRange = Range::closed(0, 256);
 constexpr Range kReferenceRange = Range::closed(0, 1e6);
 
 double median(std::vector<double> v) {
@@ -38,40 +50,184 @@ double mean(const std::vector<double>& v) { return v.empty() ? 0.0 : std::accumu
 double max_of(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 double min_of(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); }
 
-int run_bench(BenchArgs a) {
-  if (a.mode != "plan" && a.mode != "fly") throw InputError("--mode must be plan or fly");
-  char why[160];
-  if (!kSeedsRange.contains(a.seeds) && !refuse_out_of_range("--seeds", a.seeds, kSeedsRange, true, why, sizeof why))
-    throw InputError(why);
-  if (!kReferenceRange.contains(a.reference) &&
-      !refuse_out_of_range("--reference", a.reference, kReferenceRange, false, why, sizeof why))
-    throw InputError(why);
-  check_writable(a.json);
+double stddev(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  const double m = mean(v);
+  double sq = 0.0;
+  for (double x : v) sq += (x - m) * (x - m);
+  return std::sqrt(sq / static_cast<double>(v.size() - 1));
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+// One run: a planner and a seed.
+nlohmann::json run_one(BenchArgs& a, const std::string& planner, std::uint64_t seed) {
+  const bool fly = a.mode == "fly";
+  PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
+  (void)po.planner.assign(planner.c_str());
+  po.seed = seed;
+  nlohmann::json r;
+  r["exit_code"] = fly ? run_fly(a.fly, r, false) : run_plan(a.plan, r, false);  // bad input throws InputError
+  r["planner"] = planner;
+  r["seed"] = seed;
+  r.erase("rewards");  // bulky; one plan's report has them
+  return r;
+}
+
+std::string eta_text(double seconds) {
+  char b[32];
+  if (seconds >= 3600) std::snprintf(b, sizeof b, "%dh%02dm", static_cast<int>(seconds / 3600), static_cast<int>(seconds / 60) % 60);
+  else std::snprintf(b, sizeof b, "%dm%02ds", static_cast<int>(seconds / 60), static_cast<int>(seconds) % 60);
+  return b;
+}
+
+// Runs every (planner, seed) task, on `jobs` forked workers when more than
+// one; results in task order. Each worker sends a result as one JSON line.
+std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::string>& planners, int jobs, bool tty) {
+  const std::size_t n = planners.size() * static_cast<std::size_t>(a.seeds);
+  std::vector<nlohmann::json> results(n);
+  auto task_planner = [&](std::size_t t) { return planners[t / static_cast<std::size_t>(a.seeds)]; };
+  auto task_seed = [&](std::size_t t) { return a.first_seed + t % static_cast<std::size_t>(a.seeds); };
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t done = 0;
+  auto progress = [&]() {
+    if (!tty) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int width = 30, filled = static_cast<int>(width * done / n);
+    std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu runs, %s elapsed, ETA %s   ", filled,
+                 "##############################", width - filled, "", done, n, eta_text(elapsed).c_str(),
+                 done ? eta_text(elapsed / done * (n - done)).c_str() : "?");
+  };
+  jobs = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), n));
+  if (jobs <= 1) {
+    for (std::size_t t = 0; t < n; ++t) {
+      results[t] = run_one(a, task_planner(t), task_seed(t));
+      ++done;
+      progress();
+    }
+  } else {
+    std::fflush(nullptr);
+    struct Worker {
+      pid_t pid;
+      int fd;
+      std::string buffer;
+    };
+    std::vector<Worker> workers;
+    for (int w = 0; w < jobs; ++w) {
+      int fds[2];
+      if (::pipe(fds) != 0) throw InputError(std::string("bench: pipe failed: ") + std::strerror(errno));
+      const pid_t pid = ::fork();
+      if (pid < 0) throw InputError(std::string("bench: fork failed: ") + std::strerror(errno));
+      if (pid == 0) {  // the worker: tasks w, w + jobs, ...; nothing but results on its pipe
+        ::close(fds[0]);
+        for (const Worker& other : workers) ::close(other.fd);
+        auto send = [&](const std::string& line) {
+          for (std::size_t off = 0; off < line.size();) {
+            const ssize_t k = ::write(fds[1], line.data() + off, line.size() - off);
+            if (k <= 0) ::_exit(3);
+            off += static_cast<std::size_t>(k);
+          }
+        };
+        try {
+          for (std::size_t t = static_cast<std::size_t>(w); t < n; t += static_cast<std::size_t>(jobs))
+            send(std::to_string(t) + " " + run_one(a, task_planner(t), task_seed(t)).dump() + "\n");
+        } catch (const std::exception& e) {  // bad input: the reason goes to the parent, which refuses it
+          std::string why = e.what();
+          std::replace(why.begin(), why.end(), '\n', ' ');
+          send("E " + why + "\n");
+          ::_exit(2);
+        }
+        ::_exit(0);
+      }
+      ::close(fds[1]);
+      workers.push_back({pid, fds[0], {}});
+    }
+    std::string refusal;  // the first worker's reason for refusing its input
+    std::size_t open = workers.size();
+    std::vector<pollfd> pfds(workers.size());
+    char chunk[65536];
+    while (open > 0) {
+      for (std::size_t w = 0; w < workers.size(); ++w) pfds[w] = {workers[w].fd, POLLIN, 0};
+      if (::poll(pfds.data(), pfds.size(), -1) < 0 && errno != EINTR) throw InputError("bench: poll failed");
+      if (!refusal.empty())  // every worker would refuse the same options: stop them
+        for (const Worker& w : workers) ::kill(w.pid, SIGTERM);
+      for (std::size_t w = 0; w < workers.size(); ++w) {
+        if (workers[w].fd < 0 || !(pfds[w].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+        const ssize_t k = ::read(workers[w].fd, chunk, sizeof chunk);
+        if (k <= 0) {
+          ::close(workers[w].fd);
+          workers[w].fd = -1;
+          --open;
+          continue;
+        }
+        workers[w].buffer.append(chunk, static_cast<std::size_t>(k));
+        for (std::size_t nl; (nl = workers[w].buffer.find('\n')) != std::string::npos;) {
+          const std::string line = workers[w].buffer.substr(0, nl);
+          workers[w].buffer.erase(0, nl + 1);
+          const std::size_t space = line.find(' ');
+          if (line.rfind("E ", 0) == 0) {
+            if (refusal.empty()) refusal = line.substr(2);
+            continue;
+          }
+          const std::size_t t = std::stoul(line.substr(0, space));
+          results[t] = nlohmann::json::parse(line.substr(space + 1));
+          ++done;
+          progress();
+        }
+      }
+    }
+    for (const Worker& w : workers) {
+      int status = 0;
+      ::waitpid(w.pid, &status, 0);
+      if (!refusal.empty()) continue;
+      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        throw InputError("bench: a worker process failed (exit status " + std::to_string(status) + "); its runs are lost");
+    }
+    if (!refusal.empty()) {
+      if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
+      throw InputError(refusal);
+    }
+    for (std::size_t t = 0; t < n; ++t)
+      if (results[t].is_null()) throw InputError("bench: run " + std::to_string(t) + " sent no result");
+  }
+  if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
+  return results;
+}
+
+// The summary of one planner's runs: printed as one line, returned as JSON.
+nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const std::vector<nlohmann::json>& runs) {
   const bool fly = a.mode == "fly";
   const std::string world = fly ? a.fly.world : a.plan.world;
-  PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
-  const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
-  std::vector<double> lengths, plan_ms, plan_ms_max, episodes, replans, clearance;
+  const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
+  std::vector<double> lengths, plan_ms, plan_ms_max, every_plan_ms, episodes, replans, clearance, bytes;
   int successes = 0, collisions = 0, fallbacks = 0;
-  nlohmann::json runs = nlohmann::json::array();
-  for (int i = 0; i < a.seeds; ++i) {
-    po.seed = a.first_seed + static_cast<std::uint64_t>(i);
-    nlohmann::json r;
-    const int code = fly ? run_fly(a.fly, r, false) : run_plan(a.plan, r, false);
-    r["exit_code"] = code;
-    const bool ok = code == 0;
+  for (const nlohmann::json& r : runs) {
+    const bool ok = r["exit_code"].get<int>() == 0;
     successes += ok;
+    if (!r.contains("plan_ms")) continue;  // refused before it ran (reason in end_reason)
+    if (r.contains("static_bytes")) bytes.push_back(r["static_bytes"].get<double>());
     if (fly) {
       collisions += r["collisions"].get<int>();
       plan_ms.push_back(r["plan_ms"]["mean"].get<double>());
       plan_ms_max.push_back(r["plan_ms"]["max"].get<double>());
       replans.push_back(r["replans"].get<int>());
+      for (const auto& p : r["plans"]) {
+        every_plan_ms.push_back(p["plan_ms"].get<double>());
+        episodes.push_back(p["episodes"].get<int>());
+      }
       if (ok) {
         lengths.push_back(r["flown_length_m"].get<double>());
         clearance.push_back(r["min_clearance_m"].get<double>());
       }
     } else {
       plan_ms.push_back(r["plan_ms"].get<double>());
+      every_plan_ms.push_back(r["plan_ms"].get<double>());
       episodes.push_back(r["episodes"].get<int>());
       if (ok) {
         lengths.push_back(r["path_length_m"].get<double>());
@@ -79,11 +235,7 @@ int run_bench(BenchArgs a) {
         fallbacks += r["from_best_episode"].get<bool>();
       }
     }
-    r.erase("rewards");  // bulky; one plan's report has them
-    runs.push_back(r);
-    if (tty) std::fprintf(stderr, "\rseed %d/%d ...", i + 1, a.seeds);
   }
-  if (tty) std::fprintf(stderr, "\r%*s\r", 30, "");
   const double worst = max_of(lengths);
   // What this run changed from the defaults (Q-learning mode, vehicle, sensor).
   std::string changed;
@@ -93,8 +245,9 @@ int run_bench(BenchArgs a) {
   if (!po.replay.empty()) changed += std::string(" replay=") + po.replay.c_str();
   if (po.moves != 0) changed += " moves=" + std::to_string(po.moves);
   if (fly) changed += vehicle_options_changed(a.fly);
-  std::printf("%s %s %s%s res=%.2f: success %d/%d", a.mode.c_str(), world.c_str(), po.planner.c_str(), changed.c_str(),
-              po.resolution, successes, a.seeds);
+  const int n = static_cast<int>(runs.size());
+  std::printf("%s %s %s%s res=%.2f: success %d/%d", a.mode.c_str(), world.c_str(), planner.c_str(), changed.c_str(),
+              po.resolution, successes, n);
   if (!lengths.empty()) {
     std::printf(", length mean %.2f best %.2f worst %.2f m", mean(lengths), min_of(lengths), worst);
     if (a.reference > 0) std::printf(" (worst %+.1f%% of %.2f)", (worst / a.reference - 1.0) * 100.0, a.reference);
@@ -108,19 +261,99 @@ int run_bench(BenchArgs a) {
   }
   if (!clearance.empty()) std::printf(", min clearance %.2f m", min_of(clearance));
   std::printf("\n");
+  nlohmann::json doc;
+  doc["mode"] = a.mode;
+  doc["world"] = world;
+  doc["planner"] = planner;
+  doc["resolution"] = po.resolution;
+  doc["seeds"] = n;
+  doc["first_seed"] = a.first_seed;
+  doc["successes"] = successes;
+  doc["collisions"] = collisions;
+  doc["length_m"] = {{"mean", mean(lengths)}, {"sd", stddev(lengths)}, {"best", min_of(lengths)}, {"worst", worst}};
+  doc["plan_ms"] = {{"median", median(plan_ms)},
+                    {"mean", mean(plan_ms)},
+                    {"max", fly ? max_of(plan_ms_max) : max_of(plan_ms)},
+                    {"every_plan", {{"mean", mean(every_plan_ms)}, {"sd", stddev(every_plan_ms)}, {"best", min_of(every_plan_ms)}}}};
+  doc["episodes_per_plan"] = mean(episodes);
+  if (fly) doc["replans_mean"] = mean(replans);
+  doc["min_clearance_m"] = min_of(clearance);
+  if (!bytes.empty()) doc["planner_static_bytes"] = max_of(bytes);
+  doc["runs"] = runs;
+  return doc;
+}
+
+// The paper's columns, one row per planner.
+void write_markdown(const std::string& path, const BenchArgs& a, const std::vector<nlohmann::json>& summaries) {
+  std::ostringstream md;
+  const bool fly = a.mode == "fly";
+  md << "| planner | complete | " << (fly ? "flown" : "path") << " m (mean +- sd) | worst m | plan ms per "
+     << (fly ? "(re)plan" : "plan") << " (mean +- sd) | best ms | " << (fly ? "replans | " : "")
+     << "episodes per plan | min clearance m | planner + map bytes |\n|---|---|---|---|---|---|" << (fly ? "---|" : "")
+     << "---|---|---|\n";
+  char b[512];
+  for (const nlohmann::json& s : summaries) {
+    const auto& L = s["length_m"];
+    const auto& P = s["plan_ms"]["every_plan"];
+    const double complete = 100.0 * s["successes"].get<int>() / std::max(1, s["seeds"].get<int>());
+    std::snprintf(b, sizeof b, "| %s | %.0f %% | %.2f +- %.2f | %.2f | %.2f +- %.2f | %.2f | ", s["planner"].get<std::string>().c_str(),
+                  complete, L["mean"].get<double>(), L["sd"].get<double>(), L["worst"].get<double>(), P["mean"].get<double>(),
+                  P["sd"].get<double>(), P["best"].get<double>());
+    md << b;
+    if (fly) {
+      std::snprintf(b, sizeof b, "%.1f | ", s["replans_mean"].get<double>());
+      md << b;
+    }
+    std::snprintf(b, sizeof b, "%.0f | %.2f | %s |\n", s["episodes_per_plan"].get<double>(), s["min_clearance_m"].get<double>(),
+                  s.contains("planner_static_bytes") ? std::to_string(s["planner_static_bytes"].get<long long>()).c_str() : "-");
+    md << b;
+  }
+  std::ofstream out(path);
+  out << md.str();
+  finish_output(out, path);
+}
+
+int run_bench(BenchArgs a) {
+  if (a.mode != "plan" && a.mode != "fly") throw InputError("--mode must be plan or fly");
+  char why[160];
+  if (!kSeedsRange.contains(a.seeds) && !refuse_out_of_range("--seeds", a.seeds, kSeedsRange, true, why, sizeof why))
+    throw InputError(why);
+  if (!kReferenceRange.contains(a.reference) &&
+      !refuse_out_of_range("--reference", a.reference, kReferenceRange, false, why, sizeof why))
+    throw InputError(why);
+  if (!kJobsRange.contains(a.jobs) && !refuse_out_of_range("--jobs", a.jobs, kJobsRange, true, why, sizeof why))
+    throw InputError(why);
+  check_writable(a.json);
+  check_writable(a.markdown);
+  const bool fly = a.mode == "fly";
+  const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
+  const std::vector<std::string> planners = a.planners.empty() ? std::vector<std::string>{po.planner.c_str()} : split_list(a.planners);
+  if (planners.empty()) throw InputError("--planners: give at least one planner");
+  for (const std::string& p : planners) {
+    PlannerSpec spec;
+    if (p.size() >= 32 || !parse_planner(p.c_str(), spec))
+      throw InputError("--planners: unknown planner '" + p + "' (valid: " + planner_names() + ")");
+  }
+  const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
+  const int jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1L, cores));
+  const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
+  const std::vector<nlohmann::json> results = run_tasks(a, planners, jobs, tty);
+  std::vector<nlohmann::json> summaries;
+  for (std::size_t p = 0; p < planners.size(); ++p) {
+    const auto first = results.begin() + static_cast<std::ptrdiff_t>(p * static_cast<std::size_t>(a.seeds));
+    summaries.push_back(summarise(a, planners[p], std::vector<nlohmann::json>(first, first + a.seeds)));
+  }
+  if (!a.markdown.empty()) write_markdown(a.markdown, a, summaries);
   if (!a.json.empty()) {
-    nlohmann::json doc;
-    doc["mode"] = a.mode;
-    doc["world"] = world;
-    doc["planner"] = po.planner.c_str();
-    doc["resolution"] = po.resolution;
-    doc["seeds"] = a.seeds;
-    doc["first_seed"] = a.first_seed;
-    doc["successes"] = successes;
-    doc["length_m"] = {{"mean", mean(lengths)}, {"best", min_of(lengths)}, {"worst", worst}};
-    doc["plan_ms"] = {{"median", median(plan_ms)}, {"mean", mean(plan_ms)}, {"max", fly ? max_of(plan_ms_max) : max_of(plan_ms)}};
-    doc["runs"] = runs;
-    write_json(a.json, doc);
+    if (summaries.size() == 1) {
+      write_json(a.json, summaries.front());
+    } else {
+      nlohmann::json doc;
+      doc["mode"] = a.mode;
+      doc["world"] = summaries.front()["world"];
+      doc["planners"] = summaries;
+      write_json(a.json, doc);
+    }
   }
   return 0;
 }
@@ -133,7 +366,14 @@ void register_bench(CLI::App& app, int& exit_code) {
   args->fly.quiet = true;
   CLI::App* cmd = app.add_subcommand("bench", "run plan or fly over many seeds and summarise (success, length, time)");
   cmd->add_option("--mode", args->mode, "plan (known map) or fly (unknown world)")->capture_default_str();
-  cmd->add_option("--seeds", args->seeds, "number of seeds")->capture_default_str()->check(in_range(kSeedsRange, true));
+  cmd->add_option("--seeds,--reps", args->seeds, "number of seeds (runs per planner)")
+      ->capture_default_str()
+      ->check(in_range(kSeedsRange, true));
+  cmd->add_option("--planners", args->planners, "planners to compare, comma separated (default: --planner)");
+  cmd->add_option("--jobs", args->jobs, "worker processes (0: one per core; plan times are measured beside the others)")
+      ->capture_default_str()
+      ->check(in_range(kJobsRange, true));
+  cmd->add_option("--markdown", args->markdown, "write the summaries as a table (Markdown)");
   cmd->add_option("--first-seed", args->first_seed, "first seed")->capture_default_str();
   cmd->add_option("--reference", args->reference, "shortest length to compare the worst length with, m (0: none)")
       ->check(in_range(kReferenceRange));

@@ -88,3 +88,39 @@ TEST(Cli, UnreachableGoalExitsOneWithAReason) {
 }
 
 }  // namespace dqp::sim
+
+namespace dqp::sim {
+
+// A campaign: several planners, runs spread over worker processes, gives the
+// same runs as one process, and a table with a row per planner.
+TEST(Bench, APlannerListOverWorkersGivesTheRunsOfOneProcess) {
+  const auto dir = test::temp_dir("bench-campaign");
+  const std::string base = kSim + " bench --quiet --world indoor --planners astar,fixed-q:50,rrt --reps 3";
+  const auto serial = run(base + " --jobs 1 --json " + (dir / "one.json").string());
+  ASSERT_EQ(serial.exit_code, 0) << serial.err;
+  const auto parallel =
+      run(base + " --jobs 3 --json " + (dir / "three.json").string() + " --markdown " + (dir / "t.md").string());
+  ASSERT_EQ(parallel.exit_code, 0) << parallel.err;
+  EXPECT_EQ(test::count_lines(parallel.out), 3);  // one summary line per planner
+  const auto one = nlohmann::json::parse(test::read_file(dir / "one.json"));
+  const auto three = nlohmann::json::parse(test::read_file(dir / "three.json"));
+  ASSERT_EQ(three["planners"].size(), 3u);
+  for (std::size_t p = 0; p < 3; ++p) {
+    const auto& a = one["planners"][p];
+    const auto& b = three["planners"][p];
+    EXPECT_EQ(a["planner"], b["planner"]);
+    ASSERT_EQ(b["runs"].size(), 3u);
+    for (std::size_t k = 0; k < 3; ++k) {
+      EXPECT_EQ(b["runs"][k]["seed"], k + 1);
+      EXPECT_EQ(a["runs"][k]["path_length_m"], b["runs"][k]["path_length_m"]) << a["planner"] << " seed " << k + 1;
+    }
+  }
+  const std::string md = test::read_file(dir / "t.md");
+  for (const char* row : {"| astar |", "| fixed-q:50 |", "| rrt |"}) EXPECT_NE(md.find(row), std::string::npos) << row;
+  const auto bad = run(kSim + " bench --quiet --world nosuch --planners astar,rrt --reps 2 --jobs 2");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("nosuch"), std::string::npos) << bad.err;
+  EXPECT_EQ(test::count_lines(bad.err), 1) << bad.err;
+}
+
+}  // namespace dqp::sim
