@@ -17,6 +17,7 @@
 
 #include "commands.hpp"
 #include "error.hpp"
+#include "map_io.hpp"
 #include "outputs.hpp"
 
 namespace dqp::sim {
@@ -28,6 +29,8 @@ struct BenchArgs {
   std::string planners;  // comma separated; empty: --planner
   int jobs = 0;          // worker processes; 0: one per core
   std::string markdown;  // a table of the summaries
+  std::string shard;     // "i/K": this process runs the seeds whose index is i-1 modulo K
+  std::vector<std::string> merge;  // shard results (--json) to summarise instead of running
   int seeds = 20;
   std::uint64_t first_seed = 1;
   double reference = 0.0;
@@ -89,11 +92,13 @@ std::string eta_text(double seconds) {
 
 // Runs every (planner, seed) task, on `jobs` forked workers when more than
 // one; results in task order. Each worker sends a result as one JSON line.
-std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::string>& planners, int jobs, bool tty) {
-  const std::size_t n = planners.size() * static_cast<std::size_t>(a.seeds);
+std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::string>& planners,
+                                      const std::vector<std::uint64_t>& seeds, int jobs, bool tty) {
+  const std::size_t per_planner = seeds.size();
+  const std::size_t n = planners.size() * per_planner;
   std::vector<nlohmann::json> results(n);
-  auto task_planner = [&](std::size_t t) { return planners[t / static_cast<std::size_t>(a.seeds)]; };
-  auto task_seed = [&](std::size_t t) { return a.first_seed + t % static_cast<std::size_t>(a.seeds); };
+  auto task_planner = [&](std::size_t t) { return planners[t / per_planner]; };
+  auto task_seed = [&](std::size_t t) { return seeds[t % per_planner]; };
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t done = 0;
   auto progress = [&]() {
@@ -313,7 +318,17 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
   finish_output(out, path);
 }
 
+void write_outputs(const BenchArgs& a, const std::vector<nlohmann::json>& summaries);
+int merge_shards(BenchArgs a);
+
 int run_bench(BenchArgs a) {
+  if (!a.merge.empty()) {
+    try {
+      return merge_shards(a);
+    } catch (const nlohmann::json::exception& e) {  // a file of the right shape with a wrong field
+      throw InputError(std::string("--merge: these files are not bench results (") + e.what() + ")");
+    }
+  }
   if (a.mode != "plan" && a.mode != "fly") throw InputError("--mode must be plan or fly");
   char why[160];
   if (!kSeedsRange.contains(a.seeds) && !refuse_out_of_range("--seeds", a.seeds, kSeedsRange, true, why, sizeof why))
@@ -334,15 +349,79 @@ int run_bench(BenchArgs a) {
     if (p.size() >= 32 || !parse_planner(p.c_str(), spec))
       throw InputError("--planners: unknown planner '" + p + "' (valid: " + planner_names() + ")");
   }
+  int shard = 1, shards = 1;
+  if (!a.shard.empty()) {
+    char tail = 0;
+    if (std::sscanf(a.shard.c_str(), "%d/%d%c", &shard, &shards, &tail) != 2 || shards < 1 || shards > 100000 ||
+        shard < 1 || shard > shards)
+      throw InputError("--shard: expected i/K with 1 <= i <= K (for example 3/10), got '" + a.shard + "'");
+  }
+  std::vector<std::uint64_t> seeds;
+  for (int k = shard - 1; k < a.seeds; k += shards) seeds.push_back(a.first_seed + static_cast<std::uint64_t>(k));
+  if (seeds.empty()) throw InputError("--shard " + a.shard + ": no seed of " + std::to_string(a.seeds) + " falls in it");
   const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
   const int jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1L, cores));
   const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
-  const std::vector<nlohmann::json> results = run_tasks(a, planners, jobs, tty);
+  const std::vector<nlohmann::json> results = run_tasks(a, planners, seeds, jobs, tty);
   std::vector<nlohmann::json> summaries;
   for (std::size_t p = 0; p < planners.size(); ++p) {
-    const auto first = results.begin() + static_cast<std::ptrdiff_t>(p * static_cast<std::size_t>(a.seeds));
-    summaries.push_back(summarise(a, planners[p], std::vector<nlohmann::json>(first, first + a.seeds)));
+    const auto first = results.begin() + static_cast<std::ptrdiff_t>(p * seeds.size());
+    summaries.push_back(summarise(a, planners[p], std::vector<nlohmann::json>(first, first + static_cast<std::ptrdiff_t>(seeds.size()))));
+    if (!a.shard.empty()) summaries.back()["shard"] = a.shard;
   }
+  write_outputs(a, summaries);
+  return 0;
+}
+
+// Reads the --json files of shards and summarises their runs as one campaign.
+int merge_shards(BenchArgs a) {
+  check_writable(a.json);
+  check_writable(a.markdown);
+  std::vector<std::string> planners;
+  std::vector<std::vector<nlohmann::json>> runs;
+  std::string mode, world;
+  for (const std::string& file : a.merge) {
+    nlohmann::json doc;
+    try {
+      doc = nlohmann::json::parse(read_input_file(file, std::size_t{1} << 30));
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError("--merge " + file + ": not a bench result (" + e.what() + ")");
+    }
+    const nlohmann::json list = doc.contains("planners") ? doc["planners"] : nlohmann::json::array({doc});
+    for (const nlohmann::json& summary : list) {
+      if (!summary.is_object() || !summary.contains("runs") || !summary["runs"].is_array() || !summary.contains("planner") ||
+          !summary["planner"].is_string() || !summary.contains("mode") || !summary.contains("world"))
+        throw InputError("--merge " + file + ": not a bench result (no planner, mode, world and runs)");
+      const std::string m = summary["mode"].get<std::string>(), w = summary["world"].get<std::string>();
+      if (mode.empty()) mode = m, world = w;
+      if (m != mode || w != world)
+        throw InputError("--merge " + file + ": " + m + " runs on " + w + ", the others are " + mode + " runs on " + world);
+      const std::string p = summary["planner"].get<std::string>();
+      const auto it = std::find(planners.begin(), planners.end(), p);
+      const std::size_t k = static_cast<std::size_t>(it - planners.begin());
+      if (it == planners.end()) planners.push_back(p), runs.emplace_back();
+      for (const nlohmann::json& r : summary["runs"]) runs[k].push_back(r);
+    }
+  }
+  a.mode = mode;
+  a.plan.world = a.fly.world = world;
+  std::vector<nlohmann::json> summaries;
+  for (std::size_t p = 0; p < planners.size(); ++p) {
+    std::sort(runs[p].begin(), runs[p].end(),
+              [](const nlohmann::json& x, const nlohmann::json& y) { return x["seed"].get<std::uint64_t>() < y["seed"].get<std::uint64_t>(); });
+    for (std::size_t k = 1; k < runs[p].size(); ++k)
+      if (runs[p][k]["seed"] == runs[p][k - 1]["seed"])
+        throw InputError("--merge: " + planners[p] + " seed " + runs[p][k]["seed"].dump() + " is in two shards");
+    PlannerOptions& po = mode == "fly" ? a.fly.planner : a.plan.planner;
+    if (!runs[p].empty() && runs[p][0].contains("resolution")) po.resolution = runs[p][0]["resolution"].get<double>();
+    a.first_seed = runs[p].empty() ? 1 : runs[p][0]["seed"].get<std::uint64_t>();
+    summaries.push_back(summarise(a, planners[p], runs[p]));
+  }
+  write_outputs(a, summaries);
+  return 0;
+}
+
+void write_outputs(const BenchArgs& a, const std::vector<nlohmann::json>& summaries) {
   if (!a.markdown.empty()) write_markdown(a.markdown, a, summaries);
   if (!a.json.empty()) {
     if (summaries.size() == 1) {
@@ -355,7 +434,6 @@ int run_bench(BenchArgs a) {
       write_json(a.json, doc);
     }
   }
-  return 0;
 }
 
 }  // namespace
@@ -374,6 +452,8 @@ void register_bench(CLI::App& app, int& exit_code) {
       ->capture_default_str()
       ->check(in_range(kJobsRange, true));
   cmd->add_option("--markdown", args->markdown, "write the summaries as a table (Markdown)");
+  cmd->add_option("--shard", args->shard, "i/K: run only the seeds whose index is i-1 modulo K (one job of an array)");
+  cmd->add_option("--merge", args->merge, "summarise the --json files of shards instead of running (with --json, --markdown)");
   cmd->add_option("--first-seed", args->first_seed, "first seed")->capture_default_str();
   cmd->add_option("--reference", args->reference, "shortest length to compare the worst length with, m (0: none)")
       ->check(in_range(kReferenceRange));

@@ -117,6 +117,23 @@ TEST(Bench, APlannerListOverWorkersGivesTheRunsOfOneProcess) {
   }
   const std::string md = test::read_file(dir / "t.md");
   for (const char* row : {"| astar |", "| fixed-q:50 |", "| rrt |"}) EXPECT_NE(md.find(row), std::string::npos) << row;
+  // The same campaign as two shards (a job array) and a merge.
+  for (const char* shard : {"1/2", "2/2"})
+    ASSERT_EQ(run(base + " --shard " + shard + " --json " + (dir / (std::string("s") + shard[0] + ".json")).string()).exit_code, 0);
+  const auto merged = run(kSim + " bench --merge " + (dir / "s1.json").string() + " " + (dir / "s2.json").string() +
+                          " --json " + (dir / "merged.json").string());
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  const auto m = nlohmann::json::parse(test::read_file(dir / "merged.json"));
+  ASSERT_EQ(m["planners"].size(), 3u);
+  for (std::size_t p = 0; p < 3; ++p) {
+    ASSERT_EQ(m["planners"][p]["runs"].size(), 3u);
+    for (std::size_t k = 0; k < 3; ++k)
+      EXPECT_EQ(m["planners"][p]["runs"][k]["path_length_m"], one["planners"][p]["runs"][k]["path_length_m"]);
+    EXPECT_EQ(m["planners"][p]["length_m"], one["planners"][p]["length_m"]);
+  }
+  const auto twice = run(kSim + " bench --merge " + (dir / "s1.json").string() + " " + (dir / "s1.json").string());
+  EXPECT_EQ(twice.exit_code, 2);
+  EXPECT_NE(twice.err.find("two shards"), std::string::npos) << twice.err;
   const auto bad = run(kSim + " bench --quiet --world nosuch --planners astar,rrt --reps 2 --jobs 2");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("nosuch"), std::string::npos) << bad.err;
