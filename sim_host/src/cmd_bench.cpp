@@ -19,6 +19,7 @@
 #include "error.hpp"
 #include "map_io.hpp"
 #include "outputs.hpp"
+#include "svg.hpp"
 
 namespace dqp::sim {
 
@@ -29,6 +30,7 @@ struct BenchArgs {
   std::string planners;  // comma separated; empty: --planner
   int jobs = 0;          // worker processes; 0: one per core
   std::string markdown;  // a table of the summaries
+  std::string svg;       // the distributions of length and plan time, per planner
   std::string shard;     // "i/K": this process runs the seeds whose index is i-1 modulo K
   std::vector<std::string> merge;  // shard results (--json) to summarise instead of running
   int seeds = 20;
@@ -340,6 +342,7 @@ int run_bench(BenchArgs a) {
     throw InputError(why);
   check_writable(a.json);
   check_writable(a.markdown);
+  check_writable(a.svg);
   const bool fly = a.mode == "fly";
   const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
   const std::vector<std::string> planners = a.planners.empty() ? std::vector<std::string>{po.planner.c_str()} : split_list(a.planners);
@@ -377,6 +380,7 @@ int run_bench(BenchArgs a) {
 int merge_shards(BenchArgs a) {
   check_writable(a.json);
   check_writable(a.markdown);
+  check_writable(a.svg);
   std::vector<std::string> planners;
   std::vector<std::vector<nlohmann::json>> runs;
   std::string mode, world;
@@ -421,7 +425,73 @@ int merge_shards(BenchArgs a) {
   return 0;
 }
 
+// Per planner, every run's length and every (re)plan's time (log scale): a
+// strip of dots with the mean as a bar, one row per planner.
+void write_plots(const std::string& path, const BenchArgs& a, const std::vector<nlohmann::json>& summaries) {
+  const bool fly = a.mode == "fly";
+  const std::string length_key = fly ? "flown_length_m" : "path_length_m";
+  std::vector<std::vector<double>> lengths(summaries.size()), times(summaries.size());
+  double lo = 1e300, hi = 0, tlo = 1e300, thi = 0;
+  for (std::size_t p = 0; p < summaries.size(); ++p)
+    for (const nlohmann::json& r : summaries[p]["runs"]) {
+      if (r["exit_code"].get<int>() == 0 && r.contains(length_key)) {
+        lengths[p].push_back(r[length_key].get<double>());
+        lo = std::min(lo, lengths[p].back());
+        hi = std::max(hi, lengths[p].back());
+      }
+      if (fly && r.contains("plans"))
+        for (const auto& e : r["plans"]) times[p].push_back(std::max(1e-3, e["plan_ms"].get<double>()));
+      else if (!fly && r.contains("plan_ms"))
+        times[p].push_back(std::max(1e-3, r["plan_ms"].get<double>()));
+    }
+  for (const auto& planner_times : times)
+    for (double t : planner_times) tlo = std::min(tlo, t), thi = std::max(thi, t);
+  if (lo > hi) lo = 0, hi = 1;  // no run succeeded
+  if (hi - lo < 1e-9) lo -= 0.5, hi += 0.5;
+  if (tlo > thi) tlo = 1, thi = 10;
+  if (thi < tlo * 10) thi = tlo * 10;
+  const double row = 26, left = 130, panel = 380, gap = 60, top = 50;
+  const double height = top + row * summaries.size() + 50;
+  Svg svg(left + 2 * panel + gap + 20, height);
+  svg.rect(0, 0, left + 2 * panel + gap + 20, height, "white");
+  svg.text(left, 20, std::string(fly ? "flown length" : "path length") + " per run, m (bar: mean)", 13);
+  svg.text(left + panel + gap, 20, std::string("plan time per ") + (fly ? "(re)plan" : "plan") + ", ms, log scale (bar: mean)", 13);
+  auto x_len = [&](double v) { return left + (v - lo) / (hi - lo) * panel; };
+  auto x_time = [&](double v) { return left + panel + gap + (std::log10(v) - std::log10(tlo)) / (std::log10(thi) - std::log10(tlo)) * panel; };
+  char b[96];
+  for (std::size_t p = 0; p < summaries.size(); ++p) {
+    const double y = top + row * (p + 0.5);
+    svg.text(8, y + 4, summaries[p]["planner"].get<std::string>(), 12);
+    svg.rect(left, y - row / 2 + 2, panel, row - 4, p % 2 ? "#f4f4f4" : "#ebebeb");
+    svg.rect(left + panel + gap, y - row / 2 + 2, panel, row - 4, p % 2 ? "#f4f4f4" : "#ebebeb");
+    for (std::size_t k = 0; k < lengths[p].size(); ++k) {
+      std::snprintf(b, sizeof b, "<circle cx='%.1f' cy='%.1f' r='2' fill='#1f77b4' fill-opacity='0.5'/>", x_len(lengths[p][k]),
+                    y - 6 + 12.0 * ((k * 37) % 11) / 10.0);
+      svg.raw(b);
+    }
+    for (std::size_t k = 0; k < times[p].size(); ++k) {
+      std::snprintf(b, sizeof b, "<circle cx='%.1f' cy='%.1f' r='1.5' fill='#d62728' fill-opacity='0.35'/>", x_time(times[p][k]),
+                    y - 6 + 12.0 * ((k * 37) % 11) / 10.0);
+      svg.raw(b);
+    }
+    if (!lengths[p].empty()) svg.rect(x_len(mean(lengths[p])) - 1, y - row / 2 + 2, 2, row - 4, "black");
+    if (!times[p].empty()) svg.rect(x_time(mean(times[p])) - 1, y - row / 2 + 2, 2, row - 4, "black");
+  }
+  const double axis = top + row * summaries.size() + 16;
+  for (int k = 0; k <= 4; ++k) {
+    std::snprintf(b, sizeof b, "%.2f", lo + (hi - lo) * k / 4);
+    svg.text(left + panel * k / 4 - 14, axis, b, 10);
+  }
+  for (double t = std::pow(10.0, std::floor(std::log10(tlo))); t <= thi * 1.0001; t *= 10)
+    if (t >= tlo * 0.9999) {
+      std::snprintf(b, sizeof b, "%g", t);
+      svg.text(x_time(t) - 8, axis, b, 10);
+    }
+  svg.write(path);
+}
+
 void write_outputs(const BenchArgs& a, const std::vector<nlohmann::json>& summaries) {
+  if (!a.svg.empty()) write_plots(a.svg, a, summaries);
   if (!a.markdown.empty()) write_markdown(a.markdown, a, summaries);
   if (!a.json.empty()) {
     if (summaries.size() == 1) {
@@ -452,6 +522,7 @@ void register_bench(CLI::App& app, int& exit_code) {
       ->capture_default_str()
       ->check(in_range(kJobsRange, true));
   cmd->add_option("--markdown", args->markdown, "write the summaries as a table (Markdown)");
+  cmd->add_option("--svg", args->svg, "write plots: each planner's lengths and plan times (SVG)");
   cmd->add_option("--shard", args->shard, "i/K: run only the seeds whose index is i-1 modulo K (one job of an array)");
   cmd->add_option("--merge", args->merge, "summarise the --json files of shards instead of running (with --json, --markdown)");
   cmd->add_option("--first-seed", args->first_seed, "first seed")->capture_default_str();

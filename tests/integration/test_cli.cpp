@@ -99,7 +99,8 @@ TEST(Bench, APlannerListOverWorkersGivesTheRunsOfOneProcess) {
   const auto serial = run(base + " --jobs 1 --json " + (dir / "one.json").string());
   ASSERT_EQ(serial.exit_code, 0) << serial.err;
   const auto parallel =
-      run(base + " --jobs 3 --json " + (dir / "three.json").string() + " --markdown " + (dir / "t.md").string());
+      run(base + " --jobs 3 --json " + (dir / "three.json").string() + " --markdown " + (dir / "t.md").string() +
+          " --svg " + (dir / "p.svg").string());
   ASSERT_EQ(parallel.exit_code, 0) << parallel.err;
   EXPECT_EQ(test::count_lines(parallel.out), 3);  // one summary line per planner
   const auto one = nlohmann::json::parse(test::read_file(dir / "one.json"));
@@ -117,6 +118,12 @@ TEST(Bench, APlannerListOverWorkersGivesTheRunsOfOneProcess) {
   }
   const std::string md = test::read_file(dir / "t.md");
   for (const char* row : {"| astar |", "| fixed-q:50 |", "| rrt |"}) EXPECT_NE(md.find(row), std::string::npos) << row;
+  const std::string svg = test::read_file(dir / "p.svg");
+  EXPECT_NE(svg.find("plan time per plan"), std::string::npos);
+  for (const char* name : {">astar<", ">fixed-q:50<", ">rrt<"}) EXPECT_NE(svg.find(name), std::string::npos) << name;
+  std::size_t dots = 0;
+  for (std::size_t at = svg.find("<circle"); at != std::string::npos; at = svg.find("<circle", at + 1)) ++dots;
+  EXPECT_EQ(dots, 2u * 3 * 3);  // a length and a plan time per run
   // The same campaign as two shards (a job array) and a merge.
   for (const char* shard : {"1/2", "2/2"})
     ASSERT_EQ(run(base + " --shard " + shard + " --json " + (dir / (std::string("s") + shard[0] + ".json")).string()).exit_code, 0);
