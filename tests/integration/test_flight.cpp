@@ -123,14 +123,15 @@ INSTANTIATE_TEST_SUITE_P(Paper, WorldMission, ::testing::Values("indoor", "outdo
 // A LIDAR noisier than the default (sigma 0.05 m, 0.02 by default) scatters
 // every wall's returns over sub-cells nearer and nearer the vehicle. The path
 // check must treat that as noise: it once replanned at every return inside the
-// planning radius (14,135 replans indoors, no arrival in 300 s).
-TEST_P(WorldMission, ANoisyLidarNeitherStallsNorReplansAtEveryReturn) {
-  const auto dir = test::temp_dir(std::string("fly-noisy-") + GetParam());
-  const auto r = run(kSim + " bench --mode fly --quiet --charge-plan-time --resolution 0.5 --lidar-noise 0.05 --seeds 4 --world " +
-                     GetParam() + " --json " + (dir / "b.json").string());
+// planning radius (indoors 14,135 replans and no arrival in 300 s; seeds 3
+// and 4 below never arrived). Plan time is charged, as on the vehicle.
+TEST(Fly, ANoisyLidarNeitherStallsNorReplansAtEveryReturn) {
+  const auto dir = test::temp_dir("fly-noisy");
+  const auto r = run(kSim + " bench --mode fly --quiet --charge-plan-time --lidar-noise 0.05 --max-time 60 --world indoor" +
+                     " --first-seed 3 --seeds 2 --jobs 2 --json " + (dir / "b.json").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto bench = nlohmann::json::parse(test::read_file(dir / "b.json"));
-  ASSERT_EQ(bench["runs"].size(), 4u);
+  ASSERT_EQ(bench["runs"].size(), 2u);
   for (const auto& run : bench["runs"]) {
     EXPECT_TRUE(run["success"].get<bool>()) << "seed " << run["seed"] << ": " << run["end_reason"];
     EXPECT_LT(run["replans"].get<int>(), 60) << "seed " << run["seed"];
