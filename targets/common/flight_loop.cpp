@@ -20,6 +20,12 @@ RunFigures run_flight_loop(NodeLoop& node, hal::CanVehicleLink& link, const hal:
     link.pump(static_cast<std::int64_t>(wait_s * 1e9));
     const std::int64_t before = clock.now_ns();
     const double now = node_now();
+    // Every frame received by `now` is in the socket by now: read them all
+    // before the step runs the events up to `now`, so each event sees exactly
+    // the inputs timestamped before it, as a replay of the log does. (A stall
+    // between the pump above and the clock reading, on a loaded VM, once let a
+    // setpoint miss a scan that the replay then took: the replay diverged.)
+    link.pump(0);
     node.step(now, link);
     fig.largest_step_s = std::max(fig.largest_step_s, static_cast<double>(clock.now_ns() - before) * 1e-9);
     if (node.setpoints_sent() != setpoints) {

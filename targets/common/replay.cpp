@@ -85,7 +85,9 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
     CanFrame frame;
     SetpointMsg msg;
   };
-  std::map<long, Recorded> setpoints;  // by node time, ms
+  // By node time, ms; in the order sent: a failsafe hold may go out in the
+  // same millisecond as the grid's setpoint.
+  std::map<long, std::vector<Recorded>> setpoints;
   std::vector<std::pair<double, PlannerStatus>> statuses;
   std::uint32_t origin_s = 0;
   double start_s = -1.0;
@@ -125,7 +127,7 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
     if (f.timestamp_us > end_us) break;
     SetpointMsg sp;
     PlannerStatus st;
-    if (f.id == kSetpointId && decode(f, sp) == Status::kOk) setpoints[ms_key(sp.time_s)] = {f, sp};
+    if (f.id == kSetpointId && decode(f, sp) == Status::kOk) setpoints[ms_key(sp.time_s)].push_back({f, sp});
     else if (f.id == kPlannerStatusId && decode(f, st) == Status::kOk) statuses.emplace_back(node_time(f.timestamp_us), st);
   }
 
@@ -147,7 +149,7 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
     // plans by then. (Between setpoints the count stays what it was.)
     if (node.next_event_s() <= now + 1e-6)
       if (const auto it = setpoints.find(ms_key(node.next_event_s())); it != setpoints.end())
-        executor.taken_by_now(it->second.msg.plans_taken);
+        executor.taken_by_now(it->second.front().msg.plans_taken);
     port.release_us = origin_us + std::llround(now * 1e6);
     port.now_us = port.release_us;
     link.pump(0);
@@ -163,15 +165,19 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
   double first_difference = -1.0;
   std::vector<std::string> differing;
   std::set<long> differs_at;
+  std::map<long, std::size_t> compared;  // per millisecond: how many of its recorded setpoints were compared
   for (const CanFrame& f : port.sent) {
     SetpointMsg sp;
     if (f.id != kSetpointId || decode(f, sp) != Status::kOk) continue;
-    const auto it = setpoints.find(ms_key(sp.time_s));
-    if (it == setpoints.end()) {
+    const long key = ms_key(sp.time_s);
+    const auto found = setpoints.find(key);
+    const std::size_t nth = compared[key]++;
+    if (found == setpoints.end() || nth >= found->second.size()) {
       ++not_in_log;
       continue;
     }
-    const bool same = it->second.frame.len == f.len && std::memcmp(it->second.frame.data, f.data, f.len) == 0;
+    const Recorded* it = &found->second[nth];
+    const bool same = it->frame.len == f.len && std::memcmp(it->frame.data, f.data, f.len) == 0;
     if (same) {
       ++identical;
       continue;
@@ -180,7 +186,7 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
     differs_at.insert(ms_key(sp.time_s));
     if (first_difference < 0) first_difference = sp.time_s;
     if (differing.size() < 5)
-      differing.push_back(fmt("%.3f", sp.time_s) + " s (plans taken: flight " + std::to_string(it->second.msg.plans_taken) +
+      differing.push_back(fmt("%.3f", sp.time_s) + " s (plans taken: flight " + std::to_string(it->msg.plans_taken) +
                           ", replay " + std::to_string(sp.plans_taken) + ")");
   }
   // Where a deadline cut a plan in flight, the replay (which runs every plan
@@ -200,19 +206,19 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
         cut.push_back(fmt("%.2f", t) + " s (plan " + std::to_string(st.plans) + ", " + std::to_string(st.last_episodes) + " episodes)");
       if (first_cut_job < 0) {
         auto it = setpoints.upper_bound(ms_key(t));
-        first_cut_job = it == setpoints.begin() ? 0 : std::prev(it)->second.msg.plans_taken;
+        first_cut_job = it == setpoints.begin() ? 0 : std::prev(it)->second.back().msg.plans_taken;
       }
     }
     overruns = st.deadline_overruns;
   }
   bool explained = first_cut_job >= 0 && not_in_log == 0;
-  for (const auto& [key, rec] : setpoints) {
-    (void)key;
-    if (!explained) break;
+  long recorded = 0;
+  for (const auto& [key, sent] : setpoints) {
+    recorded += static_cast<long>(sent.size());
     // A differing setpoint from before the first cut plan was taken: not the deadline's doing.
-    if (differs_at.count(ms_key(rec.msg.time_s)) && static_cast<int>(rec.msg.plans_taken) < first_cut_job) explained = false;
+    for (const Recorded& rec : sent)
+      if (differs_at.count(key) && static_cast<int>(rec.msg.plans_taken) < first_cut_job) explained = false;
   }
-  const long recorded = static_cast<long>(setpoints.size());
   std::string why;
   if (different == 0 && not_in_log == 0) why = "every replayed setpoint equals the recorded one";
   else if (explained)
