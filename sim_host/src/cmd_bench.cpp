@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -354,9 +355,14 @@ int run_bench(BenchArgs a) {
   }
   int shard = 1, shards = 1;
   if (!a.shard.empty()) {
-    char tail = 0;
-    if (std::sscanf(a.shard.c_str(), "%d/%d%c", &shard, &shards, &tail) != 2 || shards < 1 || shards > 100000 ||
-        shard < 1 || shard > shards)
+    // from_chars: no locale, and an out-of-range number is an error, not undefined.
+    const char* text = a.shard.data();
+    const char* end = text + a.shard.size();
+    const auto first = std::from_chars(text, end, shard);
+    const bool slash = first.ec == std::errc{} && first.ptr < end && *first.ptr == '/';
+    const auto second = slash ? std::from_chars(first.ptr + 1, end, shards) : first;
+    if (!slash || second.ec != std::errc{} || second.ptr != end || shards < 1 || shards > 100000 || shard < 1 ||
+        shard > shards)
       throw InputError("--shard: expected i/K with 1 <= i <= K (for example 3/10), got '" + a.shard + "'");
   }
   std::vector<std::uint64_t> seeds;

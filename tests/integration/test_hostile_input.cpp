@@ -256,6 +256,15 @@ TEST(HostileInput, SweepOfMutatedFilesAndExtremeOptions) {
       ++runs;
     }
   }
+  // The campaign's own options: worker counts, shards, planner lists, merges of files that are not results.
+  test::write_file(dir / "not-a-result.json", mutate(R"({"mode": "plan", "world": "indoor", "planner": "astar", "runs": [{"seed": 1}]})"));
+  for (const std::string& extra : std::vector<std::string>{"--jobs -1", "--jobs 1e9", "--jobs abc", "--shard 0/0", "--shard 3/2", "--shard 1/", "--shard -1/-1", "--shard 9999999999/1",
+        "--planners ,", "--planners astar,,rrt", "--planners fixed-q:99999999999", "--reps 0", "--svg /dev/full",
+        "--merge " + (dir / "not-a-result.json").string(), "--merge " + dir.string(), "--merge /dev/zero"}) {
+    const std::string args = "bench --quiet --world indoor --reps 1 " + extra;
+    expect_contract(run_bounded(args), args);
+    ++runs;
+  }
   EXPECT_GT(refused, kSanitized ? 8 : 20) << "the mutations should break many files";
   EXPECT_GT(loaded, kSanitized ? 1 : 5) << "and leave some loadable, so that plans run on them too";
   std::printf("hostile sweep: %d runs, %d map files refused, %d planned on\n", runs, refused, loaded);
