@@ -291,6 +291,12 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   return doc;
 }
 
+std::string fmt2(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+
 // The paper's columns, one row per planner.
 void write_markdown(const std::string& path, const BenchArgs& a, const std::vector<nlohmann::json>& summaries) {
   std::ostringstream md;
@@ -304,15 +310,20 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
     const auto& L = s["length_m"];
     const auto& P = s["plan_ms"]["every_plan"];
     const double complete = 100.0 * s["successes"].get<int>() / std::max(1, s["seeds"].get<int>());
-    std::snprintf(b, sizeof b, "| %s | %.0f %% | %.2f +- %.2f | %.2f | %.2f +- %.2f | %.2f | ", s["planner"].get<std::string>().c_str(),
-                  complete, L["mean"].get<double>(), L["sd"].get<double>(), L["worst"].get<double>(), P["mean"].get<double>(),
-                  P["sd"].get<double>(), P["best"].get<double>());
+    const bool any = s["successes"].get<int>() > 0;  // lengths and clearance are of the successful runs
+    std::snprintf(b, sizeof b, "| %s | %.0f %% | ", s["planner"].get<std::string>().c_str(), complete);
+    md << b;
+    if (any) std::snprintf(b, sizeof b, "%.2f +- %.2f | %.2f | ", L["mean"].get<double>(), L["sd"].get<double>(), L["worst"].get<double>());
+    else std::snprintf(b, sizeof b, "- | - | ");
+    md << b;
+    std::snprintf(b, sizeof b, "%.2f +- %.2f | %.2f | ", P["mean"].get<double>(), P["sd"].get<double>(), P["best"].get<double>());
     md << b;
     if (fly) {
       std::snprintf(b, sizeof b, "%.1f | ", s["replans_mean"].get<double>());
       md << b;
     }
-    std::snprintf(b, sizeof b, "%.0f | %.2f | %s |\n", s["episodes_per_plan"].get<double>(), s["min_clearance_m"].get<double>(),
+    const std::string clearance = any ? fmt2(s["min_clearance_m"].get<double>()) : "-";
+    std::snprintf(b, sizeof b, "%.0f | %s | %s |\n", s["episodes_per_plan"].get<double>(), clearance.c_str(),
                   s.contains("planner_static_bytes") ? std::to_string(s["planner_static_bytes"].get<long long>()).c_str() : "-");
     md << b;
   }
