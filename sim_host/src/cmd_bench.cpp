@@ -34,6 +34,7 @@ struct BenchArgs {
   std::string svg;       // the distributions of length and plan time, per planner
   std::string shard;     // "i/K": this process runs the seeds whose index is i-1 modulo K
   std::vector<std::string> merge;  // shard results (--json) to summarise instead of running
+  std::string merged_options;      // what the merged shards' runs changed from the defaults
   int seeds = 20;
   std::uint64_t first_seed = 1;
   double reference = 0.0;
@@ -253,6 +254,7 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   if (!po.replay.empty()) changed += std::string(" replay=") + po.replay.c_str();
   if (po.moves != 0) changed += " moves=" + std::to_string(po.moves);
   if (fly) changed += vehicle_options_changed(a.fly);
+  if (!a.merge.empty()) changed = a.merged_options;  // the shards', not this command line's
   const int n = static_cast<int>(runs.size());
   std::printf("%s %s %s%s res=%.2f: success %d/%d", a.mode.c_str(), world.c_str(), planner.c_str(), changed.c_str(),
               po.resolution, successes, n);
@@ -273,6 +275,7 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   doc["mode"] = a.mode;
   doc["world"] = world;
   doc["planner"] = planner;
+  doc["options"] = changed;
   doc["resolution"] = po.resolution;
   doc["seeds"] = n;
   doc["first_seed"] = a.first_seed;
@@ -414,7 +417,10 @@ int merge_shards(BenchArgs a) {
           !summary["planner"].is_string() || !summary.contains("mode") || !summary.contains("world"))
         throw InputError("--merge " + file + ": not a bench result (no planner, mode, world and runs)");
       const std::string m = summary["mode"].get<std::string>(), w = summary["world"].get<std::string>();
-      if (mode.empty()) mode = m, world = w;
+      if (mode.empty()) {
+        mode = m, world = w;
+        if (summary.contains("options") && summary["options"].is_string()) a.merged_options = summary["options"].get<std::string>();
+      }
       if (m != mode || w != world)
         throw InputError("--merge " + file + ": " + m + " runs on " + w + ", the others are " + mode + " runs on " + world);
       const std::string p = summary["planner"].get<std::string>();
