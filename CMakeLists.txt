@@ -12,6 +12,7 @@ set(DQP_BOARD "host" CACHE STRING "Board: host, jetson-nano or jetson-orin (targ
 set_property(CACHE DQP_BOARD PROPERTY STRINGS host jetson-nano jetson-orin)
 option(DQP_BUILD_SIM "Build the host simulator dqp-sim (needs yaml-cpp, nlohmann-json, CLI11)" ON)
 option(DQP_BUILD_BENCH "Build Google Benchmark benchmarks" ON)
+option(DQP_WITH_OMPL "OMPL planners as benchmark peers in dqp-sim (needs libompl-dev)" ON)
 option(DQP_SANITIZE "Build everything with ASan + UBSan" OFF)
 option(DQP_FUZZ "Build only the libFuzzer targets (clang; tests/fuzz)" OFF)
 

@@ -32,9 +32,25 @@ add_library(dqp_sim STATIC
   src/mission_picture.cpp
   src/cmd_draw_log.cpp
   src/cmd_bench.cpp
+  src/sim_planners.cpp
 )
 target_include_directories(dqp_sim PUBLIC src)
 target_link_libraries(dqp_sim PUBLIC dqp_maps dqp_core dqp_hal dqp_options_cli yaml-cpp nlohmann_json::nlohmann_json dqp_cli11)
+# The OMPL peers (benchmark only; ./dqp setup installs libompl-dev). Required
+# where enabled: a host build never silently loses them.
+if(DQP_WITH_OMPL)
+  find_package(ompl REQUIRED)
+  target_sources(dqp_sim PRIVATE src/ompl_peer.cpp)
+  # OMPL's headers as system headers: its warnings are not ours to fix.
+  target_include_directories(dqp_sim SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+  # libompl itself only: Debian's omplConfig.cmake also lists Boost's
+  # development symlinks, which libompl-dev does not pull in; libompl.so
+  # names its Boost runtime libraries itself.
+  list(GET OMPL_LIBRARIES 0 DQP_OMPL_LIBRARY)
+  target_link_libraries(dqp_sim PUBLIC ${DQP_OMPL_LIBRARY})
+else()
+  target_sources(dqp_sim PRIVATE src/ompl_peer_absent.cpp)
+endif()
 target_compile_options(dqp_sim PRIVATE -Wall -Wextra -Werror)
 
 add_executable(dqp-sim src/main.cpp)

@@ -96,6 +96,10 @@ Planner& PlannerSet::select(const PlannerSpec& spec) {
 }
 
 
+std::size_t plan_static_bytes(const Planner& planner) {
+  return planner.static_bytes() + sizeof(GridMap) + sizeof(PathRefiner) + sizeof(PlanOutput);
+}
+
 Status plan_path(Planner& planner, PathRefiner& refiner, const GridMap& map, const Vec3& start_in,
                  const Vec3& goal_in, std::uint64_t seed, const RefineParams& refine, PlanOutput& out,
                  const Deadline* deadline) {
@@ -104,7 +108,7 @@ Status plan_path(Planner& planner, PathRefiner& refiner, const GridMap& map, con
   out.trajectory.clear();
   PlanReport& report = out.report;
   report.clear();
-  report.static_bytes = planner.static_bytes() + sizeof(GridMap) + sizeof(PathRefiner) + sizeof(PlanOutput);
+  report.static_bytes = plan_static_bytes(planner);
   if (!map.layers_current()) return report.status = Status::kInvalidArgument;
   Vec3 start = start_in;
   Vec3 goal = goal_in;

@@ -76,7 +76,8 @@ void QPlanner::configure_for(const GridMap& map) {
     move_length_[a] = is_diagonal ? kSqrt2 : 1.0;
     // Plain gamma for an axis move, so paper mode is exactly Plannie's update.
     gamma_free_[a] = is_diagonal ? detmath::pow(params_.gamma, kSqrt2) : params_.gamma;
-    gamma_risky_[a] = detmath::pow(params_.gamma, move_length_[a] * (1.0 + map.safety().risk_weight));
+    const double risk_weight = params_.risk_discount ? map.safety().risk_weight : 0.0;
+    gamma_risky_[a] = detmath::pow(params_.gamma, move_length_[a] * (1.0 + risk_weight));
   }
 }
 

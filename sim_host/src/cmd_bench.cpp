@@ -20,6 +20,7 @@
 #include "error.hpp"
 #include "map_io.hpp"
 #include "outputs.hpp"
+#include "sim_planners.hpp"
 #include "svg.hpp"
 
 namespace dqp::sim {
@@ -73,6 +74,19 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
+// The process's peak resident set (VmHWM) in kB, and its reset to the
+// current resident set (clear_refs 5, Linux 4.0+): a run's process is forked
+// from its worker, whose own peak it would otherwise inherit. -1 where /proc
+// does not offer them.
+long peak_rss_kb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::strtol(line.c_str() + 6, nullptr, 10);
+  return -1;
+}
+void reset_peak_rss() { std::ofstream("/proc/self/clear_refs") << "5"; }
+
 // One run: a planner and a seed.
 nlohmann::json run_one(BenchArgs& a, const std::string& planner, std::uint64_t seed) {
   const bool fly = a.mode == "fly";
@@ -80,11 +94,35 @@ nlohmann::json run_one(BenchArgs& a, const std::string& planner, std::uint64_t s
   (void)po.planner.assign(planner.c_str());
   po.seed = seed;
   nlohmann::json r;
+  reset_peak_rss();
   r["exit_code"] = fly ? run_fly(a.fly, r, false) : run_plan(a.plan, r, false);  // bad input throws InputError
+  // The whole dqp-sim process: the simulator, every planner's storage (one
+  // PlannerSet) and what the run allocated (OMPL's trees, the report).
+  if (const long kb = peak_rss_kb(); kb > 0) r["peak_rss_kb"] = kb;
   r["planner"] = planner;
   r["seed"] = seed;
   r.erase("rewards");  // bulky; one plan's report has them
   return r;
+}
+
+// One run in a forked child: its result, or the reason it refused its input,
+// as one line on `fd`. The child's exit code: 0, 2 (refused) or 3 (pipe lost).
+int run_in_child(BenchArgs& a, const std::string& planner, std::uint64_t seed, std::size_t task, int fd) {
+  auto send = [fd](const std::string& line) {
+    for (std::size_t off = 0; off < line.size();) {
+      const ssize_t k = ::write(fd, line.data() + off, line.size() - off);
+      if (k <= 0) return false;
+      off += static_cast<std::size_t>(k);
+    }
+    return true;
+  };
+  try {
+    return send(std::to_string(task) + " " + run_one(a, planner, seed).dump() + "\n") ? 0 : 3;
+  } catch (const std::exception& e) {  // bad input: the reason goes to the parent, which refuses it
+    std::string why = e.what();
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    return send("E " + why + "\n") ? 2 : 3;
+  }
 }
 
 std::string eta_text(double seconds) {
@@ -94,8 +132,9 @@ std::string eta_text(double seconds) {
   return b;
 }
 
-// Runs every (planner, seed) task, on `jobs` forked workers when more than
-// one; results in task order. Each worker sends a result as one JSON line.
+// Runs every (planner, seed) task on `jobs` forked workers (one for --jobs 1),
+// each run in a process of its own; results in task order. Each run sends its
+// result as one JSON line on its worker's pipe.
 std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::string>& planners,
                                       const std::vector<std::uint64_t>& seeds, int jobs, bool tty) {
   const std::size_t per_planner = seeds.size();
@@ -113,14 +152,8 @@ std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::strin
                  "##############################", width - filled, "", done, n, eta_text(elapsed).c_str(),
                  done ? eta_text(elapsed / done * (n - done)).c_str() : "?");
   };
-  jobs = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), n));
-  if (jobs <= 1) {
-    for (std::size_t t = 0; t < n; ++t) {
-      results[t] = run_one(a, task_planner(t), task_seed(t));
-      ++done;
-      progress();
-    }
-  } else {
+  jobs = static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(jobs), n)));
+  {
     std::fflush(nullptr);
     struct Worker {
       pid_t pid;
@@ -136,21 +169,16 @@ std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::strin
       if (pid == 0) {  // the worker: tasks w, w + jobs, ...; nothing but results on its pipe
         ::close(fds[0]);
         for (const Worker& other : workers) ::close(other.fd);
-        auto send = [&](const std::string& line) {
-          for (std::size_t off = 0; off < line.size();) {
-            const ssize_t k = ::write(fds[1], line.data() + off, line.size() - off);
-            if (k <= 0) ::_exit(3);
-            off += static_cast<std::size_t>(k);
-          }
-        };
-        try {
-          for (std::size_t t = static_cast<std::size_t>(w); t < n; t += static_cast<std::size_t>(jobs))
-            send(std::to_string(t) + " " + run_one(a, task_planner(t), task_seed(t)).dump() + "\n");
-        } catch (const std::exception& e) {  // bad input: the reason goes to the parent, which refuses it
-          std::string why = e.what();
-          std::replace(why.begin(), why.end(), '\n', ' ');
-          send("E " + why + "\n");
-          ::_exit(2);
+        // Each run in a process of its own, forked from this worker (which
+        // never plans): its peak RSS is its own, whatever ran before it,
+        // and nothing one run leaves in the heap reaches the next.
+        for (std::size_t t = static_cast<std::size_t>(w); t < n; t += static_cast<std::size_t>(jobs)) {
+          const pid_t run = ::fork();
+          if (run < 0) ::_exit(3);
+          if (run == 0) ::_exit(run_in_child(a, task_planner(t), task_seed(t), t, fds[1]));
+          int status = 0;
+          if (::waitpid(run, &status, 0) != run || !WIFEXITED(status)) ::_exit(3);
+          if (WEXITSTATUS(status) != 0) ::_exit(WEXITSTATUS(status));
         }
         ::_exit(0);
       }
@@ -214,13 +242,14 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   const bool fly = a.mode == "fly";
   const std::string world = fly ? a.fly.world : a.plan.world;
   const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
-  std::vector<double> lengths, plan_ms, plan_ms_max, every_plan_ms, episodes, replans, clearance, bytes;
+  std::vector<double> lengths, plan_ms, plan_ms_max, every_plan_ms, episodes, replans, clearance, bytes, rss_kb;
   int successes = 0, collisions = 0, fallbacks = 0;
   for (const nlohmann::json& r : runs) {
     const bool ok = r["exit_code"].get<int>() == 0;
     successes += ok;
     if (!r.contains("plan_ms")) continue;  // refused before it ran (reason in end_reason)
     if (r.contains("static_bytes")) bytes.push_back(r["static_bytes"].get<double>());
+    if (r.contains("peak_rss_kb")) rss_kb.push_back(r["peak_rss_kb"].get<double>());
     if (fly) {
       collisions += r["collisions"].get<int>();
       plan_ms.push_back(r["plan_ms"]["mean"].get<double>());
@@ -252,6 +281,10 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   if (!po.q_init.empty()) changed += std::string(" q-init=") + po.q_init.c_str();
   if (!po.warm_start.empty()) changed += std::string(" warm-start=") + po.warm_start.c_str();
   if (!po.replay.empty()) changed += std::string(" replay=") + po.replay.c_str();
+  for (const auto& [name, value] : {std::pair{" sweeping=", &po.sweeping}, {" risk-discount=", &po.risk_discount},
+                                    {" prune-margin=", &po.prune_margin}, {" extra-knots=", &po.extra_knots},
+                                    {" tighten=", &po.tighten}, {" spline-repair=", &po.spline_repair}, {" spline=", &po.spline}})
+    if (!value->empty()) changed += std::string(name) + value->c_str();
   if (po.moves != 0) changed += " moves=" + std::to_string(po.moves);
   if (fly) changed += vehicle_options_changed(a.fly);
   if (!a.merge.empty()) changed = a.merged_options;  // the shards', not this command line's
@@ -290,6 +323,7 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   if (fly) doc["replans_mean"] = mean(replans);
   doc["min_clearance_m"] = min_of(clearance);
   if (!bytes.empty()) doc["planner_static_bytes"] = max_of(bytes);
+  if (!rss_kb.empty()) doc["peak_rss_kb"] = max_of(rss_kb);
   doc["runs"] = runs;
   return doc;
 }
@@ -306,8 +340,8 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
   const bool fly = a.mode == "fly";
   md << "| planner | complete | " << (fly ? "flown" : "path") << " m (mean +- sd) | worst m | plan ms per "
      << (fly ? "(re)plan" : "plan") << " (mean +- sd) | best ms | " << (fly ? "replans | " : "")
-     << "episodes per plan | min clearance m | planner + map bytes |\n|---|---|---|---|---|---|" << (fly ? "---|" : "")
-     << "---|---|---|\n";
+     << "episodes per plan | min clearance m | planner + map bytes | peak RSS MB |\n|---|---|---|---|---|---|"
+     << (fly ? "---|" : "") << "---|---|---|---|\n";
   char b[512];
   for (const nlohmann::json& s : summaries) {
     const auto& L = s["length_m"];
@@ -326,8 +360,10 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
       md << b;
     }
     const std::string clearance = any ? fmt2(s["min_clearance_m"].get<double>()) : "-";
-    std::snprintf(b, sizeof b, "%.0f | %s | %s |\n", s["episodes_per_plan"].get<double>(), clearance.c_str(),
-                  s.contains("planner_static_bytes") ? std::to_string(s["planner_static_bytes"].get<long long>()).c_str() : "-");
+    const std::string rss = s.contains("peak_rss_kb") ? fmt2(s["peak_rss_kb"].get<double>() / 1024.0) : "-";
+    std::snprintf(b, sizeof b, "%.0f | %s | %s | %s |\n", s["episodes_per_plan"].get<double>(), clearance.c_str(),
+                  s.contains("planner_static_bytes") ? std::to_string(s["planner_static_bytes"].get<long long>()).c_str() : "-",
+                  rss.c_str());
     md << b;
   }
   std::ofstream out(path);
@@ -362,11 +398,7 @@ int run_bench(BenchArgs a) {
   const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
   const std::vector<std::string> planners = a.planners.empty() ? std::vector<std::string>{po.planner.c_str()} : split_list(a.planners);
   if (planners.empty()) throw InputError("--planners: give at least one planner");
-  for (const std::string& p : planners) {
-    PlannerSpec spec;
-    if (p.size() >= 32 || !parse_planner(p.c_str(), spec))
-      throw InputError("--planners: unknown planner '" + p + "' (valid: " + planner_names() + ")");
-  }
+  for (const std::string& p : planners) check_planner_name(p, "--planners");
   int shard = 1, shards = 1;
   if (!a.shard.empty()) {
     // from_chars: no locale, and an out-of-range number is an error, not undefined.
@@ -561,7 +593,7 @@ void register_bench(CLI::App& app, int& exit_code) {
   cmd->add_option_function<std::string>("--start", start, "start X,Y");
   cmd->add_option_function<std::string>("--goal", goal, "goal X,Y");
   PlannerOptions* shared = &args->plan.planner;
-  add_planner_options(*cmd, *shared);
+  add_sim_planner_options(*cmd, *shared);
   add_vehicle_options(*cmd, args->fly);  // used by --mode fly
   auto* resolution_given = cmd->get_option("--resolution");
   cmd->callback([args, &exit_code, resolution_given]() {

@@ -31,6 +31,7 @@
 #include "error.hpp"
 #include "mission_picture.hpp"
 #include "outputs.hpp"
+#include "sim_planners.hpp"
 #include "quadrotor.hpp"
 
 namespace dqp::sim {
@@ -327,7 +328,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   check_flight_options(a.flight);
   check_vehicle_options(a);
   PlannerSetup setup;
-  configure_planners(a.planner, setup);
+  configure_sim_planners(a.planner, setup);
   // The planner keeps `margin` beyond the robot radius: room for tracking error.
   // Collisions are judged against the truth with the robot radius alone.
   const SafetyParams safety = planning_safety(setup, a.flight);
@@ -347,6 +348,9 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   if (src.truth.clearance(goal.x(), goal.y(), 5.0) < safety.robot_radius)
     throw InputError("--goal is closer than robot radius + margin to an obstacle");
   const bool on_bus = !a.bus.empty();
+  if (setup.external && (on_bus || a.node_args))
+    throw InputError("--planner " + std::string(a.planner.planner.c_str()) +
+                     ": an OMPL peer plans in dqp-sim's process only (dqp-node is built without OMPL)");
   if (!on_bus && !a.node_args && (a.bus_drop > 0 || a.bus_corrupt > 0 || !a.bus_flood.empty()))
     throw InputError("--bus-drop, --bus-corrupt and --bus-flood act on a bus: they need --bus IFACE");
   double unplug_at = -1.0, unplug_for = 0.0;
@@ -532,7 +536,9 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
         }
       } else {
         link.tick(t, unplugged ? nullptr : &vs, unplugged ? nullptr : &lidar);
-        {
+        if (setup.external) {
+          node.step(t, link);  // an OMPL peer allocates per plan: outside the heap budget
+        } else {
           const hal::HeapWatchScope node_takes_no_heap;  // the heap budget counts what the node loop allocates: 0
           node.step(t, link);
         }
@@ -623,6 +629,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   report["mission_time_s"] = t;
   report["wall_time_s"] = wall_s;
   report["replans"] = replans;
+  report["static_bytes"] = plan_static_bytes(setup.planner());
   report["charge_plan_time"] = a.flight.charge_plan_time;
   report["plan_ms"] = {{"mean", plan_mean}, {"min", plan_min}, {"max", plan_max}};
   report["node"] = on_bus ? "dqp-node over CAN bus " + a.bus : std::string("in-process");
@@ -774,7 +781,7 @@ void register_fly(CLI::App& app, int& exit_code) {
   cmd->add_option("--world", args->world, "indoor, outdoor, or a map file (*.yaml, *.map, *.json)")->capture_default_str();
   cmd->add_option("--start", args->start, "start X,Y in m (default: the world's)");
   cmd->add_option("--goal", args->goal, "goal X,Y in m (default: the world's)");
-  add_planner_options(*cmd, args->planner);
+  add_sim_planner_options(*cmd, args->planner);
   add_vehicle_options(*cmd, *args);
   cmd->add_flag("--quiet", args->quiet, "no progress line");
   cmd->add_option("--report", args->report_json, "write the mission report (JSON)");

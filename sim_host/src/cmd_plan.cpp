@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "error.hpp"
 #include "outputs.hpp"
+#include "sim_planners.hpp"
 
 namespace dqp::sim {
 
@@ -16,7 +17,7 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   Vec3 start, goal;
   resolve_endpoints(src, a.start, a.goal, start, goal);
   PlannerSetup setup;
-  configure_planners(a.planner, setup);
+  configure_sim_planners(a.planner, setup);
   auto grid = std::make_unique<GridMap>();
   src.truth.to_grid(a.planner.resolution, setup.safety, *grid);
   auto out = std::make_unique<PlanOutput>();
@@ -45,6 +46,12 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   report["warm_start"] = setup.set->q.params().warm_start;
   report["backward_replay"] = setup.set->q.params().backward_replay;
   report["moves"] = setup.set->q.params().diagonal_moves ? 8 : 4;
+  report["risk_discount"] = setup.set->q.params().risk_discount;
+  report["refinement"] = {{"prune_margin_m", setup.refine.prune_margin_m},
+                          {"max_knot_spacing_m", setup.refine.max_knot_spacing_m},
+                          {"tighten_rounds", setup.refine.tighten_rounds},
+                          {"spline_repair_rounds", setup.refine.spline_repair_rounds},
+                          {"spline", setup.refine.smooth}};
   bool ok = st == Status::kOk;
   bool collision = false;
   if (ok) {
@@ -93,7 +100,7 @@ void register_plan(CLI::App& app, int& exit_code) {
   cmd->add_option("--world", args->world, "indoor, outdoor, or a map file (*.yaml, *.map, *.json)")->capture_default_str();
   cmd->add_option("--start", args->start, "start X,Y[,Z] in m (default: the world's)");
   cmd->add_option("--goal", args->goal, "goal X,Y[,Z] in m (default: the world's)");
-  add_planner_options(*cmd, args->planner);
+  add_sim_planner_options(*cmd, args->planner);
   cmd->add_option("--path", args->path_csv, "write the smoothed trajectory (CSV x,y,z)");
   cmd->add_option("--report", args->report_json, "write the plan report (JSON)");
   cmd->add_option("--svg", args->svg, "write a picture of the plan (SVG)");

@@ -59,6 +59,19 @@ bool choose_planner(const PlannerOptions& o, PlannerChoice& out, char* why, std:
   if (!on_off(o.warm_start, "--warm-start", q.warm_start, why, n)) return false;
   if (!on_off(o.replay, "--episode-replay", q.backward_replay, why, n)) return false;
   if (!on_off(o.sweeping, "--sweeping", q.prioritised_sweeping, why, n)) return false;
+  if (!on_off(o.risk_discount, "--risk-discount", q.risk_discount, why, n)) return false;
+  RefineParams refine = o.paper ? RefineParams::paper() : RefineParams{};
+  const RefineParams extras{};  // what "on" means: the defaults
+  bool margin = refine.prune_margin_m > 0, knots = refine.max_knot_spacing_m > 0, tighten = refine.tighten_rounds > 0,
+       repair = refine.spline_repair_rounds > 0;
+  if (!on_off(o.prune_margin, "--prune-margin", margin, why, n) || !on_off(o.extra_knots, "--extra-knots", knots, why, n) ||
+      !on_off(o.tighten, "--tighten", tighten, why, n) || !on_off(o.spline_repair, "--spline-repair", repair, why, n) ||
+      !on_off(o.spline, "--spline", refine.smooth, why, n))
+    return false;
+  refine.prune_margin_m = margin ? extras.prune_margin_m : 0.0;
+  refine.max_knot_spacing_m = knots ? extras.max_knot_spacing_m : 0.0;
+  refine.tighten_rounds = tighten ? extras.tighten_rounds : 0;
+  refine.spline_repair_rounds = repair ? extras.spline_repair_rounds : 0;
   if (o.moves != 0) {
     if (o.moves != 4 && o.moves != 8) return fail("--moves must be 4 or 8");
     q.diagonal_moves = o.moves == 8;
@@ -69,6 +82,7 @@ bool choose_planner(const PlannerOptions& o, PlannerChoice& out, char* why, std:
     return false;
   }
   out.q = q;
+  out.refine = refine;
   out.safety.risk_weight = o.risk_weight;
   out.safety.robot_radius = o.robot_radius;
   out.safety.risk_zone = o.risk_zone;

@@ -29,8 +29,16 @@ struct PlannerOptions {
   FixedText<16> warm_start;
   FixedText<16> replay;
   FixedText<16> sweeping;
+  FixedText<16> risk_discount;
   int moves = 0;
   int max_episodes = 3000;
+  // The refinement's extras beyond the paper (refine.hpp): on by default, off
+  // with --paper; each, when given, overrides that choice.
+  FixedText<16> prune_margin;
+  FixedText<16> extra_knots;
+  FixedText<16> tighten;
+  FixedText<16> spline_repair;
+  FixedText<16> spline;
 };
 
 // "planner: dynamic-q, fixed-q:N, ..." (static storage).
@@ -47,11 +55,19 @@ void declare_planner_options(Cmd& cmd, PlannerOptions& o) {
   cmd.number("--risk-zone", o.risk_zone, "risk zone around obstacles, m (penalised, not forbidden)", Range::closed(0, 20));
   cmd.number("--risk-weight", o.risk_weight,
              "extra cost per metre inside the risk zone (to forbid it, raise --robot-radius)", Range::closed(0, 10));
-  cmd.flag("--paper", o.paper, "Q-learning exactly as the paper (4 moves, uniform init, no warm start, no replay)");
+  cmd.flag("--paper", o.paper,
+           "exactly the paper: its Q-learning (4 moves, uniform init, no warm start, replay, sweeping or risk discount) "
+           "and its refinement (pruning, spline; no extras)");
   cmd.text("--q-init", o.q_init, "Q-table initialisation: uniform (paper) or potential (default)");
   cmd.text("--warm-start", o.warm_start, "replans reuse the Q-table: on (default) or off");
   cmd.text("--episode-replay", o.replay, "replay each Q episode backwards: on (default) or off");
   cmd.text("--sweeping", o.sweeping, "prioritised sweeping after each Q episode: on (default) or off");
+  cmd.text("--risk-discount", o.risk_discount, "Q-learning discounts moves into the risk zone more: on (default) or off");
+  cmd.text("--prune-margin", o.prune_margin, "shortcuts keep 5 cm beyond the robot radius: on (default) or off");
+  cmd.text("--extra-knots", o.extra_knots, "spline knots at most 2 m apart along the pruned path: on (default) or off");
+  cmd.text("--tighten", o.tighten, "densify and re-prune the path onto obstacle corners: on (default) or off");
+  cmd.text("--spline-repair", o.spline_repair, "more knots where the spline strays (else the polyline): on (default) or off");
+  cmd.text("--spline", o.spline, "cubic spline through the pruned path (off: fly the polyline): on (default) or off");
   cmd.integer("--moves", o.moves, "Q-learning moves in 2D: 4 (paper) or 8 (default, with diagonals)", Range::closed(0, 8));
   cmd.integer("--max-episodes", o.max_episodes, "hard cap on Q-learning episodes per plan",
               Range::closed(1, static_cast<double>(kMaxEpisodes)));

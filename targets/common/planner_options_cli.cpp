@@ -96,7 +96,7 @@ void add_flight_options(CLI::App& cmd, FlightOptions& f) {
   declare_flight_options(cli, f);
 }
 
-Planner& PlannerSetup::planner() { return set->select(spec); }
+Planner& PlannerSetup::planner() { return external ? *external : set->select(spec); }
 
 void configure_planners(const PlannerOptions& o, PlannerSetup& setup) {
   char why[256];
@@ -124,7 +124,10 @@ std::vector<std::string> option_args(const PlannerOptions& o, const FlightOption
   if (f.plan_deadline_ms > 0) a.insert(a.end(), {"--plan-deadline-ms", num(f.plan_deadline_ms)});
   if (o.paper) a.push_back("--paper");
   for (const auto& [name, value] : {std::pair{"--q-init", &o.q_init}, {"--warm-start", &o.warm_start}, {"--episode-replay", &o.replay},
-                                            {"--sweeping", &o.sweeping}})
+                                            {"--sweeping", &o.sweeping}, {"--risk-discount", &o.risk_discount},
+                                            {"--prune-margin", &o.prune_margin},
+                                            {"--extra-knots", &o.extra_knots}, {"--tighten", &o.tighten},
+                                            {"--spline-repair", &o.spline_repair}, {"--spline", &o.spline}})
     if (!value->empty()) a.insert(a.end(), {name, value->c_str()});
   if (o.moves != 0) a.insert(a.end(), {"--moves", std::to_string(o.moves)});
   if (f.charge_plan_time) a.push_back("--charge-plan-time");

@@ -27,6 +27,9 @@ void add_flight_options(CLI::App& cmd, FlightOptions& f);
 // outside the core: the objects are large).
 struct PlannerSetup : PlannerChoice {
   std::unique_ptr<PlannerSet> set = std::make_unique<PlannerSet>();
+  // A planner from outside the core (dqp-sim's OMPL peers): when set, it is
+  // the one planner() returns, with the set's refiner.
+  std::shared_ptr<Planner> external;
   Planner& planner();
 };
 // Throws InputError on an unknown planner or option value.

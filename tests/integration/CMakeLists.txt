@@ -8,6 +8,9 @@ add_executable(dqp_integration_tests
   test_hostile_input.cpp
   test_map_fidelity.cpp
 )
+if(DQP_WITH_OMPL)
+  target_sources(dqp_integration_tests PRIVATE test_ompl_peers.cpp)
+endif()
 target_link_libraries(dqp_integration_tests PRIVATE dqp_sim GTest::gtest_main)
 target_compile_definitions(dqp_integration_tests PRIVATE DQP_SIM_BINARY="$<TARGET_FILE:dqp-sim>"
                            DQP_NODE_BINARY="$<TARGET_FILE:dqp-node>" DQP_CAN_BINARY="$<TARGET_FILE:dqp-can>"

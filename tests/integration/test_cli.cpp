@@ -148,3 +148,55 @@ TEST(Bench, APlannerListOverWorkersGivesTheRunsOfOneProcess) {
 }
 
 }  // namespace dqp::sim
+
+namespace dqp::sim {
+
+namespace {
+nlohmann::json plan_report(const std::string& args, const std::string& tag) {
+  const auto dir = test::temp_dir("cli-modes");
+  const auto path = dir / (tag + ".json");
+  const auto r = run(kSim + " plan --world indoor " + args + " --report " + path.string());
+  EXPECT_EQ(r.exit_code, 0) << args << ": " << r.err;
+  return nlohmann::json::parse(test::read_file(path));
+}
+}  // namespace
+
+TEST(Cli, PaperModeSwitchesOffEveryExtraAndEachExtraSwitchesAlone) {
+  const auto paper = plan_report("--paper", "paper");
+  EXPECT_EQ(paper["moves"], 4);
+  EXPECT_EQ(paper["q_init"], "uniform");
+  EXPECT_FALSE(paper["warm_start"].get<bool>());
+  EXPECT_FALSE(paper["backward_replay"].get<bool>());
+  EXPECT_FALSE(paper["risk_discount"].get<bool>());
+  const auto& pr = paper["refinement"];
+  EXPECT_EQ(pr["prune_margin_m"], 0.0);
+  EXPECT_EQ(pr["max_knot_spacing_m"], 0.0);
+  EXPECT_EQ(pr["tighten_rounds"], 0);
+  EXPECT_EQ(pr["spline_repair_rounds"], 0);
+  EXPECT_TRUE(pr["spline"].get<bool>());
+  const auto extras = plan_report("", "default");
+  EXPECT_TRUE(extras["risk_discount"].get<bool>());
+  EXPECT_GT(extras["refinement"]["tighten_rounds"].get<int>(), 0);
+  EXPECT_GT(extras["refinement"]["prune_margin_m"].get<double>(), 0.0);
+  // One extra back on in paper mode: only it changes.
+  const auto tightened = plan_report("--paper --tighten on", "tight");
+  EXPECT_GT(tightened["refinement"]["tighten_rounds"].get<int>(), 0);
+  EXPECT_EQ(tightened["refinement"]["prune_margin_m"], 0.0);
+  EXPECT_LT(tightened["pruned_length_m"].get<double>(), paper["pruned_length_m"].get<double>() - 0.01)
+      << "tightening pulls the pruned path onto the corners";
+  // Without the spline the trajectory is the pruned polyline.
+  const auto polyline = plan_report("--paper --spline off", "poly");
+  EXPECT_NEAR(polyline["path_length_m"].get<double>(), polyline["pruned_length_m"].get<double>(), 1e-6);
+  EXPECT_GT(paper["path_length_m"].get<double>(), paper["pruned_length_m"].get<double>() + 1e-6);
+  // Paper-mode Q-learning has no risk term: the risk weight leaves its training as it was,
+  // and the discount, switched on, changes the route it learns.
+  const auto light = plan_report("--paper --planner fixed-q:300 --risk-weight 0", "w0");
+  const auto heavy = plan_report("--paper --planner fixed-q:300 --risk-weight 5", "w5");
+  EXPECT_EQ(light["rewards"], heavy["rewards"]);
+  EXPECT_EQ(light["raw_length_m"], heavy["raw_length_m"]);
+  const auto discounted = plan_report("--paper --planner fixed-q:300 --risk-weight 5 --risk-discount on", "d5");
+  EXPECT_NE(discounted["raw_length_m"], heavy["raw_length_m"]);
+  expect_bad_input("plan --world indoor --spline-repair sometimes", "--spline-repair 'sometimes': expected on or off");
+}
+
+}  // namespace dqp::sim

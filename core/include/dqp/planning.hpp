@@ -2,6 +2,7 @@
 // One plan, start to finish, for any planner: validate the endpoints, run the
 // planner, then the shared refinement (refine.hpp). And the one table that maps
 // planner names (the CLI's --planner values) to planners.
+#include <cstddef>
 #include <cstdint>
 
 #include "dqp/astar.hpp"
@@ -46,6 +47,10 @@ class PlannerSet {
   PsoPlanner pso;
   PathRefiner refiner;
 };
+
+// What one plan holds, in bytes: the planner object, the map, the refiner and
+// the output (PlanReport::static_bytes).
+std::size_t plan_static_bytes(const Planner& planner);
 
 // kStartInvalid / kGoalInvalid when an endpoint is outside the map or closer to
 // an obstacle than the robot radius; kInvalidArgument when the map's layers are

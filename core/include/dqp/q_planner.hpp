@@ -71,6 +71,11 @@ struct QParams {
   // reward (the agent need not find each obstacle by bumping into it).
   bool prioritised_sweeping = false;
   int sweep_backups_per_step = 4;
+  // A move into a risk-zone cell discounts the future as if it were
+  // 1 + SafetyParams::risk_weight moves long (docs/q-learning.md). Not in the
+  // paper, whose risk zone is its framework's security module judging the
+  // planned trajectory (here: the refinement's risk-weighted pruning cost).
+  bool risk_discount = false;
 
   // Exactly the paper / Plannie algorithm.
   static QParams paper() { return QParams{}; }
@@ -84,6 +89,7 @@ struct QParams {
     p.diagonal_moves = true;
     p.best_episode_fallback = true;
     p.prioritised_sweeping = true;
+    p.risk_discount = true;
     return p;
   }
 };

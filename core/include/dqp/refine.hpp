@@ -36,16 +36,34 @@ class CubicSpline {
   StaticVector<Vec3, kMaxPath> d_;
 };
 
+// The paper's refinement is steps 1 and 3; the rest are extras, each of
+// which can be switched off (dqp-sim --prune-margin, --extra-knots, --tighten,
+// --spline-repair, --spline; docs/q-learning.md "Exact paper mode").
 struct RefineParams {
   double sample_spacing_m = 0.1;  // arc length between trajectory samples
   double prune_margin_m = 0.05;   // extra clearance asked of shortcuts, so the spline has room
   // Knots further apart than this get extra knots on the polyline between
   // them: a natural spline through a few far-apart knots swings wide of the
-  // straight legs; with bounded spacing it rounds the corners and follows the legs.
+  // straight legs; with bounded spacing it rounds the corners and follows the
+  // legs. 0: no extra knots.
   double max_knot_spacing_m = 2.0;
-  int tighten_rounds = 8;
+  int tighten_rounds = 8;         // 0: no tightening
+  // Rounds that add knots where the spline strays; 0: a straying piece goes
+  // straight to the pruned polyline (the verification itself always runs).
   int spline_repair_rounds = 6;
   bool smooth = true;             // false: the trajectory is the pruned polyline
+
+  // The paper's Algorithm 2 and spline: pruning at the robot radius, a spline
+  // through the kept nodes; only the verification's fallback (the trajectory
+  // never collides) is kept.
+  static RefineParams paper() {
+    RefineParams p;
+    p.prune_margin_m = 0.0;
+    p.max_knot_spacing_m = 0.0;
+    p.tighten_rounds = 0;
+    p.spline_repair_rounds = 0;
+    return p;
+  }
 };
 
 class PathRefiner {
