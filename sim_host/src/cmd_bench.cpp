@@ -41,6 +41,7 @@ struct BenchArgs {
   double reference = 0.0;
   std::string json;
   bool quiet = false;
+  bool efficiency = false;  // plan mode, Q-learning planners: PlanArgs::efficiency
   PlanArgs plan;
   FlyArgs fly;
 };
@@ -93,6 +94,7 @@ nlohmann::json run_one(BenchArgs& a, const std::string& planner, std::uint64_t s
   PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
   (void)po.planner.assign(planner.c_str());
   po.seed = seed;
+  a.plan.efficiency = a.efficiency && (planner == "dynamic-q" || planner.rfind("fixed-q:", 0) == 0);
   nlohmann::json r;
   reset_peak_rss();
   r["exit_code"] = fly ? run_fly(a.fly, r, false) : run_plan(a.plan, r, false);  // bad input throws InputError
@@ -243,6 +245,8 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   const std::string world = fly ? a.fly.world : a.plan.world;
   const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
   std::vector<double> lengths, plan_ms, plan_ms_max, every_plan_ms, episodes, replans, clearance, bytes, rss_kb;
+  std::vector<double> efficiency, enough;  // --efficiency: episodes used / enough, and enough
+  int no_greedy_path = 0;
   int successes = 0, collisions = 0, fallbacks = 0;
   for (const nlohmann::json& r : runs) {
     const bool ok = r["exit_code"].get<int>() == 0;
@@ -250,6 +254,15 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
     if (!r.contains("plan_ms")) continue;  // refused before it ran (reason in end_reason)
     if (r.contains("static_bytes")) bytes.push_back(r["static_bytes"].get<double>());
     if (r.contains("peak_rss_kb")) rss_kb.push_back(r["peak_rss_kb"].get<double>());
+    if (r.contains("iteration_efficiency")) {
+      const auto& e = r["iteration_efficiency"];
+      if (e.contains("ratio")) {
+        efficiency.push_back(e["ratio"].get<double>());
+        enough.push_back(e["enough"].get<double>());
+      } else {
+        ++no_greedy_path;
+      }
+    }
     if (fly) {
       collisions += r["collisions"].get<int>();
       plan_ms.push_back(r["plan_ms"]["mean"].get<double>());
@@ -301,6 +314,8 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   } else {
     std::printf(", plan ms median %.1f max %.1f, episodes mean %.0f", median(plan_ms), max_of(plan_ms), mean(episodes));
     if (fallbacks > 0) std::printf(", best-episode paths %d", fallbacks);
+    if (!efficiency.empty())
+      std::printf(", iteration efficiency %.2f (enough %.0f episodes)", mean(efficiency), mean(enough));
   }
   if (!clearance.empty()) std::printf(", min clearance %.2f m", min_of(clearance));
   std::printf("\n");
@@ -324,6 +339,9 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   doc["min_clearance_m"] = min_of(clearance);
   if (!bytes.empty()) doc["planner_static_bytes"] = max_of(bytes);
   if (!rss_kb.empty()) doc["peak_rss_kb"] = max_of(rss_kb);
+  if (!efficiency.empty() || no_greedy_path > 0)
+    doc["iteration_efficiency"] = {{"mean", mean(efficiency)}, {"best", min_of(efficiency)}, {"worst", max_of(efficiency)},
+                                   {"enough_mean", mean(enough)}, {"runs_without_greedy_path", no_greedy_path}};
   doc["runs"] = runs;
   return doc;
 }
@@ -340,8 +358,9 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
   const bool fly = a.mode == "fly";
   md << "| planner | complete | " << (fly ? "flown" : "path") << " m (mean +- sd) | worst m | plan ms per "
      << (fly ? "(re)plan" : "plan") << " (mean +- sd) | best ms | " << (fly ? "replans | " : "")
-     << "episodes per plan | min clearance m | planner + map bytes | peak RSS MB |\n|---|---|---|---|---|---|"
-     << (fly ? "---|" : "") << "---|---|---|---|\n";
+     << "episodes per plan | " << (fly ? "" : "iteration efficiency | ")
+     << "min clearance m | planner + map bytes | peak RSS MB |\n|---|---|---|---|---|---|" << (fly ? "---|" : "---|")
+     << "---|---|---|---|\n";
   char b[512];
   for (const nlohmann::json& s : summaries) {
     const auto& L = s["length_m"];
@@ -359,9 +378,16 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
       std::snprintf(b, sizeof b, "%.1f | ", s["replans_mean"].get<double>());
       md << b;
     }
+    std::snprintf(b, sizeof b, "%.0f | ", s["episodes_per_plan"].get<double>());
+    md << b;
+    if (!fly) {
+      // Episodes used / the fewest that were enough (1.00: none wasted).
+      const bool measured = s.contains("iteration_efficiency") && s["iteration_efficiency"]["enough_mean"].get<double>() > 0;
+      md << (measured ? fmt2(s["iteration_efficiency"]["mean"].get<double>()) : std::string("-")) << " | ";
+    }
     const std::string clearance = any ? fmt2(s["min_clearance_m"].get<double>()) : "-";
     const std::string rss = s.contains("peak_rss_kb") ? fmt2(s["peak_rss_kb"].get<double>() / 1024.0) : "-";
-    std::snprintf(b, sizeof b, "%.0f | %s | %s | %s |\n", s["episodes_per_plan"].get<double>(), clearance.c_str(),
+    std::snprintf(b, sizeof b, "%s | %s | %s |\n", clearance.c_str(),
                   s.contains("planner_static_bytes") ? std::to_string(s["planner_static_bytes"].get<long long>()).c_str() : "-",
                   rss.c_str());
     md << b;
@@ -391,6 +417,8 @@ int run_bench(BenchArgs a) {
     throw InputError(why);
   if (!kJobsRange.contains(a.jobs) && !refuse_out_of_range("--jobs", a.jobs, kJobsRange, true, why, sizeof why))
     throw InputError(why);
+  if (a.efficiency && a.mode == "fly")
+    throw InputError("--efficiency retrains known-map plans: it needs --mode plan (a mission's replans start warm)");
   check_writable(a.json);
   check_writable(a.markdown);
   check_writable(a.svg);
@@ -585,6 +613,8 @@ void register_bench(CLI::App& app, int& exit_code) {
       ->check(in_range(kReferenceRange));
   cmd->add_option("--json", args->json, "write every run's report and the summary (JSON)");
   cmd->add_flag("--quiet", args->quiet, "no progress line");
+  cmd->add_flag("--efficiency", args->efficiency,
+                "--mode plan, Q-learning planners: iteration efficiency by checkpointed retraining (slow)");
   // The options of plan and fly, applied to whichever --mode runs.
   auto world = [args](const std::string& w) { args->plan.world = args->fly.world = w; };
   auto start = [args](const std::string& s) { args->plan.start = args->fly.start = s; };

@@ -12,12 +12,68 @@
 
 namespace dqp::sim {
 
+namespace {
+
+// Iteration efficiency of a Q-learning plan that trained `used` episodes:
+// used / the fewest episodes after which the greedy path is, and stays,
+// collision-free (against the truth) and within 5 % of its final length.
+// Found by checkpointed training on the same seed: training is the same
+// whatever the episode budget (only the stopping rule differs), so a cold
+// fixed-q:k plan is the dynamic plan's training stopped after k episodes.
+// Checkpoints every ceil(used / 200) episodes (the answer is that exact) and
+// at `used`; greedy rollouts only (no best-episode fallback).
+nlohmann::json iteration_efficiency(const PlanArgs& a, const MapSource& src, const GridMap& grid, const Vec3& start,
+                                    const Vec3& goal, const PlannerSetup& setup, int used) {
+  constexpr double kWithin = 1.05;
+  constexpr int kCheckpoints = 200;
+  nlohmann::json e = {{"episodes", used}};
+  if (used <= 0) return e;
+  PlannerSetup probe;
+  configure_sim_planners(a.planner, probe);
+  QParams& q = probe.set->q.params();
+  q = setup.set->q.params();
+  q.policy = IterationPolicy::kFixed;
+  q.warm_start = false;  // every checkpoint trains from scratch, as the plan did
+  q.best_episode_fallback = false;
+  PlannerSpec fixed{PlannerKind::kFixedQ, 0};
+  auto out = std::make_unique<PlanOutput>();
+  const int stride = (used + kCheckpoints - 1) / kCheckpoints;
+  std::vector<std::pair<int, double>> lengths;  // checkpoint, path length (< 0: none or colliding)
+  for (int k = stride; ; k = std::min(k + stride, used)) {
+    fixed.episodes = k;
+    Planner& planner = probe.set->select(fixed);
+    q.fixed_episodes = k;
+    const Status st = plan_path(planner, probe.set->refiner, grid, start, goal, a.planner.seed, probe.refine, *out);
+    const bool clear = st == Status::kOk && min_truth_clearance(src.truth, out->trajectory) >= probe.safety.robot_radius - 1e-9;
+    lengths.emplace_back(k, clear ? out->report.path_length_m : -1.0);
+    if (k == used) break;
+  }
+  const double final_length = lengths.back().second;
+  if (final_length < 0) {
+    e["enough"] = nullptr;  // no greedy path after all the episodes: the plan was its best episode
+    return e;
+  }
+  int enough = used;
+  for (auto it = lengths.rbegin(); it != lengths.rend(); ++it) {
+    if (it->second < 0 || it->second > final_length * kWithin) break;
+    enough = it->first;
+  }
+  e["enough"] = enough;
+  e["checkpoint_stride"] = stride;
+  e["ratio"] = static_cast<double>(used) / enough;
+  return e;
+}
+
+}  // namespace
+
 int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   const MapSource src = load_map_source(a.world);
   Vec3 start, goal;
   resolve_endpoints(src, a.start, a.goal, start, goal);
   PlannerSetup setup;
   configure_sim_planners(a.planner, setup);
+  if (a.efficiency && (setup.external || !(setup.spec.kind == PlannerKind::kDynamicQ || setup.spec.kind == PlannerKind::kFixedQ)))
+    throw InputError("--efficiency measures Q-learning's episodes: give --planner dynamic-q or fixed-q:N");
   auto grid = std::make_unique<GridMap>();
   src.truth.to_grid(a.planner.resolution, setup.safety, *grid);
   auto out = std::make_unique<PlanOutput>();
@@ -46,6 +102,8 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   report["warm_start"] = setup.set->q.params().warm_start;
   report["backward_replay"] = setup.set->q.params().backward_replay;
   report["moves"] = setup.set->q.params().diagonal_moves ? 8 : 4;
+  if (a.efficiency && st == Status::kOk)
+    report["iteration_efficiency"] = iteration_efficiency(a, src, *grid, start, goal, setup, out->report.episodes);
   report["risk_discount"] = setup.set->q.params().risk_discount;
   report["refinement"] = {{"prune_margin_m", setup.refine.prune_margin_m},
                           {"max_knot_spacing_m", setup.refine.max_knot_spacing_m},
@@ -104,6 +162,8 @@ void register_plan(CLI::App& app, int& exit_code) {
   cmd->add_option("--path", args->path_csv, "write the smoothed trajectory (CSV x,y,z)");
   cmd->add_option("--report", args->report_json, "write the plan report (JSON)");
   cmd->add_option("--svg", args->svg, "write a picture of the plan (SVG)");
+  cmd->add_flag("--efficiency", args->efficiency,
+                "Q-learning: retrain with checkpoints and report the iteration efficiency (episodes used / enough)");
   cmd->callback([args, &exit_code]() {
     nlohmann::json report;
     exit_code = run_plan(*args, report, true);

@@ -14,6 +14,9 @@ struct PlanArgs {
   std::string start, goal;
   PlannerOptions planner;
   std::string path_csv, report_json, svg;
+  // Q-learning: retrain on the same seed with checkpoints and report the
+  // iteration efficiency (cmd_plan.cpp, docs/dynamic-iterations.md).
+  bool efficiency = false;
 };
 
 struct FlyArgs {

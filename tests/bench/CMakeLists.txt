@@ -7,3 +7,9 @@ target_compile_options(dqp-micro PRIVATE -Wall -Wextra -Werror)
 add_test(NAME integration.microbenchmarks_run
   COMMAND ${CMAKE_COMMAND} -DMICRO=$<TARGET_FILE:dqp-micro> -P ${CMAKE_CURRENT_SOURCE_DIR}/check_micro.cmake)
 set_tests_properties(integration.microbenchmarks_run PROPERTIES LABELS integration)
+# The paper's spline study (docs/results.md) runs end to end and prints its
+# rows; a short run here (3 PSO seeds), the documented one with 100.
+add_test(NAME integration.spline_study_runs
+  COMMAND ${CMAKE_COMMAND} -E env bash -c "${DQP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/spline_study.py $<TARGET_FILE:dqp-sim> --reps 3 > spline.md && test $(grep -cE '^[|] (small|large) ' spline.md) -eq 10"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(integration.spline_study_runs PROPERTIES LABELS integration)

@@ -200,3 +200,33 @@ TEST(Cli, PaperModeSwitchesOffEveryExtraAndEachExtraSwitchesAlone) {
 }
 
 }  // namespace dqp::sim
+
+namespace dqp::sim {
+
+TEST(Cli, IterationEfficiencyNamesTheFewestEpisodesThatWereEnough) {
+  const auto dynamic = plan_report("--paper --efficiency", "eff");
+  const auto& e = dynamic["iteration_efficiency"];
+  const int used = e["episodes"].get<int>(), enough = e["enough"].get<int>(), stride = e["checkpoint_stride"].get<int>();
+  EXPECT_EQ(used, dynamic["episodes"].get<int>());
+  ASSERT_GE(enough, 1);
+  ASSERT_LE(enough, used);
+  EXPECT_NEAR(e["ratio"].get<double>(), static_cast<double>(used) / enough, 1e-9);
+  const double final_length = dynamic["path_length_m"].get<double>();
+  // Training stopped after `enough` episodes on the same seed flies within 5 % ...
+  const auto enough_plan = plan_report("--paper --planner fixed-q:" + std::to_string(enough), "enough");
+  EXPECT_LE(enough_plan["path_length_m"].get<double>(), final_length * 1.05);
+  // ... and one checkpoint earlier it did not (no greedy path, or a longer one).
+  if (enough > stride) {
+    const auto dir = test::temp_dir("cli-modes");
+    const auto r = run(kSim + " plan --world indoor --paper --planner fixed-q:" + std::to_string(enough - stride) +
+                       " --report " + (dir / "before.json").string());
+    if (r.exit_code == 0)
+      EXPECT_GT(nlohmann::json::parse(test::read_file(dir / "before.json"))["path_length_m"].get<double>(), final_length * 1.05);
+    else
+      EXPECT_EQ(r.exit_code, 1) << r.err;
+  }
+  expect_bad_input("plan --world indoor --planner astar --efficiency", "--efficiency measures Q-learning");
+  expect_bad_input("bench --mode fly --efficiency --reps 1", "--efficiency retrains known-map plans");
+}
+
+}  // namespace dqp::sim
