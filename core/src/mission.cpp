@@ -190,8 +190,10 @@ void Mission::finish_plan() {
     // noise sigma nearer than the last) it is flown out of unchecked, since
     // every replan would keep it again.
     const std::size_t kept = commit != kFromVehicle ? commit - progress_ + 1 : 0;
-    pending_tight_ = job_tight_ || (kept > 0 && first_blocked(pending_, 0, kept, check_radius(false)) < kept);
-    pending_unchecked_ = kept > 0 && first_blocked(pending_, 0, kept, check_radius(true)) < kept ? kept - 1 : 0;
+    const bool blocked = kept > 0 && first_blocked(pending_, 0, kept, check_radius(false)) < kept;
+    pending_tight_ = job_tight_ || blocked;
+    // Clear at the check radius is clear at the smaller tight one: look again only when blocked.
+    pending_unchecked_ = blocked && first_blocked(pending_, 0, kept, check_radius(true)) < kept ? kept - 1 : 0;
     pending_ready_t_ = params_.charge_plan_time ? job_t_ + ms * 1e-3 : job_t_;
     return;
   }

@@ -246,6 +246,7 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
   std::vector<double> lengths, plan_ms, plan_ms_max, every_plan_ms, episodes, replans, clearance, bytes, rss_kb;
   std::vector<double> efficiency, enough;  // --efficiency: episodes used / enough, and enough
+  std::vector<double> cpu_ms;              // fly: planner thread CPU per plan, per run
   int no_greedy_path = 0;
   int successes = 0, collisions = 0, fallbacks = 0;
   for (const nlohmann::json& r : runs) {
@@ -268,6 +269,7 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
       plan_ms.push_back(r["plan_ms"]["mean"].get<double>());
       plan_ms_max.push_back(r["plan_ms"]["max"].get<double>());
       replans.push_back(r["replans"].get<int>());
+      if (r.contains("plan_cpu_ms")) cpu_ms.push_back(r["plan_cpu_ms"]["per_plan"].get<double>());
       for (const auto& p : r["plans"]) {
         every_plan_ms.push_back(p["plan_ms"].get<double>());
         episodes.push_back(p["episodes"].get<int>());
@@ -336,6 +338,7 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
                     {"every_plan", {{"mean", mean(every_plan_ms)}, {"sd", stddev(every_plan_ms)}, {"best", min_of(every_plan_ms)}}}};
   doc["episodes_per_plan"] = mean(episodes);
   if (fly) doc["replans_mean"] = mean(replans);
+  if (!cpu_ms.empty()) doc["plan_cpu_ms"] = {{"mean", mean(cpu_ms)}, {"sd", stddev(cpu_ms)}};
   doc["min_clearance_m"] = min_of(clearance);
   if (!bytes.empty()) doc["planner_static_bytes"] = max_of(bytes);
   if (!rss_kb.empty()) doc["peak_rss_kb"] = max_of(rss_kb);
@@ -359,8 +362,8 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
   md << "| planner | complete | " << (fly ? "flown" : "path") << " m (mean +- sd) | worst m | plan ms per "
      << (fly ? "(re)plan" : "plan") << " (mean +- sd) | best ms | " << (fly ? "replans | " : "")
      << "episodes per plan | " << (fly ? "" : "iteration efficiency | ")
-     << "min clearance m | planner + map bytes | peak RSS MB |\n|---|---|---|---|---|---|" << (fly ? "---|" : "---|")
-     << "---|---|---|---|\n";
+     << (fly ? "CPU ms per plan | " : "") << "min clearance m | planner + map bytes | peak RSS MB |\n|---|---|---|---|---|---|"
+     << (fly ? "---|---|" : "---|") << "---|---|---|---|\n";
   char b[512];
   for (const nlohmann::json& s : summaries) {
     const auto& L = s["length_m"];
@@ -385,6 +388,7 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
       const bool measured = s.contains("iteration_efficiency") && s["iteration_efficiency"]["enough_mean"].get<double>() > 0;
       md << (measured ? fmt2(s["iteration_efficiency"]["mean"].get<double>()) : std::string("-")) << " | ";
     }
+    if (fly) md << (s.contains("plan_cpu_ms") ? fmt2(s["plan_cpu_ms"]["mean"].get<double>()) : std::string("-")) << " | ";
     const std::string clearance = any ? fmt2(s["min_clearance_m"].get<double>()) : "-";
     const std::string rss = s.contains("peak_rss_kb") ? fmt2(s["peak_rss_kb"].get<double>() / 1024.0) : "-";
     std::snprintf(b, sizeof b, "%s | %s | %s |\n", clearance.c_str(),

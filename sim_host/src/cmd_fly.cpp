@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <iomanip>
 
@@ -316,6 +317,29 @@ hal::LidarParams lidar_params(const FlyArgs& a, const TruthMap& truth) {
   return lp;
 }
 
+// Runs each plan on the caller's thread, like InlineExecutor, and adds up the
+// thread CPU time the plans took: the planner's CPU, without the simulation
+// or the node's map updates around it (the paper's CPU column).
+class CpuTimedExecutor final : public PlanExecutor {
+ public:
+  void start(PlanJob& job) override {
+    const double before = thread_cpu_ms();
+    run_plan_job(job);
+    cpu_ms += thread_cpu_ms() - before;
+    ++jobs;
+  }
+  bool finished() override { return true; }
+  double cpu_ms = 0.0;
+  int jobs = 0;
+
+ private:
+  static double thread_cpu_ms() {
+    timespec ts{};
+    ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+  }
+};
+
 }  // namespace
 
 int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
@@ -388,7 +412,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
 
   // The node side: in-process, the node loop itself; over the bus, a port.
   hal::SteadyClock clock;
-  InlineExecutor inline_plans;
+  CpuTimedExecutor inline_plans;
   NodeLoop node;
   InProcessLink link;
   hal::SocketCanPort port;
@@ -632,6 +656,8 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   report["static_bytes"] = plan_static_bytes(setup.planner());
   report["charge_plan_time"] = a.flight.charge_plan_time;
   report["plan_ms"] = {{"mean", plan_mean}, {"min", plan_min}, {"max", plan_max}};
+  if (!on_bus && inline_plans.jobs > 0)
+    report["plan_cpu_ms"] = {{"total", inline_plans.cpu_ms}, {"per_plan", inline_plans.cpu_ms / inline_plans.jobs}};
   report["node"] = on_bus ? "dqp-node over CAN bus " + a.bus : std::string("in-process");
   if (on_bus) {
     nlohmann::json b = bus->statistics(std::max(t, 1e-3));

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "cli_common.hpp"
+#include "dqp/complexity.hpp"
 #include "commands.hpp"
 #include "error.hpp"
 #include "outputs.hpp"
@@ -102,6 +103,13 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   report["warm_start"] = setup.set->q.params().warm_start;
   report["backward_replay"] = setup.set->q.params().backward_replay;
   report["moves"] = setup.set->q.params().diagonal_moves ? 8 : 4;
+  if (setup.spec.kind == PlannerKind::kDynamicQ && !setup.external) {
+    // The window's terms (docs/dynamic-iterations.md), as the planner computed them.
+    const ComplexityTerms t = compute_complexity(*grid, start, goal);
+    report["complexity_terms"] = {{"occupied_cells", t.num_obstacles}, {"density", t.density},
+                                  {"goal_distance_m", t.goal_distance}, {"avg_distance_expected_m", t.avg_distance_expected},
+                                  {"avg_distance_current_m", t.avg_distance_current}, {"sdf", t.sdf}, {"max_sdf", t.max_sdf}};
+  }
   if (a.efficiency && st == Status::kOk)
     report["iteration_efficiency"] = iteration_efficiency(a, src, *grid, start, goal, setup, out->report.episodes);
   report["risk_discount"] = setup.set->q.params().risk_discount;

@@ -55,10 +55,12 @@ TEST(OmplPeers, FlyMissionsInTheCampaignBesideTheDqpPlanners) {
     EXPECT_EQ(p["collisions"].get<int>(), 0) << p["planner"];
     EXPECT_GE(p["min_clearance_m"].get<double>(), kRobotRadiusM) << p["planner"];
     EXPECT_GT(p["peak_rss_kb"].get<double>(), 1000.0) << p["planner"];  // each run's own process
+    EXPECT_GT(p["plan_cpu_ms"]["mean"].get<double>(), 0.0) << p["planner"];  // the planner thread's CPU
   }
   const std::string md = test::read_file(dir / "b.md");
   EXPECT_NE(md.find("| ompl-rrtconnect |"), std::string::npos);
   EXPECT_NE(md.find("peak RSS MB"), std::string::npos);
+  EXPECT_NE(md.find("CPU ms per plan"), std::string::npos);
 }
 
 TEST(OmplPeers, AreRefusedWithAReasonWhereTheyCannotRun) {
