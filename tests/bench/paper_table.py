@@ -7,7 +7,8 @@ for example one run per planner group, are merged by planner name) and prints
 Markdown: the paper's columns (its figures from ../shared/paper/NOTES.md; the
 outdoor dynamic-Q CPU is the paper's 451.17, not NOTES' 413.7), then ours from
 the same missions: complete %, flown m mean +- sd, plan ms per (re)plan mean
-+- sd and best, peak RSS of a run's process, the planner's and map's bytes.
++- sd and best, the planner thread's CPU ms per plan, peak RSS of a run's
+process, the planner's and map's bytes.
 
 usage: paper_table.py indoor|outdoor CAMPAIGN.json [MORE.json ...]"""
 import json
@@ -48,21 +49,22 @@ def main():
             ours[s["planner"]] = s
     print("| planner | paper: distance m | paper: time s (mean +- sd) | paper: best s | paper: memory MB | paper: CPU MHz "
           "| paper: complete % | ours: complete % | ours: flown m (mean +- sd) | ours: plan ms (mean +- sd) | ours: best ms "
-          "| ours: peak RSS MB | ours: planner + map MB |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| ours: CPU ms per plan | ours: peak RSS MB | ours: planner + map MB |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     names = list(PAPER[world]) + sorted(p for p in ours if p not in PAPER[world])
     for name in names:
         paper = PAPER[world].get(name, (name,) + ("",) * 6)
         row = [f"{paper[0]} (`{name}`)" if name in PAPER[world] else f"`{name}`"] + list(paper[1:])
         s = ours.get(name)
         if s is None:
-            row += ["not run"] + [""] * 5
+            row += ["not run"] + [""] * 6
         else:
             n = max(1, s["seeds"])
             L, P = s["length_m"], s["plan_ms"]["every_plan"]
             row += [f"{100.0 * s['successes'] / n:.0f}",
                     f"{L['mean']:.2f} +- {L['sd']:.2f}" if s["successes"] else "-",
                     f"{P['mean']:.2f} +- {P['sd']:.2f}", f"{P['best']:.2f}",
+                    f"{s['plan_cpu_ms']['mean']:.2f}" if "plan_cpu_ms" in s else "-",
                     f"{s['peak_rss_kb'] / 1024:.1f}" if "peak_rss_kb" in s else "-",
                     f"{s['planner_static_bytes'] / 1e6:.1f}" if "planner_static_bytes" in s else "-"]
         print("| " + " | ".join(row) + " |")

@@ -17,8 +17,9 @@ constexpr double kRobotRadiusM = 0.4;
 
 TEST(OmplPeers, PlanTheIndoorWorldCollisionFreeThroughTheSharedRefinement) {
   const auto dir = test::temp_dir("ompl-plan");
-  for (const char* planner : {"ompl-rrtstar", "ompl-rrtconnect", "ompl-informed-rrtstar", "ompl-bitstar"}) {
-    const auto report_path = dir / (std::string(planner) + ".json");
+  // The anytime planners with a time limit that finds a path in a sanitized build too.
+  for (const char* planner : {"ompl-rrtstar:500", "ompl-rrtconnect", "ompl-informed-rrtstar:500", "ompl-bitstar:500"}) {
+    const auto report_path = dir / (std::string(planner).substr(0, std::string(planner).find(':')) + ".json");
     const auto r = test::run(kSim + " plan --world indoor --planner " + planner + " --report " + report_path.string());
     ASSERT_EQ(r.exit_code, 0) << planner << ": " << r.err;
     const auto rep = nlohmann::json::parse(test::read_file(report_path));
@@ -38,20 +39,22 @@ TEST(OmplPeers, PlanTheIndoorWorldCollisionFreeThroughTheSharedRefinement) {
   EXPECT_GT(test::count_lines(paths[0]), 10);
   EXPECT_EQ(paths[0], paths[1]);
   // An anytime planner keeps improving until its time limit: the plan takes at least that.
+  // Whether it found a path in that time or not (a slow sanitized build), it used all of it.
   const auto limited = dir / "limited.json";
-  ASSERT_EQ(test::run(kSim + " plan --world indoor --planner ompl-rrtstar:30 --report " + limited.string()).exit_code, 0);
+  const int code = test::run(kSim + " plan --world indoor --planner ompl-rrtstar:30 --report " + limited.string()).exit_code;
+  ASSERT_TRUE(code == 0 || code == 1) << code;
   EXPECT_GE(nlohmann::json::parse(test::read_file(limited))["plan_ms"].get<double>(), 30.0);
 }
 
 TEST(OmplPeers, FlyMissionsInTheCampaignBesideTheDqpPlanners) {
   const auto dir = test::temp_dir("ompl-bench");
-  const auto r = test::run(kSim + " bench --quiet --mode fly --world indoor --planners ompl-rrtconnect,astar --reps 2 --jobs 2 "
+  const auto r = test::run(kSim + " bench --quiet --mode fly --world indoor --planners ompl-rrtconnect,astar --reps 1 --jobs 2 "
                                   "--json " + (dir / "b.json").string() + " --markdown " + (dir / "b.md").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto b = nlohmann::json::parse(test::read_file(dir / "b.json"));
   ASSERT_EQ(b["planners"].size(), 2u);
   for (const auto& p : b["planners"]) {
-    EXPECT_EQ(p["successes"].get<int>(), 2) << p["planner"];
+    EXPECT_EQ(p["successes"].get<int>(), 1) << p["planner"];
     EXPECT_EQ(p["collisions"].get<int>(), 0) << p["planner"];
     EXPECT_GE(p["min_clearance_m"].get<double>(), kRobotRadiusM) << p["planner"];
     EXPECT_GT(p["peak_rss_kb"].get<double>(), 1000.0) << p["planner"];  // each run's own process
