@@ -260,6 +260,7 @@ TEST(HostileInput, SweepOfMutatedFilesAndExtremeOptions) {
   test::write_file(dir / "not-a-result.json", mutate(R"({"mode": "plan", "world": "indoor", "planner": "astar", "runs": [{"seed": 1}]})"));
   for (const std::string& extra : std::vector<std::string>{"--jobs -1", "--jobs 1e9", "--jobs abc", "--shard 0/0", "--shard 3/2", "--shard 1/", "--shard -1/-1", "--shard 9999999999/1",
         "--planners ,", "--planners astar,,rrt", "--planners fixed-q:99999999999", "--reps 0", "--svg /dev/full",
+        "--planners ompl-", "--planners ompl-rrtstar:1e300", "--planners ompl-bitstar:-inf", "--tighten nan",
         "--merge " + (dir / "not-a-result.json").string(), "--merge " + dir.string(), "--merge /dev/zero"}) {
     const std::string args = "bench --quiet --world indoor --reps 1 " + extra;
     expect_contract(run_bounded(args), args);
