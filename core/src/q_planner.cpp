@@ -200,7 +200,11 @@ void QPlanner::sweep(const GridMap& map, int goal, int steps, double quickest, l
     sweep_push(s, static_cast<float>(max_q(s)));
   }
   sweep_push(goal, static_cast<float>(params_.max_reward));
-  if (quickest <= 0.0) return;  // no episode has reached the goal: nothing to spread
+  sweep_drain(map, goal, quickest, budget);
+}
+
+long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, long long budget) {
+  if (quickest <= 0.0) return budget;  // no episode has reached the goal: nothing to spread
   // The model's goal reward is the quickest episode's: it changes only when a
   // quicker way is found, so sweeps settle instead of chasing each episode's.
   const double goal_reward = params_.max_reward / quickest;
@@ -208,8 +212,10 @@ void QPlanner::sweep(const GridMap& map, int goal, int steps, double quickest, l
     const int s = sweep_pop();
     const CellCoord c = map.coord(s);
     const double value = max_q(s);
-    // Every move that leads into s, from the cell it starts in.
-    for (int a = 0; a < actions_ && budget > 0; ++a) {
+    // Every move that leads into s, from the cell it starts in (all of them,
+    // so a popped state is never half passed on: the budget may end up to
+    // actions_ - 1 below zero).
+    for (int a = 0; a < actions_; ++a) {
       const CellCoord from{c.x - steps_[a][0], c.y - steps_[a][1], c.z - steps_[a][2]};
       if (!map.in_bounds(from)) continue;
       const int p = map.index(from);
@@ -225,6 +231,24 @@ void QPlanner::sweep(const GridMap& map, int goal, int steps, double quickest, l
   // What the budget left stays queued for the next sweep: a value that fell
   // and was not yet passed on to the moves into it would leave those moves
   // overrated, and a greedy walk could circle between them.
+  return budget;
+}
+
+void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double quickest, PlanReport& report) {
+  // Until no queued value is left to pass on: a value left stale can keep the
+  // greedy walk on a route that is no longer the quickest (docs/q-learning.md).
+  // Bounded by the deadline and by max_total_steps backups, training's bound on work.
+  constexpr long long kChunk = 4096;  // backups between deadline checks
+  long long left = params_.max_total_steps;
+  while (sweep_size_ > 0 && left > 0) {
+    if (in.deadline_expired()) {
+      report.deadline_cut = true;
+      break;
+    }
+    const long long chunk = std::min(left, kChunk);
+    left -= chunk - sweep_drain(map, goal, quickest, chunk);
+  }
+  sweep_clear();
 }
 
 // One full backup of every allowed move out of `state`, from the model: what
@@ -423,12 +447,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   }
 
   quickest_ = quickest;
-  if (params_.prioritised_sweeping) {
-    // Settle what the sweeps left queued before the greedy rollout reads the
-    // table (bounded: one backup per move of the map).
-    sweep(map, goal, 0, quickest, static_cast<long long>(map.cell_count()) * actions_);
-    sweep_clear();
-  }
+  if (params_.prioritised_sweeping) settle(map, in, goal, quickest, report);
   report.training_steps = std::min(total_steps, params_.max_total_steps);
   table_valid_ = true;
   table_geometry_ = g;

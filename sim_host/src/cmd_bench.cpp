@@ -94,7 +94,8 @@ nlohmann::json run_one(BenchArgs& a, const std::string& planner, std::uint64_t s
   PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
   (void)po.planner.assign(planner.c_str());
   po.seed = seed;
-  a.plan.efficiency = a.efficiency && (planner == "dynamic-q" || planner.rfind("fixed-q:", 0) == 0);
+  PlannerSpec spec;  // the OMPL peers' names do not parse: they do not learn
+  a.plan.efficiency = a.efficiency && parse_planner(planner.c_str(), spec) && is_q_learning(spec.kind);
   nlohmann::json r;
   reset_peak_rss();
   r["exit_code"] = fly ? run_fly(a.fly, r, false) : run_plan(a.plan, r, false);  // bad input throws InputError
@@ -155,86 +156,84 @@ std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::strin
                  done ? eta_text(elapsed / done * (n - done)).c_str() : "?");
   };
   jobs = static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(jobs), n)));
-  {
-    std::fflush(nullptr);
-    struct Worker {
-      pid_t pid;
-      int fd;
-      std::string buffer;
-    };
-    std::vector<Worker> workers;
-    for (int w = 0; w < jobs; ++w) {
-      int fds[2];
-      if (::pipe(fds) != 0) throw InputError(std::string("bench: pipe failed: ") + std::strerror(errno));
-      const pid_t pid = ::fork();
-      if (pid < 0) throw InputError(std::string("bench: fork failed: ") + std::strerror(errno));
-      if (pid == 0) {  // the worker: tasks w, w + jobs, ...; nothing but results on its pipe
-        ::close(fds[0]);
-        for (const Worker& other : workers) ::close(other.fd);
-        // Each run in a process of its own, forked from this worker (which
-        // never plans): its peak RSS is its own, whatever ran before it,
-        // and nothing one run leaves in the heap reaches the next.
-        for (std::size_t t = static_cast<std::size_t>(w); t < n; t += static_cast<std::size_t>(jobs)) {
-          const pid_t run = ::fork();
-          if (run < 0) ::_exit(3);
-          if (run == 0) ::_exit(run_in_child(a, task_planner(t), task_seed(t), t, fds[1]));
-          int status = 0;
-          if (::waitpid(run, &status, 0) != run || !WIFEXITED(status)) ::_exit(3);
-          if (WEXITSTATUS(status) != 0) ::_exit(WEXITSTATUS(status));
-        }
-        ::_exit(0);
+  std::fflush(nullptr);
+  struct Worker {
+    pid_t pid;
+    int fd;
+    std::string buffer;
+  };
+  std::vector<Worker> workers;
+  for (int w = 0; w < jobs; ++w) {
+    int fds[2];
+    if (::pipe(fds) != 0) throw InputError(std::string("bench: pipe failed: ") + std::strerror(errno));
+    const pid_t pid = ::fork();
+    if (pid < 0) throw InputError(std::string("bench: fork failed: ") + std::strerror(errno));
+    if (pid == 0) {  // the worker: tasks w, w + jobs, ...; nothing but results on its pipe
+      ::close(fds[0]);
+      for (const Worker& other : workers) ::close(other.fd);
+      // Each run in a process of its own, forked from this worker (which
+      // never plans): its peak RSS is its own, whatever ran before it,
+      // and nothing one run leaves in the heap reaches the next.
+      for (std::size_t t = static_cast<std::size_t>(w); t < n; t += static_cast<std::size_t>(jobs)) {
+        const pid_t run = ::fork();
+        if (run < 0) ::_exit(3);
+        if (run == 0) ::_exit(run_in_child(a, task_planner(t), task_seed(t), t, fds[1]));
+        int status = 0;
+        if (::waitpid(run, &status, 0) != run || !WIFEXITED(status)) ::_exit(3);
+        if (WEXITSTATUS(status) != 0) ::_exit(WEXITSTATUS(status));
       }
-      ::close(fds[1]);
-      workers.push_back({pid, fds[0], {}});
+      ::_exit(0);
     }
-    std::string refusal;  // the first worker's reason for refusing its input
-    std::size_t open = workers.size();
-    std::vector<pollfd> pfds(workers.size());
-    char chunk[65536];
-    while (open > 0) {
-      for (std::size_t w = 0; w < workers.size(); ++w) pfds[w] = {workers[w].fd, POLLIN, 0};
-      if (::poll(pfds.data(), pfds.size(), -1) < 0 && errno != EINTR) throw InputError("bench: poll failed");
-      if (!refusal.empty())  // every worker would refuse the same options: stop them
-        for (const Worker& w : workers) ::kill(w.pid, SIGTERM);
-      for (std::size_t w = 0; w < workers.size(); ++w) {
-        if (workers[w].fd < 0 || !(pfds[w].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-        const ssize_t k = ::read(workers[w].fd, chunk, sizeof chunk);
-        if (k <= 0) {
-          ::close(workers[w].fd);
-          workers[w].fd = -1;
-          --open;
+    ::close(fds[1]);
+    workers.push_back({pid, fds[0], {}});
+  }
+  std::string refusal;  // the first worker's reason for refusing its input
+  std::size_t open = workers.size();
+  std::vector<pollfd> pfds(workers.size());
+  char chunk[65536];
+  while (open > 0) {
+    for (std::size_t w = 0; w < workers.size(); ++w) pfds[w] = {workers[w].fd, POLLIN, 0};
+    if (::poll(pfds.data(), pfds.size(), -1) < 0 && errno != EINTR) throw InputError("bench: poll failed");
+    if (!refusal.empty())  // every worker would refuse the same options: stop them
+      for (const Worker& w : workers) ::kill(w.pid, SIGTERM);
+    for (std::size_t w = 0; w < workers.size(); ++w) {
+      if (workers[w].fd < 0 || !(pfds[w].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      const ssize_t k = ::read(workers[w].fd, chunk, sizeof chunk);
+      if (k <= 0) {
+        ::close(workers[w].fd);
+        workers[w].fd = -1;
+        --open;
+        continue;
+      }
+      workers[w].buffer.append(chunk, static_cast<std::size_t>(k));
+      for (std::size_t nl; (nl = workers[w].buffer.find('\n')) != std::string::npos;) {
+        const std::string line = workers[w].buffer.substr(0, nl);
+        workers[w].buffer.erase(0, nl + 1);
+        const std::size_t space = line.find(' ');
+        if (line.rfind("E ", 0) == 0) {
+          if (refusal.empty()) refusal = line.substr(2);
           continue;
         }
-        workers[w].buffer.append(chunk, static_cast<std::size_t>(k));
-        for (std::size_t nl; (nl = workers[w].buffer.find('\n')) != std::string::npos;) {
-          const std::string line = workers[w].buffer.substr(0, nl);
-          workers[w].buffer.erase(0, nl + 1);
-          const std::size_t space = line.find(' ');
-          if (line.rfind("E ", 0) == 0) {
-            if (refusal.empty()) refusal = line.substr(2);
-            continue;
-          }
-          const std::size_t t = std::stoul(line.substr(0, space));
-          results[t] = nlohmann::json::parse(line.substr(space + 1));
-          ++done;
-          progress();
-        }
+        const std::size_t t = std::stoul(line.substr(0, space));
+        results[t] = nlohmann::json::parse(line.substr(space + 1));
+        ++done;
+        progress();
       }
     }
-    for (const Worker& w : workers) {
-      int status = 0;
-      ::waitpid(w.pid, &status, 0);
-      if (!refusal.empty()) continue;
-      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-        throw InputError("bench: a worker process failed (exit status " + std::to_string(status) + "); its runs are lost");
-    }
-    if (!refusal.empty()) {
-      if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
-      throw InputError(refusal);
-    }
-    for (std::size_t t = 0; t < n; ++t)
-      if (results[t].is_null()) throw InputError("bench: run " + std::to_string(t) + " sent no result");
   }
+  for (const Worker& w : workers) {
+    int status = 0;
+    ::waitpid(w.pid, &status, 0);
+    if (!refusal.empty()) continue;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+      throw InputError("bench: a worker process failed (exit status " + std::to_string(status) + "); its runs are lost");
+  }
+  if (!refusal.empty()) {
+    if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
+    throw InputError(refusal);
+  }
+  for (std::size_t t = 0; t < n; ++t)
+    if (results[t].is_null()) throw InputError("bench: run " + std::to_string(t) + " sent no result");
   if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
   return results;
 }
@@ -615,7 +614,7 @@ void register_bench(CLI::App& app, int& exit_code) {
   cmd->add_option("--first-seed", args->first_seed, "first seed")->capture_default_str();
   cmd->add_option("--reference", args->reference, "shortest length to compare the worst length with, m (0: none)")
       ->check(in_range(kReferenceRange));
-  cmd->add_option("--json", args->json, "write every run's report and the summary (JSON)");
+  cmd->add_option("--json,--out", args->json, "write every run's report and the summary (JSON)");
   cmd->add_flag("--quiet", args->quiet, "no progress line");
   cmd->add_flag("--efficiency", args->efficiency,
                 "--mode plan, Q-learning planners: iteration efficiency by checkpointed retraining (slow)");

@@ -32,8 +32,7 @@ nlohmann::json iteration_efficiency(const PlanArgs& a, const MapSource& src, con
   PlannerSetup probe;
   configure_sim_planners(a.planner, probe);
   QParams& q = probe.set->q.params();
-  q = setup.set->q.params();
-  q.policy = IterationPolicy::kFixed;
+  q = setup.set->q.params();  // select() below makes it fixed-q:k
   q.warm_start = false;  // every checkpoint trains from scratch, as the plan did
   q.best_episode_fallback = false;
   PlannerSpec fixed{PlannerKind::kFixedQ, 0};
@@ -43,7 +42,6 @@ nlohmann::json iteration_efficiency(const PlanArgs& a, const MapSource& src, con
   for (int k = stride; ; k = std::min(k + stride, used)) {
     fixed.episodes = k;
     Planner& planner = probe.set->select(fixed);
-    q.fixed_episodes = k;
     const Status st = plan_path(planner, probe.set->refiner, grid, start, goal, a.planner.seed, probe.refine, *out);
     const bool clear = st == Status::kOk && min_truth_clearance(src.truth, out->trajectory) >= probe.safety.robot_radius - 1e-9;
     lengths.emplace_back(k, clear ? out->report.path_length_m : -1.0);
@@ -73,7 +71,7 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   resolve_endpoints(src, a.start, a.goal, start, goal);
   PlannerSetup setup;
   configure_sim_planners(a.planner, setup);
-  if (a.efficiency && (setup.external || !(setup.spec.kind == PlannerKind::kDynamicQ || setup.spec.kind == PlannerKind::kFixedQ)))
+  if (a.efficiency && (setup.external || !is_q_learning(setup.spec.kind)))
     throw InputError("--efficiency measures Q-learning's episodes: give --planner dynamic-q or fixed-q:N");
   auto grid = std::make_unique<GridMap>();
   src.truth.to_grid(a.planner.resolution, setup.safety, *grid);

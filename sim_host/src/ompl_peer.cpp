@@ -242,7 +242,6 @@ Status OmplPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, Plan
     raw.front() = in.start;  // within kGoalTolerance: exact endpoints for the refinement
     raw.back() = in.goal;
     report.best_cost = path->length();
-    report.iterations = 0;
     return Status::kOk;
   } catch (const std::exception&) {
     return Status::kNoPath;

@@ -152,4 +152,26 @@ TEST(Convergence, DynamicQSettlesOnTheHundredMetreForest) {
   }
 }
 
+// Before the greedy walk the agent passes on every value still queued by its
+// sweeps; a stale value can hold the walk on a route that is no longer the
+// quickest (with a settle capped at one backup per move of the map, about one
+// outdoor plan in four at 0.5 m took a route 2 % longer than A*'s: 10 of the
+// 30 seeds here).
+TEST(Convergence, DynamicQPlansOutdoorsAtHalfAMetreAreWithinOnePercentOfAStarForEverySeed) {
+  const auto dir = test::temp_dir("outdoor-convergence");
+  const Outcome astar = plan_or_fly("plan", "outdoor", 0.5, "astar", dir);
+  ASSERT_EQ(astar.exit_code, 0) << astar.err;
+  const double shortest = astar.report["path_length_m"].get<double>();
+  const auto json = dir / "runs.json";
+  const auto r = run(kSim + " bench --mode plan --world outdoor --resolution 0.5 --planner dynamic-q --seeds 30 --quiet --json " +
+                     json.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto runs = nlohmann::json::parse(test::read_file(json))["runs"];
+  ASSERT_EQ(runs.size(), 30u);
+  for (const auto& one : runs) {
+    EXPECT_TRUE(one["converged"].get<bool>()) << "seed " << one["seed"];
+    EXPECT_LE(one["path_length_m"].get<double>(), 1.01 * shortest) << "seed " << one["seed"];
+  }
+}
+
 }  // namespace dqp::sim

@@ -21,6 +21,9 @@ struct PlannerSpec {
   int episodes = 0;  // fixed-q:N
 };
 
+// Whether the planner learns (Q-learning: episodes, a window, iteration efficiency).
+constexpr bool is_q_learning(PlannerKind kind) { return kind == PlannerKind::kDynamicQ || kind == PlannerKind::kFixedQ; }
+
 // Parses "dynamic-q", "fixed-q:300", "astar", "astar4", "rrt", "pso". False for anything else.
 bool parse_planner(const char* text, PlannerSpec& out);
 // The accepted names, comma separated, for error messages and --help.

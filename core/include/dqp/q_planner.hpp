@@ -154,6 +154,14 @@ class QPlanner final : public Planner {
   // Prioritised sweeping after an episode of `steps` steps, at most `budget`
   // backups; `quickest`: the shortest episode time to the goal so far (0: none).
   void sweep(const GridMap& map, int goal, int steps, double quickest, long long budget);
+  // Backs up what is queued, highest value first, at most `budget` backups;
+  // returns the budget left, which may be below zero by less than one
+  // state's moves (what it could not reach stays queued).
+  long long sweep_drain(const GridMap& map, int goal, double quickest, long long budget);
+  // Before the greedy rollout: drains the queue to the end, unless the
+  // deadline expires first (then report.deadline_cut) or max_total_steps
+  // backups are spent.
+  void settle(const GridMap& map, const PlanInput& in, int goal, double quickest, PlanReport& report);
   void sweep_clear();
   void back_up_moves(const GridMap& map, int state, int goal, double quickest);
   void sweep_push(int state, float priority);
