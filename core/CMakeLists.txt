@@ -2,17 +2,17 @@
 # fixed-size types only. tests/budget checks the built library for allocator
 # and exception symbols.
 add_library(dqp_core STATIC
-  src/grid_map.cpp
-  src/refine.cpp
-  src/complexity.cpp
-  src/q_planner.cpp
-  src/planning.cpp
-  src/astar.cpp
-  src/rrt.cpp
-  src/pso.cpp
-  src/scan.cpp
-  src/mission.cpp
-  src/plan_job.cpp
+  src/map/grid_map.cpp
+  src/trajectory/refine.cpp
+  src/planners/complexity.cpp
+  src/planners/q_planner.cpp
+  src/planners/planning.cpp
+  src/planners/astar.cpp
+  src/planners/rrt.cpp
+  src/planners/pso.cpp
+  src/map/scan.cpp
+  src/mission/mission.cpp
+  src/mission/plan_job.cpp
   src/node/node_loop.cpp
   src/protocol/messages.cpp
   src/protocol/scan_transfer.cpp

@@ -15,7 +15,7 @@
 #include "dqp/hal/candump.hpp"
 #include "dqp/protocol/messages.hpp"
 #include "dqp/protocol/scan_transfer.hpp"
-#include "dqp/scan.hpp"
+#include "dqp/map/scan.hpp"
 #include "error.hpp"
 #include "mission_picture.hpp"
 #include "world.hpp"

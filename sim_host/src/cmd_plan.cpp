@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "cli_common.hpp"
-#include "dqp/complexity.hpp"
+#include "dqp/planners/complexity.hpp"
 #include "commands.hpp"
 #include "error.hpp"
 #include "outputs.hpp"

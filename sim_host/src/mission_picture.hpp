@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "dqp/grid_map.hpp"
-#include "dqp/mission.hpp"
+#include "dqp/map/grid_map.hpp"
+#include "dqp/mission/mission.hpp"
 #include "truth_map.hpp"
 
 namespace dqp::sim {

@@ -18,7 +18,7 @@
 #include <memory>
 #include <string>
 
-#include "dqp/planner.hpp"
+#include "dqp/planners/planner.hpp"
 
 namespace dqp::sim {
 

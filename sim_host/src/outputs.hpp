@@ -5,7 +5,7 @@
 #include <fstream>
 #include <string>
 
-#include "dqp/planning.hpp"
+#include "dqp/planners/planning.hpp"
 #include "svg.hpp"
 #include "truth_map.hpp"
 

@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "dqp/mission.hpp"
+#include "dqp/mission/mission.hpp"
 #include "dqp/rng.hpp"
 
 namespace dqp::sim {

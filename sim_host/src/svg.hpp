@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "dqp/geometry.hpp"
-#include "dqp/grid_map.hpp"
+#include "dqp/map/grid_map.hpp"
 #include "truth_map.hpp"
 
 namespace dqp::sim {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "dqp/geometry.hpp"
-#include "dqp/grid_map.hpp"
+#include "dqp/map/grid_map.hpp"
 
 namespace dqp::sim {
 

@@ -9,7 +9,7 @@
 #include <cstdint>
 
 #include "dqp/node/node_loop.hpp"
-#include "dqp/planning.hpp"
+#include "dqp/planners/planning.hpp"
 #include "fixed_text.hpp"
 #include "option_range.hpp"
 

@@ -16,9 +16,9 @@
 #include <memory>
 #include <string>
 
-#include "dqp/planning.hpp"
+#include "dqp/planners/planning.hpp"
 #include "dqp/rng.hpp"
-#include "dqp/scan.hpp"
+#include "dqp/map/scan.hpp"
 #include "world.hpp"
 
 namespace dqp {

@@ -8,7 +8,7 @@
 #include <cstring>
 #include <memory>
 
-#include "dqp/planning.hpp"
+#include "dqp/planners/planning.hpp"
 
 namespace {
 

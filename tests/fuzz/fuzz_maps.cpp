@@ -10,7 +10,7 @@
 #include <memory>
 #include <string>
 
-#include "dqp/grid_map.hpp"
+#include "dqp/map/grid_map.hpp"
 #include "error.hpp"
 #include "fuzz_input.hpp"
 #include "map_io.hpp"

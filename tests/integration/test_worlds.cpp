@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "dqp/planning.hpp"
+#include "dqp/planners/planning.hpp"
 #include "error.hpp"
 #include "world.hpp"
 

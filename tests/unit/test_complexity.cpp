@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "dqp/complexity.hpp"
+#include "dqp/planners/complexity.hpp"
 #include "test_helpers.hpp"
 
 namespace dqp {

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "dqp/rng.hpp"
-#include "dqp/scan.hpp"
+#include "dqp/map/scan.hpp"
 
 #include "test_helpers.hpp"
 

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "dqp/geometry.hpp"
-#include "dqp/grid_map.hpp"
+#include "dqp/map/grid_map.hpp"
 #include "dqp/rng.hpp"
 
 namespace dqp::test {

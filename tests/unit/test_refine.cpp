@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "dqp/refine.hpp"
+#include "dqp/trajectory/refine.hpp"
 #include "test_helpers.hpp"
 
 namespace dqp {
@@ -106,7 +106,7 @@ TEST(Refine, TightensToNearTheShortestPathAndNeverCollides) {
   auto refiner = std::make_unique<PathRefiner>();
   auto pruned = std::make_unique<Polyline>();
   auto traj = std::make_unique<Trajectory>();
-  PlanReport report;
+  RefineReport report;
   ASSERT_EQ(refiner->refine(*map, raw, params, *pruned, *traj, report), Status::kOk);
   // Any path with clearance 0.4 crosses x = 10 and x = 10.5 at y >= 7.4.
   const Vec3 s = raw[0], g = raw.back();
@@ -138,7 +138,7 @@ TEST(Refine, RandomMapsNeverYieldACollidingTrajectory) {
     test::scatter_boxes(*map, rng, 25, {1, 1, 0}, {28, 28, 0});
     const Polyline raw = test::bfs_path(*map, {1, 1, 0}, {28, 28, 0});
     if (raw.empty()) continue;  // this map has no way through
-    PlanReport report;
+    RefineReport report;
     ASSERT_EQ(refiner->refine(*map, raw, RefineParams{}, *pruned, *traj, report), Status::kOk) << seed;
     for (std::size_t k = 1; k < traj->size(); ++k) {
       ASSERT_TRUE(map->segment_clear((*traj)[k - 1].position, (*traj)[k].position, 0.4)) << seed;
@@ -165,7 +165,7 @@ TEST(Refine, RiskZoneKeepsADetourThatIsCheaperThanTheShortcut) {
     return m;
   };
   map->set_risk_weight(0.0);
-  PlanReport report;
+  RefineReport report;
   ASSERT_EQ(refiner->refine(*map, raw, RefineParams{}, *pruned, *traj, report), Status::kOk);
   EXPECT_EQ(pruned->size(), 2u);
   EXPECT_LT(min_clearance(), 1.0);

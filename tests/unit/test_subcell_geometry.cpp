@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "dqp/rng.hpp"
-#include "dqp/scan.hpp"
+#include "dqp/map/scan.hpp"
 
 #include "test_helpers.hpp"
 

@@ -25,7 +25,7 @@
 // back; landing (LAND); reached (last waypoint); failed (no path).
 #include <cstdint>
 
-#include "dqp/mission.hpp"
+#include "dqp/mission/mission.hpp"
 #include "dqp/node/ports.hpp"
 
 namespace dqp {

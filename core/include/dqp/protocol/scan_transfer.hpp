@@ -12,7 +12,7 @@
 #include <cstdint>
 
 #include "dqp/protocol/messages.hpp"
-#include "dqp/scan.hpp"
+#include "dqp/map/scan.hpp"
 
 namespace dqp::protocol {
 

@@ -1,4 +1,4 @@
-#include "dqp/planning.hpp"
+#include "dqp/planners/planning.hpp"
 
 #include <cstring>
 

@@ -1,4 +1,4 @@
-#include "dqp/rrt.hpp"
+#include "dqp/planners/rrt.hpp"
 
 #include <algorithm>
 

@@ -1,7 +1,7 @@
 #include <cmath>
 
-#include "dqp/grid_map.hpp"
-#include "dqp/scan.hpp"
+#include "dqp/map/grid_map.hpp"
+#include "dqp/map/scan.hpp"
 
 namespace dqp {
 

@@ -9,9 +9,9 @@
 //     robot radius gets more knots; after the last repair round it falls back
 //     to the pruned polyline. The returned trajectory never collides.
 #include "dqp/geometry.hpp"
-#include "dqp/grid_map.hpp"
-#include "dqp/planner.hpp"
+#include "dqp/map/grid_map.hpp"
 #include "dqp/status.hpp"
+#include "dqp/trajectory/trajectory.hpp"
 
 namespace dqp {
 
@@ -70,7 +70,7 @@ class PathRefiner {
  public:
   // raw: start..goal, every edge collision-free at the robot radius.
   Status refine(const GridMap& map, const Polyline& raw, const RefineParams& params, Polyline& pruned,
-                Trajectory& trajectory, PlanReport& report);
+                Trajectory& trajectory, RefineReport& report);
 
   // Single steps, public for tests and for planners that need them.
   void prune(const GridMap& map, const Polyline& in, const RefineParams& params, Polyline& out);

@@ -1,4 +1,4 @@
-#include "dqp/complexity.hpp"
+#include "dqp/planners/complexity.hpp"
 
 #include <algorithm>
 #include <cmath>

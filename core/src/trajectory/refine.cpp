@@ -1,4 +1,4 @@
-#include "dqp/refine.hpp"
+#include "dqp/trajectory/refine.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -184,7 +184,7 @@ bool PathRefiner::sample(const GridMap& map, const Polyline& knots, const bool* 
 }
 
 Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const RefineParams& params, Polyline& pruned,
-                           Trajectory& trajectory, PlanReport& report) {
+                           Trajectory& trajectory, RefineReport& report) {
   if (raw.size() < 2 || !(params.sample_spacing_m > 0.0)) return Status::kInvalidArgument;
   const double radius = map.safety().robot_radius;
   report.raw_length_m = polyline_length(raw);

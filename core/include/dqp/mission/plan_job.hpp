@@ -12,7 +12,7 @@
 #include <cstdint>
 
 #include "dqp/clock.hpp"
-#include "dqp/planning.hpp"
+#include "dqp/planners/planning.hpp"
 
 namespace dqp {
 

@@ -15,9 +15,9 @@
 #include <cstdint>
 
 #include "dqp/clock.hpp"
-#include "dqp/plan_job.hpp"
-#include "dqp/planning.hpp"
-#include "dqp/scan.hpp"
+#include "dqp/mission/plan_job.hpp"
+#include "dqp/planners/planning.hpp"
+#include "dqp/map/scan.hpp"
 
 namespace dqp {
 

@@ -6,8 +6,8 @@
 // violation is the mean over spline samples of max(0, 1 - clearance / radius).
 // The best particle is then checked exactly; if it still collides the plan fails.
 #include "dqp/capacity.hpp"
-#include "dqp/planner.hpp"
-#include "dqp/refine.hpp"
+#include "dqp/planners/planner.hpp"
+#include "dqp/trajectory/refine.hpp"
 
 namespace dqp {
 

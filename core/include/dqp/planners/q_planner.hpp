@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "dqp/capacity.hpp"
-#include "dqp/planner.hpp"
+#include "dqp/planners/planner.hpp"
 
 namespace dqp {
 

@@ -1,9 +1,9 @@
-#include "dqp/q_planner.hpp"
+#include "dqp/planners/q_planner.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "dqp/complexity.hpp"
+#include "dqp/planners/complexity.hpp"
 #include "dqp/detmath.hpp"
 
 namespace dqp {

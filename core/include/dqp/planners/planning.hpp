@@ -5,12 +5,12 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "dqp/astar.hpp"
-#include "dqp/planner.hpp"
-#include "dqp/pso.hpp"
-#include "dqp/q_planner.hpp"
-#include "dqp/refine.hpp"
-#include "dqp/rrt.hpp"
+#include "dqp/planners/astar.hpp"
+#include "dqp/planners/planner.hpp"
+#include "dqp/planners/pso.hpp"
+#include "dqp/planners/q_planner.hpp"
+#include "dqp/trajectory/refine.hpp"
+#include "dqp/planners/rrt.hpp"
 
 namespace dqp {
 

@@ -4,7 +4,7 @@
 // dynamic Q-planning stops training. Every term's reading is explained in
 // docs/dynamic-iterations.md.
 #include "dqp/geometry.hpp"
-#include "dqp/grid_map.hpp"
+#include "dqp/map/grid_map.hpp"
 
 namespace dqp {
 

@@ -1,36 +1,24 @@
 #pragma once
-// The one interface every planner implements (Q-learning, A*, RRT, PSO), the
-// report they fill and the trajectory the shared post-processing returns.
+// The one interface every planner implements (Q-learning, A*, RRT, PSO) and
+// the report they fill.
 #include <cstddef>
 #include <cstdint>
 
 #include "dqp/capacity.hpp"
 #include "dqp/clock.hpp"
 #include "dqp/geometry.hpp"
-#include "dqp/grid_map.hpp"
+#include "dqp/map/grid_map.hpp"
 #include "dqp/rng.hpp"
 #include "dqp/static_vector.hpp"
 #include "dqp/status.hpp"
+#include "dqp/trajectory/trajectory.hpp"
 
 namespace dqp {
 
-struct TrajectorySample {
-  Vec3 position = Vec3::Zero();
-  double s = 0.0;          // arc length from the start, m
-  double heading = 0.0;    // yaw of the tangent, rad (x east = 0, counter-clockwise)
-  double curvature = 0.0;  // 1/m
-  bool known = true;       // false where the sample lies in a cell never observed
-};
-using Trajectory = StaticVector<TrajectorySample, kMaxPath>;
-
-struct PlanReport {
+// The planner's report, and the refinement's (its lengths, trajectory/trajectory.hpp).
+struct PlanReport : RefineReport {
   Status status = Status::kNoPath;
   bool ok() const { return status == Status::kOk; }
-  double path_length_m = 0.0;     // smoothed trajectory
-  double raw_length_m = 0.0;      // what the planner itself returned
-  double pruned_length_m = 0.0;   // after line-of-sight pruning
-  double unknown_length_m = 0.0;  // part of the trajectory through unobserved cells
-  int spline_fallback_segments = 0;  // spline pieces replaced by the pruned polyline
   // Q-learning
   int episodes = 0;
   int window = 0;                 // W: episodes the reward must be stable over (dynamic)
@@ -51,8 +39,7 @@ struct PlanReport {
   // Back to the defaults in place (a PlanReport is too large for a stack temporary).
   void clear() {
     status = Status::kNoPath;
-    path_length_m = raw_length_m = pruned_length_m = unknown_length_m = 0.0;
-    spline_fallback_segments = 0;
+    static_cast<RefineReport&>(*this) = RefineReport{};
     episodes = window = 0;
     converged = false;
     from_best_episode = false;
