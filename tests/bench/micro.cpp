@@ -6,6 +6,8 @@
 //   astar_expansions   A* node expansions
 //   segment_checks     exact segment-versus-sub-cell clearance checks
 //   refine_paths       line-of-sight pruning + cubic spline of one grid path
+//   cold_plans         whole dynamic-q plans (training from an untrained
+//                      table, greedy path, refinement), as plan_path runs them
 //   scans              360-beam LIDAR scans integrated into the map (rays,
 //                      obstacle sub-cells, safety layers where they changed)
 // Timings are never asserted: machines here are noisy; the budgets that fail
@@ -123,6 +125,33 @@ void segment_checks(benchmark::State& state, const char* name, double resolution
 }
 BENCHMARK_CAPTURE(segment_checks, indoor_05m, "indoor", 0.5);
 BENCHMARK_CAPTURE(segment_checks, outdoor_05m, "outdoor", 0.5);
+
+// A whole cold plan with dynamic iterations (no warm start): the issue's
+// "cold plan of the known map". Unlike `dqp-sim plan` in a fresh process, the
+// planner's storage is already paged in (as on the vehicle after start-up).
+void cold_plan(benchmark::State& state, const char* name, double resolution) {
+  const World& w = world(name, resolution);
+  auto planners = std::make_unique<PlannerSet>();
+  auto out = std::make_unique<PlanOutput>();
+  planners->q.params() = QParams::recommended();
+  planners->q.params().warm_start = false;
+  Planner& planner = planners->select(PlannerSpec{PlannerKind::kDynamicQ, 0});
+  const RefineParams refine;
+  long long plans = 0, episodes = 0;
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    if (plan_path(planner, planners->refiner, *w.map, w.start, w.goal, seed++, refine, *out) != Status::kOk) {
+      state.SkipWithError("no plan");
+      return;
+    }
+    ++plans;
+    episodes += out->report.episodes;
+  }
+  state.counters["cold_plans"] = benchmark::Counter(static_cast<double>(plans), benchmark::Counter::kIsRate);
+  state.counters["episodes"] = static_cast<double>(episodes) / static_cast<double>(plans);
+}
+BENCHMARK_CAPTURE(cold_plan, indoor_1m, "indoor", 1.0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(cold_plan, outdoor_1m, "outdoor", 1.0)->Unit(benchmark::kMillisecond);
 
 // Pruning and spline of A*'s grid path.
 void refine(benchmark::State& state, const char* name, double resolution) {

@@ -207,6 +207,28 @@ TEST(QPlanner, ThreeDimensionsFliesOverAWall) {
     ASSERT_TRUE(map->segment_clear(f.out->trajectory[k - 1].position, f.out->trajectory[k].position, 0.4));
 }
 
+// A cup open towards the start, across the straight line to the goal: the
+// obstacle-blind start values lead the first episode into it. With sweeps
+// after every step the values inside fall while the agent is still there, so
+// it reaches the goal in fewer steps than two visits of every cell (1079
+// here; with sweeps only after each episode it took 3531).
+TEST(QPlanner, SweepingAfterEveryStepGetsTheFirstEpisodeOutOfADeadEndQuickly) {
+  auto map = make_map(30, 20);
+  for (int y = 4; y <= 16; ++y) occupy(*map, 16, y);
+  for (int x = 8; x <= 16; ++x) {
+    occupy(*map, x, 4);
+    occupy(*map, x, 16);
+  }
+  map->update_layers();
+  Fixture f;
+  f.planners->q.params() = QParams::recommended();
+  f.planners->q.params().policy = IterationPolicy::kFixed;
+  f.planners->q.params().fixed_episodes = 1;
+  f.planners->q.params().epsilon = 0.0;  // greedy from the first step: the trap, not chance
+  ASSERT_EQ(f.plan(*map, {2.5, 10.5, 0}, {27.5, 10.5, 0}, 1), Status::kOk);
+  EXPECT_LE(f.out->report.training_steps, 2LL * map->cell_count());
+}
+
 TEST(QPlanner, WarmStartReplansAfterANewObstacle) {
   auto map = make_map(20, 12);
   map->update_layers();

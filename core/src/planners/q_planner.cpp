@@ -192,24 +192,15 @@ int QPlanner::sweep_pop() {
   return top;
 }
 
-void QPlanner::sweep(const GridMap& map, int goal, int steps, double quickest, long long budget) {
-  // The states of the episode (the trace holds the state before each step) and the goal.
-  const int kept = std::min(steps, static_cast<int>(kMaxEpisodeTrace));
-  for (int k = steps - kept; k < steps; ++k) {
-    const int s = static_cast<int>(trace_[static_cast<std::size_t>(k) % kMaxEpisodeTrace] >> 3);
-    sweep_push(s, static_cast<float>(max_q(s)));
-  }
-  sweep_push(goal, static_cast<float>(params_.max_reward));
-  sweep_drain(map, goal, quickest, budget);
-}
-
 long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, long long budget) {
-  if (quickest <= 0.0) return budget;  // no episode has reached the goal: nothing to spread
   // The model's goal reward is the quickest episode's: it changes only when a
   // quicker way is found, so sweeps settle instead of chasing each episode's.
-  const double goal_reward = params_.max_reward / quickest;
+  // Before any episode has arrived there is none: the moves into the goal
+  // wait (the goal is queued again after every episode), the rest spread.
+  const double goal_reward = quickest > 0.0 ? params_.max_reward / quickest : 0.0;
   while (sweep_size_ > 0 && budget > 0) {
     const int s = sweep_pop();
+    if (s == goal && quickest <= 0.0) continue;
     const CellCoord c = map.coord(s);
     const double value = max_q(s);
     // Every move that leads into s, from the cell it starts in (all of them,
@@ -414,6 +405,12 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
       const double goal_time = params_.prioritised_sweeping && quickest > 0.0 ? std::min(quickest, elapsed) : elapsed;
       const double reward = reward_of(t, goal_time);
       update(s, a, reward, t.next, t.terminal, map.risky(t.next));
+      if (params_.prioritised_sweeping) {
+        // Pass the change on at once, so an episode that runs into a dead
+        // end learns it is one while it is still in it.
+        sweep_push(s, static_cast<float>(max_q(s)));
+        sweep_drain(map, goal, quickest, params_.sweep_backups_per_step);
+      }
       trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
       episode_steps = steps;
       total += reward;
@@ -424,8 +421,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
     if (reached && (quickest == 0.0 || elapsed < quickest)) quickest = elapsed;
     if (params_.backward_replay)
       replay_backward(map, goal, episode_steps, params_.prioritised_sweeping && reached ? quickest : elapsed);
-    if (params_.prioritised_sweeping)
-      sweep(map, goal, episode_steps, quickest, static_cast<long long>(episode_steps) * params_.sweep_backups_per_step);
+    if (params_.prioritised_sweeping) sweep_push(goal, static_cast<float>(params_.max_reward));  // its reward may be new
     if (params_.best_episode_fallback && reached && (best_elapsed == 0.0 || elapsed < best_elapsed)) {
       keep_best_episode(goal, episode_steps);
       if (!best_episode_.empty()) best_elapsed = elapsed;

@@ -58,13 +58,14 @@ struct QParams {
   // it converged), return the quickest training episode that reached the goal,
   // with its loops cut out: a path the agent really flew, collision-free.
   bool best_episode_fallback = false;
-  // Prioritised sweeping (Moore & Atkeson 1993): after each episode, the
-  // agent also backs up the moves *into* the states whose value changed, from
-  // its map of the moves (which are allowed, where they lead), highest value
-  // first, at most sweep_backups_per_step times the episode's steps. What an
-  // episode learns spreads to the states around its path, above all where an
-  // optimistic start overrated them, so big maps settle in far fewer
-  // episodes. With it: the goal reward, in training too, is the quickest
+  // Prioritised sweeping (Moore & Atkeson 1993): after each training step,
+  // the agent also backs up the moves *into* the states whose value changed,
+  // from its map of the moves (which are allowed, where they lead), highest
+  // value first, at most sweep_backups_per_step of them; before the greedy
+  // rollout, whatever is still queued. What a step learns spreads to the
+  // states around it at once, above all where an optimistic start overrated
+  // them (a dead end is known as one while the agent is still in it), so
+  // episodes are short and big maps settle in far fewer of them. With it: the goal reward, in training too, is the quickest
   // episode's so far (one value for the whole table, so a slow episode does
   // not mark its own route worse than unexplored ones), and with the
   // potential start, moves the model shows blocked start at the collision
@@ -151,10 +152,9 @@ class QPlanner final : public Planner {
   // Keeps the episode just finished (in trace_) as best_episode_, loops cut.
   void keep_best_episode(int goal, int steps);
   Status best_episode_path(const GridMap& map, const PlanInput& in, Polyline& raw) const;
-  // Prioritised sweeping after an episode of `steps` steps, at most `budget`
-  // backups; `quickest`: the shortest episode time to the goal so far (0: none).
-  void sweep(const GridMap& map, int goal, int steps, double quickest, long long budget);
-  // Backs up what is queued, highest value first, at most `budget` backups;
+  // Prioritised sweeping: backs up the moves into what is queued, highest
+  // value first, at most `budget` backups; `quickest`: the shortest episode
+  // time to the goal so far (0: none yet, the moves into the goal wait);
   // returns the budget left, which may be below zero by less than one
   // state's moves (what it could not reach stays queued).
   long long sweep_drain(const GridMap& map, int goal, double quickest, long long budget);
