@@ -210,8 +210,8 @@ TEST(QPlanner, ThreeDimensionsFliesOverAWall) {
 // A cup open towards the start, across the straight line to the goal: the
 // obstacle-blind start values lead the first episode into it. With sweeps
 // after every step the values inside fall while the agent is still there, so
-// it reaches the goal in fewer steps than two visits of every cell (1079
-// here; with sweeps only after each episode it took 3531).
+// it reaches the goal in fewer steps than two visits of every cell (with
+// sweeps only after each episode it took 3531).
 TEST(QPlanner, SweepingAfterEveryStepGetsTheFirstEpisodeOutOfADeadEndQuickly) {
   auto map = make_map(30, 20);
   for (int y = 4; y <= 16; ++y) occupy(*map, 16, y);

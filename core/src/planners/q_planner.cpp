@@ -226,16 +226,21 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, l
 }
 
 void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double quickest, PlanReport& report) {
-  // Until no queued value is left to pass on: a value left stale can keep the
-  // greedy walk on a route that is no longer the quickest (docs/q-learning.md).
+  // Until no queued value the greedy walk could meet is left to pass on: a
+  // value left stale can keep the walk on a route that is no longer the
+  // quickest (docs/q-learning.md).
   // Bounded by the deadline and by max_total_steps backups, training's bound on work.
-  constexpr long long kChunk = 4096;  // backups between deadline checks
+  constexpr long long kChunk = 64;  // backups between checks of the deadline and the queue's top
   long long left = params_.max_total_steps;
+  const int start = map.index(in.start_cell);
   while (sweep_size_ > 0 && left > 0) {
     if (in.deadline_expired()) {
       report.deadline_cut = true;
       break;
     }
+    // The greedy walk climbs from the start's value: what is queued below it
+    // cannot draw the walk (in a mission most of it is unknown space).
+    if (sweep_priority_[sweep_heap_[0]] < max_q(start)) break;
     const long long chunk = std::min(left, kChunk);
     left -= chunk - sweep_drain(map, goal, quickest, chunk);
   }
@@ -404,11 +409,14 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
       // episode does not mark its own route as worse than unexplored ones.
       const double goal_time = params_.prioritised_sweeping && quickest > 0.0 ? std::min(quickest, elapsed) : elapsed;
       const double reward = reward_of(t, goal_time);
+      const double value_before = max_q(s);
       update(s, a, reward, t.next, t.terminal, map.risky(t.next));
       if (params_.prioritised_sweeping) {
-        // Pass the change on at once, so an episode that runs into a dead
-        // end learns it is one while it is still in it.
-        sweep_push(s, static_cast<float>(max_q(s)));
+        // Pass a change on at once, so an episode that runs into a dead end
+        // learns it is one while it is still in it.
+        const double value_after = max_q(s);
+        if (std::fabs(value_after - value_before) > params_.reward_tolerance * std::fabs(value_after))
+          sweep_push(s, static_cast<float>(value_after));
         sweep_drain(map, goal, quickest, params_.sweep_backups_per_step);
       }
       trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);

@@ -158,9 +158,9 @@ class QPlanner final : public Planner {
   // returns the budget left, which may be below zero by less than one
   // state's moves (what it could not reach stays queued).
   long long sweep_drain(const GridMap& map, int goal, double quickest, long long budget);
-  // Before the greedy rollout: drains the queue to the end, unless the
-  // deadline expires first (then report.deadline_cut) or max_total_steps
-  // backups are spent.
+  // Before the greedy rollout: drains the queue down to the start's value
+  // (or to the end), unless the deadline expires first (then
+  // report.deadline_cut) or max_total_steps backups are spent.
   void settle(const GridMap& map, const PlanInput& in, int goal, double quickest, PlanReport& report);
   void sweep_clear();
   void back_up_moves(const GridMap& map, int state, int goal, double quickest);
