@@ -25,6 +25,7 @@ nlohmann::json plan_report_json(const PlanReport& r, double plan_ms) {
   j["converged"] = r.converged;
   j["step_cap"] = r.step_cap;
   j["training_steps"] = r.training_steps;
+  j["q_updates"] = r.q_updates;
   j["deadline_cut"] = r.deadline_cut;
   j["complexity"] = r.complexity;
   j["from_best_episode"] = r.from_best_episode;

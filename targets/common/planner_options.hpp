@@ -61,7 +61,7 @@ void declare_planner_options(Cmd& cmd, PlannerOptions& o) {
   cmd.text("--q-init", o.q_init, "Q-table initialisation: uniform (paper) or potential (default)");
   cmd.text("--warm-start", o.warm_start, "replans reuse the Q-table: on (default) or off");
   cmd.text("--episode-replay", o.replay, "replay each Q episode backwards: on (default) or off");
-  cmd.text("--sweeping", o.sweeping, "prioritised sweeping after each Q episode: on (default) or off");
+  cmd.text("--sweeping", o.sweeping, "prioritised sweeping after every Q-learning step: on (default) or off");
   cmd.text("--risk-discount", o.risk_discount, "Q-learning discounts moves into the risk zone more: on (default) or off");
   cmd.text("--prune-margin", o.prune_margin, "shortcuts keep 5 cm beyond the robot radius: on (default) or off");
   cmd.text("--extra-knots", o.extra_knots, "spline knots at most 2 m apart along the pruned path: on (default) or off");

@@ -3,6 +3,8 @@
 // each prints its rate as a counter (per second of CPU time on one core):
 //   q_training_steps   Q-learning training steps, one TD update each (the
 //                      recommended mode's episode replay and sweeps on top)
+//   q_updates          Q-values written: training steps, replayed steps and
+//                      sweep backups (paper mode: the training steps alone)
 //   astar_expansions   A* node expansions
 //   segment_checks     exact segment-versus-sub-cell clearance checks
 //   refine_paths       line-of-sight pruning + cubic spline of one grid path
@@ -68,15 +70,17 @@ void q_training(benchmark::State& state, const char* name, double resolution, bo
   auto out = std::make_unique<PlanOutput>();
   CellCoord s, g;
   const PlanInput in = input_for(w, s, g);
-  long long steps = 0;
+  long long steps = 0, updates = 0;
   std::uint64_t seed = 1;
   for (auto _ : state) {
     Rng rng(seed++);
     out->report.clear();
     benchmark::DoNotOptimize(planner->find_path(in, rng, out->raw, out->report));
     steps += out->report.training_steps;
+    updates += out->report.q_updates;
   }
   state.counters["q_training_steps"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["q_updates"] = benchmark::Counter(static_cast<double>(updates), benchmark::Counter::kIsRate);
 }
 BENCHMARK_CAPTURE(q_training, indoor_1m_recommended, "indoor", 1.0, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(q_training, indoor_1m_paper, "indoor", 1.0, true)->Unit(benchmark::kMillisecond);

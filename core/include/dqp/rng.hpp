@@ -26,8 +26,10 @@ class Rng {
     const auto rot = static_cast<std::uint32_t>(old >> 59u);
     return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
   }
-  // Uniform in [0, 1) with 24 bits (exact in float and double).
-  double uniform() { return static_cast<double>(next_u32() >> 8) * (1.0 / 16777216.0); }
+  // Uniform in [0, 1) with 24 bits (exact in float and double): the
+  // multiples of kUniformResolution.
+  double uniform() { return static_cast<double>(next_u32() >> 8) * kUniformResolution; }
+  static constexpr double kUniformResolution = 1.0 / 16777216.0;  // 2^-24
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   // Uniform integer in [0, n) by rejection (no modulo bias); n > 0.
   std::uint32_t below(std::uint32_t n) {

@@ -27,28 +27,34 @@ int QPlanner::neighbour(const GridMap& map, int state, int action) const {
   return map.in_bounds(n) ? map.index(n) : -1;
 }
 
-bool QPlanner::move_allowed(const GridMap& map, int state, int action, int next) const {
-  if (next < 0 || map.forbidden(next)) return false;
-  const int dx = steps_[action][0], dy = steps_[action][1], dz = steps_[action][2];
-  const CellCoord c = map.coord(state);
-  if (dx != 0 && dy != 0 && (!map.traversable({c.x + dx, c.y, c.z}) || !map.traversable({c.x, c.y + dy, c.z})))
-    return false;
-  return map.move_clear(c, dx, dy, dz);  // the move itself keeps the robot radius
-}
-
-int QPlanner::best_action(int state) const {
-  int best = 0;
-  for (int a = 1; a < actions_; ++a) {
-    if (q_[state][a] > q_[state][best]) best = a;
+void QPlanner::tabulate_moves(const GridMap& map) {
+  const GridGeometry& g = map.geometry();
+  for (int z = 0; z < g.nz; ++z) {
+    for (int y = 0; y < g.ny; ++y) {
+      for (int x = 0; x < g.nx; ++x) {
+        const int cell = map.index({x, y, z});
+        const std::uint16_t clear = map.clear_moves(cell);  // the move itself keeps the robot radius
+        unsigned bits = 0;
+        for (int a = 0; a < actions_; ++a) {
+          const int dx = steps_[a][0], dy = steps_[a][1], dz = steps_[a][2];
+          if (!map.in_bounds({x + dx, y + dy, z + dz})) continue;
+          if (map.forbidden(next_of(cell, a)) || ((clear >> move_bit_[a]) & 1U) == 0) continue;
+          // The two cells beside a diagonal, inside the map since its end is.
+          if (dx != 0 && dy != 0 && (map.forbidden(cell + dx) || map.forbidden(cell + dy * g.nx))) continue;
+          bits |= 1U << a;
+        }
+        allowed_[cell] = static_cast<std::uint8_t>(bits);
+      }
+    }
   }
-  return best;
 }
 
-int QPlanner::greedy_action(const GridMap& map, int state) const {
-  const int best = best_action(state);
-  if (!params_.tie_break_toward_goal) return best;
+int QPlanner::break_tie(const GridMap& map, int state, int best) const {
   const double top = q_[state][best];
   const double tol = params_.reward_tolerance * std::fabs(top);
+  bool tied = false;  // mostly not: then no coordinates are needed
+  for (int a = 0; a < actions_ && !tied; ++a) tied = a != best && std::fabs(q_[state][a] - top) <= tol;
+  if (!tied) return best;
   const CellCoord c = map.coord(state);
   int chosen = -1;
   double chosen_d2 = 0.0;
@@ -64,14 +70,19 @@ int QPlanner::greedy_action(const GridMap& map, int state) const {
   return chosen;
 }
 
-double QPlanner::max_q(int state) const { return q_[state][best_action(state)]; }
+bool QPlanner::value_changed(double before, double after) const {
+  return std::fabs(after - before) > params_.reward_tolerance * std::fabs(after);
+}
 
 void QPlanner::configure_for(const GridMap& map) {
   const bool diagonal = params_.diagonal_moves && !map.is_3d();
   actions_ = map.is_3d() ? 6 : (diagonal ? 8 : 4);
   steps_ = diagonal ? kSteps2dDiagonal : kSteps3d;
   constexpr double kSqrt2 = 1.41421356237309504880;
+  const GridGeometry& g = map.geometry();
   for (int a = 0; a < actions_; ++a) {
+    offset_[a] = steps_[a][0] + g.nx * (steps_[a][1] + g.ny * steps_[a][2]);
+    move_bit_[a] = GridMap::move_bit(steps_[a][0], steps_[a][1], steps_[a][2]);
     const bool is_diagonal = steps_[a][0] != 0 && steps_[a][1] != 0;
     move_length_[a] = is_diagonal ? kSqrt2 : 1.0;
     // Plain gamma for an axis move, so paper mode is exactly Plannie's update.
@@ -116,7 +127,7 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, int
             // Sweeping's model of the moves also tells which are blocked: they
             // start at what bumping earns, so training need not find every
             // obstacle by collision.
-            if (params_.prioritised_sweeping && !move_allowed(map, cell, a, next))
+            if (params_.prioritised_sweeping && !allowed(cell, a))
               q_[cell][a] = static_cast<float>(params_.collision_reward);
             else q_[cell][a] = next < 0 ? 0.0f : static_cast<float>(next == goal ? r0 : potential(next));
           }
@@ -126,9 +137,9 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, int
   }
 }
 
-QPlanner::Transition QPlanner::step(const GridMap& map, int state, int action, int goal) const {
-  const int next = neighbour(map, state, action);
-  if (!move_allowed(map, state, action, next)) return {state, true, false};
+QPlanner::Transition QPlanner::step(int state, int action, int goal) const {
+  if (!allowed(state, action)) return {state, true, false};
+  const int next = next_of(state, action);
   return {next, false, next == goal};
 }
 
@@ -146,49 +157,47 @@ void QPlanner::replay_backward(const GridMap& map, int goal, int steps, double e
     const int a = static_cast<int>(packed & 7u);
     // The reward depends on the episode's length only at the goal, which is
     // always the last step: replayed with the length the episode had.
-    const Transition t = step(map, s, a, goal);
+    const Transition t = step(s, a, goal);
     update(s, a, reward_of(t, elapsed), t.next, t.terminal, map.risky(t.next));
   }
+  replayed_and_swept_ += kept;
 }
 
 void QPlanner::sweep_push(int state, float priority) {
   int at = sweep_place_[state] - 1;
   if (at < 0) {
     at = sweep_size_++;
-    sweep_heap_[at] = state;
-  } else if (priority <= sweep_priority_[state]) {
+  } else if (priority <= sweep_heap_[at].priority) {
     return;  // queued already, as high or higher
   }
-  sweep_priority_[state] = priority;
   while (at > 0) {  // sift up
     const int parent = (at - 1) / 2;
-    if (sweep_priority_[sweep_heap_[parent]] >= priority) break;
+    if (sweep_heap_[parent].priority >= priority) break;
     sweep_heap_[at] = sweep_heap_[parent];
-    sweep_place_[sweep_heap_[at]] = at + 1;
+    sweep_place_[sweep_heap_[at].state] = at + 1;
     at = parent;
   }
-  sweep_heap_[at] = state;
+  sweep_heap_[at] = {priority, state};
   sweep_place_[state] = at + 1;
 }
 
 int QPlanner::sweep_pop() {
-  const int top = sweep_heap_[0];
+  const int top = sweep_heap_[0].state;
   sweep_place_[top] = 0;
-  const int last = sweep_heap_[--sweep_size_];
+  const QueuedState last = sweep_heap_[--sweep_size_];
   if (sweep_size_ == 0) return top;
-  const float priority = sweep_priority_[last];
   int at = 0;
   for (;;) {  // sift down
     int child = 2 * at + 1;
     if (child >= sweep_size_) break;
-    if (child + 1 < sweep_size_ && sweep_priority_[sweep_heap_[child + 1]] > sweep_priority_[sweep_heap_[child]]) ++child;
-    if (sweep_priority_[sweep_heap_[child]] <= priority) break;
+    if (child + 1 < sweep_size_ && sweep_heap_[child + 1].priority > sweep_heap_[child].priority) ++child;
+    if (sweep_heap_[child].priority <= last.priority) break;
     sweep_heap_[at] = sweep_heap_[child];
-    sweep_place_[sweep_heap_[at]] = at + 1;
+    sweep_place_[sweep_heap_[at].state] = at + 1;
     at = child;
   }
   sweep_heap_[at] = last;
-  sweep_place_[last] = at + 1;
+  sweep_place_[last.state] = at + 1;
   return top;
 }
 
@@ -201,22 +210,24 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, l
   while (sweep_size_ > 0 && budget > 0) {
     const int s = sweep_pop();
     if (s == goal && quickest <= 0.0) continue;
-    const CellCoord c = map.coord(s);
     const double value = max_q(s);
     // Every move that leads into s, from the cell it starts in (all of them,
     // so a popped state is never half passed on: the budget may end up to
-    // actions_ - 1 below zero).
+    // actions_ - 1 below zero). An allowed move from p = s - offset leads
+    // into s; p outside the grid's index range has none.
     for (int a = 0; a < actions_; ++a) {
-      const CellCoord from{c.x - steps_[a][0], c.y - steps_[a][1], c.z - steps_[a][2]};
-      if (!map.in_bounds(from)) continue;
-      const int p = map.index(from);
-      if (p == goal || !move_allowed(map, p, a, s)) continue;
+      const int p = s - offset_[a];
+      if (p < 0 || p >= map.cell_count() || p == goal || !allowed(p, a)) continue;
       const double target = s == goal ? goal_reward : (map.risky(s) ? gamma_risky_[a] : gamma_free_[a]) * value;
       const double before = max_q(p);
-      q_[p][a] = static_cast<float>(target);  // a full backup: the model is deterministic
+      const float replaced = q_[p][a];
+      const float written = static_cast<float>(target);
+      q_[p][a] = written;  // a full backup: the model is deterministic
       --budget;
-      const double after = max_q(p);
-      if (std::fabs(after - before) > params_.reward_tolerance * std::fabs(after)) sweep_push(p, static_cast<float>(after));
+      ++replayed_and_swept_;
+      // The new max without a second pass unless the max itself was lowered.
+      const double after = written >= before ? written : (replaced < before ? before : max_q(p));
+      if (value_changed(before, after)) sweep_push(p, static_cast<float>(after));
     }
   }
   // What the budget left stays queued for the next sweep: a value that fell
@@ -240,7 +251,7 @@ void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double 
     }
     // The greedy walk climbs from the start's value: what is queued below it
     // cannot draw the walk (in a mission most of it is unknown space).
-    if (sweep_priority_[sweep_heap_[0]] < max_q(start)) break;
+    if (sweep_heap_[0].priority < max_q(start)) break;
     const long long chunk = std::min(left, kChunk);
     left -= chunk - sweep_drain(map, goal, quickest, chunk);
   }
@@ -254,15 +265,15 @@ void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double 
 void QPlanner::back_up_moves(const GridMap& map, int state, int goal, double quickest) {
   if (quickest <= 0.0) return;
   for (int a = 0; a < actions_; ++a) {
-    const int next = neighbour(map, state, a);
-    if (!move_allowed(map, state, a, next)) continue;
+    if (!allowed(state, a)) continue;
+    const int next = next_of(state, a);
     q_[state][a] = static_cast<float>(next == goal ? params_.max_reward / quickest
                                                    : (map.risky(next) ? gamma_risky_[a] : gamma_free_[a]) * max_q(next));
   }
 }
 
 void QPlanner::sweep_clear() {
-  for (int i = 0; i < sweep_size_; ++i) sweep_place_[sweep_heap_[i]] = 0;
+  for (int i = 0; i < sweep_size_; ++i) sweep_place_[sweep_heap_[i].state] = 0;
   sweep_size_ = 0;
 }
 
@@ -318,8 +329,9 @@ int QPlanner::goal_distance(const GridMap& map, int start, int goal) {
       const int s = queue_[head];
       if (s == goal) return distance;
       for (int a = 0; a < actions_; ++a) {
-        const int next = neighbour(map, s, a);
-        if (!move_allowed(map, s, a, next) || visited_[next]) continue;
+        if (!allowed(s, a)) continue;
+        const int next = next_of(s, a);
+        if (visited_[next]) continue;
         visited_[next] = 1;
         queue_[tail++] = next;
       }
@@ -331,6 +343,7 @@ int QPlanner::goal_distance(const GridMap& map, int start, int goal) {
 Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) {
   const GridMap& map = in.map;
   configure_for(map);
+  tabulate_moves(map);
   goal_ = in.goal_cell;
   const GridGeometry& g = map.geometry();
   const int start = map.index(in.start_cell);
@@ -369,6 +382,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   for (const std::int32_t cell : best_episode_) position_in_best_[cell] = 0;
   best_episode_.clear();
   sweep_clear();
+  replayed_and_swept_ = 0;
   double best_elapsed = 0.0;
   double epsilon = params_.epsilon;
   int stable_run = 0;
@@ -401,23 +415,30 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
       int a;
       if (rng.uniform() < epsilon) a = static_cast<int>(rng.below(static_cast<std::uint32_t>(actions_)));
       else a = greedy_action(map, s);
-      epsilon *= params_.epsilon_decay;
-      const Transition t = step(map, s, a, goal);
+      // Once epsilon is below the draw's resolution only a draw of exactly 0
+      // explores, whatever epsilon is; decaying further only makes it a
+      // subnormal number (0.9 times the least one rounds back to it, so it
+      // never reaches 0), which x86 multiplies many times slower. So it stops
+      // there: the same draws explore as if it went on (for any decay above
+      // 0.5; below, it would reach 0). It was 40 % of paper mode's training.
+      if (epsilon > Rng::kUniformResolution) epsilon *= params_.epsilon_decay;
+      const Transition t = step(s, a, goal);
       elapsed += move_length_[a];
       // With sweeping the goal pays what the quickest episode earned (this one
       // if it is quicker): one goal reward for the whole table, so a slow
       // episode does not mark its own route as worse than unexplored ones.
       const double goal_time = params_.prioritised_sweeping && quickest > 0.0 ? std::min(quickest, elapsed) : elapsed;
       const double reward = reward_of(t, goal_time);
-      const double value_before = max_q(s);
-      update(s, a, reward, t.next, t.terminal, map.risky(t.next));
       if (params_.prioritised_sweeping) {
         // Pass a change on at once, so an episode that runs into a dead end
         // learns it is one while it is still in it.
+        const double value_before = max_q(s);
+        update(s, a, reward, t.next, t.terminal, map.risky(t.next));
         const double value_after = max_q(s);
-        if (std::fabs(value_after - value_before) > params_.reward_tolerance * std::fabs(value_after))
-          sweep_push(s, static_cast<float>(value_after));
+        if (value_changed(value_before, value_after)) sweep_push(s, static_cast<float>(value_after));
         sweep_drain(map, goal, quickest, params_.sweep_backups_per_step);
+      } else {
+        update(s, a, reward, t.next, t.terminal, map.risky(t.next));
       }
       trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
       episode_steps = steps;
@@ -453,6 +474,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   quickest_ = quickest;
   if (params_.prioritised_sweeping) settle(map, in, goal, quickest, report);
   report.training_steps = std::min(total_steps, params_.max_total_steps);
+  report.q_updates = report.training_steps + replayed_and_swept_;
   table_valid_ = true;
   table_geometry_ = g;
   table_goal_ = goal;
@@ -474,9 +496,9 @@ Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Polyline& raw)
   for (int step = 0; step < limit && s != goal; ++step) {
     if (params_.prioritised_sweeping) back_up_moves(map, s, goal, quickest_);
     const int a = greedy_action(map, s);
-    const int next = neighbour(map, s, a);
     // A greedy step into an obstacle or back onto the path would repeat forever.
-    if (!move_allowed(map, s, a, next) || visited_[next]) return Status::kNoPath;
+    if (!allowed(s, a) || visited_[next_of(s, a)]) return Status::kNoPath;
+    const int next = next_of(s, a);
     visited_[next] = 1;
     s = next;
     if (!raw.push_back(map.cell_center(s))) return Status::kCapacityExceeded;

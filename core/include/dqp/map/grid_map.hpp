@@ -135,6 +135,9 @@ class GridMap {
     const int bit = move_bit(dx, dy, dz);
     return bit >= 0 && in_bounds(from) && ((moves_[index(from)] >> bit) & 1U) != 0;
   }
+  // Every move_clear answer of one cell at once, bit move_bit(d) for move d
+  // (for planners that tabulate their moves).
+  std::uint16_t clear_moves(int index) const { return moves_[index]; }
 
   // Exact distance from p to the nearest obstacle sub-cell, or `cap` if none is closer.
   double point_clearance(const Vec3& p, double cap) const;

@@ -28,6 +28,7 @@ struct PlanReport : RefineReport {
   bool deadline_cut = false;      // the plan's deadline ended the search early
   bool step_cap = false;          // Q: training ended at QParams::max_total_steps
   long long training_steps = 0;   // Q: moves made in training, all episodes (not counting replay)
+  long long q_updates = 0;        // Q: values written: one per training step, replayed step and sweep backup
   StaticVector<float, kMaxEpisodes> rewards;  // total reward of every episode
   // A*, RRT, PSO
   int expanded_nodes = 0;
@@ -46,6 +47,7 @@ struct PlanReport : RefineReport {
     deadline_cut = false;
     step_cap = false;
     training_steps = 0;
+    q_updates = 0;
     complexity = 0.0;
     rewards.clear();
     expanded_nodes = tree_size = iterations = 0;

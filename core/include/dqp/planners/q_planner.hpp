@@ -62,14 +62,15 @@ struct QParams {
   // the agent also backs up the moves *into* the states whose value changed,
   // from its map of the moves (which are allowed, where they lead), highest
   // value first, at most sweep_backups_per_step of them; before the greedy
-  // rollout, whatever is still queued. What a step learns spreads to the
-  // states around it at once, above all where an optimistic start overrated
-  // them (a dead end is known as one while the agent is still in it), so
-  // episodes are short and big maps settle in far fewer of them. With it: the goal reward, in training too, is the quickest
-  // episode's so far (one value for the whole table, so a slow episode does
-  // not mark its own route worse than unexplored ones), and with the
-  // potential start, moves the model shows blocked start at the collision
-  // reward (the agent need not find each obstacle by bumping into it).
+  // rollout, what is still queued down to the start's value (settle). What
+  // a step learns spreads to the states around it at once, above all where
+  // an optimistic start overrated them (a dead end is known as one while
+  // the agent is still in it), so episodes are short and big maps settle in
+  // far fewer of them. With it: the goal reward, in training too, is the
+  // quickest episode's so far (one value for the whole table, so a slow
+  // episode does not mark its own route worse than unexplored ones), and
+  // with the potential start, moves the model shows blocked start at the
+  // collision reward (the agent need not find each obstacle by bumping into it).
   bool prioritised_sweeping = false;
   int sweep_backups_per_step = 4;
   // A move into a risk-zone cell discounts the future as if it were
@@ -122,15 +123,50 @@ class QPlanner final : public Planner {
   void configure_for(const GridMap& map);
 
  private:
-  int best_action(int state) const;  // argmax, first index wins ties (Plannie)
+  // argmax, first index wins ties (Plannie), and the max. Inline and written
+  // without branches on the values (GCC makes them conditional moves; an
+  // unrolled or tree form it compiles to branches, measured slower): they
+  // run at every training step, and comparisons of learnt values are what a
+  // branch predictor guesses worst.
+  int best_action(int state) const {
+    const float* q = q_[state];
+    int best = 0;
+    float top = q[0];
+    for (int a = 1; a < actions_; ++a) {
+      const bool better = q[a] > top;
+      best = better ? a : best;
+      top = better ? q[a] : top;
+    }
+    return best;
+  }
+  double max_q(int state) const {
+    const float* q = q_[state];
+    float top = q[0];
+    for (int a = 1; a < actions_; ++a) top = q[a] > top ? q[a] : top;
+    return top;
+  }
   // The action the agent takes greedily: best_action, or the tie-break rule.
-  int greedy_action(const GridMap& map, int state) const;
-  double max_q(int state) const;
+  int greedy_action(const GridMap& map, int state) const {
+    const int best = best_action(state);
+    return params_.tie_break_toward_goal ? break_tie(map, state, best) : best;
+  }
+  // Among the actions whose values equal the best's (within
+  // reward_tolerance), the one whose next cell is nearest the goal.
+  int break_tie(const GridMap& map, int state, int best) const;
+  // Whether a state's value moved from `before` to `after` by more than
+  // reward_tolerance (relative): then the moves into it are queued for a sweep.
+  bool value_changed(double before, double after) const;
   // The cell reached by `action` from `state`, or -1 when the move leaves the map.
   int neighbour(const GridMap& map, int state, int action) const;
-  // Whether the move may be made: inside the map, not forbidden, and for a
-  // diagonal both cells beside it free (no corner cutting).
-  bool move_allowed(const GridMap& map, int state, int action, int next) const;
+  // Tabulates, once per plan, which moves may be made from each cell of the
+  // map: inside the map, not into a forbidden cell, keeping the robot radius
+  // (GridMap::move_clear), and for a diagonal both cells beside it free (no
+  // corner cutting). Training then looks a move up in one byte instead of
+  // turning the cell index into coordinates at every step.
+  void tabulate_moves(const GridMap& map);
+  bool allowed(int state, int action) const { return ((allowed_[state] >> action) & 1U) != 0; }
+  // Where an allowed move leads.
+  int next_of(int state, int action) const { return state + offset_[action]; }
   void initialise(const GridMap& map, const PlanInput& in, Rng& rng, int x0, int y0, int z0, int x1, int y1, int z1);
   bool warm_start_possible(const GridMap& map, const PlanInput& in) const;
   Status rollout(const GridMap& map, const PlanInput& in, Polyline& raw);
@@ -146,7 +182,7 @@ class QPlanner final : public Planner {
     bool collided;
     bool terminal;
   };
-  Transition step(const GridMap& map, int state, int action, int goal) const;
+  Transition step(int state, int action, int goal) const;
   double reward_of(const Transition& t, double elapsed) const;
   void replay_backward(const GridMap& map, int goal, int steps, double elapsed);
   // Keeps the episode just finished (in trace_) as best_episode_, loops cut.
@@ -170,6 +206,8 @@ class QPlanner final : public Planner {
   QParams params_{};
   int actions_ = 4;
   const int (*steps_)[3] = nullptr;  // action -> cell offset, for the current action set
+  int offset_[kMaxActions]{};        // action -> change of the cell index, for the current map
+  int move_bit_[kMaxActions]{};      // action -> its GridMap::move_bit
   double move_length_[kMaxActions]{};  // in steps: 1, or sqrt(2) for a diagonal
   double gamma_free_[kMaxActions]{};   // discount of each move, outside / inside the risk zone
   double gamma_risky_[kMaxActions]{};
@@ -180,6 +218,7 @@ class QPlanner final : public Planner {
   GridGeometry table_geometry_{};
   int table_goal_ = -1;
   std::uint8_t table_flags_[kMaxCells]{};
+  std::uint8_t allowed_[kMaxCells]{};  // bit a set: action a may be taken from the cell (tabulate_moves)
   std::uint8_t visited_[kMaxCells]{};
   std::int32_t queue_[kMaxCells]{};
   // The last kMaxEpisodeTrace (state, action) pairs of the current episode,
@@ -189,12 +228,17 @@ class QPlanner final : public Planner {
   StaticVector<std::int32_t, kMaxPath> best_episode_;
   std::int32_t position_in_best_[kMaxCells]{};  // index + 1 in best_episode_, 0 if absent
   // Prioritised sweeping's queue: a binary max-heap of states by priority
-  // (their value), with each state's place in it plus one (0: not queued).
-  std::int32_t sweep_heap_[kMaxCells]{};
-  float sweep_priority_[kMaxCells]{};
+  // (their value; kept beside the state, so sifting reads one array), with
+  // each state's place in it plus one (0: not queued).
+  struct QueuedState {
+    float priority;
+    std::int32_t state;
+  };
+  QueuedState sweep_heap_[kMaxCells]{};
   std::int32_t sweep_place_[kMaxCells]{};
   int sweep_size_ = 0;
   double quickest_ = 0.0;  // the last plan's quickest episode time (the sweeps' goal reward)
+  long long replayed_and_swept_ = 0;  // this plan's Q-values written besides the training steps
 };
 
 }  // namespace dqp
