@@ -475,13 +475,16 @@ double GridMap::point_clearance(const Vec3& p, double cap) const {
   return std::sqrt(nearest_obstacle_sqdist(p, around, k, cap * cap));
 }
 
-double GridMap::segment_cell_sqdist(const Vec3& a, const Vec3& b, const CellCoord& cell) const {
+bool GridMap::segment_near_cell(const Vec3& a, const Vec3& b, const CellCoord& cell, double r2) const {
   const double r = geo_.resolution, s = r / kSub;
   const Vec3 corner = geo_.origin + Vec3(cell.x * r, cell.y * r, is_3d() ? cell.z * r : 0.0);
   const Box3 whole{corner, corner + Vec3::Constant(r)};
   const SubMask& m = mask_[index(cell)];
-  if (is_full(m)) return segment_box_sqdist(a, b, whole, is_3d());
-  double best = std::numeric_limits<double>::infinity();
+  if (is_full(m)) return segment_box_sqdist(a, b, whole, is_3d()) < r2;
+  // No part of the cell is nearer than the whole cell: one that is clearly
+  // (beyond rounding) out of reach needs no look at its runs. Only in 2D,
+  // where the distance is exact; 3D's ternary search is not that close.
+  if (!is_3d() && segment_box_sqdist(a, b, whole, false) > r2 * (1.0 + 1e-6)) return false;
   // Each run of set sub-cells in a mask row is one box.
   for (int j = 0; j < kSub; ++j) {
     unsigned bits = m.rows[j];
@@ -490,11 +493,11 @@ double GridMap::segment_cell_sqdist(const Vec3& a, const Vec3& b, const CellCoor
       const int length = std::countr_one(bits >> first);
       const Box3 run{Vec3(corner.x() + first * s, corner.y() + j * s, whole.lo.z()),
                      Vec3(corner.x() + (first + length) * s, corner.y() + (j + 1) * s, whole.hi.z())};
-      best = std::min(best, segment_box_sqdist(a, b, run, is_3d()));
+      if (segment_box_sqdist(a, b, run, is_3d()) < r2) return true;
       bits &= ~(((1U << length) - 1U) << first);
     }
   }
-  return best;
+  return false;
 }
 
 bool GridMap::segment_clear(const Vec3& a, const Vec3& b, double radius) const {
@@ -517,7 +520,7 @@ bool GridMap::segment_clear(const Vec3& a, const Vec3& b, double radius) const {
       for (int y = y0; y <= y1; ++y)
         for (int x = x0; x <= x1; ++x) {
           const CellCoord c{x, y, z};
-          if (state(index(c)) == CellState::kOccupied && segment_cell_sqdist(pa, pb, c) < r2) return false;
+          if (state(index(c)) == CellState::kOccupied && segment_near_cell(pa, pb, c, r2)) return false;
         }
   }
   return true;
@@ -546,6 +549,7 @@ double GridMap::clearance_at(const Vec3& p) const {
     const double b = at(x0, y1, z) * (1 - fx) + at(x1, y1, z) * fx;
     return a * (1 - fy) + b * fy;
   };
+  if (!is_3d()) return plane(0);  // what the 3D blend gives with fz = 0, at half the cost
   return plane(z0) * (1 - fz) + plane(z1) * fz;
 }
 

@@ -177,9 +177,10 @@ class GridMap {
   // Smallest squared distance from p to an obstacle within k cells of
   // `around` (k in z too for 3D maps), or `cap2` when none is closer.
   double nearest_obstacle_sqdist(const Vec3& p, const CellCoord& around, int k, double cap2) const;
-  // Squared distance from segment a-b to the obstacle of occupied cell `cell`
-  // (exact in 2D; in 3D by ternary search, the distance being convex).
-  double segment_cell_sqdist(const Vec3& a, const Vec3& b, const CellCoord& cell) const;
+  // Whether the obstacle of occupied cell `cell` comes nearer than sqrt(r2)
+  // to segment a-b (distances exact in 2D; in 3D by ternary search, the
+  // distance being convex).
+  bool segment_near_cell(const Vec3& a, const Vec3& b, const CellCoord& cell, double r2) const;
 
   GridGeometry geo_{};
   SafetyParams safety_{};
