@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -84,6 +85,72 @@ TEST(GridMap, SegmentClearIsExactNotSampled) {
   EXPECT_TRUE(map->segment_clear({2.0, 8.0 - 2 * off, 0}, {8.0, 2.0 - 2 * off, 0}, 0.4));
   // Leaving the map is never clear.
   EXPECT_FALSE(map->segment_clear({1.0, 1.0, 0}, {11.0, 1.0, 0}, 0.1));
+}
+
+// Squared distance from segment a-b to the square [x0,x1] x [y0,y1], by
+// sampling-free brute force: 0 when it crosses the square, else the least of
+// the ends' distances to the square and the corners' distances to the segment.
+double brute_segment_square_sqdist(const Vec3& a, const Vec3& b, double x0, double y0, double x1, double y1) {
+  auto point_square = [&](double px, double py) {
+    const double dx = std::max({x0 - px, 0.0, px - x1}), dy = std::max({y0 - py, 0.0, py - y1});
+    return dx * dx + dy * dy;
+  };
+  auto corner_segment = [&](double cx, double cy) {
+    const double ux = b.x() - a.x(), uy = b.y() - a.y();
+    const double len2 = ux * ux + uy * uy;
+    const double t = len2 > 0.0 ? std::clamp(((cx - a.x()) * ux + (cy - a.y()) * uy) / len2, 0.0, 1.0) : 0.0;
+    const double dx = a.x() + t * ux - cx, dy = a.y() + t * uy - cy;
+    return dx * dx + dy * dy;
+  };
+  // Crossing: some point of the segment inside the square (the segment
+  // clipped to the square's slab in x, then tested in y).
+  double t0 = 0.0, t1 = 1.0;
+  auto clip = [&](double p, double d, double lo, double hi) {
+    if (d == 0.0) return p >= lo && p <= hi;
+    double ta = (lo - p) / d, tb = (hi - p) / d;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    return t0 <= t1;
+  };
+  if (clip(a.x(), b.x() - a.x(), x0, x1) && clip(a.y(), b.y() - a.y(), y0, y1)) return 0.0;
+  return std::min({point_square(a.x(), a.y()), point_square(b.x(), b.y()), corner_segment(x0, y0),
+                   corner_segment(x1, y0), corner_segment(x0, y1), corner_segment(x1, y1)});
+}
+
+TEST(GridMap, SegmentClearAgreesWithEverySubCellOfPartlyOccupiedCells) {
+  // Obstacles smaller than a cell (LIDAR points), so the check must look
+  // inside cells; segments of every direction passing near them.
+  auto map = make_map(12, 12, 1, 1.0, 0.4);
+  Rng rng(7);
+  for (int k = 0; k < 40; ++k) map->add_obstacle_point({2.0 + 8.0 * rng.uniform(), 2.0 + 8.0 * rng.uniform(), 0.0});
+  map->update_layers();
+  const double s = 1.0 / GridMap::kSubCells;
+  int blocked = 0, clear = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Vec3 a(0.5 + 11.0 * rng.uniform(), 0.5 + 11.0 * rng.uniform(), 0.0);
+    const Vec3 b(0.5 + 11.0 * rng.uniform(), 0.5 + 11.0 * rng.uniform(), 0.0);
+    const double radius = 0.05 + 0.6 * rng.uniform();
+    double best = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < map->cell_count(); ++i) {
+      if (map->state(i) != CellState::kOccupied) continue;
+      const CellCoord c = map->coord(i);
+      for (int j = 0; j < GridMap::kSubCells; ++j)
+        for (int bit = 0; bit < GridMap::kSubCells; ++bit)
+          if ((map->mask(i).rows[j] >> bit) & 1U)
+            best = std::min(best, brute_segment_square_sqdist(a, b, c.x + bit * s, c.y + j * s, c.x + (bit + 1) * s,
+                                                              c.y + (j + 1) * s));
+    }
+    const double r2 = radius * radius;
+    if (std::fabs(best - r2) < 1e-9) continue;  // a tie within rounding says nothing
+    const bool expected = best >= r2;
+    EXPECT_EQ(map->segment_clear(a, b, radius), expected) << "segment " << a.transpose() << " -> " << b.transpose()
+                                                         << " radius " << radius << " nearest " << std::sqrt(best);
+    (expected ? clear : blocked) += 1;
+  }
+  // Both answers occur often enough for the comparison to mean something.
+  EXPECT_GT(clear, 300);
+  EXPECT_GT(blocked, 300);
 }
 
 TEST(GridMap, RiskLengthCountsOnlyTheRiskZone) {
