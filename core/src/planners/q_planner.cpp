@@ -70,6 +70,11 @@ int QPlanner::break_tie(const GridMap& map, int state, int best) const {
   return chosen;
 }
 
+double QPlanner::model_value(const GridMap& map, int action, int next, bool next_is_goal, double goal_reward,
+                             double next_value) const {
+  return next_is_goal ? goal_reward : (map.risky(next) ? gamma_risky_[action] : gamma_free_[action]) * next_value;
+}
+
 bool QPlanner::value_changed(double before, double after) const {
   return std::fabs(after - before) > params_.reward_tolerance * std::fabs(after);
 }
@@ -218,7 +223,7 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, l
     for (int a = 0; a < actions_; ++a) {
       const int p = s - offset_[a];
       if (p < 0 || p >= map.cell_count() || p == goal || !allowed(p, a)) continue;
-      const double target = s == goal ? goal_reward : (map.risky(s) ? gamma_risky_[a] : gamma_free_[a]) * value;
+      const double target = model_value(map, a, s, s == goal, goal_reward, value);
       const double before = max_q(p);
       const float replaced = q_[p][a];
       const float written = static_cast<float>(target);
@@ -267,8 +272,7 @@ void QPlanner::back_up_moves(const GridMap& map, int state, int goal, double qui
   for (int a = 0; a < actions_; ++a) {
     if (!allowed(state, a)) continue;
     const int next = next_of(state, a);
-    q_[state][a] = static_cast<float>(next == goal ? params_.max_reward / quickest
-                                                   : (map.risky(next) ? gamma_risky_[a] : gamma_free_[a]) * max_q(next));
+    q_[state][a] = static_cast<float>(model_value(map, a, next, next == goal, params_.max_reward / quickest, max_q(next)));
   }
 }
 

@@ -153,6 +153,11 @@ class QPlanner final : public Planner {
   // Among the actions whose values equal the best's (within
   // reward_tolerance), the one whose next cell is nearest the goal.
   int break_tie(const GridMap& map, int state, int best) const;
+  // A full backup of `action` into `next` from the model (the sweeps and the
+  // rollout's look-ahead): the goal reward, or next's value (`next_value`,
+  // its max) discounted for the move.
+  double model_value(const GridMap& map, int action, int next, bool next_is_goal, double goal_reward,
+                     double next_value) const;
   // Whether a state's value moved from `before` to `after` by more than
   // reward_tolerance (relative): then the moves into it are queued for a sweep.
   bool value_changed(double before, double after) const;
