@@ -577,9 +577,19 @@ void write_plots(const std::string& path, const BenchArgs& a, const std::vector<
 }
 
 void write_outputs(const BenchArgs& a, const std::vector<nlohmann::json>& summaries) {
-  if (!a.svg.empty()) write_plots(a.svg, a, summaries);
-  if (!a.markdown.empty()) write_markdown(a.markdown, a, summaries);
-  if (!a.json.empty()) {
+  // Every output is tried even when one fails, the runs' data first: a full
+  // disk under the plots must not cost a campaign its JSON. The first
+  // failure is reported once all were tried.
+  std::string failure;
+  auto attempt = [&failure](const std::string& path, const auto& write) {
+    if (path.empty()) return;
+    try {
+      write();
+    } catch (const InputError& e) {
+      if (failure.empty()) failure = e.what();
+    }
+  };
+  attempt(a.json, [&] {
     if (summaries.size() == 1) {
       write_json(a.json, summaries.front());
     } else {
@@ -589,7 +599,10 @@ void write_outputs(const BenchArgs& a, const std::vector<nlohmann::json>& summar
       doc["planners"] = summaries;
       write_json(a.json, doc);
     }
-  }
+  });
+  attempt(a.markdown, [&] { write_markdown(a.markdown, a, summaries); });
+  attempt(a.svg, [&] { write_plots(a.svg, a, summaries); });
+  if (!failure.empty()) throw InputError(failure);
 }
 
 }  // namespace

@@ -229,4 +229,18 @@ TEST(Cli, IterationEfficiencyNamesTheFewestEpisodesThatWereEnough) {
   expect_bad_input("bench --mode fly --efficiency --reps 1", "--efficiency retrains known-map plans");
 }
 
+// An output that cannot be written (a full disk) is reported, and the
+// others are still written: a campaign's data is not lost to its plots.
+TEST(Bench, AFailedOutputKeepsTheOthers) {
+  const auto dir = test::temp_dir("bench-full");
+  const auto r = run(kSim + " bench --quiet --world indoor --planners astar --reps 2 --svg /dev/full --json " +
+                     (dir / "runs.json").string() + " --markdown " + (dir / "t.md").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/dev/full: write failed"), std::string::npos) << r.err;
+  EXPECT_EQ(test::count_lines(r.err), 1) << r.err;
+  const auto doc = nlohmann::json::parse(test::read_file(dir / "runs.json"));
+  EXPECT_EQ(doc["runs"].size(), 2u);
+  EXPECT_NE(test::read_file(dir / "t.md").find("| astar |"), std::string::npos);
+}
+
 }  // namespace dqp::sim
