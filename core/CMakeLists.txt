@@ -3,6 +3,7 @@
 # and exception symbols.
 add_library(dqp_core STATIC
   src/map/grid_map.cpp
+  src/map/obstacle_objects.cpp
   src/trajectory/refine.cpp
   src/planners/complexity.cpp
   src/planners/q_planner.cpp
@@ -31,6 +32,7 @@ target_compile_definitions(dqp_core PUBLIC
   DQP_MAX_EPISODES=${DQP_BOARD_MAX_EPISODES}
   DQP_MAX_EPISODE_TRACE=${DQP_BOARD_MAX_EPISODE_TRACE}
   DQP_MAX_TREE=${DQP_BOARD_MAX_TREE}
+  DQP_MAX_OBSTACLES=${DQP_BOARD_MAX_OBSTACLES}
 )
 target_compile_options(dqp_core PRIVATE
   -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic -Wshadow -Werror

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "dqp/planners/complexity.hpp"
@@ -103,10 +105,15 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   report["moves"] = setup.set->q.params().diagonal_moves ? 8 : 4;
   if (setup.spec.kind == PlannerKind::kDynamicQ && !setup.external) {
     // The window's terms (docs/dynamic-iterations.md), as the planner computed them.
-    const ComplexityTerms t = compute_complexity(*grid, start, goal);
-    report["complexity_terms"] = {{"occupied_cells", t.num_obstacles}, {"density", t.density},
-                                  {"goal_distance_m", t.goal_distance}, {"avg_distance_expected_m", t.avg_distance_expected},
-                                  {"avg_distance_current_m", t.avg_distance_current}, {"sdf", t.sdf}, {"max_sdf", t.max_sdf}};
+    auto objects = std::make_unique<ObstacleObjects>();
+    std::vector<std::uint8_t> mark(static_cast<std::size_t>(grid->cell_count()));
+    std::vector<std::int32_t> queue(mark.size());
+    const ComplexityTerms t = compute_complexity(*grid, start, goal, *objects, mark, queue);
+    report["complexity_terms"] = {{"obstacles", t.num_obstacles}, {"occupied_cells", t.occupied_cells},
+                                  {"density", t.density}, {"goal_distance_m", t.goal_distance},
+                                  {"avg_distance_expected_m", t.avg_distance_expected},
+                                  {"avg_distance_current_m", t.avg_distance_current},
+                                  {"spacing_measured", t.spacing_measured}, {"sdf", t.sdf}, {"max_sdf", t.max_sdf}};
   }
   if (a.efficiency && st == Status::kOk)
     report["iteration_efficiency"] = iteration_efficiency(a, src, *grid, start, goal, setup, out->report.episodes);

@@ -6,7 +6,9 @@ rather than on that world's 4 m lattice, at least 2.6 m apart centre to
 centre (a gap of 1.6 m or more: the 0.8 m robot and its margins pass) and
 clear of 3 m around the start and the goal.
 
-usage: make_forest.py OUT.json"""
+usage: make_forest.py OUT.json [TREES]
+(TREES: another tree count on the same area, for docs/dynamic-iterations.md's
+table of W against the obstacle count; default 444)"""
 import json
 import math
 import random
@@ -17,19 +19,21 @@ START, GOAL = (2.0, 2.0), (98.0, 98.0)
 
 
 def main():
-    if len(sys.argv) != 2:
+    if len(sys.argv) not in (2, 3):
         sys.exit(__doc__)
+    count = int(sys.argv[2]) if len(sys.argv) == 3 else TREES
     rng = random.Random(1)
     trees = []
-    while len(trees) < TREES:
+    while len(trees) < count:
         x, y = rng.uniform(1.0, SIZE - 1.0), rng.uniform(1.0, SIZE - 1.0)
         if min(math.dist((x, y), p) for p in (START, GOAL)) < 3.0:
             continue
         if all(math.dist((x, y), (t[0], t[1])) >= MIN_SPACING for t in trees):
             trees.append([round(x, 2), round(y, 2), RADIUS])
     world = {
-        "name": "forest-100x100",
-        "source": "tests/budget/make_forest.py: the paper's outdoor tree density on 100 x 100 m, seed 1",
+        "name": "forest-100x100" if count == TREES else f"forest-100x100-{count}",
+        "source": "tests/budget/make_forest.py: the paper's outdoor tree density on 100 x 100 m, seed 1"
+        if count == TREES else f"tests/budget/make_forest.py: {count} trees on 100 x 100 m, seed 1",
         "size": [SIZE, SIZE],
         "border": True,
         "walls": [],

@@ -15,40 +15,18 @@ constexpr double kMaxRatio2d = 2.1491;        // hexagonal packing
 constexpr double kPoissonNn3d = 0.55396;      // * cbrt(volume / n)
 constexpr double kMaxRatio3d = 2.0262;        // face-centred cubic packing
 
-// Distance from occupied cell `c` to the nearest other occupied cell centre,
-// searching square shells outwards until no closer cell can exist.
-double nearest_occupied(const GridMap& map, const CellCoord& c) {
-  const GridGeometry& g = map.geometry();
-  const int max_ring = std::max({g.nx, g.ny, g.nz});
-  double best2 = -1.0;
-  for (int ring = 1; ring <= max_ring; ++ring) {
-    if (best2 >= 0.0 && static_cast<double>(ring - 1) * (ring - 1) >= best2) break;
-    const int rz = map.is_3d() ? ring : 0;
-    for (int z = c.z - rz; z <= c.z + rz; ++z) {
-      for (int y = c.y - ring; y <= c.y + ring; ++y) {
-        for (int x = c.x - ring; x <= c.x + ring; ++x) {
-          const int shell = std::max({std::abs(x - c.x), std::abs(y - c.y), std::abs(z - c.z)});
-          if (shell != ring) continue;
-          const CellCoord o{x, y, z};
-          if (!map.in_bounds(o) || map.state(map.index(o)) != CellState::kOccupied) continue;
-          const double dx = x - c.x, dy = y - c.y, dz = z - c.z;
-          const double d2 = dx * dx + dy * dy + dz * dz;
-          if (best2 < 0.0 || d2 < best2) best2 = d2;
-        }
-      }
-    }
-  }
-  return best2 < 0.0 ? -1.0 : std::sqrt(best2) * map.resolution();
-}
-
 }  // namespace
 
-ComplexityTerms compute_complexity(const GridMap& map, const Vec3& start, const Vec3& goal) {
+ComplexityTerms compute_complexity(const GridMap& map, const Vec3& start, const Vec3& goal,
+                                   ObstacleObjects& objects, std::span<std::uint8_t> cell_mark,
+                                   std::span<std::int32_t> cell_queue) {
   ComplexityTerms t;
   const GridGeometry& g = map.geometry();
   t.grid_size = g.resolution;
-  t.num_obstacles = map.occupied_count();
-  t.density = static_cast<double>(t.num_obstacles) / map.cell_count();
+  t.occupied_cells = map.occupied_count();
+  objects.find(map, cell_mark, cell_queue);
+  t.num_obstacles = objects.count();
+  t.density = objects.area_fraction();
   Vec3 d = goal - start;
   if (!map.is_3d()) d.z() = 0.0;
   t.goal_distance = d.norm();
@@ -65,20 +43,16 @@ ComplexityTerms compute_complexity(const GridMap& map, const Vec3& start, const 
     t.avg_distance_expected = kPoissonNn2d * std::sqrt(area / t.num_obstacles);
     max_ratio = kMaxRatio2d;
   }
-  double sum = 0.0;
-  int n = 0;
-  for (int i = 0; i < map.cell_count(); ++i) {
-    if (map.state(i) != CellState::kOccupied) continue;
-    const double nn = nearest_occupied(map, map.coord(i));
-    if (nn > 0.0) {
-      sum += nn;
-      ++n;
-    }
-  }
-  t.avg_distance_current = n > 0 ? sum / n : t.avg_distance_expected;
+  // Past the board's centroid capacity the arrangement is not measured: the
+  // spacing term takes its value for obstacles spread at random.
+  t.spacing_measured = !objects.overflow();
+  t.avg_distance_current = t.spacing_measured ? objects.mean_nearest_spacing() : t.avg_distance_expected;
   t.sdf = t.avg_distance_current / t.avg_distance_expected * t.grid_size;
   t.max_sdf = max_ratio * t.grid_size;
-  t.complexity = t.density * (t.goal_distance * t.goal_distance / t.avg_distance_expected) * (t.sdf / t.max_sdf);
+  // At most 1: near the map's edges a few obstacles can lie further apart than
+  // any packing of the whole area would put them.
+  const double spread = std::min(1.0, t.sdf / t.max_sdf);
+  t.complexity = t.density * (t.goal_distance * t.goal_distance / t.avg_distance_expected) * spread;
   return t;
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "dqp/capacity.hpp"
+#include "dqp/map/obstacle_objects.hpp"
 #include "dqp/planners/planner.hpp"
 
 namespace dqp {
@@ -224,8 +225,11 @@ class QPlanner final : public Planner {
   int table_goal_ = -1;
   std::uint8_t table_flags_[kMaxCells]{};
   std::uint8_t allowed_[kMaxCells]{};  // bit a set: action a may be taken from the cell (tabulate_moves)
+  // Scratch of the flood fills: the goal's reachability, the rollout's loop
+  // check and the obstacle objects of the complexity (one after the other).
   std::uint8_t visited_[kMaxCells]{};
   std::int32_t queue_[kMaxCells]{};
+  ObstacleObjects obstacles_;  // the dynamic window's obstacles (compute_complexity)
   // The last kMaxEpisodeTrace (state, action) pairs of the current episode,
   // packed as state * 8 + action, in a ring.
   std::uint32_t trace_[kMaxEpisodeTrace]{};
