@@ -296,7 +296,6 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   if (!po.warm_start.empty()) changed += std::string(" warm-start=") + po.warm_start.c_str();
   if (!po.replay.empty()) changed += std::string(" replay=") + po.replay.c_str();
   for (const auto& [name, value] : {std::pair{" sweeping=", &po.sweeping}, {" risk-discount=", &po.risk_discount},
-                                    {" greedy-check=", &po.greedy_check},
                                     {" prune-margin=", &po.prune_margin}, {" extra-knots=", &po.extra_knots},
                                     {" tighten=", &po.tighten}, {" spline-repair=", &po.spline_repair}, {" spline=", &po.spline}})
     if (!value->empty()) changed += std::string(name) + value->c_str();

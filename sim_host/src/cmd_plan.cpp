@@ -118,7 +118,6 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   if (a.efficiency && st == Status::kOk)
     report["iteration_efficiency"] = iteration_efficiency(a, src, *grid, start, goal, setup, out->report.episodes);
   report["risk_discount"] = setup.set->q.params().risk_discount;
-  report["greedy_check"] = setup.set->q.params().converge_on_greedy_path;
   report["refinement"] = {{"prune_margin_m", setup.refine.prune_margin_m},
                           {"max_knot_spacing_m", setup.refine.max_knot_spacing_m},
                           {"tighten_rounds", setup.refine.tighten_rounds},

@@ -29,7 +29,6 @@ nlohmann::json plan_report_json(const PlanReport& r, double plan_ms) {
   j["deadline_cut"] = r.deadline_cut;
   j["complexity"] = r.complexity;
   j["from_best_episode"] = r.from_best_episode;
-  j["greedy_checks_failed"] = r.greedy_checks_failed;
   j["rewards"] = std::vector<float>(r.rewards.begin(), r.rewards.end());
   j["expanded_nodes"] = r.expanded_nodes;
   j["tree_size"] = r.tree_size;

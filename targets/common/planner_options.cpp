@@ -60,7 +60,6 @@ bool choose_planner(const PlannerOptions& o, PlannerChoice& out, char* why, std:
   if (!on_off(o.replay, "--episode-replay", q.backward_replay, why, n)) return false;
   if (!on_off(o.sweeping, "--sweeping", q.prioritised_sweeping, why, n)) return false;
   if (!on_off(o.risk_discount, "--risk-discount", q.risk_discount, why, n)) return false;
-  if (!on_off(o.greedy_check, "--greedy-check", q.converge_on_greedy_path, why, n)) return false;
   RefineParams refine = o.paper ? RefineParams::paper() : RefineParams{};
   const RefineParams extras{};  // what "on" means: the defaults
   bool margin = refine.prune_margin_m > 0, knots = refine.max_knot_spacing_m > 0, tighten = refine.tighten_rounds > 0,

@@ -30,7 +30,6 @@ struct PlannerOptions {
   FixedText<16> replay;
   FixedText<16> sweeping;
   FixedText<16> risk_discount;
-  FixedText<16> greedy_check;
   int moves = 0;
   int max_episodes = 3000;
   // The refinement's extras beyond the paper (refine.hpp): on by default, off
@@ -64,8 +63,6 @@ void declare_planner_options(Cmd& cmd, PlannerOptions& o) {
   cmd.text("--episode-replay", o.replay, "replay each Q episode backwards: on (default) or off");
   cmd.text("--sweeping", o.sweeping, "prioritised sweeping after every Q-learning step: on (default) or off");
   cmd.text("--risk-discount", o.risk_discount, "Q-learning discounts moves into the risk zone more: on (default) or off");
-  cmd.text("--greedy-check", o.greedy_check,
-           "dynamic-q stops only once the greedy path reaches the goal, besides the stable rewards: on (default) or off");
   cmd.text("--prune-margin", o.prune_margin, "shortcuts keep 5 cm beyond the robot radius: on (default) or off");
   cmd.text("--extra-knots", o.extra_knots, "spline knots at most 2 m apart along the pruned path: on (default) or off");
   cmd.text("--tighten", o.tighten, "densify and re-prune the path onto obstacle corners: on (default) or off");

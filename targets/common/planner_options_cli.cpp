@@ -124,7 +124,7 @@ std::vector<std::string> option_args(const PlannerOptions& o, const FlightOption
   if (f.plan_deadline_ms > 0) a.insert(a.end(), {"--plan-deadline-ms", num(f.plan_deadline_ms)});
   if (o.paper) a.push_back("--paper");
   for (const auto& [name, value] : {std::pair{"--q-init", &o.q_init}, {"--warm-start", &o.warm_start}, {"--episode-replay", &o.replay},
-                                            {"--sweeping", &o.sweeping}, {"--risk-discount", &o.risk_discount}, {"--greedy-check", &o.greedy_check},
+                                            {"--sweeping", &o.sweeping}, {"--risk-discount", &o.risk_discount},
                                             {"--prune-margin", &o.prune_margin},
                                             {"--extra-knots", &o.extra_knots}, {"--tighten", &o.tighten},
                                             {"--spline-repair", &o.spline_repair}, {"--spline", &o.spline}})

@@ -168,7 +168,6 @@ TEST(Cli, PaperModeSwitchesOffEveryExtraAndEachExtraSwitchesAlone) {
   EXPECT_FALSE(paper["warm_start"].get<bool>());
   EXPECT_FALSE(paper["backward_replay"].get<bool>());
   EXPECT_FALSE(paper["risk_discount"].get<bool>());
-  EXPECT_FALSE(paper["greedy_check"].get<bool>());
   const auto& pr = paper["refinement"];
   EXPECT_EQ(pr["prune_margin_m"], 0.0);
   EXPECT_EQ(pr["max_knot_spacing_m"], 0.0);
@@ -177,7 +176,6 @@ TEST(Cli, PaperModeSwitchesOffEveryExtraAndEachExtraSwitchesAlone) {
   EXPECT_TRUE(pr["spline"].get<bool>());
   const auto extras = plan_report("", "default");
   EXPECT_TRUE(extras["risk_discount"].get<bool>());
-  EXPECT_TRUE(extras["greedy_check"].get<bool>());
   EXPECT_GT(extras["refinement"]["tighten_rounds"].get<int>(), 0);
   EXPECT_GT(extras["refinement"]["prune_margin_m"].get<double>(), 0.0);
   // One extra back on in paper mode: only it changes.

@@ -174,29 +174,4 @@ TEST(Convergence, DynamicQPlansOutdoorsAtHalfAMetreAreWithinOnePercentOfAStarFor
   }
 }
 
-// Dynamic iterations stop when the window's rewards are stable *and* the
-// greedy walk reaches the goal. With rewards alone (--greedy-check off),
-// W = 10 indoors at 0.5 m stops most plans with a table whose greedy walk
-// circles, and the path comes from the best training episode instead.
-TEST(Convergence, DynamicQEndsOnItsGreedyPathIndoorsAtHalfAMetreForEverySeed) {
-  const auto dir = test::temp_dir("greedy-convergence");
-  auto fallbacks = [&](const std::string& extra, const std::string& name) {
-    const auto json = dir / (name + ".json");
-    const auto r = run(kSim + " bench --mode plan --world indoor --resolution 0.5 --planner dynamic-q --seeds 30 --quiet " +
-                       extra + " --json " + json.string());
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    const auto runs = nlohmann::json::parse(test::read_file(json))["runs"];
-    EXPECT_EQ(runs.size(), 30u);
-    int count = 0;
-    for (const auto& one : runs) {
-      EXPECT_TRUE(one["converged"].get<bool>()) << name << " seed " << one["seed"];
-      EXPECT_LE(one["path_length_m"].get<double>(), 1.02 * 34.44) << name << " seed " << one["seed"];
-      count += one["from_best_episode"].get<bool>();
-    }
-    return count;
-  };
-  EXPECT_EQ(fallbacks("", "checked"), 0);
-  EXPECT_GT(fallbacks("--greedy-check off", "rewards-only"), 5);
-}
-
 }  // namespace dqp::sim

@@ -397,7 +397,6 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   report.deadline_cut = false;
   report.step_cap = false;
   long long total_steps = 0;
-  bool have_greedy_path = false;  // the convergence check's walk reached the goal: it is the plan
   double quickest = 0.0;  // the shortest time of an episode that reached the goal, 0: none yet
   for (int episode = 0; episode < episode_budget && !report.deadline_cut && !report.step_cap; ++episode) {
     if (in.deadline_expired()) {
@@ -472,19 +471,8 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
       stable_value = total;
     }
     if (reached && stable_run >= report.window) {
-      if (!params_.converge_on_greedy_path) {
-        report.converged = true;
-        break;
-      }
-      // The walk the plan would return: settled, then greedy from the start.
-      quickest_ = quickest;
-      if (params_.prioritised_sweeping) settle(map, in, goal, quickest, report);
-      if (rollout(map, in, raw) == Status::kOk) {
-        report.converged = true;
-        have_greedy_path = true;
-        break;
-      }
-      ++report.greedy_checks_failed;  // train on; the window stays met while the rewards do
+      report.converged = true;
+      break;
     }
   }
 
@@ -496,7 +484,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   table_geometry_ = g;
   table_goal_ = goal;
   for (int cell = 0; cell < map.cell_count(); ++cell) table_flags_[cell] = map.flags(cell);
-  const Status greedy = have_greedy_path ? Status::kOk : rollout(map, in, raw);
+  const Status greedy = rollout(map, in, raw);
   if (greedy == Status::kOk || !params_.best_episode_fallback) return greedy;
   report.from_best_episode = true;
   return best_episode_path(map, in, raw);

@@ -25,7 +25,6 @@ struct PlanReport : RefineReport {
   bool converged = false;         // dynamic: stopped because the reward was stable
   double complexity = 0.0;        // raw value of the paper's complexity formula
   bool from_best_episode = false; // Q: the greedy rollout failed, the path is the best training episode
-  int greedy_checks_failed = 0;   // dynamic: episodes after the window was met whose greedy walk missed the goal
   bool deadline_cut = false;      // the plan's deadline ended the search early
   bool step_cap = false;          // Q: training ended at QParams::max_total_steps
   long long training_steps = 0;   // Q: moves made in training, all episodes (not counting replay)
@@ -45,7 +44,6 @@ struct PlanReport : RefineReport {
     episodes = window = 0;
     converged = false;
     from_best_episode = false;
-    greedy_checks_failed = 0;
     deadline_cut = false;
     step_cap = false;
     training_steps = 0;

@@ -59,13 +59,6 @@ struct QParams {
   // it converged), return the quickest training episode that reached the goal,
   // with its loops cut out: a path the agent really flew, collision-free.
   bool best_episode_fallback = false;
-  // Dynamic iterations: the window's rewards are not enough to stop; the
-  // greedy walk from the start must also reach the goal (tried once the
-  // window is met, then after every further episode). With sweeping the
-  // goal reward is the quickest episode's, so W episodes with a stable
-  // reward can still loop on the way; the paper's criterion (rewards only)
-  // then stops with a table whose greedy path circles (docs/dynamic-iterations.md).
-  bool converge_on_greedy_path = false;
   // Prioritised sweeping (Moore & Atkeson 1993): after each training step,
   // the agent also backs up the moves *into* the states whose value changed,
   // from its map of the moves (which are allowed, where they lead), highest
@@ -98,7 +91,6 @@ struct QParams {
     p.tie_break_toward_goal = true;
     p.diagonal_moves = true;
     p.best_episode_fallback = true;
-    p.converge_on_greedy_path = true;
     p.prioritised_sweeping = true;
     p.risk_discount = true;
     return p;
