@@ -103,12 +103,11 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   report["warm_start"] = setup.set->q.params().warm_start;
   report["backward_replay"] = setup.set->q.params().backward_replay;
   report["moves"] = setup.set->q.params().diagonal_moves ? 8 : 4;
-  if (setup.spec.kind == PlannerKind::kDynamicQ && !setup.external) {
-    // The window's terms (docs/dynamic-iterations.md), as the planner computed them.
-    auto objects = std::make_unique<ObstacleObjects>();
-    std::vector<std::uint8_t> mark(static_cast<std::size_t>(grid->cell_count()));
-    std::vector<std::int32_t> queue(mark.size());
-    const ComplexityTerms t = compute_complexity(*grid, start, goal, *objects, mark, queue);
+  // The window's terms (docs/dynamic-iterations.md), as the planner computed
+  // them; none when it needed no window (start and goal in one cell, goal
+  // out of reach: grid_size is set only by compute_complexity).
+  if (const ComplexityTerms& t = out->report.complexity;
+      setup.spec.kind == PlannerKind::kDynamicQ && !setup.external && t.grid_size > 0) {
     report["complexity_terms"] = {{"obstacles", t.num_obstacles}, {"occupied_cells", t.occupied_cells},
                                   {"density", t.density}, {"goal_distance_m", t.goal_distance},
                                   {"avg_distance_expected_m", t.avg_distance_expected},

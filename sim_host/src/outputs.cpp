@@ -27,7 +27,7 @@ nlohmann::json plan_report_json(const PlanReport& r, double plan_ms) {
   j["training_steps"] = r.training_steps;
   j["q_updates"] = r.q_updates;
   j["deadline_cut"] = r.deadline_cut;
-  j["complexity"] = r.complexity;
+  j["complexity"] = r.complexity.complexity;
   j["from_best_episode"] = r.from_best_episode;
   j["rewards"] = std::vector<float>(r.rewards.begin(), r.rewards.end());
   j["expanded_nodes"] = r.expanded_nodes;

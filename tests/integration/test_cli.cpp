@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "support.hpp"
@@ -160,6 +163,21 @@ nlohmann::json plan_report(const std::string& args, const std::string& tag) {
   return nlohmann::json::parse(test::read_file(path));
 }
 }  // namespace
+
+// The report's window terms are the ones the plan used, not a second
+// computation beside it: W follows from them, and a plan that needed no
+// window (start and goal in one cell) reports none.
+TEST(Cli, PlanReportsTheWindowTermsItsPlannerUsed) {
+  const auto planned = plan_report("", "terms");
+  ASSERT_TRUE(planned.contains("complexity_terms"));
+  EXPECT_GE(planned["complexity_terms"]["obstacles"].get<int>(), 1);
+  const double complexity = planned["complexity"].get<double>();
+  EXPECT_GT(complexity, 0.0);
+  EXPECT_EQ(planned["window"].get<int>(), std::clamp(static_cast<int>(std::lround(complexity)), 10, 500));
+  const auto one_cell = plan_report("--start 2,2 --goal 2.2,2.1", "one-cell");
+  EXPECT_EQ(one_cell["window"].get<int>(), 0);
+  EXPECT_FALSE(one_cell.contains("complexity_terms"));
+}
 
 TEST(Cli, PaperModeSwitchesOffEveryExtraAndEachExtraSwitchesAlone) {
   const auto paper = plan_report("--paper", "paper");

@@ -15,7 +15,6 @@ void ObstacleObjects::find(const GridMap& map, std::span<std::uint8_t> cell_mark
   kept_ = 0;
   sub_cells_ = 0;
   cell_count_ = map.cell_count();
-  is_3d_ = map.is_3d();
   width_ = g.nx * res;
   height_ = g.ny * res;
   const int cells = map.cell_count();
@@ -23,7 +22,8 @@ void ObstacleObjects::find(const GridMap& map, std::span<std::uint8_t> cell_mark
     return;
   }
   std::fill(cell_mark.begin(), cell_mark.begin() + cells, std::uint8_t{0});
-  const int kz = is_3d_ ? 1 : 0;
+  const bool is_3d = map.is_3d();
+  const int kz = is_3d ? 1 : 0;
   for (int seed = 0; seed < cells; ++seed) {
     if (cell_mark[seed] != 0 || map.state(seed) != CellState::kOccupied) continue;
     // Flood fill of one object; its cells' mean coordinate is its centroid.
@@ -55,7 +55,7 @@ void ObstacleObjects::find(const GridMap& map, std::span<std::uint8_t> cell_mark
       // Cell (i, j, k)'s centre is (i + 0.5) * res from the origin corner.
       centroid_[kept_++] = {static_cast<float>((sum_x / tail + 0.5) * res),
                             static_cast<float>((sum_y / tail + 0.5) * res),
-                            is_3d_ ? static_cast<float>((sum_z / tail + 0.5) * res) : 0.0f};
+                            is_3d ? static_cast<float>((sum_z / tail + 0.5) * res) : 0.0f};
     }
     ++count_;
   }

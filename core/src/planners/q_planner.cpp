@@ -374,9 +374,8 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   int episode_budget;
   if (params_.policy == IterationPolicy::kDynamic) {
     const auto cells = static_cast<std::size_t>(map.cell_count());
-    const ComplexityTerms terms = compute_complexity(map, in.start, in.goal, obstacles_, {visited_, cells}, {queue_, cells});
-    report.complexity = terms.complexity;
-    report.window = stability_window(terms.complexity, params_.window_min, params_.window_max);
+    report.complexity = compute_complexity(map, in.start, in.goal, obstacles_, {visited_, cells}, {queue_, cells});
+    report.window = stability_window(report.complexity.complexity, params_.window_min, params_.window_max);
     episode_budget = params_.max_episodes;
   } else {
     report.window = 0;

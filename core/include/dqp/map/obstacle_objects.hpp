@@ -50,7 +50,6 @@ class ObstacleObjects {
   int kept_ = 0;  // objects with a centroid: min(count_, kMaxObstacles)
   long long sub_cells_ = 0;  // obstacle sub-cells of every object
   int cell_count_ = 0;
-  bool is_3d_ = false;
   double width_ = 0.0;   // map extent in x, m
   double height_ = 0.0;  // map extent in y, m
   int buckets_x_ = 0;

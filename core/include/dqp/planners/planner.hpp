@@ -8,6 +8,7 @@
 #include "dqp/clock.hpp"
 #include "dqp/geometry.hpp"
 #include "dqp/map/grid_map.hpp"
+#include "dqp/planners/complexity.hpp"
 #include "dqp/rng.hpp"
 #include "dqp/static_vector.hpp"
 #include "dqp/status.hpp"
@@ -23,7 +24,7 @@ struct PlanReport : RefineReport {
   int episodes = 0;
   int window = 0;                 // W: episodes the reward must be stable over (dynamic)
   bool converged = false;         // dynamic: stopped because the reward was stable
-  double complexity = 0.0;        // raw value of the paper's complexity formula
+  ComplexityTerms complexity;     // dynamic: the window's terms as this plan computed them (complexity.complexity: the raw value)
   bool from_best_episode = false; // Q: the greedy rollout failed, the path is the best training episode
   bool deadline_cut = false;      // the plan's deadline ended the search early
   bool step_cap = false;          // Q: training ended at QParams::max_total_steps
@@ -48,7 +49,7 @@ struct PlanReport : RefineReport {
     step_cap = false;
     training_steps = 0;
     q_updates = 0;
-    complexity = 0.0;
+    complexity = ComplexityTerms{};
     rewards.clear();
     expanded_nodes = tree_size = iterations = 0;
     best_cost = 0.0;
