@@ -18,18 +18,33 @@ SIZE, TREES, RADIUS, MIN_SPACING = 100.0, 444, 0.5, 2.6
 START, GOAL = (2.0, 2.0), (98.0, 98.0)
 
 
+def fail(message):
+    print(message, file=sys.stderr)
+    sys.exit(2)
+
+
 def main():
     if len(sys.argv) not in (2, 3):
-        sys.exit(__doc__)
-    count = int(sys.argv[2]) if len(sys.argv) == 3 else TREES
+        fail(__doc__)
+    try:
+        count = int(sys.argv[2]) if len(sys.argv) == 3 else TREES
+    except ValueError:
+        fail(f"make_forest.py: TREES must be a whole number, not '{sys.argv[2]}'")
+    if count < 0:
+        fail(f"make_forest.py: TREES must be 0 or more, not {count}")
     rng = random.Random(1)
     trees = []
+    misses = 0
     while len(trees) < count:
+        if misses > 100000:
+            fail(f"make_forest.py: no room for {count} trees {MIN_SPACING} m apart (placed {len(trees)})")
         x, y = rng.uniform(1.0, SIZE - 1.0), rng.uniform(1.0, SIZE - 1.0)
         if min(math.dist((x, y), p) for p in (START, GOAL)) < 3.0:
             continue
         if all(math.dist((x, y), (t[0], t[1])) >= MIN_SPACING for t in trees):
             trees.append([round(x, 2), round(y, 2), RADIUS])
+        else:
+            misses += 1
     world = {
         "name": "forest-100x100" if count == TREES else f"forest-100x100-{count}",
         "source": "tests/budget/make_forest.py: the paper's outdoor tree density on 100 x 100 m, seed 1"
