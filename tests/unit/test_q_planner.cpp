@@ -44,6 +44,31 @@ TEST(QPlanner, OneStepUpdateMatchesHandComputation) {
   EXPECT_NEAR(q->q(1, 2), 0.8 + 0.9 * (25.0 - 0.8), 1e-5);
 }
 
+// The max in the update is over every action of the row, whichever holds it,
+// for each action set a plan can have (4 axis moves, 8 with the diagonals, 6
+// in 3D): the max is written per action count (QPlanner::for_actions).
+TEST(QPlanner, UpdateTakesTheMaxOverEveryActionOfEachActionSet) {
+  struct Case {
+    int nz;
+    bool diagonal;
+    int actions;
+  };
+  for (const Case c : {Case{1, false, 4}, Case{1, true, 8}, Case{3, false, 6}}) {
+    auto map = make_map(3, 3, c.nz);
+    map->update_layers();
+    auto q = std::make_unique<QPlanner>();
+    q->params().diagonal_moves = c.diagonal;
+    q->configure_for(*map);
+    ASSERT_EQ(q->action_count(), c.actions);
+    for (int best = 0; best < c.actions; ++best) {
+      for (int a = 0; a < c.actions; ++a) q->set_q(1, a, a == best ? 0.5f : -1.0f);
+      q->set_q(0, 0, 0.0f);
+      q->update(0, 0, 0.0, 1, false);  // Q = 0 + 0.9 * (0 + 0.9 * 0.5 - 0)
+      EXPECT_NEAR(q->q(0, 0), 0.405, 1e-6) << c.actions << " actions, max at " << best;
+    }
+  }
+}
+
 TEST(QPlanner, GoalRewardIsMaxRewardOverSteps) {
   auto map = make_map(5, 1);
   map->update_layers();

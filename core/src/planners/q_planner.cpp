@@ -1,6 +1,7 @@
 #include "dqp/planners/q_planner.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "dqp/planners/complexity.hpp"
@@ -52,14 +53,13 @@ void QPlanner::tabulate_moves(const GridMap& map) {
 int QPlanner::break_tie(const GridMap& map, int state, int best) const {
   const double top = q_[state][best];
   const double tol = params_.reward_tolerance * std::fabs(top);
-  bool tied = false;  // mostly not: then no coordinates are needed
-  for (int a = 0; a < actions_ && !tied; ++a) tied = a != best && std::fabs(q_[state][a] - top) <= tol;
-  if (!tied) return best;
+  const unsigned tied = for_actions([&, q = q_[state]](auto n) { return within_of<n>(q, top, tol); });
+  if ((tied & (tied - 1)) == 0) return best;  // `best` alone (mostly): no coordinates needed
   const CellCoord c = map.coord(state);
   int chosen = -1;
   double chosen_d2 = 0.0;
-  for (int a = 0; a < actions_; ++a) {
-    if (std::fabs(q_[state][a] - top) > tol) continue;  // `best` itself always qualifies
+  for (unsigned left = tied; left != 0; left &= left - 1) {  // the tied actions, lowest first
+    const int a = std::countr_zero(left);
     const double dx = c.x + steps_[a][0] - goal_.x, dy = c.y + steps_[a][1] - goal_.y, dz = c.z + steps_[a][2] - goal_.z;
     const double d2 = dx * dx + dy * dy + dz * dz;
     if (chosen < 0 || d2 < chosen_d2) {
@@ -68,11 +68,6 @@ int QPlanner::break_tie(const GridMap& map, int state, int best) const {
     }
   }
   return chosen;
-}
-
-double QPlanner::model_value(const GridMap& map, int action, int next, bool next_is_goal, double goal_reward,
-                             double next_value) const {
-  return next_is_goal ? goal_reward : (map.risky(next) ? gamma_risky_[action] : gamma_free_[action]) * next_value;
 }
 
 bool QPlanner::value_changed(double before, double after) const {
@@ -212,18 +207,20 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, l
   // Before any episode has arrived there is none: the moves into the goal
   // wait (the goal is queued again after every episode), the rest spread.
   const double goal_reward = quickest > 0.0 ? params_.max_reward / quickest : 0.0;
+  const auto cells = static_cast<unsigned>(map.cell_count());
   while (sweep_size_ > 0 && budget > 0) {
     const int s = sweep_pop();
     if (s == goal && quickest <= 0.0) continue;
     const double value = max_q(s);
+    const double* discounts = discounts_into(map, s);
     // Every move that leads into s, from the cell it starts in (all of them,
     // so a popped state is never half passed on: the budget may end up to
     // actions_ - 1 below zero). An allowed move from p = s - offset leads
     // into s; p outside the grid's index range has none.
     for (int a = 0; a < actions_; ++a) {
       const int p = s - offset_[a];
-      if (p < 0 || p >= map.cell_count() || p == goal || !allowed(p, a)) continue;
-      const double target = model_value(map, a, s, s == goal, goal_reward, value);
+      if (static_cast<unsigned>(p) >= cells || p == goal || !allowed(p, a)) continue;
+      const double target = model_value(discounts, a, s == goal, goal_reward, value);
       const double before = max_q(p);
       const float replaced = q_[p][a];
       const float written = static_cast<float>(target);
@@ -272,7 +269,8 @@ void QPlanner::back_up_moves(const GridMap& map, int state, int goal, double qui
   for (int a = 0; a < actions_; ++a) {
     if (!allowed(state, a)) continue;
     const int next = next_of(state, a);
-    q_[state][a] = static_cast<float>(model_value(map, a, next, next == goal, params_.max_reward / quickest, max_q(next)));
+    q_[state][a] = static_cast<float>(
+        model_value(discounts_into(map, next), a, next == goal, params_.max_reward / quickest, max_q(next)));
   }
 }
 

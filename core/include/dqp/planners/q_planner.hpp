@@ -2,7 +2,10 @@
 // Tabular Q-learning path planner (paper Sec. 3.3 and 4.2; Plannie rl.py):
 // state = grid cell, 4 actions in 2D (+x -x +y -y), 6 in 3D (+z -z); optionally
 // 8 in 2D (the diagonals too).
+#include <bit>
+#include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "dqp/capacity.hpp"
 #include "dqp/map/obstacle_objects.hpp"
@@ -124,11 +127,23 @@ class QPlanner final : public Planner {
   void configure_for(const GridMap& map);
 
  private:
-  // argmax, first index wins ties (Plannie), and the max. Inline and written
-  // without branches on the values (GCC makes them conditional moves; an
-  // unrolled or tree form it compiles to branches, measured slower): they
-  // run at every training step, and comparisons of learnt values are what a
-  // branch predictor guesses worst.
+  // f(std::integral_constant<int, actions_>): the loops over a row's actions
+  // get a count known at compile time. The branch is the same for a whole plan.
+  template <class F>
+  decltype(auto) for_actions(F&& f) const {
+    switch (actions_) {
+      case 8: return f(std::integral_constant<int, 8>{});
+      case 6: return f(std::integral_constant<int, 6>{});
+      default: return f(std::integral_constant<int, 4>{});
+    }
+  }
+  // argmax, first index wins ties (Plannie), and the max: they run at every
+  // training step and sweep backup, half of a plan's instructions, and
+  // comparisons of learnt values are what a branch predictor guesses worst.
+  // The argmax is a loop GCC makes conditional moves (unrolled, or written
+  // for a fixed count, it becomes branches: paper mode 90 -> 68 M steps/s);
+  // the max is a fixed tree of maxss for each action count (for_actions), a
+  // fifth of a known-map plan's instructions fewer than the loop.
   int best_action(int state) const {
     const float* q = q_[state];
     int best = 0;
@@ -141,10 +156,26 @@ class QPlanner final : public Planner {
     return best;
   }
   double max_q(int state) const {
-    const float* q = q_[state];
-    float top = q[0];
-    for (int a = 1; a < actions_; ++a) top = q[a] > top ? q[a] : top;
-    return top;
+    return for_actions([q = q_[state]](auto n) { return row_max<n>(q); });
+  }
+  // The max of q[0, N): on ties the earlier half's value is kept, so the
+  // result is the first maximum's bits, exactly what a left-to-right scan
+  // with `>` returns (+0 and -0 included).
+  template <int N>
+  static float row_max(const float* q) {
+    if constexpr (N == 1) {
+      return q[0];
+    } else {
+      const float early = row_max<N / 2>(q), late = row_max<N - N / 2>(q + N / 2);
+      return late > early ? late : early;
+    }
+  }
+  // Bit a set: |q[a] - top| <= tol.
+  template <int N>
+  static unsigned within_of(const float* q, double top, double tol) {
+    unsigned within = 0;
+    for (int a = 0; a < N; ++a) within |= static_cast<unsigned>(std::fabs(q[a] - top) <= tol) << a;
+    return within;
   }
   // The action the agent takes greedily: best_action, or the tie-break rule.
   int greedy_action(const GridMap& map, int state) const {
@@ -154,11 +185,19 @@ class QPlanner final : public Planner {
   // Among the actions whose values equal the best's (within
   // reward_tolerance), the one whose next cell is nearest the goal.
   int break_tie(const GridMap& map, int state, int best) const;
-  // A full backup of `action` into `next` from the model (the sweeps and the
-  // rollout's look-ahead): the goal reward, or next's value (`next_value`,
-  // its max) discounted for the move.
-  double model_value(const GridMap& map, int action, int next, bool next_is_goal, double goal_reward,
-                     double next_value) const;
+  // The discount of each action for a move into `next`: outside or inside the
+  // risk zone. The same for every move into one cell, so a sweep looks it up
+  // once per cell.
+  const double* discounts_into(const GridMap& map, int next) const {
+    return map.risky(next) ? gamma_risky_ : gamma_free_;
+  }
+  // A full backup of `action` into a cell from the model (the sweeps and the
+  // rollout's look-ahead): the goal reward, or the cell's value (`next_value`,
+  // its max) discounted for the move (`discounts`: discounts_into the cell).
+  double model_value(const double* discounts, int action, bool next_is_goal, double goal_reward,
+                     double next_value) const {
+    return next_is_goal ? goal_reward : discounts[action] * next_value;
+  }
   // Whether a state's value moved from `before` to `after` by more than
   // reward_tolerance (relative): then the moves into it are queued for a sweep.
   bool value_changed(double before, double after) const;
