@@ -32,6 +32,7 @@ add_library(dqp_sim STATIC
   src/mission_picture.cpp
   src/cmd_draw_log.cpp
   src/cmd_bench.cpp
+  src/plan_instructions.cpp
   src/sim_planners.cpp
 )
 target_include_directories(dqp_sim PUBLIC src)

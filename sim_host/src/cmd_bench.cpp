@@ -20,6 +20,7 @@
 #include "error.hpp"
 #include "map_io.hpp"
 #include "outputs.hpp"
+#include "plan_instructions.hpp"
 #include "sim_planners.hpp"
 #include "svg.hpp"
 
@@ -42,6 +43,7 @@ struct BenchArgs {
   std::string json;
   bool quiet = false;
   bool efficiency = false;  // plan mode, Q-learning planners: PlanArgs::efficiency
+  int instructions = 0;     // the first this many seeds of each planner also counted under callgrind
   PlanArgs plan;
   FlyArgs fly;
 };
@@ -49,6 +51,7 @@ struct BenchArgs {
 constexpr Range kSeedsRange = Range::closed(1, 100000);
 constexpr Range kJobsRange = Range::closed(0, 256);
 constexpr Range kReferenceRange = Range::closed(0, 1e6);
+constexpr Range kInstructionsRange = Range::closed(0, 1000);
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -105,6 +108,13 @@ nlohmann::json run_one(BenchArgs& a, const std::string& planner, std::uint64_t s
   r["planner"] = planner;
   r["seed"] = seed;
   r.erase("rewards");  // bulky; one plan's report has them
+  if (seed < a.first_seed + static_cast<std::uint64_t>(a.instructions) && instructions_countable(planner)) {
+    nlohmann::json counted = count_plan_instructions(planner, seed, fly);
+    const char* length = fly ? "flown_length_m" : "path_length_m";
+    // The count belongs to this run only if the run under valgrind did the same.
+    counted["same_result"] = r.contains(length) && counted["length_m"] == r[length];
+    r["instructions"] = counted;
+  }
   return r;
 }
 
@@ -246,6 +256,8 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   std::vector<double> lengths, plan_ms, plan_ms_max, every_plan_ms, episodes, replans, clearance, bytes, rss_kb;
   std::vector<double> efficiency, enough;  // --efficiency: episodes used / enough, and enough
   std::vector<double> cpu_ms;              // fly: planner thread CPU per plan, per run
+  std::vector<double> instructions;        // --instructions: every counted plan's
+  int counted_elsewhere = 0;               // counted runs whose run under valgrind ended elsewhere
   int no_greedy_path = 0;
   int successes = 0, collisions = 0, fallbacks = 0;
   for (const nlohmann::json& r : runs) {
@@ -253,6 +265,10 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
     successes += ok;
     if (!r.contains("plan_ms")) continue;  // refused before it ran (reason in end_reason)
     if (r.contains("static_bytes")) bytes.push_back(r["static_bytes"].get<double>());
+    if (r.contains("instructions")) {
+      for (const auto& c : r["instructions"]["per_plan"]) instructions.push_back(c.get<double>());
+      counted_elsewhere += !r["instructions"]["same_result"].get<bool>();
+    }
     if (r.contains("peak_rss_kb")) rss_kb.push_back(r["peak_rss_kb"].get<double>());
     if (r.contains("iteration_efficiency")) {
       const auto& e = r["iteration_efficiency"];
@@ -319,6 +335,9 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
       std::printf(", iteration efficiency %.2f (enough %.0f episodes)", mean(efficiency), mean(enough));
   }
   if (!clearance.empty()) std::printf(", min clearance %.2f m", min_of(clearance));
+  if (!instructions.empty())
+    std::printf(", %.2f M instructions per plan (%zu plans%s)", mean(instructions) / 1e6, instructions.size(),
+                counted_elsewhere ? ", counted runs that differ from the timed ones: see runs_counted_elsewhere" : "");
   std::printf("\n");
   nlohmann::json doc;
   doc["mode"] = a.mode;
@@ -338,6 +357,9 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   doc["episodes_per_plan"] = mean(episodes);
   if (fly) doc["replans_mean"] = mean(replans);
   if (!cpu_ms.empty()) doc["plan_cpu_ms"] = {{"mean", mean(cpu_ms)}, {"sd", stddev(cpu_ms)}};
+  if (!instructions.empty())
+    doc["instructions_per_plan"] = {{"mean", mean(instructions)}, {"sd", stddev(instructions)},
+                                    {"plans", instructions.size()}, {"runs_counted_elsewhere", counted_elsewhere}};
   doc["min_clearance_m"] = min_of(clearance);
   if (!bytes.empty()) doc["planner_static_bytes"] = max_of(bytes);
   if (!rss_kb.empty()) doc["peak_rss_kb"] = max_of(rss_kb);
@@ -358,11 +380,15 @@ std::string fmt2(double v) {
 void write_markdown(const std::string& path, const BenchArgs& a, const std::vector<nlohmann::json>& summaries) {
   std::ostringstream md;
   const bool fly = a.mode == "fly";
+  // The instructions column when anything was counted (the anytime OMPL peers never are).
+  const bool counted = std::any_of(summaries.begin(), summaries.end(),
+                                   [](const nlohmann::json& s) { return s.contains("instructions_per_plan"); });
   md << "| planner | complete | " << (fly ? "flown" : "path") << " m (mean +- sd) | worst m | plan ms per "
      << (fly ? "(re)plan" : "plan") << " (mean +- sd) | best ms | " << (fly ? "replans | " : "")
      << "episodes per plan | " << (fly ? "" : "iteration efficiency | ")
-     << (fly ? "CPU ms per plan | " : "") << "min clearance m | planner + map bytes | peak RSS MB |\n|---|---|---|---|---|---|"
-     << (fly ? "---|---|" : "---|") << "---|---|---|---|\n";
+     << (fly ? "CPU ms per plan | " : "") << (counted ? "M instructions per plan | " : "")
+     << "min clearance m | planner + map bytes | peak RSS MB |\n|---|---|---|---|---|---|" << (fly ? "---|---|" : "---|")
+     << (counted ? "---|" : "") << "---|---|---|---|\n";
   char b[512];
   for (const nlohmann::json& s : summaries) {
     const auto& L = s["length_m"];
@@ -388,6 +414,10 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
       md << (measured ? fmt2(s["iteration_efficiency"]["mean"].get<double>()) : std::string("-")) << " | ";
     }
     if (fly) md << (s.contains("plan_cpu_ms") ? fmt2(s["plan_cpu_ms"]["mean"].get<double>()) : std::string("-")) << " | ";
+    if (counted) {
+      const bool has = s.contains("instructions_per_plan");
+      md << (has ? fmt2(s["instructions_per_plan"]["mean"].get<double>() / 1e6) : std::string("-")) << " | ";
+    }
     const std::string clearance = any ? fmt2(s["min_clearance_m"].get<double>()) : "-";
     const std::string rss = s.contains("peak_rss_kb") ? fmt2(s["peak_rss_kb"].get<double>() / 1024.0) : "-";
     std::snprintf(b, sizeof b, "%s | %s | %s |\n", clearance.c_str(),
@@ -422,6 +452,17 @@ int run_bench(BenchArgs a) {
     throw InputError(why);
   if (a.efficiency && a.mode == "fly")
     throw InputError("--efficiency retrains known-map plans: it needs --mode plan (a mission's replans start warm)");
+  if (!kInstructionsRange.contains(a.instructions) &&
+      !refuse_out_of_range("--instructions", a.instructions, kInstructionsRange, true, why, sizeof why))
+    throw InputError(why);
+  if (const std::optional<CountTask> task = counting_task()) {
+    // This process is bench --instructions' run under valgrind: one plan or
+    // mission in process, its report for the bench that started it.
+    a.efficiency = false;
+    a.instructions = 0;
+    write_json(task->report_path, run_one(a, task->planner, task->seed));
+    return 0;
+  }
   check_writable(a.json);
   check_writable(a.markdown);
   check_writable(a.svg);
@@ -629,6 +670,12 @@ void register_bench(CLI::App& app, int& exit_code) {
       ->check(in_range(kReferenceRange));
   cmd->add_option("--json,--out", args->json, "write every run's report and the summary (JSON)");
   cmd->add_flag("--quiet", args->quiet, "no progress line");
+  cmd->add_option("--instructions", args->instructions,
+                  "count each plan's instructions under callgrind (valgrind) for the first K seeds of each planner "
+                  "(slow: a run under valgrind each; the anytime OMPL peers are not counted, RRTConnect's limit is "
+                  "raised 100x for it)")
+      ->capture_default_str()
+      ->check(in_range(kInstructionsRange, true));
   cmd->add_flag("--efficiency", args->efficiency,
                 "--mode plan, Q-learning planners: iteration efficiency by checkpointed retraining (slow)");
   // The options of plan and fly, applied to whichever --mode runs.

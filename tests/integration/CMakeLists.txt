@@ -11,6 +11,11 @@ add_executable(dqp_integration_tests
 if(DQP_WITH_OMPL)
   target_sources(dqp_integration_tests PRIVATE test_ompl_peers.cpp)
 endif()
+# Valgrind cannot run a sanitized dqp-sim: where the sanitizers are on these
+# tests do not exist; ./dqp test runs them on host-release.
+if(DQP_WITH_OMPL AND NOT DQP_SANITIZE)
+  target_sources(dqp_integration_tests PRIVATE test_bench_instructions.cpp)
+endif()
 target_link_libraries(dqp_integration_tests PRIVATE dqp_sim GTest::gtest_main)
 target_compile_definitions(dqp_integration_tests PRIVATE DQP_SIM_BINARY="$<TARGET_FILE:dqp-sim>"
                            DQP_NODE_BINARY="$<TARGET_FILE:dqp-node>" DQP_CAN_BINARY="$<TARGET_FILE:dqp-can>"
