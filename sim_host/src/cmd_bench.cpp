@@ -111,8 +111,10 @@ nlohmann::json run_one(BenchArgs& a, const std::string& planner, std::uint64_t s
   if (seed < a.first_seed + static_cast<std::uint64_t>(a.instructions) && instructions_countable(planner)) {
     nlohmann::json counted = count_plan_instructions(planner, seed, fly);
     const char* length = fly ? "flown_length_m" : "path_length_m";
-    // The count belongs to this run only if the run under valgrind did the same.
-    counted["same_result"] = r.contains(length) && counted["length_m"] == r[length];
+    // The count belongs to this run only if the run under valgrind did the
+    // same (plan_instructions.hpp says when it does not).
+    const std::size_t plans = fly ? r["plan_cpu_ms"]["jobs"].get<std::size_t>() : 1;
+    counted["same_result"] = r.contains(length) && counted["length_m"] == r[length] && counted["plans"] == plans;
     r["instructions"] = counted;
   }
   return r;
@@ -414,9 +416,11 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
       md << (measured ? fmt2(s["iteration_efficiency"]["mean"].get<double>()) : std::string("-")) << " | ";
     }
     if (fly) md << (s.contains("plan_cpu_ms") ? fmt2(s["plan_cpu_ms"]["mean"].get<double>()) : std::string("-")) << " | ";
-    if (counted) {
+    if (counted) {  // "*": counted on runs that planned otherwise under valgrind
       const bool has = s.contains("instructions_per_plan");
-      md << (has ? fmt2(s["instructions_per_plan"]["mean"].get<double>() / 1e6) : std::string("-")) << " | ";
+      const bool elsewhere = has && s["instructions_per_plan"]["runs_counted_elsewhere"].get<int>() > 0;
+      md << (has ? fmt2(s["instructions_per_plan"]["mean"].get<double>() / 1e6) : std::string("-")) << (elsewhere ? "*" : "")
+         << " | ";
     }
     const std::string clearance = any ? fmt2(s["min_clearance_m"].get<double>()) : "-";
     const std::string rss = s.contains("peak_rss_kb") ? fmt2(s["peak_rss_kb"].get<double>() / 1024.0) : "-";

@@ -657,7 +657,9 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   report["charge_plan_time"] = a.flight.charge_plan_time;
   report["plan_ms"] = {{"mean", plan_mean}, {"min", plan_min}, {"max", plan_max}};
   if (!on_bus && inline_plans.jobs > 0)
-    report["plan_cpu_ms"] = {{"total", inline_plans.cpu_ms}, {"per_plan", inline_plans.cpu_ms / inline_plans.jobs}};
+    report["plan_cpu_ms"] = {{"total", inline_plans.cpu_ms},
+                             {"per_plan", inline_plans.cpu_ms / inline_plans.jobs},
+                             {"jobs", inline_plans.jobs}};  // a retried plan's attempts are one job
   report["node"] = on_bus ? "dqp-node over CAN bus " + a.bus : std::string("in-process");
   if (on_bus) {
     nlohmann::json b = bus->statistics(std::max(t, 1e-3));

@@ -145,10 +145,11 @@ nlohmann::json count_plan_instructions(const std::string& planner, std::uint64_t
                      std::to_string(status) + "): " + tail_of(log, 300));
   const nlohmann::json r = nlohmann::json::parse(in);
   const std::vector<long long> counts = counts_in(dir, !fly);
-  const std::size_t plans = fly ? r.at("plans").size() : 1;
-  if (counts.size() != plans)
+  // A mission's plan jobs (its "plans" list has an entry per attempt).
+  const std::size_t plans = fly ? r.at("plan_cpu_ms").at("jobs").get<std::size_t>() : 1;
+  if (counts.size() != plans)  // callgrind saw other calls than the run's plans: a bug here, not a result
     throw InputError("bench --instructions: callgrind counted " + std::to_string(counts.size()) + " plans of " + planner +
-                     " seed " + std::to_string(seed) + ", its run reports " + std::to_string(plans));
+                     " seed " + std::to_string(seed) + ", the run under valgrind reports " + std::to_string(plans));
   const double total = std::accumulate(counts.begin(), counts.end(), 0.0);
   // What the counted run reached, for the caller to compare with its own run:
   // the count is that run's only if both planned the same.

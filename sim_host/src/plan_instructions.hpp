@@ -8,7 +8,8 @@
 // in its environment (kTaskVariable): that run plans one (planner, seed) in
 // process and writes its report to a file. Callgrind collects only inside a
 // plan (dqp::run_plan_job in a mission, dqp::plan_path on the known map) and
-// writes one count per plan.
+// writes one count per plan (per plan job: a job's retried attempts are one
+// plan, as in the CPU ms per plan).
 //
 // The OMPL peers' time limits are wall-clock: under valgrind's slowdown
 // (20-100x) a plan would be cut short. RRTConnect stops at its first
@@ -31,9 +32,12 @@ bool instructions_countable(const std::string& planner);
 
 // Plans (planner, seed) again under callgrind and returns
 // {"per_plan": [...], "mean": M, "plans": N, "length_m": what that run
-// flew or planned, null if nothing}. Throws InputError when
-// valgrind is missing or fails, or counts a different number of plans than
-// the run reports.
+// flew or planned, null if nothing}. The planners are deterministic for a
+// seed, but the run under valgrind is another process on an emulated CPU (the
+// C library picks some routines by the CPU's features, and valgrind's CPU has
+// fewer): the caller compares what it planned with its own run. Throws
+// InputError when valgrind is missing or fails, or counts a different number
+// of plans than that run reports.
 nlohmann::json count_plan_instructions(const std::string& planner, std::uint64_t seed, bool fly);
 
 // In the run under valgrind: the task it was started for.

@@ -7,10 +7,13 @@ for example one run per planner group, are merged by planner name) and prints
 Markdown: the paper's columns (its figures from ../shared/paper/NOTES.md; the
 outdoor dynamic-Q CPU is the paper's 451.17, not NOTES' 413.7), then ours from
 the same missions: complete %, flown m mean +- sd, plan ms per (re)plan mean
-+- sd and best, the planner thread's CPU ms per plan, peak RSS of a run's
-process, the planner's and map's bytes.
++- sd and best, the planner thread's CPU ms per plan, the instructions per
+plan (callgrind, from a `bench --instructions K` JSON given with
+--instructions: the first K seeds; "-" for the anytime OMPL peers, which plan
+until their time limit), peak RSS of a run's process, the planner's and map's
+bytes.
 
-usage: paper_table.py indoor|outdoor CAMPAIGN.json [MORE.json ...]"""
+usage: paper_table.py indoor|outdoor CAMPAIGN.json [MORE.json ...] [--instructions COUNTED.json]"""
 import json
 import sys
 
@@ -41,30 +44,47 @@ def main():
     if len(sys.argv) < 3 or sys.argv[1] not in PAPER:
         sys.exit(__doc__)
     world = sys.argv[1]
+    args = sys.argv[2:]
+    counted = {}  # planner -> instructions_per_plan, from the --instructions file
+    if "--instructions" in args:
+        at = args.index("--instructions")
+        if at + 1 >= len(args):
+            sys.exit(__doc__)
+        with open(args[at + 1]) as f:
+            doc = json.load(f)
+        for s in doc.get("planners", [doc]):
+            if "instructions_per_plan" in s:
+                counted[s["planner"]] = s["instructions_per_plan"]
+        del args[at:at + 2]
     ours = {}
-    for path in sys.argv[2:]:
+    for path in args:
         with open(path) as f:
             doc = json.load(f)
         for s in doc.get("planners", [doc]):
             ours[s["planner"]] = s
     print("| planner | paper: distance m | paper: time s (mean +- sd) | paper: best s | paper: memory MB | paper: CPU MHz "
           "| paper: complete % | ours: complete % | ours: flown m (mean +- sd) | ours: plan ms (mean +- sd) | ours: best ms "
-          "| ours: CPU ms per plan | ours: peak RSS MB | ours: planner + map MB |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| ours: CPU ms per plan |" + (" ours: M instructions per plan |" if counted else "") +
+          " ours: peak RSS MB | ours: planner + map MB |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if counted else ""))
     names = list(PAPER[world]) + sorted(p for p in ours if p not in PAPER[world])
     for name in names:
         paper = PAPER[world].get(name, (name,) + ("",) * 6)
         row = [f"{paper[0]} (`{name}`)" if name in PAPER[world] else f"`{name}`"] + list(paper[1:])
         s = ours.get(name)
         if s is None:
-            row += ["not run"] + [""] * 6
+            row += ["not run"] + [""] * (7 if counted else 6)
         else:
             n = max(1, s["seeds"])
             L, P = s["length_m"], s["plan_ms"]["every_plan"]
             row += [f"{100.0 * s['successes'] / n:.0f}",
                     f"{L['mean']:.2f} +- {L['sd']:.2f}" if s["successes"] else "-",
                     f"{P['mean']:.2f} +- {P['sd']:.2f}", f"{P['best']:.2f}",
-                    f"{s['plan_cpu_ms']['mean']:.2f}" if "plan_cpu_ms" in s else "-",
+                    f"{s['plan_cpu_ms']['mean']:.2f}" if "plan_cpu_ms" in s else "-"]
+            if counted:
+                c = counted.get(name)
+                row += [f"{c['mean'] / 1e6:.2f}" if c else "-"]
+            row += [
                     f"{s['peak_rss_kb'] / 1024:.1f}" if "peak_rss_kb" in s else "-",
                     f"{s['planner_static_bytes'] / 1e6:.1f}" if "planner_static_bytes" in s else "-"]
         print("| " + " | ".join(row) + " |")

@@ -63,7 +63,8 @@ TEST(BenchUnderValgrind, CountsEachPlanOfTheFirstSeeds) {
         << planner;
 }
 
-// In a mission every (re)plan is counted: as many counts as the run has plans.
+// In a mission every (re)plan is counted: as many counts as the run has plan
+// jobs (a job's retried attempts are one plan, as in its CPU ms per plan).
 TEST(BenchUnderValgrind, CountsEveryReplanOfAMission) {
   const auto dir = test::temp_dir("bench-instructions-fly");
   const auto r = test::run(kSim + " bench --quiet --mode fly --world indoor --resolution 1 --sensor paper --reps 1 "
@@ -73,7 +74,7 @@ TEST(BenchUnderValgrind, CountsEveryReplanOfAMission) {
   const auto& run = doc["runs"][0];
   ASSERT_TRUE(run.contains("instructions"));
   EXPECT_GT(run["plans"].size(), 1u) << "the mission replans as it sees the world";
-  EXPECT_EQ(run["instructions"]["per_plan"].size(), run["plans"].size());
+  EXPECT_EQ(run["instructions"]["per_plan"].size(), run["plan_cpu_ms"]["jobs"]);
   EXPECT_TRUE(run["instructions"]["same_result"].get<bool>());
   for (const auto& count : run["instructions"]["per_plan"]) EXPECT_GT(count.get<long long>(), 0);
 }
