@@ -46,7 +46,7 @@ TEST(QPlanner, OneStepUpdateMatchesHandComputation) {
 
 // The max in the update is over every action of the row, whichever holds it,
 // for each action set a plan can have (4 axis moves, 8 with the diagonals, 6
-// in 3D): the max is written per action count (QPlanner::for_actions).
+// in 3D): the hot code is compiled per action count (QPlanner::for_actions).
 TEST(QPlanner, UpdateTakesTheMaxOverEveryActionOfEachActionSet) {
   struct Case {
     int nz;

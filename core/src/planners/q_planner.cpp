@@ -50,10 +50,11 @@ void QPlanner::tabulate_moves(const GridMap& map) {
   }
 }
 
+template <int N>
 int QPlanner::break_tie(const GridMap& map, int state, int best) const {
   const double top = q_[state][best];
   const double tol = params_.reward_tolerance * std::fabs(top);
-  const unsigned tied = for_actions([&, q = q_[state]](auto n) { return within_of<n>(q, top, tol); });
+  const unsigned tied = within_of<N>(q_[state], top, tol);
   if ((tied & (tied - 1)) == 0) return best;  // `best` alone (mostly): no coordinates needed
   const CellCoord c = map.coord(state);
   int chosen = -1;
@@ -82,6 +83,7 @@ void QPlanner::configure_for(const GridMap& map) {
   const GridGeometry& g = map.geometry();
   for (int a = 0; a < actions_; ++a) {
     offset_[a] = steps_[a][0] + g.nx * (steps_[a][1] + g.ny * steps_[a][2]);
+    move_tag_[a] = offset_[a] * 8 + a;
     move_bit_[a] = GridMap::move_bit(steps_[a][0], steps_[a][1], steps_[a][2]);
     const bool is_diagonal = steps_[a][0] != 0 && steps_[a][1] != 0;
     move_length_[a] = is_diagonal ? kSqrt2 : 1.0;
@@ -93,8 +95,13 @@ void QPlanner::configure_for(const GridMap& map) {
 }
 
 void QPlanner::update(int state, int action, double reward, int next_state, bool terminal, bool risky_next) {
+  for_actions([&](auto n) { td_update<n>(state, action, reward, next_state, terminal, risky_next); });
+}
+
+template <int N>
+void QPlanner::td_update(int state, int action, double reward, int next_state, bool terminal, bool risky_next) {
   const double discount = risky_next ? gamma_risky_[action] : gamma_free_[action];
-  const double future = terminal ? 0.0 : discount * max_q(next_state);
+  const double future = terminal ? 0.0 : discount * max_q<N>(next_state);
   const double old = q_[state][action];
   q_[state][action] = static_cast<float>(old + params_.alpha * (reward + future - old));
 }
@@ -137,18 +144,13 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, int
   }
 }
 
-QPlanner::Transition QPlanner::step(int state, int action, int goal) const {
-  if (!allowed(state, action)) return {state, true, false};
-  const int next = next_of(state, action);
-  return {next, false, next == goal};
-}
-
 // Collision -1, goal max_reward / time (time in steps: diagonals count sqrt 2), else 0.
 double QPlanner::reward_of(const Transition& t, double elapsed) const {
   if (t.collided) return params_.collision_reward;
   return t.terminal ? params_.max_reward / elapsed : 0.0;
 }
 
+template <int N>
 void QPlanner::replay_backward(const GridMap& map, int goal, int steps, double elapsed) {
   const int kept = std::min(steps, static_cast<int>(kMaxEpisodeTrace));
   for (int k = steps - 1; k >= steps - kept; --k) {
@@ -158,7 +160,7 @@ void QPlanner::replay_backward(const GridMap& map, int goal, int steps, double e
     // The reward depends on the episode's length only at the goal, which is
     // always the last step: replayed with the length the episode had.
     const Transition t = step(s, a, goal);
-    update(s, a, reward_of(t, elapsed), t.next, t.terminal, map.risky(t.next));
+    td_update<N>(s, a, reward_of(t, elapsed), t.next, t.terminal, map.risky(t.next));
   }
   replayed_and_swept_ += kept;
 }
@@ -201,6 +203,7 @@ int QPlanner::sweep_pop() {
   return top;
 }
 
+template <int N>
 long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, long long budget) {
   // The model's goal reward is the quickest episode's: it changes only when a
   // quicker way is found, so sweeps settle instead of chasing each episode's.
@@ -211,24 +214,24 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, l
   while (sweep_size_ > 0 && budget > 0) {
     const int s = sweep_pop();
     if (s == goal && quickest <= 0.0) continue;
-    const double value = max_q(s);
+    const double value = max_q<N>(s);
     const double* discounts = discounts_into(map, s);
     // Every move that leads into s, from the cell it starts in (all of them,
     // so a popped state is never half passed on: the budget may end up to
-    // actions_ - 1 below zero). An allowed move from p = s - offset leads
-    // into s; p outside the grid's index range has none.
-    for (int a = 0; a < actions_; ++a) {
+    // N - 1 below zero). An allowed move from p = s - offset leads into s;
+    // p outside the grid's index range has none.
+    for (int a = 0; a < N; ++a) {
       const int p = s - offset_[a];
       if (static_cast<unsigned>(p) >= cells || p == goal || !allowed(p, a)) continue;
       const double target = model_value(discounts, a, s == goal, goal_reward, value);
-      const double before = max_q(p);
+      const double before = max_q<N>(p);
       const float replaced = q_[p][a];
       const float written = static_cast<float>(target);
       q_[p][a] = written;  // a full backup: the model is deterministic
       --budget;
       ++replayed_and_swept_;
       // The new max without a second pass unless the max itself was lowered.
-      const double after = written >= before ? written : (replaced < before ? before : max_q(p));
+      const double after = written >= before ? written : (replaced < before ? before : max_q<N>(p));
       if (value_changed(before, after)) sweep_push(p, static_cast<float>(after));
     }
   }
@@ -238,6 +241,7 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, l
   return budget;
 }
 
+template <int N>
 void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double quickest, PlanReport& report) {
   // Until no queued value the greedy walk could meet is left to pass on: a
   // value left stale can keep the walk on a route that is no longer the
@@ -253,9 +257,9 @@ void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double 
     }
     // The greedy walk climbs from the start's value: what is queued below it
     // cannot draw the walk (in a mission most of it is unknown space).
-    if (sweep_heap_[0].priority < max_q(start)) break;
+    if (sweep_heap_[0].priority < max_q<N>(start)) break;
     const long long chunk = std::min(left, kChunk);
-    left -= chunk - sweep_drain(map, goal, quickest, chunk);
+    left -= chunk - sweep_drain<N>(map, goal, quickest, chunk);
   }
   sweep_clear();
 }
@@ -264,13 +268,14 @@ void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double 
 // the rollout does before each greedy step when sweeping is on, so a move the
 // sweeps have not reached yet (still at its optimistic start) cannot send
 // the walk in circles.
+template <int N>
 void QPlanner::back_up_moves(const GridMap& map, int state, int goal, double quickest) {
   if (quickest <= 0.0) return;
-  for (int a = 0; a < actions_; ++a) {
+  for (int a = 0; a < N; ++a) {
     if (!allowed(state, a)) continue;
     const int next = next_of(state, a);
     q_[state][a] = static_cast<float>(
-        model_value(discounts_into(map, next), a, next == goal, params_.max_reward / quickest, max_q(next)));
+        model_value(discounts_into(map, next), a, next == goal, params_.max_reward / quickest, max_q<N>(next)));
   }
 }
 
@@ -342,6 +347,112 @@ int QPlanner::goal_distance(const GridMap& map, int start, int goal) {
   return -1;
 }
 
+template <int N>
+void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int start, int goal, int episode_budget,
+                     PlanReport& report) {
+  for (const std::int32_t cell : best_episode_) position_in_best_[cell] = 0;
+  best_episode_.clear();
+  sweep_clear();
+  replayed_and_swept_ = 0;
+  double best_elapsed = 0.0;
+  double epsilon = params_.epsilon;
+  int stable_run = 0;
+  double stable_value = 0.0;
+  report.rewards.clear();
+  report.converged = false;
+  report.deadline_cut = false;
+  report.step_cap = false;
+  long long total_steps = 0;
+  double quickest = 0.0;  // the shortest time of an episode that reached the goal, 0: none yet
+  for (int episode = 0; episode < episode_budget && !report.deadline_cut && !report.step_cap; ++episode) {
+    if (in.deadline_expired()) {
+      report.deadline_cut = true;
+      break;
+    }
+    int s = start;
+    double total = 0.0;
+    bool reached = false;
+    int episode_steps = 0;
+    double elapsed = 0.0;  // episode time in steps (equals the step count without diagonals)
+    for (int steps = 1; steps <= params_.max_steps_per_episode; ++steps) {
+      if ((steps & 4095) == 0 && in.deadline_expired()) {
+        report.deadline_cut = true;  // this episode is cut short and not counted as stable
+        break;
+      }
+      if (++total_steps > params_.max_total_steps) {
+        report.step_cap = true;  // likewise
+        break;
+      }
+      Move move;
+      if (rng.uniform() < epsilon) {
+        const int explored = static_cast<int>(rng.below(static_cast<std::uint32_t>(N)));
+        move = {explored, next_of(s, explored)};
+      } else {
+        move = greedy_move<N>(map, s);
+      }
+      const int a = move.action;
+      // Once epsilon is below the draw's resolution only a draw of exactly 0
+      // explores, whatever epsilon is; decaying further only makes it a
+      // subnormal number (0.9 times the least one rounds back to it, so it
+      // never reaches 0), which x86 multiplies many times slower. So it stops
+      // there: the same draws explore as if it went on (for any decay above
+      // 0.5; below, it would reach 0). It was 40 % of paper mode's training.
+      if (epsilon > Rng::kUniformResolution) epsilon *= params_.epsilon_decay;
+      const Transition t = step(s, move, goal);
+      elapsed += move_length_[a];
+      // With sweeping the goal pays what the quickest episode earned (this one
+      // if it is quicker): one goal reward for the whole table, so a slow
+      // episode does not mark its own route as worse than unexplored ones.
+      const double goal_time = params_.prioritised_sweeping && quickest > 0.0 ? std::min(quickest, elapsed) : elapsed;
+      const double reward = reward_of(t, goal_time);
+      if (params_.prioritised_sweeping) {
+        // Pass a change on at once, so an episode that runs into a dead end
+        // learns it is one while it is still in it.
+        const double value_before = max_q<N>(s);
+        td_update<N>(s, a, reward, t.next, t.terminal, map.risky(t.next));
+        const double value_after = max_q<N>(s);
+        if (value_changed(value_before, value_after)) sweep_push(s, static_cast<float>(value_after));
+        sweep_drain<N>(map, goal, quickest, params_.sweep_backups_per_step);
+      } else {
+        td_update<N>(s, a, reward, t.next, t.terminal, map.risky(t.next));
+      }
+      trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
+      episode_steps = steps;
+      total += reward;
+      s = t.next;
+      reached = t.terminal;
+      if (reached) break;
+    }
+    if (reached && (quickest == 0.0 || elapsed < quickest)) quickest = elapsed;
+    if (params_.backward_replay)
+      replay_backward<N>(map, goal, episode_steps, params_.prioritised_sweeping && reached ? quickest : elapsed);
+    if (params_.prioritised_sweeping) sweep_push(goal, static_cast<float>(params_.max_reward));  // its reward may be new
+    if (params_.best_episode_fallback && reached && (best_elapsed == 0.0 || elapsed < best_elapsed)) {
+      keep_best_episode(goal, episode_steps);
+      if (!best_episode_.empty()) best_elapsed = elapsed;
+    }
+    report.rewards.push_back(static_cast<float>(total));
+    report.episodes = episode + 1;
+    if (params_.policy != IterationPolicy::kDynamic) continue;
+    const double tol = params_.reward_tolerance * std::max(1.0, std::fabs(stable_value));
+    if (stable_run > 0 && std::fabs(total - stable_value) <= tol) {
+      ++stable_run;
+    } else {
+      stable_run = 1;
+      stable_value = total;
+    }
+    if (reached && stable_run >= report.window) {
+      report.converged = true;
+      break;
+    }
+  }
+
+  quickest_ = quickest;
+  if (params_.prioritised_sweeping) settle<N>(map, in, goal, quickest, report);
+  report.training_steps = std::min(total_steps, params_.max_total_steps);
+  report.q_updates = report.training_steps + replayed_and_swept_;
+}
+
 Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) {
   const GridMap& map = in.map;
   configure_for(map);
@@ -381,112 +492,18 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   }
   episode_budget = std::clamp(episode_budget, 0, static_cast<int>(kMaxEpisodes));
 
-  for (const std::int32_t cell : best_episode_) position_in_best_[cell] = 0;
-  best_episode_.clear();
-  sweep_clear();
-  replayed_and_swept_ = 0;
-  double best_elapsed = 0.0;
-  double epsilon = params_.epsilon;
-  int stable_run = 0;
-  double stable_value = 0.0;
-  report.rewards.clear();
-  report.converged = false;
-  report.deadline_cut = false;
-  report.step_cap = false;
-  long long total_steps = 0;
-  double quickest = 0.0;  // the shortest time of an episode that reached the goal, 0: none yet
-  for (int episode = 0; episode < episode_budget && !report.deadline_cut && !report.step_cap; ++episode) {
-    if (in.deadline_expired()) {
-      report.deadline_cut = true;
-      break;
-    }
-    int s = start;
-    double total = 0.0;
-    bool reached = false;
-    int episode_steps = 0;
-    double elapsed = 0.0;  // episode time in steps (equals the step count without diagonals)
-    for (int steps = 1; steps <= params_.max_steps_per_episode; ++steps) {
-      if ((steps & 4095) == 0 && in.deadline_expired()) {
-        report.deadline_cut = true;  // this episode is cut short and not counted as stable
-        break;
-      }
-      if (++total_steps > params_.max_total_steps) {
-        report.step_cap = true;  // likewise
-        break;
-      }
-      int a;
-      if (rng.uniform() < epsilon) a = static_cast<int>(rng.below(static_cast<std::uint32_t>(actions_)));
-      else a = greedy_action(map, s);
-      // Once epsilon is below the draw's resolution only a draw of exactly 0
-      // explores, whatever epsilon is; decaying further only makes it a
-      // subnormal number (0.9 times the least one rounds back to it, so it
-      // never reaches 0), which x86 multiplies many times slower. So it stops
-      // there: the same draws explore as if it went on (for any decay above
-      // 0.5; below, it would reach 0). It was 40 % of paper mode's training.
-      if (epsilon > Rng::kUniformResolution) epsilon *= params_.epsilon_decay;
-      const Transition t = step(s, a, goal);
-      elapsed += move_length_[a];
-      // With sweeping the goal pays what the quickest episode earned (this one
-      // if it is quicker): one goal reward for the whole table, so a slow
-      // episode does not mark its own route as worse than unexplored ones.
-      const double goal_time = params_.prioritised_sweeping && quickest > 0.0 ? std::min(quickest, elapsed) : elapsed;
-      const double reward = reward_of(t, goal_time);
-      if (params_.prioritised_sweeping) {
-        // Pass a change on at once, so an episode that runs into a dead end
-        // learns it is one while it is still in it.
-        const double value_before = max_q(s);
-        update(s, a, reward, t.next, t.terminal, map.risky(t.next));
-        const double value_after = max_q(s);
-        if (value_changed(value_before, value_after)) sweep_push(s, static_cast<float>(value_after));
-        sweep_drain(map, goal, quickest, params_.sweep_backups_per_step);
-      } else {
-        update(s, a, reward, t.next, t.terminal, map.risky(t.next));
-      }
-      trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
-      episode_steps = steps;
-      total += reward;
-      s = t.next;
-      reached = t.terminal;
-      if (reached) break;
-    }
-    if (reached && (quickest == 0.0 || elapsed < quickest)) quickest = elapsed;
-    if (params_.backward_replay)
-      replay_backward(map, goal, episode_steps, params_.prioritised_sweeping && reached ? quickest : elapsed);
-    if (params_.prioritised_sweeping) sweep_push(goal, static_cast<float>(params_.max_reward));  // its reward may be new
-    if (params_.best_episode_fallback && reached && (best_elapsed == 0.0 || elapsed < best_elapsed)) {
-      keep_best_episode(goal, episode_steps);
-      if (!best_episode_.empty()) best_elapsed = elapsed;
-    }
-    report.rewards.push_back(static_cast<float>(total));
-    report.episodes = episode + 1;
-    if (params_.policy != IterationPolicy::kDynamic) continue;
-    const double tol = params_.reward_tolerance * std::max(1.0, std::fabs(stable_value));
-    if (stable_run > 0 && std::fabs(total - stable_value) <= tol) {
-      ++stable_run;
-    } else {
-      stable_run = 1;
-      stable_value = total;
-    }
-    if (reached && stable_run >= report.window) {
-      report.converged = true;
-      break;
-    }
-  }
-
-  quickest_ = quickest;
-  if (params_.prioritised_sweeping) settle(map, in, goal, quickest, report);
-  report.training_steps = std::min(total_steps, params_.max_total_steps);
-  report.q_updates = report.training_steps + replayed_and_swept_;
+  for_actions([&](auto n) { train<n>(map, in, rng, start, goal, episode_budget, report); });
   table_valid_ = true;
   table_geometry_ = g;
   table_goal_ = goal;
   for (int cell = 0; cell < map.cell_count(); ++cell) table_flags_[cell] = map.flags(cell);
-  const Status greedy = rollout(map, in, raw);
+  const Status greedy = for_actions([&](auto n) { return rollout<n>(map, in, raw); });
   if (greedy == Status::kOk || !params_.best_episode_fallback) return greedy;
   report.from_best_episode = true;
   return best_episode_path(map, in, raw);
 }
 
+template <int N>
 Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Polyline& raw) {
   raw.clear();
   const int goal = map.index(in.goal_cell);
@@ -496,8 +513,8 @@ Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Polyline& raw)
   visited_[s] = 1;
   const int limit = std::min(params_.max_rollout_steps, map.cell_count());
   for (int step = 0; step < limit && s != goal; ++step) {
-    if (params_.prioritised_sweeping) back_up_moves(map, s, goal, quickest_);
-    const int a = greedy_action(map, s);
+    if (params_.prioritised_sweeping) back_up_moves<N>(map, s, goal, quickest_);
+    const int a = greedy_action<N>(map, s);
     // A greedy step into an obstacle or back onto the path would repeat forever.
     if (!allowed(s, a) || visited_[next_of(s, a)]) return Status::kNoPath;
     const int next = next_of(s, a);

@@ -127,8 +127,10 @@ class QPlanner final : public Planner {
   void configure_for(const GridMap& map);
 
  private:
-  // f(std::integral_constant<int, actions_>): the loops over a row's actions
-  // get a count known at compile time. The branch is the same for a whole plan.
+  // f(std::integral_constant<int, N>) for the plan's action count N: the hot
+  // code (training, sweeps, rollout) is written for a count known at compile
+  // time, so its loops over a row unroll and its offsets and discounts stay in
+  // registers. The branch is the same for a whole plan.
   template <class F>
   decltype(auto) for_actions(F&& f) const {
     switch (actions_) {
@@ -137,38 +139,51 @@ class QPlanner final : public Planner {
       default: return f(std::integral_constant<int, 4>{});
     }
   }
-  // argmax, first index wins ties (Plannie), and the max: they run at every
-  // training step and sweep backup, half of a plan's instructions, and
-  // comparisons of learnt values are what a branch predictor guesses worst.
-  // The argmax is a loop GCC makes conditional moves (unrolled, or written
-  // for a fixed count, it becomes branches: paper mode 90 -> 68 M steps/s);
-  // the max is a fixed tree of maxss for each action count (for_actions), a
-  // fifth of a known-map plan's instructions fewer than the loop.
-  int best_action(int state) const {
-    const float* q = q_[state];
-    int best = 0;
-    float top = q[0];
-    for (int a = 1; a < actions_; ++a) {
-      const bool better = q[a] > top;
-      best = better ? a : best;
-      top = better ? q[a] : top;
-    }
-    return best;
-  }
-  double max_q(int state) const {
-    return for_actions([q = q_[state]](auto n) { return row_max<n>(q); });
-  }
-  // The max of q[0, N): on ties the earlier half's value is kept, so the
-  // result is the first maximum's bits, exactly what a left-to-right scan
-  // with `>` returns (+0 and -0 included).
-  template <int N>
-  static float row_max(const float* q) {
+  // A row's max and the first action that has it (Plannie's argmax: the first
+  // index wins ties). They run at every training step and sweep backup, most
+  // of a plan's instructions, and comparisons of learnt values are what a
+  // branch predictor guesses worst. So a fixed tree with no branch: maxss for
+  // the value, the action picked by a mask (a `?:` on it, or a scan, GCC
+  // makes branches or a serial chain: paper mode 90 -> 68 M steps/s). On ties
+  // the earlier half wins, so the value is the first maximum's bits (+0 and
+  // -0 included) and the action the first maximum's, as a left-to-right scan
+  // with `>` gives.
+  // The tree carries each action's `tag` with it: the action itself, or for a
+  // training step the action and its move packed (move_tag_), so the next
+  // cell is known as soon as the action, with no load after the compares.
+  struct RowBest {
+    float top;
+    int tag;
+  };
+  template <int N, int First = 0, class Tag>
+  static RowBest row_best(const float* q, const Tag& tag) {
     if constexpr (N == 1) {
-      return q[0];
+      return {q[First], tag(First)};
     } else {
-      const float early = row_max<N / 2>(q), late = row_max<N - N / 2>(q + N / 2);
-      return late > early ? late : early;
+      const RowBest early = row_best<N / 2, First>(q, tag), late = row_best<N - N / 2, First + N / 2>(q, tag);
+      const bool late_wins = late.top > early.top;
+      const int pick = -static_cast<int>(late_wins);  // all ones when the later half wins
+      return {late_wins ? late.top : early.top, early.tag ^ ((early.tag ^ late.tag) & pick)};
     }
+  }
+  static constexpr auto kActionTag = [](int a) { return a; };
+  template <int N>
+  int best_action(int state) const { return row_best<N>(q_[state], kActionTag).tag; }
+  template <int N>
+  double max_q(int state) const { return row_best<N>(q_[state], kActionTag).top; }
+  // A greedy move: the action and the cell it leads to (when it is allowed).
+  struct Move {
+    int action;
+    int to;
+  };
+  template <int N>
+  Move greedy_move(const GridMap& map, int state) const {
+    if (params_.tie_break_toward_goal) {
+      const int a = break_tie<N>(map, state, best_action<N>(state));
+      return {a, next_of(state, a)};
+    }
+    const int tag = row_best<N>(q_[state], [this](int a) { return move_tag_[a]; }).tag;
+    return {tag & 7, state + (tag >> 3)};
   }
   // Bit a set: |q[a] - top| <= tol.
   template <int N>
@@ -178,12 +193,14 @@ class QPlanner final : public Planner {
     return within;
   }
   // The action the agent takes greedily: best_action, or the tie-break rule.
+  template <int N>
   int greedy_action(const GridMap& map, int state) const {
-    const int best = best_action(state);
-    return params_.tie_break_toward_goal ? break_tie(map, state, best) : best;
+    const int best = best_action<N>(state);
+    return params_.tie_break_toward_goal ? break_tie<N>(map, state, best) : best;
   }
   // Among the actions whose values equal the best's (within
   // reward_tolerance), the one whose next cell is nearest the goal.
+  template <int N>
   int break_tie(const GridMap& map, int state, int best) const;
   // The discount of each action for a move into `next`: outside or inside the
   // risk zone. The same for every move into one cell, so a sweep looks it up
@@ -212,8 +229,17 @@ class QPlanner final : public Planner {
   bool allowed(int state, int action) const { return ((allowed_[state] >> action) & 1U) != 0; }
   // Where an allowed move leads.
   int next_of(int state, int action) const { return state + offset_[action]; }
+  // update for the plan's action count N.
+  template <int N>
+  void td_update(int state, int action, double reward, int next_state, bool terminal, bool risky_next);
   void initialise(const GridMap& map, const PlanInput& in, Rng& rng, int x0, int y0, int z0, int x1, int y1, int z1);
   bool warm_start_possible(const GridMap& map, const PlanInput& in) const;
+  // The episodes (until the budget, convergence, the deadline or the step
+  // cap), then the sweeps' settle: the table the greedy rollout follows.
+  template <int N>
+  void train(const GridMap& map, const PlanInput& in, Rng& rng, int start, int goal, int episode_budget,
+             PlanReport& report);
+  template <int N>
   Status rollout(const GridMap& map, const PlanInput& in, Polyline& raw);
   // Breadth-first flood over the cells the agent may enter: the fewest moves
   // from start to goal, or -1 when the goal is cut off. Used only to refuse
@@ -227,8 +253,13 @@ class QPlanner final : public Planner {
     bool collided;
     bool terminal;
   };
-  Transition step(int state, int action, int goal) const;
+  Transition step(int state, int action, int goal) const { return step(state, {action, next_of(state, action)}, goal); }
+  Transition step(int state, Move move, int goal) const {
+    if (!allowed(state, move.action)) return {state, true, false};
+    return {move.to, false, move.to == goal};
+  }
   double reward_of(const Transition& t, double elapsed) const;
+  template <int N>
   void replay_backward(const GridMap& map, int goal, int steps, double elapsed);
   // Keeps the episode just finished (in trace_) as best_episode_, loops cut.
   void keep_best_episode(int goal, int steps);
@@ -238,12 +269,15 @@ class QPlanner final : public Planner {
   // time to the goal so far (0: none yet, the moves into the goal wait);
   // returns the budget left, which may be below zero by less than one
   // state's moves (what it could not reach stays queued).
+  template <int N>
   long long sweep_drain(const GridMap& map, int goal, double quickest, long long budget);
   // Before the greedy rollout: drains the queue down to the start's value
   // (or to the end), unless the deadline expires first (then
   // report.deadline_cut) or max_total_steps backups are spent.
+  template <int N>
   void settle(const GridMap& map, const PlanInput& in, int goal, double quickest, PlanReport& report);
   void sweep_clear();
+  template <int N>
   void back_up_moves(const GridMap& map, int state, int goal, double quickest);
   void sweep_push(int state, float priority);
   int sweep_pop();
@@ -252,6 +286,7 @@ class QPlanner final : public Planner {
   int actions_ = 4;
   const int (*steps_)[3] = nullptr;  // action -> cell offset, for the current action set
   int offset_[kMaxActions]{};        // action -> change of the cell index, for the current map
+  int move_tag_[kMaxActions]{};      // offset_ * 8 + action (greedy_move)
   int move_bit_[kMaxActions]{};      // action -> its GridMap::move_bit
   double move_length_[kMaxActions]{};  // in steps: 1, or sqrt(2) for a diagonal
   double gamma_free_[kMaxActions]{};   // discount of each move, outside / inside the risk zone
