@@ -164,6 +164,42 @@ TEST(GridMap, RiskLengthCountsOnlyTheRiskZone) {
   EXPECT_LT(near, 5.5);   // wall plus a metre either side, with interpolation slack
 }
 
+// `enough`: the count stops at the first sample past it, so a caller asking
+// "more than this?" gets an answer without sampling the rest.
+TEST(GridMap, RiskLengthStopsPastEnough) {
+  auto map = make_map(20, 10, 1, 0.5, 0.4, 1.0);
+  for (int x = 8; x <= 11; ++x) occupy(*map, x, 4);
+  map->update_layers();
+  const Vec3 a{0.5, 3.0, 0}, b{9.5, 3.0, 0};
+  const double whole = map->segment_risk_length(a, b);
+  const double step = (b - a).norm() / std::ceil((b - a).norm() / (0.25 * 0.5));
+  EXPECT_EQ(map->segment_risk_length(a, b, whole), whole);  // not past it: the whole count
+  const double stopped = map->segment_risk_length(a, b, 1.0);
+  EXPECT_GT(stopped, 1.0);
+  EXPECT_LE(stopped, 1.0 + step + 1e-12);  // one sample past it, no more
+  EXPECT_LT(stopped, whole);
+}
+
+// The planar risk count inlines clearance_at: it must give the same bits as
+// sampling clearance_at itself (the test's reference), near the edges too.
+TEST(GridMap, PlanarRiskLengthIsClearanceAtSampled) {
+  auto map = make_map(30, 20, 1, 0.5, 0.4, 1.0);
+  Rng rng(3);
+  test::scatter_boxes(*map, rng, 20, {1, 1, 0}, {28, 18, 0});
+  int risky = 0;
+  for (int k = 0; k < 500; ++k) {
+    const Vec3 a(15.0 * rng.uniform(), 10.0 * rng.uniform(), 0.0), b(15.0 * rng.uniform(), 10.0 * rng.uniform(), 0.0);
+    const double len = (b - a).norm();
+    const int steps = static_cast<int>(std::max(1.0, std::ceil(len / (0.25 * 0.5))));
+    double expected = 0.0;
+    for (int i = 0; i < steps; ++i)
+      if (map->clearance_at(a + (b - a) * ((i + 0.5) / steps)) < 1.0) expected += len / steps;
+    ASSERT_EQ(map->segment_risk_length(a, b), expected) << k;
+    risky += expected > 0.0;
+  }
+  EXPECT_GT(risky, 100);
+}
+
 TEST(GridMap, ThreeDimensionalClearanceUsesHeight) {
   auto map = make_map(6, 6, 6, 1.0, 0.4);
   occupy(*map, 2, 2, 0);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "dqp/rng.hpp"
 #include "dqp/trajectory/refine.hpp"
 #include "test_helpers.hpp"
 
@@ -124,6 +125,35 @@ TEST(Refine, TightensToNearTheShortestPathAndNeverCollides) {
   }
   EXPECT_TRUE(traj->front().position.isApprox(s));
   EXPECT_TRUE(traj->back().position.isApprox(g));
+}
+
+// The pruning's question, answered with the risk counted only as far as
+// needed, is always segment_cost <= bound: on random segments of cluttered
+// 2D and 3D maps, with bounds at, just around and far from the cost.
+TEST(Prune, CostBoundAgreesWithTheWholeCost) {
+  for (const int nz : {1, 4}) {
+    auto map = make_map(30, 30, nz, 0.5, 0.4, 1.0);
+    Rng rng(7);
+    test::scatter_boxes(*map, rng, 25, {1, 1, 0}, {28, 28, nz - 1});
+    map->set_risk_weight(0.25);
+    int yes = 0, no = 0;
+    for (int k = 0; k < 2000; ++k) {
+      auto point = [&] {
+        return Vec3(15.0 * rng.uniform(), 15.0 * rng.uniform(), nz > 1 ? 2.0 * rng.uniform() : 0.0);
+      };
+      const Vec3 a = point(), b = point();
+      const double cost = PathRefiner::segment_cost(*map, a, b);
+      const double len = (b - a).norm();
+      for (const double bound : {cost, std::nextafter(cost, 0.0), std::nextafter(cost, 1e9), len, 0.5 * (len + cost),
+                                 len + 0.9 * (cost - len), 2.0 * cost}) {
+        const bool expected = cost <= bound;
+        ASSERT_EQ(PathRefiner::segment_cost_at_most(*map, a, b, bound), expected) << nz << " " << k << " " << bound;
+        (expected ? yes : no) += 1;
+      }
+    }
+    EXPECT_GT(yes, 1000) << nz;
+    EXPECT_GT(no, 1000) << nz;
+  }
 }
 
 TEST(Refine, RandomMapsNeverYieldACollidingTrajectory) {

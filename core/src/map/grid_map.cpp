@@ -46,6 +46,34 @@ double row_gap(unsigned bits, double u) {
   return best;
 }
 
+// One axis of the interpolation between cell centres: the cells either side
+// of v (in cells, 0 at the first cell's centre, clamped to the grid) and the
+// weight of the upper one.
+struct Lerp {
+  int lo;
+  int hi;
+  double f;
+};
+inline Lerp lerp_axis(double v, int n) {
+  // std::floor(v) for |v| < 2^31 (a sample is near the grid), without the
+  // handling of huge values that made std::floor a sixth of a plan's pruning.
+  const double truncated = static_cast<double>(static_cast<long long>(v));
+  const double fl = truncated > v ? truncated - 1.0 : truncated;
+  Lerp s;
+  s.lo = clampi(static_cast<int>(fl), 0, n - 1);
+  s.f = s.lo == n - 1 ? 0.0 : std::clamp(v - fl, 0.0, 1.0);
+  s.hi = std::min(s.lo + 1, n - 1);
+  return s;
+}
+
+// Bilinear blend of one plane of per-cell values (row length nx).
+inline double blend_plane(const float* plane, int nx, const Lerp& x, const Lerp& y) {
+  auto at = [&](int i, int j) { return static_cast<double>(plane[i + nx * j]); };
+  const double low = at(x.lo, y.lo) * (1 - x.f) + at(x.hi, y.lo) * x.f;
+  const double high = at(x.lo, y.hi) * (1 - x.f) + at(x.hi, y.hi) * x.f;
+  return low * (1 - y.f) + high * y.f;
+}
+
 struct Box3 {
   Vec3 lo;
   Vec3 hi;
@@ -505,11 +533,31 @@ bool GridMap::segment_clear(const Vec3& a, const Vec3& b, double radius) const {
   const double r = geo_.resolution;
   const double r2 = radius * radius;
   const Vec3 d = b - a;
+  // A part of the segment far from every obstacle needs no look at cells: a
+  // cell centre's clearance is its exact distance to the nearest obstacle
+  // sub-cell, so every point within `reach` of it is farther than the
+  // clearance minus reach (the margin covers the float the clearance is kept
+  // in). Only while the layers match the cells.
+  const bool layers_current = !stale_.valid;
+  auto far_from_obstacles = [&](const Vec3& p0, const Vec3& p1) {
+    Vec3 mid = 0.5 * (p0 + p1), half = 0.5 * (p1 - p0);
+    const CellCoord c{floor_index((mid.x() - geo_.origin.x()) / r, 0, geo_.nx - 1),
+                      floor_index((mid.y() - geo_.origin.y()) / r, 0, geo_.ny - 1),
+                      is_3d() ? floor_index((mid.z() - geo_.origin.z()) / r, 0, geo_.nz - 1) : 0};
+    Vec3 centre = cell_center(c);
+    if (!is_3d()) centre.z() = mid.z() = half.z() = 0.0;  // 2D distances are planar
+    const double reach = half.norm() + (mid - centre).norm();
+    return clearance_[index(c)] >= (radius + reach) * (1.0 + 1e-6);
+  };
   // Pieces of at most two cells keep each piece's search box small.
   const int pieces = std::max(1, static_cast<int>(std::ceil(d.norm() / (2.0 * r))));
   for (int piece = 0; piece < pieces; ++piece) {
     const Vec3 pa = a + d * (static_cast<double>(piece) / pieces);
     const Vec3 pb = a + d * (static_cast<double>(piece + 1) / pieces);
+    if (layers_current) {
+      const Vec3 pm = 0.5 * (pa + pb);
+      if (far_from_obstacles(pa, pb) || (far_from_obstacles(pa, pm) && far_from_obstacles(pm, pb))) continue;
+    }
     const Vec3 lo = (pa.cwiseMin(pb) - geo_.origin).array() - radius;
     const Vec3 hi = (pa.cwiseMax(pb) - geo_.origin).array() + radius;
     const int x0 = floor_index(lo.x() / r, 0, geo_.nx - 1), x1 = floor_index(hi.x() / r, 0, geo_.nx - 1);
@@ -527,33 +575,16 @@ bool GridMap::segment_clear(const Vec3& a, const Vec3& b, double radius) const {
 }
 
 double GridMap::clearance_at(const Vec3& p) const {
-  const double r = geo_.resolution;
-  const Vec3 local = (p - geo_.origin) / r - Vec3::Constant(0.5);
-  auto split = [](double v, int n, int& i0, double& f) {
-    const double fl = std::floor(v);
-    i0 = clampi(static_cast<int>(fl), 0, n - 1);
-    f = std::clamp(v - fl, 0.0, 1.0);
-    if (i0 == n - 1) f = 0.0;
-  };
-  int x0, y0, z0 = 0;
-  double fx, fy, fz = 0.0;
-  split(local.x(), geo_.nx, x0, fx);
-  split(local.y(), geo_.ny, y0, fy);
-  if (is_3d()) split(local.z(), geo_.nz, z0, fz);
-  const int x1 = std::min(x0 + 1, geo_.nx - 1);
-  const int y1 = std::min(y0 + 1, geo_.ny - 1);
-  const int z1 = std::min(z0 + 1, geo_.nz - 1);
-  auto at = [&](int x, int y, int z) { return static_cast<double>(clearance_[index({x, y, z})]); };
-  auto plane = [&](int z) {
-    const double a = at(x0, y0, z) * (1 - fx) + at(x1, y0, z) * fx;
-    const double b = at(x0, y1, z) * (1 - fx) + at(x1, y1, z) * fx;
-    return a * (1 - fy) + b * fy;
-  };
-  if (!is_3d()) return plane(0);  // what the 3D blend gives with fz = 0, at half the cost
-  return plane(z0) * (1 - fz) + plane(z1) * fz;
+  const Vec3 local = (p - geo_.origin) / geo_.resolution - Vec3::Constant(0.5);
+  const Lerp x = lerp_axis(local.x(), geo_.nx), y = lerp_axis(local.y(), geo_.ny);
+  if (!is_3d()) return blend_plane(clearance_, geo_.nx, x, y);
+  const Lerp z = lerp_axis(local.z(), geo_.nz);
+  const int plane = geo_.nx * geo_.ny;
+  return blend_plane(clearance_ + plane * z.lo, geo_.nx, x, y) * (1 - z.f) +
+         blend_plane(clearance_ + plane * z.hi, geo_.nx, x, y) * z.f;
 }
 
-double GridMap::segment_risk_length(const Vec3& a, const Vec3& b) const {
+double GridMap::segment_risk_length(const Vec3& a, const Vec3& b, double enough) const {
   const double len = (b - a).norm();
   if (!(len > 0.0) || !std::isfinite(len)) return 0.0;
   // Quarter-cell samples; a segment longer than the grid is sampled no finer
@@ -561,10 +592,24 @@ double GridMap::segment_risk_length(const Vec3& a, const Vec3& b) const {
   const double most = 4.0 * (geo_.nx + geo_.ny + geo_.nz);
   const int steps = static_cast<int>(std::clamp(std::ceil(len / (0.25 * geo_.resolution)), 1.0, most));
   const double step_len = len / steps;
+  const double zone = safety_.risk_zone;
   double risk = 0.0;
+  if (is_3d()) {
+    for (int i = 0; i < steps; ++i) {
+      const Vec3 mid = a + (b - a) * ((i + 0.5) / steps);
+      if (clearance_at(mid) < zone && (risk += step_len) > enough) break;
+    }
+    return risk;
+  }
+  // The planar clearance_at inline, with what every sample shares hoisted:
+  // the same operations, so the same bits. Most of a path's pruning is here.
+  const double dx = b.x() - a.x(), dy = b.y() - a.y();
+  const double r = geo_.resolution;
   for (int i = 0; i < steps; ++i) {
-    const Vec3 mid = a + (b - a) * ((i + 0.5) / steps);
-    if (clearance_at(mid) < safety_.risk_zone) risk += step_len;
+    const double t = (i + 0.5) / steps;
+    const Lerp x = lerp_axis((a.x() + dx * t - geo_.origin.x()) / r - 0.5, geo_.nx);
+    const Lerp y = lerp_axis((a.y() + dy * t - geo_.origin.y()) / r - 0.5, geo_.ny);
+    if (blend_plane(clearance_, geo_.nx, x, y) < zone && (risk += step_len) > enough) break;
   }
   return risk;
 }

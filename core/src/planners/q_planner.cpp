@@ -22,13 +22,12 @@ bool same_geometry(const GridGeometry& a, const GridGeometry& b) {
 
 }  // namespace
 
-int QPlanner::neighbour(const GridMap& map, int state, int action) const {
-  const CellCoord c = map.coord(state);
-  const CellCoord n{c.x + steps_[action][0], c.y + steps_[action][1], c.z + steps_[action][2]};
-  return map.in_bounds(n) ? map.index(n) : -1;
-}
-
+template <int N>
 void QPlanner::tabulate_moves(const GridMap& map) {
+  // The action set configure_for chose for this count, known here at compile
+  // time: the bounds checks fold into a compare each. It runs over every cell
+  // at every plan.
+  constexpr const int(*steps)[3] = N == 8 ? kSteps2dDiagonal : kSteps3d;
   const GridGeometry& g = map.geometry();
   for (int z = 0; z < g.nz; ++z) {
     for (int y = 0; y < g.ny; ++y) {
@@ -36,8 +35,9 @@ void QPlanner::tabulate_moves(const GridMap& map) {
         const int cell = map.index({x, y, z});
         const std::uint16_t clear = map.clear_moves(cell);  // the move itself keeps the robot radius
         unsigned bits = 0;
-        for (int a = 0; a < actions_; ++a) {
-          const int dx = steps_[a][0], dy = steps_[a][1], dz = steps_[a][2];
+#pragma GCC unroll 8
+        for (int a = 0; a < N; ++a) {
+          const int dx = steps[a][0], dy = steps[a][1], dz = steps[a][2];
           if (!map.in_bounds({x + dx, y + dy, z + dz})) continue;
           if (map.forbidden(next_of(cell, a)) || ((clear >> move_bit_[a]) & 1U) == 0) continue;
           // The two cells beside a diagonal, inside the map since its end is.
@@ -106,8 +106,7 @@ void QPlanner::td_update(int state, int action, double reward, int next_state, b
   q_[state][action] = static_cast<float>(old + params_.alpha * (reward + future - old));
 }
 
-void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, int x0, int y0, int z0, int x1, int y1,
-                          int z1) {
+void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, const std::uint8_t* only) {
   const int goal = map.index(in.goal_cell);
   // Potential: what the goal reward would be worth from a cell if no obstacle
   // stood in the way, R0 * gamma^(straight distance in cells). Optimistic, so
@@ -117,27 +116,31 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, int
   const int manhattan = std::abs(s.x - g.x) + std::abs(s.y - g.y) + std::abs(s.z - g.z);
   const double r0 = params_.max_reward / std::max(1, manhattan);
   const double log_gamma = detmath::log(params_.gamma);
-  auto potential = [&](int cell) {
-    const CellCoord c = map.coord(cell);
+  auto potential = [&](const CellCoord& c) {
     const double dx = c.x - g.x, dy = c.y - g.y, dz = c.z - g.z;
     return r0 * detmath::exp(std::sqrt(dx * dx + dy * dy + dz * dz) * log_gamma);
   };
-  for (int z = z0; z <= z1; ++z) {
-    for (int y = y0; y <= y1; ++y) {
-      for (int x = x0; x <= x1; ++x) {
+  const GridGeometry& geo = map.geometry();
+  for (int z = 0; z < geo.nz; ++z) {
+    for (int y = 0; y < geo.ny; ++y) {
+      for (int x = 0; x < geo.nx; ++x) {
         const int cell = map.index({x, y, z});
+        if (only != nullptr && only[cell] == 0) continue;
         for (int a = 0; a < actions_; ++a) {
           if (params_.init == QInit::kUniform) {
             q_[cell][a] = static_cast<float>(rng.uniform());
-          } else {
-            const int next = neighbour(map, cell, a);
-            // Sweeping's model of the moves also tells which are blocked: they
-            // start at what bumping earns, so training need not find every
-            // obstacle by collision.
-            if (params_.prioritised_sweeping && !allowed(cell, a))
-              q_[cell][a] = static_cast<float>(params_.collision_reward);
-            else q_[cell][a] = next < 0 ? 0.0f : static_cast<float>(next == goal ? r0 : potential(next));
+            continue;
           }
+          // Sweeping's model of the moves also tells which are blocked: they
+          // start at what bumping earns, so training need not find every
+          // obstacle by collision.
+          if (params_.prioritised_sweeping && !allowed(cell, a)) {
+            q_[cell][a] = static_cast<float>(params_.collision_reward);
+            continue;
+          }
+          const CellCoord next{x + steps_[a][0], y + steps_[a][1], z + steps_[a][2]};
+          if (!map.in_bounds(next)) q_[cell][a] = 0.0f;
+          else q_[cell][a] = static_cast<float>(next_of(cell, a) == goal ? r0 : potential(next));
         }
       }
     }
@@ -456,7 +459,7 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
 Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) {
   const GridMap& map = in.map;
   configure_for(map);
-  tabulate_moves(map);
+  for_actions([&](auto n) { tabulate_moves<n>(map); });
   goal_ = in.goal_cell;
   const GridGeometry& g = map.geometry();
   const int start = map.index(in.start_cell);
@@ -468,16 +471,19 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
 
   if (warm_start_possible(map, in)) {
     // Re-initialise only the cells whose safety flags changed, and the cells
-    // next to them (their actions lead into the changed cells).
+    // next to them (their actions lead into the changed cells), each once.
+    std::fill(visited_, visited_ + map.cell_count(), std::uint8_t{0});
+    const int kz = map.is_3d() ? 1 : 0;
     for (int cell = 0; cell < map.cell_count(); ++cell) {
       if (map.flags(cell) == table_flags_[cell]) continue;
       const CellCoord c = map.coord(cell);
-      const int kz = map.is_3d() ? 1 : 0;
-      initialise(map, in, rng, std::max(0, c.x - 1), std::max(0, c.y - 1), std::max(0, c.z - kz),
-                 std::min(g.nx - 1, c.x + 1), std::min(g.ny - 1, c.y + 1), std::min(g.nz - 1, c.z + kz));
+      for (int z = std::max(0, c.z - kz); z <= std::min(g.nz - 1, c.z + kz); ++z)
+        for (int y = std::max(0, c.y - 1); y <= std::min(g.ny - 1, c.y + 1); ++y)
+          for (int x = std::max(0, c.x - 1); x <= std::min(g.nx - 1, c.x + 1); ++x) visited_[map.index({x, y, z})] = 1;
     }
+    initialise(map, in, rng, visited_);
   } else {
-    initialise(map, in, rng, 0, 0, 0, g.nx - 1, g.ny - 1, g.nz - 1);
+    initialise(map, in, rng, nullptr);
   }
 
   int episode_budget;

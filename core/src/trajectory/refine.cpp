@@ -25,6 +25,21 @@ double PathRefiner::segment_cost(const GridMap& map, const Vec3& a, const Vec3& 
   return len + w * map.segment_risk_length(a, b);
 }
 
+bool PathRefiner::segment_cost_at_most(const GridMap& map, const Vec3& a, const Vec3& b, double bound) {
+  const double len = (b - a).norm();
+  const double w = map.safety().risk_weight;
+  if (w <= 0.0) return len <= bound;
+  if (len > bound) return false;  // the risk only adds
+  // Most rejected shortcuts are rejected by their risk: stop counting it once
+  // it alone is over what is left. The cost only grows with the risk, so a
+  // count stopped there answers as the whole count would, unless rounding
+  // leaves the stopped cost at the bound; then the whole count decides.
+  const double enough = (bound - len) / w;
+  double risk = map.segment_risk_length(a, b, enough);
+  if (risk > enough && len + w * risk <= bound) risk = map.segment_risk_length(a, b);
+  return len + w * risk <= bound;
+}
+
 void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefineParams& params, Polyline& out) {
   out.clear();
   const std::size_t n = in.size();
@@ -39,7 +54,7 @@ void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefinePara
   const double radius = map.safety().robot_radius + params.prune_margin_m;
   auto shortcut_ok = [&](std::size_t from, std::size_t to) {
     if (!map.segment_clear(in[from], in[to], radius)) return false;
-    return segment_cost(map, in[from], in[to]) <= cost_prefix_[to] - cost_prefix_[from] + kCostEpsilon;
+    return segment_cost_at_most(map, in[from], in[to], cost_prefix_[to] - cost_prefix_[from] + kCostEpsilon);
   };
 
   out.push_back(in[0]);

@@ -14,6 +14,7 @@
 // Unknown cells count as free (the paper's optimistic assumption).
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 #include "dqp/capacity.hpp"
 #include "dqp/geometry.hpp"
@@ -145,7 +146,10 @@ class GridMap {
   // `radius` from every obstacle sub-cell (exact, not sampled).
   bool segment_clear(const Vec3& a, const Vec3& b, double radius) const;
   // Length of a-b lying inside the risk zone (sampled at a quarter cell).
-  double segment_risk_length(const Vec3& a, const Vec3& b) const;
+  // Stops at the first sample that takes it past `enough` and returns that
+  // (for a caller that only asks whether it exceeds a bound).
+  double segment_risk_length(const Vec3& a, const Vec3& b,
+                             double enough = std::numeric_limits<double>::infinity()) const;
   // Clearance interpolated between cell centres (cheap, approximate; for
   // soft costs. Hard checks use point_clearance / segment_clear).
   double clearance_at(const Vec3& p) const;

@@ -218,13 +218,12 @@ class QPlanner final : public Planner {
   // Whether a state's value moved from `before` to `after` by more than
   // reward_tolerance (relative): then the moves into it are queued for a sweep.
   bool value_changed(double before, double after) const;
-  // The cell reached by `action` from `state`, or -1 when the move leaves the map.
-  int neighbour(const GridMap& map, int state, int action) const;
   // Tabulates, once per plan, which moves may be made from each cell of the
   // map: inside the map, not into a forbidden cell, keeping the robot radius
   // (GridMap::move_clear), and for a diagonal both cells beside it free (no
   // corner cutting). Training then looks a move up in one byte instead of
   // turning the cell index into coordinates at every step.
+  template <int N>
   void tabulate_moves(const GridMap& map);
   bool allowed(int state, int action) const { return ((allowed_[state] >> action) & 1U) != 0; }
   // Where an allowed move leads.
@@ -232,7 +231,9 @@ class QPlanner final : public Planner {
   // update for the plan's action count N.
   template <int N>
   void td_update(int state, int action, double reward, int next_state, bool terminal, bool risky_next);
-  void initialise(const GridMap& map, const PlanInput& in, Rng& rng, int x0, int y0, int z0, int x1, int y1, int z1);
+  // Sets the Q-values of every cell, or of the cells marked in `only` (one
+  // byte per cell), to their initial values (params_.init).
+  void initialise(const GridMap& map, const PlanInput& in, Rng& rng, const std::uint8_t* only);
   bool warm_start_possible(const GridMap& map, const PlanInput& in) const;
   // The episodes (until the budget, convergence, the deadline or the step
   // cap), then the sweeps' settle: the table the greedy rollout follows.

@@ -76,6 +76,9 @@ class PathRefiner {
   void prune(const GridMap& map, const Polyline& in, const RefineParams& params, Polyline& out);
   // Cost used by pruning: length plus SafetyParams::risk_weight times the length in the risk zone.
   static double segment_cost(const GridMap& map, const Vec3& a, const Vec3& b);
+  // segment_cost(map, a, b) <= bound, the same answer, sampling the risk zone
+  // only as far as it must.
+  static bool segment_cost_at_most(const GridMap& map, const Vec3& a, const Vec3& b, double bound);
 
  private:
   bool densify(const Polyline& in, double spacing, Polyline& out) const;
