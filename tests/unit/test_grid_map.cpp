@@ -200,6 +200,22 @@ TEST(GridMap, PlanarRiskLengthIsClearanceAtSampled) {
   EXPECT_GT(risky, 100);
 }
 
+// Far outside the grid (a hostile or broken caller) the interpolation holds
+// to the nearest edge cell, with no overflow on the way.
+TEST(GridMap, ClearanceFarOutsideTheGridIsTheEdgeCells) {
+  auto map = make_map(8, 6, 1, 0.5, 0.4, 1.0);
+  occupy(*map, 1, 4);
+  map->update_layers();
+  const int top_left = map->index({0, 5, 0}), bottom_right = map->index({7, 0, 0});
+  EXPECT_EQ(map->clearance_at({-1e300, 1e300, 0}), static_cast<double>(map->clearance(top_left)));
+  EXPECT_EQ(map->clearance_at({1e30, -1e18, 0}), static_cast<double>(map->clearance(bottom_right)));
+  // Beyond the west edge every sample takes the edge column's values, as it
+  // does a cell's width out (x = -0.25 m: the first column, weight 0).
+  const double edge = map->segment_risk_length({-0.25, 0, 0}, {-0.25, 2.5, 0});
+  EXPECT_GT(edge, 0.0);  // the column passes the obstacle's risk zone
+  EXPECT_EQ(map->segment_risk_length({-1e300, 0, 0}, {-1e300, 2.5, 0}), edge);
+}
+
 TEST(GridMap, ThreeDimensionalClearanceUsesHeight) {
   auto map = make_map(6, 6, 6, 1.0, 0.4);
   occupy(*map, 2, 2, 0);

@@ -55,12 +55,12 @@ struct Lerp {
   double f;
 };
 inline Lerp lerp_axis(double v, int n) {
-  // std::floor(v) for |v| < 2^31 (a sample is near the grid), without the
-  // handling of huge values that made std::floor a sixth of a plan's pruning.
-  const double truncated = static_cast<double>(static_cast<long long>(v));
+  // std::floor(v), cheaper than std::floor's general path (a sixth of a
+  // plan's pruning): below 2^52 by truncation, above it v is whole already.
+  const double truncated = std::fabs(v) < 0x1p52 ? static_cast<double>(static_cast<long long>(v)) : v;
   const double fl = truncated > v ? truncated - 1.0 : truncated;
   Lerp s;
-  s.lo = clampi(static_cast<int>(fl), 0, n - 1);
+  s.lo = !(fl >= 0.0) ? 0 : (fl > n - 1 ? n - 1 : static_cast<int>(fl));  // clamped as a double: no int overflow
   s.f = s.lo == n - 1 ? 0.0 : std::clamp(v - fl, 0.0, 1.0);
   s.hi = std::min(s.lo + 1, n - 1);
   return s;
