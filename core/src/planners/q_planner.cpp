@@ -16,6 +16,10 @@ constexpr int kSteps3d[QPlanner::kMaxActions][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1
 constexpr int kSteps2dDiagonal[QPlanner::kMaxActions][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},  {0, -1, 0},
                                                             {1, 1, 0}, {1, -1, 0}, {-1, 1, 0}, {-1, -1, 0}};
 
+// The action set of a plan with `count` actions: 8 are the 2D moves with
+// diagonals, 4 (2D) and 6 (3D) the axis moves.
+constexpr const int (*action_steps(int count))[3] { return count == 8 ? kSteps2dDiagonal : kSteps3d; }
+
 bool same_geometry(const GridGeometry& a, const GridGeometry& b) {
   return a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.resolution == b.resolution && a.origin == b.origin;
 }
@@ -24,10 +28,9 @@ bool same_geometry(const GridGeometry& a, const GridGeometry& b) {
 
 template <int N>
 void QPlanner::tabulate_moves(const GridMap& map) {
-  // The action set configure_for chose for this count, known here at compile
-  // time: the bounds checks fold into a compare each. It runs over every cell
-  // at every plan.
-  constexpr const int(*steps)[3] = N == 8 ? kSteps2dDiagonal : kSteps3d;
+  // steps_ known at compile time: the bounds checks fold into a compare
+  // each. It runs over every cell at every plan.
+  constexpr const int(*steps)[3] = action_steps(N);
   const GridGeometry& g = map.geometry();
   for (int z = 0; z < g.nz; ++z) {
     for (int y = 0; y < g.ny; ++y) {
@@ -78,7 +81,7 @@ bool QPlanner::value_changed(double before, double after) const {
 void QPlanner::configure_for(const GridMap& map) {
   const bool diagonal = params_.diagonal_moves && !map.is_3d();
   actions_ = map.is_3d() ? 6 : (diagonal ? 8 : 4);
-  steps_ = diagonal ? kSteps2dDiagonal : kSteps3d;
+  steps_ = action_steps(actions_);
   constexpr double kSqrt2 = 1.41421356237309504880;
   const GridGeometry& g = map.geometry();
   for (int a = 0; a < actions_; ++a) {
@@ -520,12 +523,11 @@ Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Polyline& raw)
   const int limit = std::min(params_.max_rollout_steps, map.cell_count());
   for (int step = 0; step < limit && s != goal; ++step) {
     if (params_.prioritised_sweeping) back_up_moves<N>(map, s, goal, quickest_);
-    const int a = greedy_action<N>(map, s);
+    const Move move = greedy_move<N>(map, s);
     // A greedy step into an obstacle or back onto the path would repeat forever.
-    if (!allowed(s, a) || visited_[next_of(s, a)]) return Status::kNoPath;
-    const int next = next_of(s, a);
-    visited_[next] = 1;
-    s = next;
+    if (!allowed(s, move.action) || visited_[move.to]) return Status::kNoPath;
+    visited_[move.to] = 1;
+    s = move.to;
     if (!raw.push_back(map.cell_center(s))) return Status::kCapacityExceeded;
   }
   if (s != goal) return Status::kNoPath;

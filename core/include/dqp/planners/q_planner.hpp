@@ -171,7 +171,8 @@ class QPlanner final : public Planner {
   int best_action(int state) const { return row_best<N>(q_[state], kActionTag).tag; }
   template <int N>
   double max_q(int state) const { return row_best<N>(q_[state], kActionTag).top; }
-  // A greedy move: the action and the cell it leads to (when it is allowed).
+  // The move the agent makes greedily (best_action, or the tie-break rule):
+  // the action and the cell it leads to (when it is allowed).
   struct Move {
     int action;
     int to;
@@ -191,12 +192,6 @@ class QPlanner final : public Planner {
     unsigned within = 0;
     for (int a = 0; a < N; ++a) within |= static_cast<unsigned>(std::fabs(q[a] - top) <= tol) << a;
     return within;
-  }
-  // The action the agent takes greedily: best_action, or the tie-break rule.
-  template <int N>
-  int greedy_action(const GridMap& map, int state) const {
-    const int best = best_action<N>(state);
-    return params_.tie_break_toward_goal ? break_tie<N>(map, state, best) : best;
   }
   // Among the actions whose values equal the best's (within
   // reward_tolerance), the one whose next cell is nearest the goal.
@@ -288,6 +283,7 @@ class QPlanner final : public Planner {
   const int (*steps_)[3] = nullptr;  // action -> cell offset, for the current action set
   int offset_[kMaxActions]{};        // action -> change of the cell index, for the current map
   int move_tag_[kMaxActions]{};      // offset_ * 8 + action (greedy_move)
+  static_assert(kMaxActions <= 8, "move_tag_ keeps the action in 3 bits");
   int move_bit_[kMaxActions]{};      // action -> its GridMap::move_bit
   double move_length_[kMaxActions]{};  // in steps: 1, or sqrt(2) for a diagonal
   double gamma_free_[kMaxActions]{};   // discount of each move, outside / inside the risk zone
