@@ -124,6 +124,16 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
     return r0 * detmath::exp(std::sqrt(dx * dx + dy * dy + dz * dz) * log_gamma);
   };
   const GridGeometry& geo = map.geometry();
+  // A cold start needs every cell's potential, each up to once per move into
+  // it: computed once per cell (an exp each) into queue_, free until the
+  // complexity's flood fill, as the float's bits. A warm start re-initialises
+  // few cells and computes them per move.
+  const bool every_cell = only == nullptr && params_.init == QInit::kPotential;
+  if (every_cell)
+    for (int z = 0; z < geo.nz; ++z)
+      for (int y = 0; y < geo.ny; ++y)
+        for (int x = 0; x < geo.nx; ++x)
+          queue_[map.index({x, y, z})] = std::bit_cast<std::int32_t>(static_cast<float>(potential({x, y, z})));
   for (int z = 0; z < geo.nz; ++z) {
     for (int y = 0; y < geo.ny; ++y) {
       for (int x = 0; x < geo.nx; ++x) {
@@ -143,7 +153,8 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
           }
           const CellCoord next{x + steps_[a][0], y + steps_[a][1], z + steps_[a][2]};
           if (!map.in_bounds(next)) q_[cell][a] = 0.0f;
-          else q_[cell][a] = static_cast<float>(next_of(cell, a) == goal ? r0 : potential(next));
+          else if (next_of(cell, a) == goal) q_[cell][a] = static_cast<float>(r0);
+          else q_[cell][a] = every_cell ? std::bit_cast<float>(queue_[next_of(cell, a)]) : static_cast<float>(potential(next));
         }
       }
     }

@@ -297,7 +297,8 @@ class QPlanner final : public Planner {
   std::uint8_t table_flags_[kMaxCells]{};
   std::uint8_t allowed_[kMaxCells]{};  // bit a set: action a may be taken from the cell (tabulate_moves)
   // Scratch of the flood fills: the goal's reachability, the rollout's loop
-  // check and the obstacle objects of the complexity (one after the other).
+  // check and the obstacle objects of the complexity (one after the other);
+  // queue_ also holds a cold start's potentials in between (initialise).
   std::uint8_t visited_[kMaxCells]{};
   std::int32_t queue_[kMaxCells]{};
   ObstacleObjects obstacles_;  // the dynamic window's obstacles (compute_complexity)
