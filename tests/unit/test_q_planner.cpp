@@ -303,14 +303,16 @@ TEST(QPlanner, ADeadlineEndsTrainingWithTheBestPathSoFar) {
   const int full = out->report.episodes;
   ASSERT_TRUE(out->report.converged);
   ASSERT_FALSE(out->report.deadline_cut);
-  // With one that passes after 40 clock readings (one per episode).
+  // With one that passes after half as many clock readings (one per episode).
+  ASSERT_GE(full, 4);
+  const int readings = full / 2;
   TickClock clock;
-  const Deadline deadline{&clock, 40 * 1000000};
+  const Deadline deadline{&clock, readings * std::int64_t{1000000}};
   const Status st = plan_path(planners->q, planners->refiner, *map, {1.5, 1.5, 0}, {18.5, 18.5, 0}, 2, {}, *out, &deadline);
   EXPECT_TRUE(out->report.deadline_cut);
   EXPECT_FALSE(out->report.converged);
   EXPECT_LT(out->report.episodes, full);
-  EXPECT_LE(out->report.episodes, 40);
+  EXPECT_LE(out->report.episodes, readings);
   // What it had by then: a collision-free path, or an honest "no path".
   if (st == Status::kOk) {
     for (std::size_t k = 1; k < out->trajectory.size(); ++k)

@@ -222,8 +222,9 @@ int QPlanner::sweep_pop() {
 
 template <int N>
 long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, long long budget) {
-  // The model's goal reward is the quickest episode's: it changes only when a
-  // quicker way is found, so sweeps settle instead of chasing each episode's.
+  // The model's goal reward is the quickest episode's (`quickest`: train's
+  // model_time): it changes only when a quicker way is found, and not at all
+  // on a warm start, so sweeps settle instead of chasing each episode's.
   // Before any episode has arrived there is none: the moves into the goal
   // wait (the goal is queued again after every episode), the rest spread.
   const double goal_reward = quickest > 0.0 ? params_.max_reward / quickest : 0.0;
@@ -249,7 +250,10 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, l
       ++replayed_and_swept_;
       // The new max without a second pass unless the max itself was lowered.
       const double after = written >= before ? written : (replaced < before ? before : max_q<N>(p));
-      if (value_changed(before, after)) sweep_push(p, static_cast<float>(after));
+      // Queued by the higher of its old and new value: one that fell from
+      // above the start's value may still be drawing the walk (settle stops
+      // below it), so what it held up must be lowered too.
+      if (value_changed(before, after)) sweep_push(p, static_cast<float>(std::max(before, after)));
     }
   }
   // What the budget left stays queued for the next sweep: a value that fell
@@ -381,6 +385,15 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
   report.step_cap = false;
   long long total_steps = 0;
   double quickest = 0.0;  // the shortest time of an episode that reached the goal, 0: none yet
+  // The time the model's goal reward pays for (the sweeps, the replay and,
+  // with sweeping, training's own goal reward): the quickest episode's in the
+  // plan that built the table, then fixed while the table lives (warm starts
+  // keep it; table_goal_time_). The greedy walk does not depend on that
+  // scale, but every value does: a replan from nearer the goal would make its
+  // episodes quicker, and the new reward would have to be swept into every
+  // cell of the table while the agent walks in a half-rescaled one.
+  const bool goal_time_fixed = params_.prioritised_sweeping && table_goal_time_ > 0.0;
+  double model_time = goal_time_fixed ? table_goal_time_ : 0.0;
   for (int episode = 0; episode < episode_budget && !report.deadline_cut && !report.step_cap; ++episode) {
     if (in.deadline_expired()) {
       report.deadline_cut = true;
@@ -426,10 +439,11 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
         // Pass a change on at once, so an episode that runs into a dead end
         // learns it is one while it is still in it.
         const double value_before = max_q<N>(s);
-        td_update<N>(s, a, reward, t.next, t.terminal, map.risky(t.next));
+        const double learned = goal_time_fixed ? reward_of(t, model_time) : reward;
+        td_update<N>(s, a, learned, t.next, t.terminal, map.risky(t.next));
         const double value_after = max_q<N>(s);
-        if (value_changed(value_before, value_after)) sweep_push(s, static_cast<float>(value_after));
-        sweep_drain<N>(map, goal, quickest, params_.sweep_backups_per_step);
+        if (value_changed(value_before, value_after)) sweep_push(s, static_cast<float>(std::max(value_before, value_after)));
+        sweep_drain<N>(map, goal, model_time, params_.sweep_backups_per_step);
       } else {
         td_update<N>(s, a, reward, t.next, t.terminal, map.risky(t.next));
       }
@@ -441,8 +455,9 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
       if (reached) break;
     }
     if (reached && (quickest == 0.0 || elapsed < quickest)) quickest = elapsed;
+    if (!goal_time_fixed) model_time = quickest;
     if (params_.backward_replay)
-      replay_backward<N>(map, goal, episode_steps, params_.prioritised_sweeping && reached ? quickest : elapsed);
+      replay_backward<N>(map, goal, episode_steps, params_.prioritised_sweeping && reached ? model_time : elapsed);
     if (params_.prioritised_sweeping) sweep_push(goal, static_cast<float>(params_.max_reward));  // its reward may be new
     if (params_.best_episode_fallback && reached && (best_elapsed == 0.0 || elapsed < best_elapsed)) {
       keep_best_episode(goal, episode_steps);
@@ -464,8 +479,9 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
     }
   }
 
-  quickest_ = quickest;
-  if (params_.prioritised_sweeping) settle<N>(map, in, goal, quickest, report);
+  quickest_ = model_time;
+  if (params_.prioritised_sweeping) settle<N>(map, in, goal, model_time, report);
+  if (params_.prioritised_sweeping && !goal_time_fixed) table_goal_time_ = quickest;  // 0: none reached yet
   report.training_steps = std::min(total_steps, params_.max_total_steps);
   report.q_updates = report.training_steps + replayed_and_swept_;
 }
@@ -497,6 +513,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
     }
     initialise(map, in, rng, visited_);
   } else {
+    table_goal_time_ = 0.0;
     initialise(map, in, rng, nullptr);
   }
 

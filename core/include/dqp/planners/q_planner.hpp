@@ -72,7 +72,8 @@ struct QParams {
   // the agent is still in it), so episodes are short and big maps settle in
   // far fewer of them. With it: the goal reward, in training too, is the
   // quickest episode's so far (one value for the whole table, so a slow
-  // episode does not mark its own route worse than unexplored ones), and
+  // episode does not mark its own route worse than unexplored ones) in the
+  // plan that built the table, and stays that on its warm starts, and
   // with the potential start, moves the model shows blocked start at the
   // collision reward (the agent need not find each obstacle by bumping into it).
   bool prioritised_sweeping = false;
@@ -292,6 +293,7 @@ class QPlanner final : public Planner {
   float q_[kMaxCells][kMaxActions]{};
   // Warm start: the map the table was trained on.
   bool table_valid_ = false;
+  double table_goal_time_ = 0.0;  // the time its goal reward pays for (train), 0: none yet
   GridGeometry table_geometry_{};
   int table_goal_ = -1;
   std::uint8_t table_flags_[kMaxCells]{};
