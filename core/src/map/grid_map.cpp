@@ -513,14 +513,19 @@ bool GridMap::segment_near_cell(const Vec3& a, const Vec3& b, const CellCoord& c
   // (beyond rounding) out of reach needs no look at its runs. Only in 2D,
   // where the distance is exact; 3D's ternary search is not that close.
   if (!is_3d() && segment_box_sqdist(a, b, whole, false) > r2 * (1.0 + 1e-6)) return false;
-  // Each run of set sub-cells in a mask row is one box.
-  for (int j = 0; j < kSub; ++j) {
+  // Each run of set sub-cells in a mask row is one box, and rows alike one
+  // after the other share theirs (a wall's edge is one box, not 16): the
+  // distance to two boxes that touch along a whole side is the distance to
+  // their union.
+  for (int j = 0, rows_alike = 1; j < kSub; j += rows_alike) {
     unsigned bits = m.rows[j];
+    rows_alike = 1;
+    while (j + rows_alike < kSub && m.rows[j + rows_alike] == m.rows[j]) ++rows_alike;
     while (bits) {
       const int first = lowest_bit(bits);
       const int length = std::countr_one(bits >> first);
       const Box3 run{Vec3(corner.x() + first * s, corner.y() + j * s, whole.lo.z()),
-                     Vec3(corner.x() + (first + length) * s, corner.y() + (j + 1) * s, whole.hi.z())};
+                     Vec3(corner.x() + (first + length) * s, corner.y() + (j + rows_alike) * s, whole.hi.z())};
       if (segment_box_sqdist(a, b, run, is_3d()) < r2) return true;
       bits &= ~(((1U << length) - 1U) << first);
     }
