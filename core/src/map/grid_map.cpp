@@ -610,11 +610,30 @@ double GridMap::segment_risk_length(const Vec3& a, const Vec3& b, double enough)
   // the same operations, so the same bits. Most of a path's pruning is here.
   const double dx = b.x() - a.x(), dy = b.y() - a.y();
   const double r = geo_.resolution;
-  for (int i = 0; i < steps; ++i) {
+  // The cells' clearance is a distance (capped), so it changes by at most
+  // its distance between two centres; interpolated bilinearly, by at most
+  // sqrt 2 times the distance between two points. A sample `gap` from the
+  // zone's edge therefore vouches for the samples within gap / sqrt 2 of it:
+  // they lie on the same side, and are counted without a look (the margin
+  // covers the float the clearance is kept in). Only while the layers match
+  // the cells; the same count as sampling every one.
+  const bool layers_current = !stale_.valid;
+  const double vouch_step = 1.41421356237309504880 * step_len;  // sqrt 2 * the samples' spacing
+  for (int i = 0; i < steps;) {
     const double t = (i + 0.5) / steps;
     const Lerp x = lerp_axis((a.x() + dx * t - geo_.origin.x()) / r - 0.5, geo_.nx);
     const Lerp y = lerp_axis((a.y() + dy * t - geo_.origin.y()) / r - 0.5, geo_.ny);
-    if (blend_plane(clearance_, geo_.nx, x, y) < zone && (risk += step_len) > enough) break;
+    const double c = blend_plane(clearance_, geo_.nx, x, y);
+    int alike = 1;  // this sample and the ones after it known to be on its side
+    if (layers_current) {
+      const double gap = std::fabs(c - zone) - 1e-6 * (1.0 + std::fabs(c) + zone);
+      if (gap > vouch_step) alike += static_cast<int>(std::min<double>(gap / vouch_step, steps - i - 1));
+    }
+    if (c < zone) {
+      for (int k = 0; k < alike; ++k)
+        if ((risk += step_len) > enough) return risk;
+    }
+    i += alike;
   }
   return risk;
 }
