@@ -117,7 +117,12 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
   // graph search in disguise).
   const CellCoord s = in.start_cell, g = in.goal_cell;
   const int manhattan = std::abs(s.x - g.x) + std::abs(s.y - g.y) + std::abs(s.z - g.z);
-  const double r0 = params_.max_reward / std::max(1, manhattan);
+  // The goal reward it is scaled to: what an episode as long as the start's
+  // Manhattan distance earns; on a warm start with sweeping the table's own
+  // (train), so a re-initialised cell is no likelier to draw the agent than
+  // the table around it.
+  const bool table_scale = only != nullptr && params_.prioritised_sweeping && table_goal_time_ > 0.0;
+  const double r0 = params_.max_reward / (table_scale ? table_goal_time_ : std::max(1, manhattan));
   const double log_gamma = detmath::log(params_.gamma);
   auto potential = [&](const CellCoord& c) {
     const double dx = c.x - g.x, dy = c.y - g.y, dz = c.z - g.z;
