@@ -272,6 +272,28 @@ TEST(QPlanner, WarmStartReplansAfterANewObstacle) {
   EXPECT_GT(top, 9.0);
 }
 
+// A replan from nearer the goal on an unchanged map: its episodes are
+// quicker, but the table keeps the goal reward it was built with, so the
+// replan has no new reward scale to sweep into every cell.
+TEST(QPlanner, AWarmReplanFromNearerTheGoalKeepsTheTablesGoalReward) {
+  auto map = make_map(40, 24, 1, 0.5);
+  Rng rng(5);
+  test::scatter_boxes(*map, rng, 25, {1, 1, 0}, {38, 22, 0});
+  Fixture f;
+  f.planners->q.params() = QParams::recommended();
+  const Vec3 g{19.25, 11.25, 0};
+  ASSERT_EQ(f.plan(*map, {0.75, 0.75, 0}, g, 4), Status::kOk);
+  const long long cold = f.out->report.q_updates;
+  // From a point a third of the way along the path it found.
+  const Vec3 nearer = f.out->trajectory[f.out->trajectory.size() / 3].position;
+  ASSERT_EQ(f.plan(*map, nearer, g, 4), Status::kOk);
+  // Here 908 of the cold plan's 56 k updates; re-deriving the goal reward from
+  // the replan's own episodes (before df62914) swept 3.2 k.
+  EXPECT_LT(f.out->report.q_updates, cold / 30) << cold;
+  for (std::size_t k = 1; k < f.out->trajectory.size(); ++k)
+    ASSERT_TRUE(map->segment_clear(f.out->trajectory[k - 1].position, f.out->trajectory[k].position, 0.4));
+}
+
 }  // namespace dqp
 
 namespace dqp {
