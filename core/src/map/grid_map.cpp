@@ -616,8 +616,16 @@ double GridMap::segment_risk_length(const Vec3& a, const Vec3& b, double enough)
   // zone's edge therefore vouches for the samples within gap / sqrt 2 of it:
   // they lie on the same side, and are counted without a look (the margin
   // covers the float the clearance is kept in). Only while the layers match
-  // the cells; the same count as sampling every one.
-  const bool layers_current = !stale_.valid;
+  // the cells, and for a segment between the outermost cell centres: nearer
+  // the map's edge the interpolation is not continuous (lerp_axis between
+  // the edge and the first centre); the same count as sampling every one.
+  auto between_centres = [&](double v, double origin, int n) {
+    const double margin = 1e-6 * r;
+    return v >= origin + 0.5 * r + margin && v <= origin + (n - 0.5) * r - margin;
+  };
+  const bool vouching = !stale_.valid && between_centres(a.x(), geo_.origin.x(), geo_.nx) &&
+                        between_centres(b.x(), geo_.origin.x(), geo_.nx) &&
+                        between_centres(a.y(), geo_.origin.y(), geo_.ny) && between_centres(b.y(), geo_.origin.y(), geo_.ny);
   const double vouch_step = 1.41421356237309504880 * step_len;  // sqrt 2 * the samples' spacing
   for (int i = 0; i < steps;) {
     const double t = (i + 0.5) / steps;
@@ -625,7 +633,7 @@ double GridMap::segment_risk_length(const Vec3& a, const Vec3& b, double enough)
     const Lerp y = lerp_axis((a.y() + dy * t - geo_.origin.y()) / r - 0.5, geo_.ny);
     const double c = blend_plane(clearance_, geo_.nx, x, y);
     int alike = 1;  // this sample and the ones after it known to be on its side
-    if (layers_current) {
+    if (vouching) {
       const double gap = std::fabs(c - zone) - 1e-6 * (1.0 + std::fabs(c) + zone);
       if (gap > vouch_step) alike += static_cast<int>(std::min<double>(gap / vouch_step, steps - i - 1));
     }
