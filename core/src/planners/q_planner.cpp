@@ -484,9 +484,8 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
     }
   }
 
-  quickest_ = model_time;
   if (params_.prioritised_sweeping) settle<N>(map, in, goal, model_time, report);
-  if (params_.prioritised_sweeping && !goal_time_fixed) table_goal_time_ = quickest;  // 0: none reached yet
+  if (params_.prioritised_sweeping) table_goal_time_ = model_time;  // kept (warm starts, the rollout); 0: none reached yet
   report.training_steps = std::min(total_steps, params_.max_total_steps);
   report.q_updates = report.training_steps + replayed_and_swept_;
 }
@@ -555,7 +554,7 @@ Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Polyline& raw)
   visited_[s] = 1;
   const int limit = std::min(params_.max_rollout_steps, map.cell_count());
   for (int step = 0; step < limit && s != goal; ++step) {
-    if (params_.prioritised_sweeping) back_up_moves<N>(map, s, goal, quickest_);
+    if (params_.prioritised_sweeping) back_up_moves<N>(map, s, goal, table_goal_time_);
     const Move move = greedy_move<N>(map, s);
     // A greedy step into an obstacle or back onto the path would repeat forever.
     if (!allowed(s, move.action) || visited_[move.to]) return Status::kNoPath;

@@ -320,7 +320,6 @@ class QPlanner final : public Planner {
   QueuedState sweep_heap_[kMaxCells]{};
   std::int32_t sweep_place_[kMaxCells]{};
   int sweep_size_ = 0;
-  double quickest_ = 0.0;  // the last plan's quickest episode time (the sweeps' goal reward)
   long long replayed_and_swept_ = 0;  // this plan's Q-values written besides the training steps
 };
 
