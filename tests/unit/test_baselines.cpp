@@ -85,6 +85,25 @@ TEST(AStar, CostEqualsBruteForceDijkstraOnRandomGrids) {
   EXPECT_GT(compared, 40);
 }
 
+// A point robot (radius 0) still may not enter an obstacle's cell, cross a
+// wall or cut an obstacle's corner on either side of a diagonal.
+TEST(AStar, APointRobotNeitherCrossesAWallNorCutsACorner) {
+  auto walled = make_map(12, 12, 1, 1.0, 0.0, 0.0);
+  for (int y = 0; y < 12; ++y) occupy(*walled, 6, y);
+  walled->update_layers();
+  EXPECT_FALSE(walled->traversable({6, 5, 0}));
+  Fixture wall;
+  EXPECT_EQ(wall.plan("astar", *walled, walled->cell_center({5, 5, 0}), walled->cell_center({7, 5, 0}), 1), Status::kNoPath);
+  for (const CellCoord blocked : {CellCoord{6, 5, 0}, CellCoord{5, 6, 0}}) {
+    auto map = make_map(12, 12, 1, 1.0, 0.0, 0.0);
+    occupy(*map, blocked.x, blocked.y);
+    map->update_layers();
+    Fixture f;
+    ASSERT_EQ(f.plan("astar", *map, map->cell_center({5, 5, 0}), map->cell_center({6, 6, 0}), 1), Status::kOk);
+    EXPECT_NEAR(f.out->report.best_cost, 2.0, 1e-9) << "obstacle at " << blocked.x << "," << blocked.y;
+  }
+}
+
 TEST(AStar, EightConnectedCostIsTheOctileDistanceInFreeSpace) {
   auto map = make_map(20, 20);
   map->update_layers();

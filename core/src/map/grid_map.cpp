@@ -193,6 +193,7 @@ Status GridMap::configure(const GridGeometry& geometry, const SafetyParams& safe
   if (cells > static_cast<long long>(kMaxCells)) return Status::kCapacityExceeded;
   geo_ = geometry;
   safety_ = safety;
+  safety_.robot_radius = std::max(safety.robot_radius, kMinRobotRadius);
   count_ = static_cast<int>(cells);
   fill(CellState::kUnknown);
   return Status::kOk;
@@ -200,7 +201,7 @@ Status GridMap::configure(const GridGeometry& geometry, const SafetyParams& safe
 
 Status GridMap::set_robot_radius(double radius) {
   if (!(radius >= 0.0) || radius > kMaxSafetyDistance) return Status::kInvalidArgument;
-  safety_.robot_radius = radius;
+  safety_.robot_radius = std::max(radius, kMinRobotRadius);
   stale_ = Box{};
   stale_.add({0, 0, 0});
   stale_.add({geo_.nx - 1, geo_.ny - 1, geo_.nz - 1});

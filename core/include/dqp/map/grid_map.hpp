@@ -60,6 +60,10 @@ class GridMap {
   // Beyond these, distances squared or summed lose their meaning in float
   // and double: configure() refuses them.
   static constexpr double kMaxSafetyDistance = 1000.0;  // m: robot radius, risk zone, cell size
+  // Every check is "closer than the radius": a radius of 0 would let a point
+  // robot's cell centre sit inside an obstacle and its segments cross one.
+  // A smaller radius is kept as this one, so even a point robot never touches.
+  static constexpr double kMinRobotRadius = 1e-6;  // m
   static constexpr double kMaxOriginDistance = 1e9;     // m from the world origin
 
   // Sets the size and resets every cell to unknown. kCapacityExceeded when
