@@ -57,6 +57,20 @@ TEST(GridMap, ClearanceIsExactDistanceToOccupiedCells) {
   EXPECT_NEAR(map->point_clearance({6.0, 6.0, 0.0}, 5.0), std::sqrt(2.0), 1e-12);
 }
 
+// Forbidden means closer than the robot radius: a cell centre exactly the
+// radius from an obstacle is traversable (risky, inside the risk zone).
+TEST(GridMap, ACellCentreExactlyTheRadiusAwayIsNotForbidden) {
+  auto map = make_map(12, 12, 1, 1.0, 1.5, 2.0);
+  occupy(*map, 5, 5);  // x in [5, 6)
+  map->update_layers();
+  EXPECT_DOUBLE_EQ(map->clearance_at(map->cell_center({7, 5, 0})), 1.5);
+  EXPECT_TRUE(map->traversable({7, 5, 0}));  // centre 7.5: 1.5 m from x = 6
+  EXPECT_TRUE(map->traversable({3, 5, 0}));  // centre 3.5: 1.5 m from x = 5
+  EXPECT_TRUE(map->risky(map->index({7, 5, 0})));
+  EXPECT_FALSE(map->traversable({6, 5, 0}));  // 0.5 m
+  EXPECT_FALSE(map->traversable({5, 6, 0}));  // 0.5 m above it
+}
+
 TEST(GridMap, LayersFollowIncrementalChanges) {
   auto map = make_map(20, 20);
   map->update_layers();

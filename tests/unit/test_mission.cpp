@@ -120,6 +120,41 @@ TEST(Mission, ReplansExactlyWhenANewObstacleBlocksTheRemainingPath) {
   EXPECT_EQ(mission->state(), MissionState::kFlying);
 }
 
+// The replan trigger counts obstacle points, not cells: a return inside a
+// cell that is already occupied adds geometry (its sub-cell) that can block a
+// path the cell's earlier returns left clear.
+TEST(Mission, MoreOfAnObstacleInAnOccupiedCellReplansWhenItBlocksThePath) {
+  auto map = make_map(40, 20, 1, 0.5);  // 20 m x 10 m, all free
+  map->update_layers();
+  MissionRig rig;
+  auto& mission = rig.mission;
+  const Vec3 start{1.0, 5.0, 0}, goal{19.0, 5.0, 0};
+  ASSERT_EQ(rig.begin(*map, "astar", start, goal), Status::kOk);
+  const Vec3 here{8.0, 5.0, 0};
+  mission->update(0.1, here, Vec3::Zero());
+  // Where the trajectory crosses x = 13.2, and the cell 0.3 m beside it.
+  double y_path = 0.0;
+  for (const TrajectorySample& s : mission->trajectory())
+    if (s.position.x() <= 13.2) y_path = s.position.y();
+  const double radius = map->safety().robot_radius;
+  const double near_y = y_path + 0.3;
+  const double cell_top = std::ceil(near_y / 0.5) * 0.5;
+  const double far_y = cell_top - 0.02;  // the same cell, its far edge
+  ASSERT_GT(far_y - y_path, radius + 0.03) << "the first return must leave the path clear";
+  // The first return occupies the cell, away from the path: no replan.
+  const ScanUpdate first = mission->on_scan(*one_beam(here, {13.2, far_y, 0}));
+  ASSERT_EQ(first.new_occupied, 1);
+  mission->update(0.2, here, Vec3::Zero());
+  ASSERT_EQ(mission->plans(), 1);
+  // A second return in the same cell, within the robot radius of the path.
+  const ScanUpdate second = mission->on_scan(*one_beam(here, {13.2, near_y, 0}));
+  ASSERT_EQ(second.new_occupied, 0);
+  ASSERT_GT(second.new_obstacle_points, 0);
+  mission->update(0.3, here, Vec3::Zero());
+  EXPECT_EQ(mission->plans(), 2);
+  EXPECT_EQ(mission->replans(), 1);
+}
+
 // The path check spends half the margin: a LIDAR return that is inside the
 // planning radius (robot + margin) but not inside robot + margin / 2 is the
 // noise of a wall already seen, not a reason to replan; one nearer is.

@@ -297,6 +297,16 @@ TEST(NodeLoop, HoldAndLandAreObeyed) {
   rig.run(3.5);
   EXPECT_LT((rig.setpoints.back().second.position - held).norm(), 1e-9);
   rig.send({3, CommandAction::kLand, 0, 0, Vec3::Zero()});
+  rig.run(4.5);
+  // On the way down: each setpoint lower than the last, its velocity downward.
+  const std::size_t landing = rig.setpoints.size();
+  rig.run(5.5);
+  ASSERT_GT(rig.setpoints.size(), landing + 10);
+  for (std::size_t i = landing; i < rig.setpoints.size(); ++i) {
+    const protocol::SetpointMsg& sp = rig.setpoints[i].second;
+    EXPECT_LT(sp.position.z(), rig.setpoints[i - 1].second.position.z()) << i;
+    EXPECT_LT(sp.velocity.z(), 0.0) << i;
+  }
   rig.run(12.0);
   EXPECT_EQ(rig.node.mode(), NodeMode::kLanding);
   EXPECT_NEAR(rig.setpoints.back().second.position.z(), 0.0, 1e-9);

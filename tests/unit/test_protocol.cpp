@@ -137,6 +137,15 @@ TEST(Codec, ValuesOutsideTheirRangeAreRefusedNotClamped) {
   EXPECT_EQ(encode(sp, f), Status::kInvalidArgument);
   sp.position.y() = -2147483.648;
   EXPECT_EQ(encode(sp, f), Status::kOk);
+  // Below the range as above it.
+  sp.velocity.x() = -40.0;
+  EXPECT_EQ(encode(sp, f), Status::kInvalidArgument);
+  sp.velocity.x() = 0.0;
+  sp.yaw = -3.2;
+  EXPECT_EQ(encode(sp, f), Status::kInvalidArgument);
+  sp.yaw = 0.0;
+  sp.position.y() = -3e6;
+  EXPECT_EQ(encode(sp, f), Status::kInvalidArgument);
 }
 
 TEST(Codec, MalformedFramesAreRejected) {
@@ -369,6 +378,20 @@ TEST(ScanTransfer, SegmentsWithoutTheirMetaAreDroppedAsOneScan) {
   for (std::size_t i = 1; i < f->count; ++i) EXPECT_NE(rx->accept(f->frames[i]), ScanAssembler::Result::kComplete);
   EXPECT_EQ(rx->dropped(), 1u);  // one scan lost, not one per segment
   EXPECT_EQ(rx->rejected(), f->count - 1);
+}
+
+TEST(ScanTransfer, TheLargestScanRoundTripsAndOneBeamMoreIsRefused) {
+  const auto s = sample_scan(Scan::kMaxBeams);
+  s->ranges[Scan::kMaxBeams - 1] = 4.25f;
+  const auto f = frames_of(*s, 7);
+  auto rx = std::make_unique<ScanAssembler>();
+  for (std::size_t i = 0; i + 1 < f->count; ++i) EXPECT_EQ(rx->accept(f->frames[i]), ScanAssembler::Result::kPending);
+  ASSERT_EQ(rx->accept(f->frames[f->count - 1]), ScanAssembler::Result::kComplete);
+  EXPECT_EQ(rx->scan().beams, Scan::kMaxBeams);
+  EXPECT_NEAR(rx->scan().ranges[Scan::kMaxBeams - 1], 4.25, 1e-3);
+  s->beams = Scan::kMaxBeams + 1;
+  auto more = std::make_unique<ScanFrames>();
+  EXPECT_EQ(scan_to_frames(*s, 8, more->frames, kMaxScanFrames, more->count), Status::kInvalidArgument);
 }
 
 TEST(ScanTransfer, TooFewFramesOrNoBeamsAreRefused) {

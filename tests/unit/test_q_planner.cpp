@@ -194,6 +194,27 @@ TEST(QPlanner, DynamicStopsAfterWStableEpisodesWithinTheCap) {
   EXPECT_GE(steps, 34.0);  // Manhattan distance from (1,1) to (18,18)
 }
 
+// Stable rewards are convergence only when the episodes reach the goal:
+// episodes cut by the step limit long before it may earn the same reward W
+// times in a row, and training must go on to its episode cap.
+TEST(QPlanner, StableEpisodesThatNeverReachTheGoalAreNotConvergence) {
+  auto map = make_map(30, 30);
+  map->update_layers();
+  Fixture f;
+  QParams& p = f.planners->q.params();
+  p = QParams::paper();
+  p.max_steps_per_episode = 5;  // the goal is 54 steps away
+  p.max_episodes = 60;
+  EXPECT_NE(f.plan(*map, {1.5, 1.5, 0}, {28.5, 28.5, 0}, 3), Status::kOk);
+  const PlanReport& r = f.out->report;
+  ASSERT_LT(r.window, p.max_episodes);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.episodes, p.max_episodes);
+  // The premise: the last W rewards were stable (without the goal condition it would have stopped).
+  ASSERT_EQ(r.rewards.size(), static_cast<std::size_t>(p.max_episodes));
+  for (int i = p.max_episodes - r.window; i < p.max_episodes; ++i) EXPECT_FLOAT_EQ(r.rewards[i], r.rewards[p.max_episodes - 1]);
+}
+
 TEST(QPlanner, FixedRunsExactlyNEpisodes) {
   auto map = make_map(10, 10);
   map->update_layers();

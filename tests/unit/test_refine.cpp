@@ -91,6 +91,27 @@ TEST(Prune, KeepsTheCornerAroundAnObstacle) {
   EXPECT_LT(polyline_length(out), polyline_length(raw));
 }
 
+// Algorithm 2 keeps probing past a blocked shortcut: eight blocked ones in a
+// row (nodes 2..9 behind a wall) do not stop it from finding node 10.
+TEST(Prune, FindsAShortcutPastEightBlockedOnes) {
+  auto map = make_map(14, 20, 1, 1.0, 0.2, 0.3);
+  for (int y = 2; y <= 16; ++y) occupy(*map, 5, y);  // wall x in [5,6), y in [2,17)
+  map->update_layers();
+  map->set_risk_weight(0.0);
+  // Up the wall's left side, over its top, down its right side to below its foot.
+  Polyline raw = line({{3.5, 2.5, 0}, {3.5, 17.5, 0}, {6.5, 17.5, 0}, {6.5, 15.5, 0}, {6.5, 13.5, 0}, {6.5, 11.5, 0},
+                       {6.5, 9.5, 0}, {6.5, 7.5, 0}, {6.5, 5.5, 0}, {6.5, 3.5, 0}, {6.5, 0.5, 0}, {10.5, 0.5, 0}});
+  const double radius = map->safety().robot_radius;
+  for (std::size_t k = 2; k <= 9; ++k) ASSERT_FALSE(map->segment_clear(raw[0], raw[k], radius)) << k;
+  ASSERT_TRUE(map->segment_clear(raw[0], raw[10], radius));
+  auto refiner = std::make_unique<PathRefiner>();
+  Polyline out;
+  refiner->prune(*map, raw, RefineParams{}, out);
+  ASSERT_GE(out.size(), 2u);
+  EXPECT_TRUE(out[1].isApprox(raw[10]) || out[1].isApprox(raw[11])) << out[1].transpose();
+  EXPECT_LT(polyline_length(out), 9.0);
+}
+
 TEST(Refine, TightensToNearTheShortestPathAndNeverCollides) {
   auto map = make_map(40, 20, 1, 0.5, 0.4, 1.0);   // 20 m x 10 m
   for (int y = 0; y < 14; ++y) occupy(*map, 20, y);  // wall x in [10, 10.5), y in [0, 7)

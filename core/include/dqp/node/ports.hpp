@@ -17,7 +17,7 @@ struct LinkCounters {
   std::uint32_t dropped_scans = 0;    // scans lost whole (their META lost or corrupt)
   std::uint32_t partial_scans = 0;    // scans taken with segments missing (their beams left out)
   std::uint32_t lost_frames = 0;      // frames lost to full receive queues
-  bool bus_fault = false;             // the port reports error-passive, bus-off or failed sends
+  bool bus_fault = false;             // the port is not error-active (warning, passive, bus-off)
 };
 
 // One input from the vehicle side, stamped with the node time it arrived at
