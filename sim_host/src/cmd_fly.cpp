@@ -377,6 +377,8 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
                      ": an OMPL peer plans in dqp-sim's process only (dqp-node is built without OMPL)");
   if (!on_bus && !a.node_args && (a.bus_drop > 0 || a.bus_corrupt > 0 || !a.bus_flood.empty()))
     throw InputError("--bus-drop, --bus-corrupt and --bus-flood act on a bus: they need --bus IFACE");
+  if ((on_bus || a.node_args) && a.plan_latency > 0)
+    throw InputError("--plan-latency: over the bus dqp-node plans in real time; it is for in-process flights");
   double unplug_at = -1.0, unplug_for = 0.0;
   if (!a.unplug.empty()) {
     const Vec3 u = parse_point(a.unplug, "--unplug");
@@ -442,7 +444,8 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
     }
     bus->setpoint_at = bus->heartbeat_at = 0.0;  // the node's 500 ms start now
   } else {
-    const NodeParams np = make_node_params(setup, a.flight, a.planner.seed);
+    NodeParams np = make_node_params(setup, a.flight, a.planner.seed);
+    np.mission.plan_latency_s = a.plan_latency;
     node.configure(*node_storage, setup.planner(), setup.set->refiner, inline_plans, &clock, np);
     link.command(go_to);
     link.command(go);
@@ -746,6 +749,10 @@ constexpr VehicleOption kVehicleOptions[] = {
     {"lidar-rate", &FlyArgs::lidar_rate, "LIDAR sweeps per second", Range::above(0, kControlHz)},
     {"lidar-noise", &FlyArgs::lidar_noise, "LIDAR range noise (sigma), m", Range::closed(0, 1)},
     {"lidar-dropout", &FlyArgs::lidar_dropout, "probability a beam returns nothing", Range::below(0, 1)},
+    {"plan-latency", &FlyArgs::plan_latency,
+     "a new plan takes effect this many simulated seconds after it started, on top of --charge-plan-time "
+     "(in-process only: the same flight every run, as a slower planner would fly it)",
+     Range::closed(0, 10)},
 };
 // fly's options for a flight over the bus (bench runs in-process only).
 constexpr VehicleOption kBusOptions[] = {

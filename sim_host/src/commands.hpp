@@ -35,6 +35,7 @@ struct FlyArgs {
   double lidar_rate = 10.0;
   double lidar_noise = 0.02;
   double lidar_dropout = 0.01;
+  double plan_latency = 0.0;  // s of simulated time a new plan takes to take effect (in-process only)
   bool quiet = false;
   // Over a CAN bus: the simulator plays vehicle and LIDAR against a separate
   // dqp-node; --node-args prints that node's options for this flight.

@@ -1,17 +1,19 @@
 """Judges one host-in-the-loop run (tests/hil/run_mission.sh): the mission
 reached the goal without collision over the bus, flew at most 15 % longer than
-the in-process run of the same seed with its planning time charged, kept
-setpoints flowing (largest gap at most two periods), every frame id on the bus
-is in the DBC; with --unplug, the node held within 200 ms and the mission
-resumed. Prints the numbers it judged.
+the longest of the in-process flights of the same seed with fixed planning
+latencies from 0 to 0.8 s, kept setpoints flowing (largest gap at most two
+periods), every frame id on the bus is in the DBC; with --unplug, the node held
+within 200 ms and the mission resumed. Prints the numbers it judged.
 
-Why "at most 15 % longer" and not "within 15 %" both ways: over the bus the
-replans run in real time, about 12x slower in the VM, so they happen at other
-places than in the simulated-time run. Indoors one such difference decides
-whether the vehicle commits to the dead end east of the long wall (about
-+30 %) or not: bus runs of seed 1 flew 36.8 to 45.2 m against 44.9 m
-in-process. A shorter flight over the bus is a different route choice, not a
-fault of the bus; a longer one would be."""
+Why the longest of several latencies: over the bus a replan takes effect when
+the node's planner thread is done, in real time (about 12x slower in the VM),
+so the vehicle is elsewhere when it does. Indoors that decides whether the
+vehicle commits to the dead end east of the long wall or not: in-process
+latencies of 0 to 0.8 s give 38.5 to 45.6 m on one seed, and a bound between
+the two routes failed one bus run in four. Each latency's flight is
+deterministic, so the bound is the same every run; a bus run longer than every
+route a planner of such speed takes is a fault of the bus path (late or lost
+setpoints), not a route choice."""
 import json
 import os
 import re
@@ -37,15 +39,22 @@ def load(name):
 
 
 fly = load("fly.json")
-ref = load("in-process.json")
+references = sorted((load(name) for name in os.listdir(out) if re.fullmatch(r"in-process-[0-9.]+\.json", name)),
+                    key=lambda r: r["flown_length_m"])
+check(len(references) >= 2 and all(r["reached_goal"] for r in references),
+      f"{len(references)} in-process reference flights, every one at the goal")
+if not references:
+    sys.exit(1)
+ref = references[-1]
 stats = load("bus-stats.json")
 node = load("node.json")
 check(rc == 0, f"dqp-sim fly --bus exited {rc}: {fly.get('end_reason', '')}")
 check(fly["reached_goal"] and fly["collisions"] == 0,
       f"goal reached over the bus, {fly['collisions']} collisions, min clearance {fly['min_clearance_m']:.2f} m")
 ratio = fly["flown_length_m"] / ref["flown_length_m"] - 1
-check(ratio <= 0.15 or faults, f"flown {fly['flown_length_m']:.2f} m over the bus vs {ref['flown_length_m']:.2f} m in-process "
-      f"(charged plan time): {100 * ratio:+.1f} % (limit +15 %" + (", not judged under faults" if faults else "") + ")")
+check(ratio <= 0.15 or faults, f"flown {fly['flown_length_m']:.2f} m over the bus vs the longest in-process route "
+      f"{ref['flown_length_m']:.2f} m (latencies 0-0.8 s: {references[0]['flown_length_m']:.2f} to "
+      f"{ref['flown_length_m']:.2f} m): {100 * ratio:+.1f} % (limit +15 %" + (", not judged under faults" if faults else "") + ")")
 print(f"      plans over the bus: {node['plans']}, {node['plan_ms']['mean']:.1f} ms mean / {node['plan_ms']['max']:.1f} ms max; "
       f"in-process: {len(ref['plans'])}, {ref['plan_ms']['mean']:.1f} / {ref['plan_ms']['max']:.1f} ms")
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ctest: one host-in-the-loop mission over vcan (in the VM where the kernel
-# has no CAN), judged against the same seed flown in-process with the
-# planning time charged.
+# has no CAN), judged against the same seed flown in-process with a range of
+# fixed planning latencies (check_mission.py says why).
 # usage: run_mission.sh SOURCE_DIR BUILD_DIR OUT_DIR [fly options...]
 set -euo pipefail
 src="$1" build="$2" out="$3"
@@ -15,7 +15,13 @@ for arg in "$@"; do
   case "$arg" in --bus-drop|--bus-corrupt|--bus-flood) skip=1; continue ;; esac
   reference+=("$arg")
 done
-"$build/sim_host/dqp-sim" fly "${reference[@]}" --charge-plan-time --quiet --report "$out/in-process.json" > "$out/in-process.txt" || true
+# Over the bus a plan takes effect when the node's planner thread is done
+# (tens to hundreds of ms in the emulated CPU), so the route may be any that
+# a planner of such latencies flies: each latency's flight is deterministic.
+for latency in 0 0.05 0.1 0.2 0.4 0.8; do
+  "$build/sim_host/dqp-sim" fly "${reference[@]}" --plan-latency "$latency" --quiet \
+    --report "$out/in-process-$latency.json" > "$out/in-process-$latency.txt" || true
+done
 set +e
 # DQP_HIL_ARCH=aarch64 with DQP_HIL_BUILD=<the jetson-nano build>: the
 # Cortex-A57 VM with that build's dqp-node and dqp-sim.

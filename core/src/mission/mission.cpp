@@ -194,7 +194,7 @@ void Mission::finish_plan() {
     pending_tight_ = job_tight_ || blocked;
     // Clear at the check radius is clear at the smaller tight one: look again only when blocked.
     pending_unchecked_ = blocked && first_blocked(pending_, 0, kept, check_radius(true)) < kept ? kept - 1 : 0;
-    pending_ready_t_ = params_.charge_plan_time ? job_t_ + ms * 1e-3 : job_t_;
+    pending_ready_t_ = job_t_ + params_.plan_latency_s + (params_.charge_plan_time ? ms * 1e-3 : 0.0);
     return;
   }
   if (st == Status::kNoPath && job.deadline_cut) {

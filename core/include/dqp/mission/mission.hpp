@@ -49,6 +49,10 @@ struct MissionParams {
   double tight_radius = 0.0;      // m
   double tight_speed_factor = 0.5;  // of the cruise speed, along a trajectory planned at tight_radius
   bool charge_plan_time = false;  // a new trajectory takes effect only after its measured planning time
+  // A fixed planning latency, in mission time, added to the charged time: a
+  // simulated mission with it is as deterministic as without, and a range of
+  // latencies shows which routes a slower planner may take.
+  double plan_latency_s = 0.0;
   // A plan's wall-clock deadline, measured with the mission's clock; 0: none
   // (simulated time, where planning takes no time unless charged).
   double plan_deadline_ms = 0.0;
