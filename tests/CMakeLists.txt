@@ -51,17 +51,19 @@ if(DQP_BUILD_SIM AND NOT CMAKE_CROSSCOMPILING)
     if(DQP_BUILD_BENCH)
       add_subdirectory(bench)
     endif()
+    add_subdirectory(cluster)
   endif()
 endif()
 
 # Determinism across architectures: this tree's dqp-digest against the
-# jetson-orin build's, run under qemu-user.
+# jetson-orin build's (built by the test when missing or stale), run under
+# qemu-user. Label cross: ./dqp test leaves it to ./dqp test --full.
 if(NOT CMAKE_CROSSCOMPILING)
   set(DQP_CROSS_DIGEST "${CMAKE_SOURCE_DIR}/build/jetson-orin/tests/dqp-digest" CACHE FILEPATH
       "aarch64 dqp-digest compared with the host's")
   find_program(DQP_QEMU_AARCH64 qemu-aarch64 REQUIRED)
   add_test(NAME integration.plans_identical_on_x86_64_and_aarch64
     COMMAND ${CMAKE_COMMAND} -DHOST=$<TARGET_FILE:dqp-digest> -DCROSS=${DQP_CROSS_DIGEST} -DQEMU=${DQP_QEMU_AARCH64}
-            -DSYSROOT=/usr/aarch64-linux-gnu -P ${CMAKE_CURRENT_SOURCE_DIR}/digest/compare_digest.cmake)
-  set_tests_properties(integration.plans_identical_on_x86_64_and_aarch64 PROPERTIES LABELS integration)
+            -DSYSROOT=/usr/aarch64-linux-gnu -DSOURCE=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/digest/compare_digest.cmake)
+  set_tests_properties(integration.plans_identical_on_x86_64_and_aarch64 PROPERTIES LABELS "integration;cross" TIMEOUT 900)
 endif()
