@@ -658,6 +658,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   report["replans"] = replans;
   report["static_bytes"] = plan_static_bytes(setup.planner());
   report["charge_plan_time"] = a.flight.charge_plan_time;
+  report["plan_latency_s"] = a.plan_latency;
   report["plan_ms"] = {{"mean", plan_mean}, {"min", plan_min}, {"max", plan_max}};
   if (!on_bus && inline_plans.jobs > 0)
     report["plan_cpu_ms"] = {{"total", inline_plans.cpu_ms},

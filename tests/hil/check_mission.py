@@ -39,13 +39,14 @@ def load(name):
 
 
 fly = load("fly.json")
-references = sorted((load(name) for name in os.listdir(out) if re.fullmatch(r"in-process-[0-9.]+\.json", name)),
+references = sorted((load(name) for name in os.listdir(out) if re.fullmatch(r"in-process-.+\.json", name)),
                     key=lambda r: r["flown_length_m"])
 check(len(references) >= 2 and all(r["reached_goal"] for r in references),
       f"{len(references)} in-process reference flights, every one at the goal")
 if not references:
     sys.exit(1)
 ref = references[-1]
+latencies = sorted(r["plan_latency_s"] for r in references)
 stats = load("bus-stats.json")
 node = load("node.json")
 check(rc == 0, f"dqp-sim fly --bus exited {rc}: {fly.get('end_reason', '')}")
@@ -53,7 +54,7 @@ check(fly["reached_goal"] and fly["collisions"] == 0,
       f"goal reached over the bus, {fly['collisions']} collisions, min clearance {fly['min_clearance_m']:.2f} m")
 ratio = fly["flown_length_m"] / ref["flown_length_m"] - 1
 check(ratio <= 0.15 or faults, f"flown {fly['flown_length_m']:.2f} m over the bus vs the longest in-process route "
-      f"{ref['flown_length_m']:.2f} m (latencies 0-0.8 s: {references[0]['flown_length_m']:.2f} to "
+      f"{ref['flown_length_m']:.2f} m (latencies {latencies[0]:g}-{latencies[-1]:g} s: {references[0]['flown_length_m']:.2f} to "
       f"{ref['flown_length_m']:.2f} m): {100 * ratio:+.1f} % (limit +15 %" + (", not judged under faults" if faults else "") + ")")
 print(f"      plans over the bus: {node['plans']}, {node['plan_ms']['mean']:.1f} ms mean / {node['plan_ms']['max']:.1f} ms max; "
       f"in-process: {len(ref['plans'])}, {ref['plan_ms']['mean']:.1f} / {ref['plan_ms']['max']:.1f} ms")
