@@ -18,11 +18,23 @@ add_library(dqp_maps STATIC src/truth_map.cpp src/world.cpp src/map_io.cpp ${DQP
 target_include_directories(dqp_maps PUBLIC src)
 target_link_libraries(dqp_maps PUBLIC dqp_core dqp_hal dqp_options yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(dqp_maps PRIVATE -Wall -Wextra -Werror)
+# bench --merge's reader, also fuzzed (tests/fuzz/fuzz_merge.cpp).
+add_library(dqp_bench_shards STATIC src/bench_shards.cpp)
+target_link_libraries(dqp_bench_shards PUBLIC dqp_maps nlohmann_json::nlohmann_json)
+target_compile_options(dqp_bench_shards PRIVATE -Wall -Wextra -Werror)
 if(DQP_FUZZ)
   return()
 endif()
 
+# The commit a report names (bench --json): checked at every build.
+set(DQP_SOURCE_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/source_version.cpp)
+add_custom_target(dqp_source_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${DQP_SOURCE_VERSION_CPP} -P ${CMAKE_CURRENT_SOURCE_DIR}/source_version.cmake
+  BYPRODUCTS ${DQP_SOURCE_VERSION_CPP}
+  VERBATIM)
+
 add_library(dqp_sim STATIC
+  ${DQP_SOURCE_VERSION_CPP}
   src/svg.cpp
   src/cli_common.cpp
   src/cmd_plan.cpp
@@ -35,8 +47,9 @@ add_library(dqp_sim STATIC
   src/plan_instructions.cpp
   src/sim_planners.cpp
 )
+add_dependencies(dqp_sim dqp_source_version)
 target_include_directories(dqp_sim PUBLIC src)
-target_link_libraries(dqp_sim PUBLIC dqp_maps dqp_core dqp_hal dqp_options_cli yaml-cpp nlohmann_json::nlohmann_json dqp_cli11)
+target_link_libraries(dqp_sim PUBLIC dqp_maps dqp_bench_shards dqp_core dqp_hal dqp_options_cli yaml-cpp nlohmann_json::nlohmann_json dqp_cli11)
 # The OMPL peers (benchmark only; ./dqp setup installs libompl-dev). Required
 # where enabled: a host build never silently loses them.
 if(DQP_WITH_OMPL)

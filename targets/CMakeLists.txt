@@ -38,8 +38,14 @@ target_link_libraries(dqp_options_cli PUBLIC dqp_options dqp_cli11)
 target_compile_options(dqp_options_cli PRIVATE -Wall -Wextra -Werror)
 
 # dqp-replay: a flight's bus log through the node loop, on the host.
-add_executable(dqp-replay common/replay_main.cpp common/replay.cpp)
-target_link_libraries(dqp-replay PRIVATE dqp_options dqp_hal dqp_board)
+# Its reader and comparison are a library of their own: the fuzz build
+# fuzzes them (tests/fuzz/fuzz_replay.cpp).
+add_library(dqp_replay STATIC common/replay.cpp)
+target_include_directories(dqp_replay PUBLIC common)
+target_link_libraries(dqp_replay PUBLIC dqp_options dqp_hal dqp_board)
+target_compile_options(dqp_replay PRIVATE -Wall -Wextra -Werror)
+add_executable(dqp-replay common/replay_main.cpp)
+target_link_libraries(dqp-replay PRIVATE dqp_replay)
 target_compile_options(dqp-replay PRIVATE -Wall -Wextra -Werror)
 
 add_subdirectory(${DQP_BOARD_ROOT})

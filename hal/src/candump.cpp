@@ -154,6 +154,33 @@ std::size_t format_candump_line(const CanFrame& f, std::string_view interface, c
   return at;
 }
 
+bool CandumpLineReader::next(std::string& line) {
+  char buf[kMaxCandumpLineBytes + 1];
+  while (!over_limit_ && in_.good()) {
+    in_.getline(buf, sizeof buf);
+    std::size_t consumed = static_cast<std::size_t>(in_.gcount());
+    const bool too_long = in_.fail() && !in_.eof() && consumed == sizeof buf - 1;
+    if (!too_long && consumed == 0 && in_.fail()) break;  // nothing left
+    std::size_t stored = consumed;
+    if (too_long) {  // longer than any candump line: skip its rest, up to the limit
+      in_.clear();
+      in_.ignore(static_cast<std::streamsize>(max_bytes_ - std::min(max_bytes_, bytes_ + consumed)) + 1, '\n');
+      consumed += static_cast<std::size_t>(in_.gcount());
+    } else if (!in_.eof()) {
+      stored = consumed - 1;  // the newline was consumed, not stored
+    }
+    bytes_ += consumed;
+    if (bytes_ > max_bytes_) {
+      over_limit_ = true;
+      break;
+    }
+    ++line_number_;
+    line.assign(buf, stored);
+    if (!line.empty()) return true;
+  }
+  return false;
+}
+
 bool read_candump_file(const std::string& path, std::vector<CanFrame>& frames, long& unparsed, std::string& why) {
   frames.clear();
   unparsed = 0;
@@ -165,12 +192,12 @@ bool read_candump_file(const std::string& path, std::vector<CanFrame>& frames, l
     return false;
   }
   std::string line;
-  for (long n = 1; std::getline(in, line); ++n) {
-    if (line.empty()) continue;
+  CandumpLineReader reader(in);
+  while (reader.next(line)) {
     CandumpLine l;
     const char* reason = "";
     if (!parse_candump_line(line, l, reason)) {
-      if (n == 1) {
+      if (reader.line_number() == 1) {
         why = path + ": line 1: " + reason + " (a candump -L log is expected)";
         return false;
       }
@@ -178,6 +205,10 @@ bool read_candump_file(const std::string& path, std::vector<CanFrame>& frames, l
       continue;
     }
     if (!l.error_frame) frames.push_back(l.frame);
+  }
+  if (reader.over_limit()) {
+    why = path + ": grew past the limit of " + std::to_string(kMaxCandumpFileBytes) + " bytes while being read";
+    return false;
   }
   if (frames.empty()) {
     why = path + ": no frames";

@@ -16,6 +16,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "bench_shards.hpp"
 #include "commands.hpp"
 #include "error.hpp"
 #include "map_io.hpp"
@@ -46,12 +47,36 @@ struct BenchArgs {
   int instructions = 0;     // the first this many seeds of each planner also counted under callgrind
   PlanArgs plan;
   FlyArgs fly;
+  // Every option's value but where the results go and how the work is
+  // spread: what a campaign's shards must agree on to be merged.
+  nlohmann::json config = nlohmann::json::object();
 };
+
+// The options that do not change a run's result.
+bool spreads_or_stores(const std::string& key) {
+  for (const char* k : {"shard", "merge", "json", "out", "markdown", "svg", "jobs", "quiet", "help"})
+    if (key == k) return true;
+  return false;
+}
+
+// CLI11's view of every option ("name=value" lines, defaults included) as an object.
+nlohmann::json campaign_config(const CLI::App& cmd) {
+  nlohmann::json config = nlohmann::json::object();
+  std::istringstream lines(cmd.config_to_str(true, false));
+  for (std::string line; std::getline(lines, line);) {
+    const std::size_t eq = line.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string key = line.substr(0, eq);
+    if (!spreads_or_stores(key)) config[key] = line.substr(eq + 1);
+  }
+  return config;
+}
 
 constexpr Range kSeedsRange = Range::closed(1, 100000);
 constexpr Range kJobsRange = Range::closed(0, 256);
 constexpr Range kReferenceRange = Range::closed(0, 1e6);
 constexpr Range kInstructionsRange = Range::closed(0, 1000);
+
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -378,6 +403,13 @@ std::string fmt2(double v) {
   return b;
 }
 
+// The commit's first 12 digits, and whether the tree had changes.
+std::string short_commit() {
+  const std::string c = source_commit();
+  const bool dirty = c.size() > 6 && c.compare(c.size() - 6, 6, "-dirty") == 0;
+  return c.substr(0, 12) + (dirty ? "-dirty" : "");
+}
+
 // The paper's columns, one row per planner.
 void write_markdown(const std::string& path, const BenchArgs& a, const std::vector<nlohmann::json>& summaries) {
   std::ostringstream md;
@@ -385,11 +417,19 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
   // The instructions column when anything was counted (the anytime OMPL peers never are).
   const bool counted = std::any_of(summaries.begin(), summaries.end(),
                                    [](const nlohmann::json& s) { return s.contains("instructions_per_plan"); });
+  // The caption: what ran, so that a table pasted elsewhere still says it.
+  const nlohmann::json& first = summaries.front();
+  md << "**" << (fly ? "Missions" : "Plans") << " on " << first["world"].get<std::string>() << ", "
+     << first["seeds"].get<int>() << " seeds from " << first["first_seed"].get<std::uint64_t>() << ", "
+     << fmt2(first["resolution"].get<double>()) << " m cells"
+     << (first["options"].get<std::string>().empty() ? std::string() : ", options:" + first["options"].get<std::string>())
+     << "** (dqp-sim bench, commit " << short_commit() << "). Lengths in m, times in ms, memory in MiB (the planner "
+     << "and its map; the peak resident set of the run's process).\n\n";
   md << "| planner | complete | " << (fly ? "flown" : "path") << " m (mean +- sd) | worst m | plan ms per "
      << (fly ? "(re)plan" : "plan") << " (mean +- sd) | best ms | " << (fly ? "replans | " : "")
      << "episodes per plan | " << (fly ? "" : "iteration efficiency | ")
      << (fly ? "CPU ms per plan | " : "") << (counted ? "M instructions per plan | " : "")
-     << "min clearance m | planner + map bytes | peak RSS MB |\n|---|---|---|---|---|---|" << (fly ? "---|---|" : "---|")
+     << "min clearance m | planner + map MiB | peak RSS MiB |\n|---|---|---|---|---|---|" << (fly ? "---|---|" : "---|")
      << (counted ? "---|" : "") << "---|---|---|---|\n";
   char b[512];
   for (const nlohmann::json& s : summaries) {
@@ -424,9 +464,8 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
     }
     const std::string clearance = any ? fmt2(s["min_clearance_m"].get<double>()) : "-";
     const std::string rss = s.contains("peak_rss_kb") ? fmt2(s["peak_rss_kb"].get<double>() / 1024.0) : "-";
-    std::snprintf(b, sizeof b, "%s | %s | %s |\n", clearance.c_str(),
-                  s.contains("planner_static_bytes") ? std::to_string(s["planner_static_bytes"].get<long long>()).c_str() : "-",
-                  rss.c_str());
+    const std::string mib = s.contains("planner_static_bytes") ? fmt2(s["planner_static_bytes"].get<double>() / 1048576.0) : "-";
+    std::snprintf(b, sizeof b, "%s | %s | %s |\n", clearance.c_str(), mib.c_str(), rss.c_str());
     md << b;
   }
   std::ofstream out(path);
@@ -435,6 +474,9 @@ void write_markdown(const std::string& path, const BenchArgs& a, const std::vect
 }
 
 void write_outputs(const BenchArgs& a, const std::vector<nlohmann::json>& summaries);
+std::vector<hal::OutputFile> outputs_of(const BenchArgs& a) {
+  return {{"--json", a.json}, {"--markdown", a.markdown}, {"--svg", a.svg}};
+}
 int merge_shards(BenchArgs a);
 
 int run_bench(BenchArgs a) {
@@ -467,9 +509,7 @@ int run_bench(BenchArgs a) {
     write_json(task->report_path, run_one(a, task->planner, task->seed));
     return 0;
   }
-  check_writable(a.json);
-  check_writable(a.markdown);
-  check_writable(a.svg);
+  check_outputs(outputs_of(a), {a.mode == "fly" ? a.fly.world : a.plan.world});
   const bool fly = a.mode == "fly";
   const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
   const std::vector<std::string> planners = a.planners.empty() ? std::vector<std::string>{po.planner.c_str()} : split_list(a.planners);
@@ -506,51 +546,19 @@ int run_bench(BenchArgs a) {
 
 // Reads the --json files of shards and summarises their runs as one campaign.
 int merge_shards(BenchArgs a) {
-  check_writable(a.json);
-  check_writable(a.markdown);
-  check_writable(a.svg);
-  std::vector<std::string> planners;
-  std::vector<std::vector<nlohmann::json>> runs;
-  std::string mode, world;
-  for (const std::string& file : a.merge) {
-    nlohmann::json doc;
-    try {
-      doc = nlohmann::json::parse(read_input_file(file, std::size_t{1} << 30));
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError("--merge " + file + ": not a bench result (" + e.what() + ")");
-    }
-    const nlohmann::json list = doc.contains("planners") ? doc["planners"] : nlohmann::json::array({doc});
-    for (const nlohmann::json& summary : list) {
-      if (!summary.is_object() || !summary.contains("runs") || !summary["runs"].is_array() || !summary.contains("planner") ||
-          !summary["planner"].is_string() || !summary.contains("mode") || !summary.contains("world"))
-        throw InputError("--merge " + file + ": not a bench result (no planner, mode, world and runs)");
-      const std::string m = summary["mode"].get<std::string>(), w = summary["world"].get<std::string>();
-      if (mode.empty()) {
-        mode = m, world = w;
-        if (summary.contains("options") && summary["options"].is_string()) a.merged_options = summary["options"].get<std::string>();
-      }
-      if (m != mode || w != world)
-        throw InputError("--merge " + file + ": " + m + " runs on " + w + ", the others are " + mode + " runs on " + world);
-      const std::string p = summary["planner"].get<std::string>();
-      const auto it = std::find(planners.begin(), planners.end(), p);
-      const std::size_t k = static_cast<std::size_t>(it - planners.begin());
-      if (it == planners.end()) planners.push_back(p), runs.emplace_back();
-      for (const nlohmann::json& r : summary["runs"]) runs[k].push_back(r);
-    }
-  }
-  a.mode = mode;
-  a.plan.world = a.fly.world = world;
+  check_outputs(outputs_of(a), a.merge);
+  const BenchShards shards = read_bench_shards(a.merge);
+  a.config = shards.config;
+  a.merged_options = shards.options;
+  a.mode = shards.mode;
+  a.plan.world = a.fly.world = shards.world;
   std::vector<nlohmann::json> summaries;
-  for (std::size_t p = 0; p < planners.size(); ++p) {
-    std::sort(runs[p].begin(), runs[p].end(),
-              [](const nlohmann::json& x, const nlohmann::json& y) { return x["seed"].get<std::uint64_t>() < y["seed"].get<std::uint64_t>(); });
-    for (std::size_t k = 1; k < runs[p].size(); ++k)
-      if (runs[p][k]["seed"] == runs[p][k - 1]["seed"])
-        throw InputError("--merge: " + planners[p] + " seed " + runs[p][k]["seed"].dump() + " is in two shards");
-    PlannerOptions& po = mode == "fly" ? a.fly.planner : a.plan.planner;
-    if (!runs[p].empty() && runs[p][0].contains("resolution")) po.resolution = runs[p][0]["resolution"].get<double>();
-    a.first_seed = runs[p].empty() ? 1 : runs[p][0]["seed"].get<std::uint64_t>();
-    summaries.push_back(summarise(a, planners[p], runs[p]));
+  for (std::size_t p = 0; p < shards.planners.size(); ++p) {
+    const std::vector<nlohmann::json>& runs = shards.runs[p];
+    PlannerOptions& po = a.mode == "fly" ? a.fly.planner : a.plan.planner;
+    if (!runs.empty() && runs[0].contains("resolution")) po.resolution = runs[0]["resolution"].get<double>();
+    a.first_seed = runs.empty() ? 1 : runs[0]["seed"].get<std::uint64_t>();
+    summaries.push_back(summarise(a, shards.planners[p], runs));
   }
   write_outputs(a, summaries);
   return 0;
@@ -581,12 +589,16 @@ void write_plots(const std::string& path, const BenchArgs& a, const std::vector<
   if (hi - lo < 1e-9) lo -= 0.5, hi += 0.5;
   if (tlo > thi) tlo = 1, thi = 10;
   if (thi < tlo * 10) thi = tlo * 10;
-  const double row = 26, left = 130, panel = 380, gap = 60, top = 50;
+  const double row = 26, left = 130, panel = 380, gap = 60, top = 70;
   const double height = top + row * summaries.size() + 50;
   Svg svg(left + 2 * panel + gap + 20, height);
   svg.rect(0, 0, left + 2 * panel + gap + 20, height, "white");
-  svg.text(left, 20, std::string(fly ? "flown length" : "path length") + " per run, m (bar: mean)", 13);
-  svg.text(left + panel + gap, 20, std::string("plan time per ") + (fly ? "(re)plan" : "plan") + ", ms, log scale (bar: mean)", 13);
+  const nlohmann::json& first = summaries.front();
+  svg.text(8, 20, std::string(fly ? "Missions" : "Plans") + " on " + first["world"].get<std::string>() + ": " +
+                      std::to_string(first["seeds"].get<int>()) + " seeds, " + fmt2(first["resolution"].get<double>()) +
+                      " m cells" + first["options"].get<std::string>() + " (dqp-sim bench)", 15);
+  svg.text(left, 46, std::string(fly ? "flown length" : "path length") + " per run, m (bar: mean)", 13);
+  svg.text(left + panel + gap, 46, std::string("plan time per ") + (fly ? "(re)plan" : "plan") + ", ms, log scale (bar: mean)", 13);
   auto x_len = [&](double v) { return left + (v - lo) / (hi - lo) * panel; };
   auto x_time = [&](double v) { return left + panel + gap + (std::log10(v) - std::log10(tlo)) / (std::log10(thi) - std::log10(tlo)) * panel; };
   char b[96];
@@ -596,12 +608,12 @@ void write_plots(const std::string& path, const BenchArgs& a, const std::vector<
     svg.rect(left, y - row / 2 + 2, panel, row - 4, p % 2 ? "#f4f4f4" : "#ebebeb");
     svg.rect(left + panel + gap, y - row / 2 + 2, panel, row - 4, p % 2 ? "#f4f4f4" : "#ebebeb");
     for (std::size_t k = 0; k < lengths[p].size(); ++k) {
-      std::snprintf(b, sizeof b, "<circle cx='%.1f' cy='%.1f' r='2' fill='#1f77b4' fill-opacity='0.5'/>", x_len(lengths[p][k]),
+      std::snprintf(b, sizeof b, "<circle cx='%.1f' cy='%.1f' r='2.5' fill='#1f5fd0' fill-opacity='0.8'/>", x_len(lengths[p][k]),
                     y - 6 + 12.0 * ((k * 37) % 11) / 10.0);
       svg.raw(b);
     }
     for (std::size_t k = 0; k < times[p].size(); ++k) {
-      std::snprintf(b, sizeof b, "<circle cx='%.1f' cy='%.1f' r='1.5' fill='#d62728' fill-opacity='0.35'/>", x_time(times[p][k]),
+      std::snprintf(b, sizeof b, "<circle cx='%.1f' cy='%.1f' r='2' fill='#c01818' fill-opacity='0.7'/>", x_time(times[p][k]),
                     y - 6 + 12.0 * ((k * 37) % 11) / 10.0);
       svg.raw(b);
     }
@@ -635,15 +647,16 @@ void write_outputs(const BenchArgs& a, const std::vector<nlohmann::json>& summar
     }
   };
   attempt(a.json, [&] {
-    if (summaries.size() == 1) {
-      write_json(a.json, summaries.front());
-    } else {
-      nlohmann::json doc;
-      doc["mode"] = a.mode;
-      doc["world"] = summaries.front()["world"];
-      doc["planners"] = summaries;
-      write_json(a.json, doc);
-    }
+    nlohmann::json doc;
+    doc["schema"] = kBenchSchema;
+    doc["mode"] = a.mode;
+    doc["world"] = summaries.front()["world"];
+    doc["command_line"] = command_line();
+    doc["commit"] = source_commit();
+    doc["machine"] = machine_description();
+    doc["config"] = a.config;
+    doc["planners"] = summaries;
+    write_json(a.json, doc);
   });
   attempt(a.markdown, [&] { write_markdown(a.markdown, a, summaries); });
   attempt(a.svg, [&] { write_plots(a.svg, a, summaries); });
@@ -657,6 +670,7 @@ void register_bench(CLI::App& app, int& exit_code) {
   args->fly.planner.resolution = 0.5;
   args->fly.quiet = true;
   CLI::App* cmd = app.add_subcommand("bench", "run plan or fly over many seeds and summarise (success, length, time)");
+  cmd->footer(kClearanceAndDeterminismHelp);
   cmd->add_option("--mode", args->mode, "plan (known map) or fly (unknown world)")->capture_default_str();
   cmd->add_option("--seeds,--reps", args->seeds, "number of seeds (runs per planner)")
       ->capture_default_str()
@@ -693,7 +707,8 @@ void register_bench(CLI::App& app, int& exit_code) {
   add_sim_planner_options(*cmd, *shared);
   add_vehicle_options(*cmd, args->fly);  // used by --mode fly
   auto* resolution_given = cmd->get_option("--resolution");
-  cmd->callback([args, &exit_code, resolution_given]() {
+  cmd->callback([args, &exit_code, resolution_given, cmd]() {
+    args->config = campaign_config(*cmd);
     // One set of planner options on the command line serves both modes; fly's
     // default resolution (0.5 m) applies unless --resolution was given.
     const double fly_res = args->fly.planner.resolution;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "outputs.hpp"
 #include "dqp/hal/candump.hpp"
 #include "dqp/protocol/messages.hpp"
 #include "dqp/protocol/scan_transfer.hpp"
@@ -43,6 +44,7 @@ struct DrawArgs {
 
 int draw_log(const DrawArgs& a) {
   if (a.svg.empty()) throw InputError("--svg FILE is required");
+  check_outputs({{"--svg", a.svg}}, {a.log, a.replayed, a.world});
   if (!kResolutionRange.contains(a.resolution)) {
     char why[120];
     (void)refuse_out_of_range("--resolution", a.resolution, kResolutionRange, false, why, sizeof why);

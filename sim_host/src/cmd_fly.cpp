@@ -399,12 +399,14 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
     std::printf("\n");
     return 0;
   }
-  for (const std::string* out : {&a.report_json, &a.trace_csv, &a.svg}) check_writable(*out);
+  check_outputs({{"--report", a.report_json}, {"--trace", a.trace_csv}, {"--svg", a.svg}}, {a.world});
 
   // The vehicle side: quadrotor, controller, wind, LIDAR over the truth.
   Quadrotor quad;
   quad.hover_at(Eigen::Vector3d(start.x(), start.y(), a.flight.flight_height));
-  Controller controller;
+  ControllerGains gains;
+  gains.max_speed = a.flight.speed;  // --speed is a limit the vehicle keeps, not only the setpoints' speed
+  Controller controller(gains);
   Wind wind(a.wind, a.planner.seed);
   TruthCaster caster(src.truth);
   QuadPose pose(quad);
@@ -499,7 +501,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
   const double dt = 1.0 / kPhysicsHz;
   const int control_every = static_cast<int>(kPhysicsHz / kControlHz);
-  double t = 0.0, flown = 0.0, min_clearance = 1e9, next_progress = 0.0, next_command = 0.0;
+  double t = 0.0, flown = 0.0, peak_speed = 0.0, min_clearance = 1e9, next_progress = 0.0, next_command = 0.0;
   int collisions = 0, vehicle_holds = 0;
   bool vehicle_holding = false, node_took_mission = false;
   double behind_s = 0.0;  // how far the simulation fell behind the wall clock (bus mode)
@@ -579,6 +581,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
       if (trace) trace << t << "," << s.p.x() << "," << s.p.y() << "," << s.p.z() << "," << s.v.x() << "," << s.v.y() << ","
                        << s.v.z() << "," << s.yaw() << "\n";
       min_clearance = std::min(min_clearance, src.truth.clearance(s.p.x(), s.p.y(), 10.0));
+      peak_speed = std::max(peak_speed, s.v.head<2>().norm());
       flown += (s.p - flown_path.back()).head<2>().norm();
       flown_path.push_back(s.p);
       if (!a.quiet && t >= next_progress) {
@@ -653,6 +656,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   report["collisions"] = collisions;
   report["min_clearance_m"] = min_clearance;
   report["flown_length_m"] = flown;
+  report["peak_speed_mps"] = peak_speed;  // horizontal, sampled at the control rate
   report["mission_time_s"] = t;
   report["wall_time_s"] = wall_s;
   report["replans"] = replans;
@@ -728,7 +732,9 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
     }
   }
   if (reached && collisions == 0) return 0;
-  if (print) std::fprintf(stderr, "dqp-sim fly: mission failed: %s\n", end_reason.c_str());
+  if (print)
+    std::fprintf(stderr, "dqp-sim fly: mission failed: %s%s\n", end_reason.c_str(),
+                 collisions == 0 ? grid_hint(src, setup, safety, a.planner.resolution, start, goal).c_str() : "");
   return 1;
 }
 
@@ -744,7 +750,9 @@ struct VehicleOption {
 };
 constexpr VehicleOption kVehicleOptions[] = {
     {"max-time", &FlyArgs::max_time, "give up after this much simulated time, s", Range::above(0, 3600)},
-    {"wind", &FlyArgs::wind, "mean wind gust force, N (0: calm)", Range::closed(0, 50)},
+    {"wind", &FlyArgs::wind,
+     "mean force of wind gusts on the 1.5 kg quadrotor, N (0: calm; 1 N pushes it at 0.67 m/s^2, 3 N is a strong gust)",
+     Range::closed(0, 50)},
     {"lidar-range", &FlyArgs::lidar_range, "LIDAR range, m", Range::above(0, 1000)},
     // The LIDAR is polled once per control tick, on the node loop's 50 Hz grid.
     {"lidar-rate", &FlyArgs::lidar_rate, "LIDAR sweeps per second", Range::above(0, kControlHz)},
@@ -814,6 +822,7 @@ void register_fly(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<FlyArgs>();
   args->planner.resolution = 0.5;
   CLI::App* cmd = app.add_subcommand("fly", "fly a mission in an unknown world: map with the LIDAR, replan, reach the goal");
+  cmd->footer(kClearanceAndDeterminismHelp);
   cmd->add_option("--world", args->world, "indoor, outdoor, or a map file (*.yaml, *.map, *.json)")->capture_default_str();
   cmd->add_option("--start", args->start, "start X,Y in m (default: the world's)");
   cmd->add_option("--goal", args->goal, "goal X,Y in m (default: the world's)");

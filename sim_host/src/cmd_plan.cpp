@@ -68,6 +68,7 @@ nlohmann::json iteration_efficiency(const PlanArgs& a, const MapSource& src, con
 }  // namespace
 
 int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
+  check_outputs({{"--report", a.report_json}, {"--path", a.path_csv}, {"--svg", a.svg}}, {a.world});
   const MapSource src = load_map_source(a.world);
   Vec3 start, goal;
   resolve_endpoints(src, a.start, a.goal, start, goal);
@@ -135,16 +136,18 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   if (ok && !a.path_csv.empty()) write_trajectory_csv(a.path_csv, out->trajectory, 0.0);
   if (!a.svg.empty()) {
     const double scale = std::clamp(800.0 / std::max(src.truth.size_x(), src.truth.size_y()), 1.0, 40.0);
-    Svg svg(src.truth.size_x() * scale + 20, src.truth.size_y() * scale + 110);
-    const Svg::Frame f{10, 10, scale, src.truth.origin_x(), src.truth.origin_y(), src.truth.size_y()};
+    Svg svg(std::max(src.truth.size_x() * scale + 65, 700.0), src.truth.size_y() * scale + 170);
+    const Svg::Frame f{55, 24, scale, src.truth.origin_x(), src.truth.origin_y(), src.truth.size_y()};
     draw_plan(svg, f, src.truth, *grid, *out, start, goal);
-    const double ly = src.truth.size_y() * scale + 32;
-    svg.legend(10, ly, {{"#303030", "occupied cell"}, {"#f2a0a0", "inflation (robot radius)"}, {"#fbe3a0", "risk zone"}});
+    svg.axes(f, src.truth.size_x(), src.truth.size_y());
+    const double ly = src.truth.size_y() * scale + 78;
+    svg.legend(10, ly, {{"#303030", "occupied cell"}, {"#f2a0a0", "inflation (robot radius)"}, {"#fbe3a0", "risk zone"},
+                        {"#d8d8e8", "unknown (the map does not say)"}});
     svg.legend(230, ly, {{"#888888", "raw grid path"}, {"#1f5fd0", "pruned path"}, {"#119944", "cubic spline trajectory"}});
     char caption[256];
     std::snprintf(caption, sizeof caption, "%s  %s  %.2f m  %.1f ms  episodes %d  W %d", a.world.c_str(),
                   a.planner.planner.c_str(), out->report.path_length_m, plan_ms, out->report.episodes, out->report.window);
-    svg.text(460, ly, caption, 12);
+    svg.text(10, 16, caption, 12);
     svg.write(a.svg);
   }
   if (ok && print) {
@@ -160,13 +163,15 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
     std::fprintf(stderr, "dqp-sim plan: the path comes within %.2f m of an obstacle, less than the robot radius %.2f m\n",
                  report["min_clearance_m"].get<double>(), setup.safety.robot_radius);
   else if (print)
-    std::fprintf(stderr, "dqp-sim plan: no path: %s\n", to_string(st));
+    std::fprintf(stderr, "dqp-sim plan: no path: %s%s\n", to_string(st),
+                 st == Status::kNoPath ? grid_hint(src, setup, setup.safety, a.planner.resolution, start, goal).c_str() : "");
   return 1;
 }
 
 void register_plan(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<PlanArgs>();
   CLI::App* cmd = app.add_subcommand("plan", "plan once on a fully known map");
+  cmd->footer(kClearanceAndDeterminismHelp);
   cmd->add_option("--world", args->world, "indoor, outdoor, or a map file (*.yaml, *.map, *.json)")->capture_default_str();
   cmd->add_option("--start", args->start, "start X,Y[,Z] in m (default: the world's)");
   cmd->add_option("--goal", args->goal, "goal X,Y[,Z] in m (default: the world's)");

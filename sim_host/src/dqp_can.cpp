@@ -162,23 +162,33 @@ std::istream& open_input(const std::string& path, std::ifstream& file) {
   return file;
 }
 
+std::string input_name(const std::string& path) { return path.empty() || path == "-" ? "standard input" : path; }
+
+// The input ended at its size limit: refused, not cut (a result of part of a log would look like the whole).
+void refuse_over_limit(const hal::CandumpLineReader& reader, const std::string& path) {
+  if (reader.over_limit())
+    throw InputError(input_name(path) + ": more than " + std::to_string(hal::kMaxCandumpFileBytes >> 20) +
+                     " MiB, the limit for a bus log (a busy bus for an hour)");
+}
+
 int decode_log(const std::string& path) {
   std::ifstream file;
   std::istream& in = open_input(path, file);
+  hal::CandumpLineReader reader(in);
   std::string line;
-  long n = 0, bad = 0;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
+  long n = 0, bad = 0, parsed = 0;
+  while (reader.next(line)) {
     ++n;
     nlohmann::json j;
     LogFrame f;
     std::string why;
     if (!parse_line(line, f, why)) {
-      j = {{"line", n}, {"error", why}};
+      j = {{"line", reader.line_number()}, {"error", why}};
       ++bad;
       std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
       continue;
     }
+    ++parsed;
     char id[16];
     std::snprintf(id, sizeof id, "0x%03X", f.frame.id);
     j = {{"t", f.t}, {"iface", f.iface}, {"id", id}, {"len", f.frame.len}};
@@ -203,6 +213,9 @@ int decode_log(const std::string& path) {
     std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   }
   if (!std::cout) throw InputError("cannot write the output");
+  refuse_over_limit(reader, path);
+  if (n == 0) throw InputError(input_name(path) + ": empty, no candump line to decode");
+  if (parsed == 0) throw InputError(input_name(path) + ": none of its " + std::to_string(n) + " lines is a candump line (candump -L or -l)");
   std::fprintf(stderr, "dqp-can: %ld frames, %ld not decoded\n", n, bad);
   return 0;
 }
@@ -217,15 +230,21 @@ int log_stats(const std::string& path) {
   };
   std::map<std::uint32_t, Count> counts;
   double first = -1, last = 0, last_setpoint = -1, gap = 0, busy = 0;
-  long setpoints = 0, lines = 0, bad = 0;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
+  long setpoints = 0, lines = 0, bad = 0, frames = 0;
+  hal::CandumpLineReader reader(in);
+  while (reader.next(line)) {
     ++lines;
     LogFrame f;
     if (!parse_line(line, f, why)) {
       ++bad;
       continue;
     }
+    // Rates and loads are per second of the log: a time line that goes back
+    // has no duration to divide by.
+    if (frames > 0 && f.t < last)
+      throw InputError(input_name(path) + ": line " + std::to_string(reader.line_number()) + ": its time " + num(f.t) +
+                       " s is before the previous frame's " + num(last) + " s; stats needs a log in time order");
+    ++frames;
     if (first < 0) first = f.t;
     last = f.t;
     const double b = frame_time_s(f.frame, 1e6, 5e6);
@@ -238,7 +257,14 @@ int log_stats(const std::string& path) {
       ++setpoints;
     }
   }
-  const double span = std::max(last - first, 1e-9);
+  refuse_over_limit(reader, path);
+  if (frames == 0)
+    throw InputError(input_name(path) + (lines == 0 ? ": empty" : ": none of its " + std::to_string(lines) + " lines is a candump line") +
+                     "; stats needs a candump log");
+  if (frames < 2 || last <= first)
+    throw InputError(input_name(path) + ": " + std::to_string(frames) + (frames == 1 ? " frame" : " frames, all") +
+                     " at " + num(first) + " s: stats needs frames at two times or more to measure rates");
+  const double span = last - first;
   nlohmann::json per = nlohmann::json::object();
   for (const auto& [id, c] : counts) {
     const MessageDef* d = find_message(id);

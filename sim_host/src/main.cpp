@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "help for every subcommand");
   int exit_code = 0;
+  dqp::sim::set_command_line(argc, argv);
   dqp::sim::register_plan(app, exit_code);
   dqp::sim::register_fly(app, exit_code);
   dqp::sim::register_bench(app, exit_code);

@@ -74,16 +74,23 @@ void draw_plan_times(Svg& svg, double left, double top, double w, double h, cons
 void draw_mission(const MissionPicture& p, const std::string& svg_path) {
   const double scale = std::clamp(700.0 / std::max(p.width, p.height), 1.0, 40.0);
   const double map_w = p.width * scale, map_h = p.height * scale;
-  Svg svg(map_w + 560, map_h + 90);
-  const Svg::Frame f{10, 30, scale, p.x0, p.y0, p.height};
-  if (p.truth != nullptr) svg.truth_layer(f, *p.truth, "#c8c8c8");
+  Svg svg(map_w + 605, map_h + 125);
+  const Svg::Frame f{55, 30, scale, p.x0, p.y0, p.height};
   const GridMap& map = *p.map;
   const GridGeometry& g = map.geometry();
+  // Space no scan has seen yet (under the truth, which the UAV does not know).
+  for (int i = 0; i < map.cell_count(); ++i) {
+    if (map.state(i) != CellState::kUnknown) continue;
+    const CellCoord c = map.coord(i);
+    svg.world_rect(f, g.origin.x() + c.x * g.resolution, g.origin.y() + c.y * g.resolution, g.resolution, g.resolution, "#e2e2f2");
+  }
+  if (p.truth != nullptr) svg.truth_layer(f, *p.truth, "#c8c8c8");
   for (int i = 0; i < map.cell_count(); ++i) {
     if (map.state(i) != CellState::kOccupied) continue;
     const CellCoord c = map.coord(i);
     svg.world_rect(f, g.origin.x() + c.x * g.resolution, g.origin.y() + c.y * g.resolution, g.resolution, g.resolution, "#000");
   }
+  svg.axes(f, p.width, p.height);
   const std::vector<PlanRecord>& plans = *p.plans;
   for (std::size_t i = 0; i < plans.size(); ++i) svg.polyline(f, plans[i].trajectory, colour(i), 1.2, "stroke-opacity=\"0.8\"");
   if (p.over_bus && p.setpoint_trail != nullptr) svg.polyline(f, *p.setpoint_trail, "#ff9900", 1.0, "stroke-dasharray=\"3,2\"");
@@ -97,12 +104,13 @@ void draw_mission(const MissionPicture& p, const std::string& svg_path) {
     svg.text(f.px(crash.x()) + 12, f.py(crash.y()) + 4, "collision", 13, "fill=\"#d01010\"");
   }
   svg.text(10, 20, p.caption, 13);
-  svg.legend(10, map_h + 50,
-             {{"#c8c8c8", p.truth ? "truth (unknown to the UAV)" : "truth: not known"}, {"#000000", "obstacles the LIDAR found"}});
-  svg.legend(230, map_h + 50,
+  svg.legend(10, map_h + 80,
+             {{"#c8c8c8", p.truth ? "truth (unknown to the UAV)" : "truth: not known"}, {"#000000", "obstacles the LIDAR found"},
+              {"#e2e2f2", "space no scan has seen"}});
+  svg.legend(250, map_h + 80,
              {{"#1040ff", "flown path"}, {"#ff9900", p.over_bus ? p.setpoint_label : "(re)plan points, coloured lines: each plan"}});
-  if (p.over_bus) draw_plan_times(svg, map_w + 60, 50, 470, std::min(260.0, map_h - 80), plans, p.mission_s);
-  else draw_rewards(svg, map_w + 60, 50, 470, map_h - 40, plans);
+  if (p.over_bus) draw_plan_times(svg, map_w + 105, 50, 470, std::min(260.0, map_h - 80), plans, p.mission_s);
+  else draw_rewards(svg, map_w + 105, 50, 470, map_h - 40, plans);
   svg.write(svg_path);
 }
 

@@ -60,10 +60,9 @@ void write_trajectory_csv(const std::string& path, const Trajectory& t, double z
   finish_output(out, path);
 }
 
-void check_writable(const std::string& path) {
-  if (path.empty()) return;
-  std::ofstream out(path, std::ios::app);
-  if (!out) throw InputError(path + ": cannot write file");
+void check_outputs(const std::vector<hal::OutputFile>& outputs, const std::vector<std::string>& inputs) {
+  std::string why;
+  if (!hal::check_output_files(outputs, inputs, why)) throw InputError(why);
 }
 
 void write_json(const std::string& path, const nlohmann::json& doc) {

@@ -73,7 +73,13 @@ void Quadrotor::step(double dt, const Vector4d& command, const Vector3d& externa
 
 Vector4d Controller::command(const QuadState& s, const QuadParams& p, const Setpoint& sp) const {
   // Outer loop: acceleration from position and velocity errors.
-  Vector3d a = gains_.kp * (sp.position - s.p) + gains_.kv * (sp.velocity - s.v);
+  // As a cascade: the velocity that closes the position error, held to the
+  // speed limit, then the acceleration that reaches it (unlimited, this is
+  // kp * position error + kv * velocity error).
+  Vector3d v_ref = sp.velocity + (gains_.kp / gains_.kv) * (sp.position - s.p);
+  const double speed = std::hypot(v_ref.x(), v_ref.y());
+  if (speed > gains_.max_speed) v_ref.head<2>() *= gains_.max_speed / speed;
+  Vector3d a = gains_.kv * (v_ref - s.v);
   const double horizontal = std::hypot(a.x(), a.y());
   if (horizontal > gains_.max_accel) a.head<2>() *= gains_.max_accel / horizontal;
   a.z() = std::clamp(a.z(), -0.5 * p.gravity, p.gravity);

@@ -55,6 +55,10 @@ struct ControllerGains {
   double kp = 6.0;                                 // 1/s^2, position
   double kv = 4.5;                                 // 1/s, velocity
   double max_accel = 6.0;                          // m/s^2, horizontal command limit
+  // m/s: the horizontal speed the position loop may ask for, as a flight
+  // controller's velocity limit (PX4's MPC_XY_VEL_MAX): the setpoint's pull
+  // toward a point ahead adds to its velocity, and this keeps the sum to it.
+  double max_speed = 1e9;
   Eigen::Vector3d k_attitude{4.0, 4.0, 1.0};       // N m / rad
   Eigen::Vector3d k_rate{0.4, 0.4, 0.15};          // N m s / rad
   double max_yaw_step = M_PI / 3;                  // rad: yaw asked for beyond the current one

@@ -1,5 +1,8 @@
 #include "svg.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 
@@ -93,6 +96,35 @@ void Svg::grid_layers(const Frame& f, const GridMap& grid) {
                  (x - run_start) * g.resolution, g.resolution, c);
     }
   }
+}
+
+void Svg::axes(const Frame& f, double width_m, double height_m) {
+  const double span = std::max(width_m, height_m);
+  double step = std::pow(10.0, std::floor(std::log10(std::max(span, 1e-3) / 6)));
+  if (span / step > 30) step *= 5;
+  else if (span / step > 12) step *= 2;
+  const double left = f.px(f.x0), right = f.px(f.x0 + width_m), top = f.py(f.y0 + height_m), bottom = f.py(f.y0);
+  rect(left, top, right - left, bottom - top, "none", "stroke=\"#666\" stroke-width=\"1\"");
+  char label[32];
+  auto tick_label = [&](double v) {
+    std::snprintf(label, sizeof label, "%g", std::fabs(v) < step * 1e-6 ? 0.0 : v);
+    return std::string(label);
+  };
+  for (double v = std::ceil(f.x0 / step - 1e-9) * step; v <= f.x0 + width_m + step * 1e-6; v += step) {
+    raw("<line x1=\"" + std::to_string(f.px(v)) + "\" y1=\"" + std::to_string(bottom) + "\" x2=\"" + std::to_string(f.px(v)) +
+        "\" y2=\"" + std::to_string(bottom + 5) + "\" stroke=\"#666\"/>");
+    text(f.px(v), bottom + 16, tick_label(v), 10, "text-anchor=\"middle\" fill=\"#444\"");
+  }
+  for (double v = std::ceil(f.y0 / step - 1e-9) * step; v <= f.y0 + height_m + step * 1e-6; v += step) {
+    raw("<line x1=\"" + std::to_string(left - 5) + "\" y1=\"" + std::to_string(f.py(v)) + "\" x2=\"" + std::to_string(left) +
+        "\" y2=\"" + std::to_string(f.py(v)) + "\" stroke=\"#666\"/>");
+    text(left - 7, f.py(v) + 3.5, tick_label(v), 10, "text-anchor=\"end\" fill=\"#444\"");
+  }
+  text(right, bottom + 28, "x (east), m", 10, "text-anchor=\"end\" fill=\"#444\"");
+  const double mid = 0.5 * (top + bottom);
+  char turn[64];
+  std::snprintf(turn, sizeof turn, "transform=\"rotate(-90 %.1f %.1f)\" ", left - 38, mid);
+  text(left - 38, mid, "y (north), m", 10, std::string(turn) + "text-anchor=\"middle\" fill=\"#444\"");
 }
 
 void Svg::legend(double x, double y, const std::vector<std::pair<std::string, std::string>>& entries) {

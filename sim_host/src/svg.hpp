@@ -36,6 +36,10 @@ class Svg {
   // Map layers: truth (grey), planning grid occupied / inflation / risk zone / unknown.
   void truth_layer(const Frame& f, const TruthMap& truth, const std::string& fill);
   void grid_layers(const Frame& f, const GridMap& grid);
+  // The frame's border and its axes in world coordinates: ticks every 1, 2 or
+  // 5 x 10^k m along x (east, below) and y (north, left), labelled in metres.
+  // Needs some 45 px left of the frame and 30 px below it.
+  void axes(const Frame& f, double width_m, double height_m);
   // A box with a legend entry per (colour, label).
   void legend(double x, double y, const std::vector<std::pair<std::string, std::string>>& entries);
 

@@ -57,6 +57,10 @@ void OptionParser::add(const char* name, Kind kind, void* field, const char* hel
 void OptionParser::number(const char* name, double& field, const char* help, const Range& range) {
   add(name, Kind::kNumber, &field, help, 0, &range);
 }
+void OptionParser::integer(const char* name, int& field, const char* help, const Range& range, const char* shown_default) {
+  add(name, Kind::kInt, &field, help, 0, &range);
+  if (!overflow_) std::snprintf(entries_[count_ - 1].default_text, sizeof entries_[count_ - 1].default_text, "%s", shown_default);
+}
 void OptionParser::integer(const char* name, int& field, const char* help, const Range& range) {
   add(name, Kind::kInt, &field, help, 0, &range);
 }

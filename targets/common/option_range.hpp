@@ -58,6 +58,10 @@ struct RangeChecker {
     if (ok && !r.contains(static_cast<double>(v))) ok = refuse_out_of_range(name, static_cast<double>(v), r, true, why, why_size);
   }
   template <class Int>
+  void integer(const char* name, const Int& v, const char* help, const Range& r, const char*) {
+    integer(name, v, help, r);
+  }
+  template <class Int>
   void integer(const char*, const Int&, const char*) {}  // any value of its type
   template <class Field>
   void flag(const char*, const Field&, const char*) {}

@@ -49,10 +49,17 @@ const char* planner_option_help();
 template <class Cmd>
 void declare_planner_options(Cmd& cmd, PlannerOptions& o) {
   cmd.text("--planner", o.planner, planner_option_help());
-  cmd.number("--resolution", o.resolution, "planning grid cell size, m", Range::closed(0.01, 100));
+  cmd.number("--resolution", o.resolution,
+             "planning grid cell size, m: 1 m (the paper's) where the map is known (plan, bench --mode plan, dqp-node, "
+             "whose map a flight sets); 0.5 m in fly, whose LIDAR map needs the finer cells to keep doorways open. "
+             "A 'no path' of plan names the resolution that opens the way when the grid closed it",
+             Range::closed(0.01, 100));
   cmd.integer("--seed", o.seed, "random seed, 0..2^64-1 (same seed, same result)");
-  cmd.number("--robot-radius", o.robot_radius, "inflation radius, m", Range::closed(0, 10));
-  cmd.number("--risk-zone", o.risk_zone, "risk zone around obstacles, m (penalised, not forbidden)", Range::closed(0, 20));
+  cmd.number("--robot-radius", o.robot_radius,
+             "the vehicle's radius, m: no path comes closer to an obstacle (in flight plus --margin)", Range::closed(0, 10));
+  cmd.number("--risk-zone", o.risk_zone,
+             "band beyond the robot radius where moves cost more, m (penalised, not forbidden; see --risk-weight)",
+             Range::closed(0, 20));
   cmd.number("--risk-weight", o.risk_weight,
              "extra cost per metre inside the risk zone (to forbid it, raise --robot-radius)", Range::closed(0, 10));
   cmd.flag("--paper", o.paper,
@@ -63,12 +70,14 @@ void declare_planner_options(Cmd& cmd, PlannerOptions& o) {
   cmd.text("--episode-replay", o.replay, "replay each Q episode backwards: on (default) or off");
   cmd.text("--sweeping", o.sweeping, "prioritised sweeping after every Q-learning step: on (default) or off");
   cmd.text("--risk-discount", o.risk_discount, "Q-learning discounts moves into the risk zone more: on (default) or off");
-  cmd.text("--prune-margin", o.prune_margin, "shortcuts keep 5 cm beyond the robot radius: on (default) or off");
+  cmd.text("--prune-margin", o.prune_margin,
+           "the pruning's shortcuts keep 5 cm more than the planning clearance: on (default) or off");
   cmd.text("--extra-knots", o.extra_knots, "spline knots at most 2 m apart along the pruned path: on (default) or off");
   cmd.text("--tighten", o.tighten, "densify and re-prune the path onto obstacle corners: on (default) or off");
   cmd.text("--spline-repair", o.spline_repair, "more knots where the spline strays (else the polyline): on (default) or off");
   cmd.text("--spline", o.spline, "cubic spline through the pruned path (off: fly the polyline): on (default) or off");
-  cmd.integer("--moves", o.moves, "Q-learning moves in 2D: 4 (paper) or 8 (default, with diagonals)", Range::closed(0, 8));
+  cmd.integer("--moves", o.moves, "Q-learning moves in 2D: 4 (the paper's) or 8 (with diagonals)", Range::closed(0, 8),
+              "8, or 4 with --paper");
   cmd.integer("--max-episodes", o.max_episodes, "hard cap on Q-learning episodes per plan",
               Range::closed(1, static_cast<double>(kMaxEpisodes)));
 }
@@ -99,9 +108,13 @@ struct FlightOptions {
 
 template <class Cmd>
 void declare_flight_options(Cmd& cmd, FlightOptions& f) {
-  cmd.number("--speed", f.speed, "cruise speed, m/s", Range::above(0, 10));
+  cmd.number("--speed", f.speed,
+             "cruise speed, m/s: the most the setpoints ask for (dqp-sim's flight controller also limits its "
+             "velocity command to it)",
+             Range::above(0, 10));
   cmd.number("--height", f.flight_height, "flight height of 2D missions, m", Range::above(0, 100));
-  cmd.number("--margin", f.margin, "planning clearance beyond the robot radius, m", Range::closed(0, 5));
+  cmd.number("--margin", f.margin,
+             "room for tracking error, m: missions plan --robot-radius + --margin from obstacles", Range::closed(0, 5));
   cmd.flag("--charge-plan-time", f.charge_plan_time,
            "the vehicle keeps flying the old trajectory while a replan runs (measured time)");
   cmd.number("--plan-deadline-ms", f.plan_deadline_ms,

@@ -70,10 +70,25 @@ bool is_node_output(std::uint32_t id) { return id == kSetpointId || id == kHeart
 
 long ms_key(double t) { return std::lround(t * 1000.0); }
 
+// A flight is replayed whole, every output period stepped: a log longer
+// than a flight (a battery lasts well under two hours) is not one.
+constexpr double kMaxReplaySpanS = 2 * 3600.0;
+// The node sends a heartbeat every 100 ms whatever its mode: a log where it
+// is silent for longer than this lost the node's frames (or was cut and
+// pasted) and cannot be compared.
+constexpr double kMaxNodeSilenceS = 5.0;
+
 std::string fmt(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof b, f, v);
   return b;
+}
+
+template <typename NodeTime>
+void check_no_silence(const std::string& log, std::int64_t from_us, std::int64_t to_us, NodeTime node_time) {
+  if (static_cast<double>(to_us - from_us) * 1e-6 <= kMaxNodeSilenceS) return;
+  throw InputError("--replay " + log + ": the node sent nothing from " + fmt("%.3f", node_time(from_us)) + " s to " +
+                   fmt("%.3f", node_time(to_us)) + " s (it sends a heartbeat every 0.1 s): not the whole log of a flight");
 }
 
 }  // namespace
@@ -107,6 +122,13 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
       if (start_s < 0) {
         origin_s = hb.clock_origin_s;
         start_s = hb.time_s;
+        // The node stamps its heartbeat with its own time: one that disagrees
+        // with when the bus saw it leaves nothing to line the replay up with.
+        const double seen_s = static_cast<double>(f.timestamp_us) * 1e-6 - static_cast<double>(origin_s);
+        if (std::abs(seen_s - start_s) > 1.0)
+          throw InputError("--replay " + o.log + ": the node's first heartbeat says " + fmt("%.3f", start_s) +
+                           " s of node time but was logged at " + fmt("%.3f", seen_s) +
+                           " s after its clock origin: the log's timestamps or the heartbeat are broken");
       } else if (hb.clock_origin_s != origin_s && restart_us < 0) {
         restart_us = f.timestamp_us;  // another run of the node: replay the first
       }
@@ -123,14 +145,22 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
   end_us = std::min(end_us, last_us);
   const std::int64_t origin_us = static_cast<std::int64_t>(origin_s) * 1'000'000;
   auto node_time = [&](std::int64_t us) { return static_cast<double>(us - origin_us) * 1e-6; };
+  std::int64_t last_output_us = -1;
   for (const CanFrame& f : outputs) {
     if (f.timestamp_us > end_us) break;
     SetpointMsg sp;
     PlannerStatus st;
     if (f.id == kSetpointId && decode(f, sp) == Status::kOk) setpoints[ms_key(sp.time_s)].push_back({f, sp});
     else if (f.id == kPlannerStatusId && decode(f, st) == Status::kOk) statuses.emplace_back(node_time(f.timestamp_us), st);
+    check_no_silence(o.log, last_output_us < 0 ? origin_us + std::llround(start_s * 1e6) : last_output_us, f.timestamp_us,
+                     node_time);
+    last_output_us = f.timestamp_us;
   }
-
+  // The replay ends with the node's last recorded frame: what the vehicle sent
+  // after it has no recorded answer to compare with. A log of the vehicle's
+  // frames alone is replayed whole (to see what the node would send), and
+  // compares nothing.
+  if (last_output_us >= 0) end_us = last_output_us;
   hal::CanVehicleLink link(port);
   link.set_time_origin_us(origin_us);
   ReplayExecutor executor;
@@ -138,13 +168,13 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
   node.configure(storage, planner, refiner, executor, nullptr, params);
   node.set_clock_origin(origin_s);
   const double end_s = node_time(end_us);
-  // The node loop steps through every output period from start to end: broken
-  // timestamps (a clock origin of 0, a year ahead) would make that endless.
-  if (end_s - start_s > 24 * 3600.0)
+  // The node loop steps through every output period from start to end.
+  if (end_s - start_s > kMaxReplaySpanS)
     throw InputError("--replay " + o.log + ": the node's time in this log runs from " + fmt("%.0f", start_s) + " s to " +
-                     fmt("%.0f", end_s) + " s, more than a day: its timestamps or clock origin are broken");
+                     fmt("%.0f", end_s) + " s, longer than a flight (" + fmt("%.0f", kMaxReplaySpanS / 3600) +
+                     " h): its timestamps or clock origin are broken");
   double now = start_s;
-  while (now <= end_s) {
+  while (now <= end_s + 1e-6) {  // the last recorded output is due at end_s, give or take a rounding
     // The setpoint about to be computed: the flight's node had taken this many
     // plans by then. (Between setpoints the count stays what it was.)
     if (node.next_event_s() <= now + 1e-6)
@@ -211,31 +241,40 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
     }
     overruns = st.deadline_overruns;
   }
+  // Every recorded setpoint is compared: one the replay did not send is a difference too.
   bool explained = first_cut_job >= 0 && not_in_log == 0;
-  long recorded = 0;
+  long recorded = 0, missing = 0;
   for (const auto& [key, sent] : setpoints) {
     recorded += static_cast<long>(sent.size());
-    // A differing setpoint from before the first cut plan was taken: not the deadline's doing.
-    for (const Recorded& rec : sent)
-      if (differs_at.count(key) && static_cast<int>(rec.msg.plans_taken) < first_cut_job) explained = false;
+    const std::size_t matched = compared.count(key) ? std::min(compared[key], sent.size()) : 0;
+    for (std::size_t k = 0; k < sent.size(); ++k) {
+      missing += k >= matched;
+      // A differing or missing setpoint from before the first cut plan was taken: not the deadline's doing.
+      if ((differs_at.count(key) || k >= matched) && static_cast<int>(sent[k].msg.plans_taken) < first_cut_job) explained = false;
+    }
   }
+  const bool identical_run = recorded > 0 && different == 0 && not_in_log == 0 && missing == 0;
   std::string why;
-  if (different == 0 && not_in_log == 0) why = "every replayed setpoint equals the recorded one";
+  if (identical_run) why = "every recorded setpoint was replayed and equals the recorded one";
   else if (explained)
     why = "setpoints differ only after the first plan a deadline cut in flight (see deadline_cuts): the replay runs "
           "plans to the end, so what follows that plan differs; everything before it is identical";
+  else if (recorded == 0)
+    why = "the log holds no setpoint of the node: nothing was compared (the replayed frames are in --replay-out)";
+  else if (identical + different == 0)
+    why = "the replay sent none of the recorded setpoints: a log that is not the node's full input, or other node options";
   else why = "the replay left the flight's path with no deadline cut to explain it: a bug, or a log that is not the node's full input";
   char head[2048];
   std::snprintf(head, sizeof head,
                 "{\"board\": \"%s\", \"log\": \"%s\", \"clock_origin_s\": %u, \"start_s\": %.3f, \"end_s\": %.3f, \"node_restart_at_s\": %s,\n"
                 " \"input_frames\": %zu, \"unparsed_lines\": %ld, \"plans\": %u, \"mode\": \"%s\",\n"
-                " \"setpoints\": {\"recorded\": %ld, \"replayed\": %ld, \"identical\": %ld, \"different\": %ld, \"not_in_log\": %ld},\n"
+                " \"setpoints\": {\"recorded\": %ld, \"replayed\": %ld, \"identical\": %ld, \"different\": %ld, \"not_in_log\": %ld, \"missing\": %ld},\n"
                 " \"first_difference_s\": %s, \"explained_by_deadline_cuts\": %s,",
                 board, o.log.c_str(), origin_s, start_s, end_s,
                 restart_us >= 0 ? fmt("%.3f", node_time(restart_us)).c_str() : "null", port.inputs.size(), unparsed,
                 executor.started(), to_string(node.mode()), recorded, identical + different + not_in_log, identical, different,
-                not_in_log, first_difference >= 0 ? fmt("%.3f", first_difference).c_str() : "null",
-                different == 0 && not_in_log == 0 ? "false" : (explained ? "true" : "false"));
+                not_in_log, missing, first_difference >= 0 ? fmt("%.3f", first_difference).c_str() : "null",
+                identical_run ? "false" : (explained ? "true" : "false"));
   std::string json = head;
   auto list = [](const std::vector<std::string>& v) {
     std::string s = "[";
@@ -260,7 +299,7 @@ int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Plan
       if (hal::format_candump_line(f, "replay", buf, sizeof buf) > 0) text += std::string(buf) + "\n";
     write(o.out, text);
   }
-  return different == 0 && not_in_log == 0 ? 0 : 1;
+  return identical_run ? 0 : 1;
 }
 
 }  // namespace dqp::node

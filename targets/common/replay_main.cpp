@@ -8,6 +8,7 @@
 
 #include "cli_report.hpp"
 #include "dqp/board.hpp"
+#include "dqp/hal/input_file.hpp"
 #include "input_error.hpp"
 #include "node_setup.hpp"
 #include "option_parser.hpp"
@@ -46,6 +47,10 @@ int main(int argc, char** argv) {
   };
   if (log.empty()) return refuse("--replay LOG is required (try --help)");
   if (!can.empty()) return refuse("a replay runs without a bus: leave out --can");
+  // The outputs before the work: a replay's findings are never lost at its end.
+  std::string output_why;
+  if (!hal::check_output_files({{"--replay-out", out.c_str()}, {"--report", report.c_str()}}, {log.c_str()}, output_why))
+    return refuse(output_why.c_str());
   if (setup.area.empty())
     return refuse("--replay needs the flight's options too: --area and the planner options (node-args.txt of a HIL run)");
   auto storage = std::make_unique<NodeStorage>();

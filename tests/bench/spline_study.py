@@ -34,7 +34,7 @@ def bench(sim, world, planner, reps, resolution, options):
         if done.returncode != 0:
             sys.exit(f"spline_study: {' '.join(cmd)} failed: {done.stderr.strip()}")
         with open(out) as f:
-            return json.load(f)
+            return json.load(f)["planners"][0]
 
 
 def complete_runs(summary):

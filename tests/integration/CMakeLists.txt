@@ -6,6 +6,7 @@ add_executable(dqp_integration_tests
   test_flight.cpp
   test_node_cli.cpp
   test_hostile_input.cpp
+  test_hostile_tools.cpp
   test_map_fidelity.cpp
 )
 if(DQP_WITH_OMPL)

@@ -71,7 +71,7 @@ TEST(BenchUnderValgrind, CountsEveryReplanOfAMission) {
                                   "--planners dynamic-q --instructions 1 --json " + (dir / "f.json").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto doc = nlohmann::json::parse(test::read_file(dir / "f.json"));
-  const auto& run = doc["runs"][0];
+  const auto& run = doc["planners"][0]["runs"][0];
   ASSERT_TRUE(run.contains("instructions"));
   EXPECT_GT(run["plans"].size(), 1u) << "the mission replans as it sees the world";
   EXPECT_EQ(run["instructions"]["per_plan"].size(), run["plan_cpu_ms"]["jobs"]);

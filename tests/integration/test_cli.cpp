@@ -257,7 +257,7 @@ TEST(Bench, AFailedOutputKeepsTheOthers) {
   EXPECT_NE(r.err.find("/dev/full: write failed"), std::string::npos) << r.err;
   EXPECT_EQ(test::count_lines(r.err), 1) << r.err;
   const auto doc = nlohmann::json::parse(test::read_file(dir / "runs.json"));
-  EXPECT_EQ(doc["runs"].size(), 2u);
+  EXPECT_EQ(doc["planners"][0]["runs"].size(), 2u);
   EXPECT_NE(test::read_file(dir / "t.md").find("| astar |"), std::string::npos);
 }
 

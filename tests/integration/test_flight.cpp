@@ -131,8 +131,8 @@ TEST(Fly, ANoisyLidarNeitherStallsNorReplansAtEveryReturn) {
                      " --first-seed 3 --seeds 2 --jobs 2 --json " + (dir / "b.json").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto bench = nlohmann::json::parse(test::read_file(dir / "b.json"));
-  ASSERT_EQ(bench["runs"].size(), 2u);
-  for (const auto& run : bench["runs"]) {
+  ASSERT_EQ(bench["planners"][0]["runs"].size(), 2u);
+  for (const auto& run : bench["planners"][0]["runs"]) {
     EXPECT_TRUE(run["success"].get<bool>()) << "seed " << run["seed"] << ": " << run["end_reason"];
     EXPECT_LT(run["replans"].get<int>(), 60) << "seed " << run["seed"];
   }

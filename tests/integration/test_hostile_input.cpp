@@ -10,59 +10,11 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "support.hpp"
+#include "hostile.hpp"
 
 namespace dqp::sim {
 
 namespace {
-
-const std::string kSim = DQP_SIM_BINARY;
-
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-// The contract's 10 s holds for the release build; the sanitized build (-O0,
-// ASan) is some 20x slower, and there only the ending is checked.
-constexpr double kTimeLimitS = kSanitized ? 300.0 : 10.0;
-
-struct Outcome {
-  test::RunResult r;
-  double seconds = 0.0;
-};
-
-// Runs under a memory bound: 1 GB of address space in release builds (the
-// largest map a file may describe needs some 100 MB); ASan, which reserves
-// terabytes of shadow, instead reports any single allocation over 512 MB.
-Outcome run_bounded(const std::string& args, const std::string& program = kSim) {
-  const std::string bound = kSanitized ? "env ASAN_OPTIONS=max_allocation_size_mb=512:allocator_may_return_null=0 "
-                                       : "prlimit --as=1000000000 ";
-  const auto t0 = std::chrono::steady_clock::now();
-  Outcome o;
-  o.r = test::run(bound + "timeout " + std::to_string(static_cast<int>(kTimeLimitS) + 5) + " " + program + " " + args);
-  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return o;
-}
-
-// What must hold of every run, whatever its input.
-void expect_contract(const Outcome& o, const std::string& args) {
-  EXPECT_TRUE(o.r.exit_code == 0 || o.r.exit_code == 1 || o.r.exit_code == 2) << args << "\nexit " << o.r.exit_code << "\n" << o.r.err;
-  EXPECT_LT(o.seconds, kTimeLimitS) << args;
-  for (const char* report : {"runtime error", "AddressSanitizer", "LeakSanitizer", "internal error", "terminate called"})
-    EXPECT_EQ(o.r.err.find(report), std::string::npos) << args << "\n" << o.r.err;
-  for (const char c : o.r.err)  // no raw control bytes from a hostile file on the terminal
-    EXPECT_TRUE(c == '\n' || c == '\r' || static_cast<unsigned char>(c) >= 0x20) << args << ": a control byte in " << o.r.err;
-}
-
-// A bad input: exit 2, one line naming the reason.
-void expect_refused(const std::string& args, const std::string& needle, const std::string& program = kSim) {
-  const Outcome o = run_bounded(args, program);
-  expect_contract(o, args);
-  EXPECT_EQ(o.r.exit_code, 2) << args << "\n" << o.r.err;
-  EXPECT_EQ(test::count_lines(o.r.err), 1) << args << "\n" << o.r.err;
-  EXPECT_NE(o.r.err.find(needle), std::string::npos) << args << "\n" << o.r.err;
-}
 
 const char* kRosTail = "resolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n";
 
@@ -265,6 +217,23 @@ TEST(HostileInput, SweepOfMutatedFilesAndExtremeOptions) {
     const std::string args = "bench --quiet --world indoor --reps 1 " + extra;
     expect_contract(run_bounded(args), args);
     ++runs;
+  }
+  // The tools that read bus logs and campaign results: mutated logs of a
+  // whole flight to dqp-replay and dqp-can, mutated shards to bench --merge.
+  const std::string log = whole_flight_log(dir);
+  ASSERT_EQ(test::run(kSim + " bench --quiet --world indoor --planners astar --reps 2 --json " + (dir / "shard.json").string()).exit_code, 0);
+  const std::string shard = test::read_file(dir / "shard.json");
+  for (int k = 0; k < (kSanitized ? 4 : 10); ++k) {
+    const std::string n = std::to_string(k);
+    test::write_file(dir / ("l" + n + ".log"), mutate(log));
+    test::write_file(dir / ("s" + n + ".json"), mutate(shard));
+    const std::string l = (dir / ("l" + n + ".log")).string();
+    for (const auto& [program, args] : std::vector<std::pair<std::string, std::string>>{
+             {kReplay, "--replay " + l + kArea + " --quiet"}, {kCan, "decode " + l}, {kCan, "stats " + l},
+             {kSim, "bench --quiet --merge " + (dir / ("s" + n + ".json")).string() + " " + (dir / "shard.json").string()}}) {
+      expect_contract(run_bounded(args, program), args);
+      ++runs;
+    }
   }
   EXPECT_GT(refused, kSanitized ? 8 : 20) << "the mutations should break many files";
   EXPECT_GT(loaded, kSanitized ? 1 : 5) << "and leave some loadable, so that plans run on them too";

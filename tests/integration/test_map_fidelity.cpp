@@ -166,7 +166,7 @@ TEST(Convergence, DynamicQPlansOutdoorsAtHalfAMetreAreWithinOnePercentOfAStarFor
   const auto r = run(kSim + " bench --mode plan --world outdoor --resolution 0.5 --planner dynamic-q --seeds 30 --quiet --json " +
                      json.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto runs = nlohmann::json::parse(test::read_file(json))["runs"];
+  const auto runs = nlohmann::json::parse(test::read_file(json))["planners"][0]["runs"];
   ASSERT_EQ(runs.size(), 30u);
   for (const auto& one : runs) {
     EXPECT_TRUE(one["converged"].get<bool>()) << "seed " << one["seed"];

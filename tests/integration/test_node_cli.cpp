@@ -11,7 +11,7 @@
 #include "dqp/hal/candump.hpp"
 #include "dqp/protocol/messages.hpp"
 
-#include "support.hpp"
+#include "hostile.hpp"
 
 namespace dqp::sim {
 
@@ -22,9 +22,6 @@ using test::run;
 namespace {
 
 const std::string kNode = DQP_NODE_BINARY;
-const std::string kCan = DQP_CAN_BINARY;
-const std::string kSim = DQP_SIM_BINARY;
-const std::string kReplay = DQP_REPLAY_BINARY;
 
 }  // namespace
 
@@ -149,29 +146,10 @@ TEST(ReplayCli, BadLogsAreRefusedWithOneLine) {
 // (The HIL test replays a real flight; this one needs no bus.)
 TEST(ReplayCli, AReplayOfAReplayIsTheSame) {
   const auto dir = test::temp_dir("replay2");
-  // The vehicle: one state per 20 ms at a fixed place, and a goal it cannot
-  // plan to (outside the area): the node holds, idle, and its setpoints are
-  // a function of the log alone.
-  std::string log;
-  char line[160];
-  for (int i = 0; i < 100; ++i) {
-    CanFrame f;
-    ASSERT_EQ(protocol::encode(protocol::VehicleState{0.02 * i, Vec3(3, 4, 1), Vec3::Zero(), 0.5}, f), Status::kOk);
-    f.timestamp_us = 1'700'000'000'000'000 + 20'000 * i + 137;
-    ASSERT_GT(hal::format_candump_line(f, "vcan0", line, sizeof line), 0u);
-    log += std::string(line) + "\n";
-  }
-  test::write_file(dir / "bus.log", log);
-  const std::string args = " --area 0,0,30,30 --planner astar --resolution 0.5";
-  const auto first = run(kReplay + " --replay " + (dir / "bus.log").string() + args + " --replay-out " +
-                         (dir / "out.log").string() + " --quiet");
-  ASSERT_EQ(first.exit_code, 1) << first.err;  // nothing recorded to compare with: every setpoint "not in the log"
-  // The replayed frames, as a log of their own with the vehicle's frames: identical on a second replay.
-  std::ifstream out(dir / "out.log");
-  std::string all((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
-  ASSERT_FALSE(all.empty());
-  test::write_file(dir / "both.log", log + all);
-  const auto second = run(kReplay + " --replay " + (dir / "both.log").string() + args + " --report " +
+  // The vehicle's states with the node's answer to them (its --replay-out):
+  // identical on a second replay.
+  whole_flight_log(dir);
+  const auto second = run(kReplay + " --replay " + (dir / "whole.log").string() + kArea + " --report " +
                           (dir / "r.json").string() + " --quiet");
   std::ifstream r(dir / "r.json");
   const auto j = nlohmann::json::parse(r);

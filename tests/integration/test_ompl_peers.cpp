@@ -62,7 +62,7 @@ TEST(OmplPeers, FlyMissionsInTheCampaignBesideTheDqpPlanners) {
   }
   const std::string md = test::read_file(dir / "b.md");
   EXPECT_NE(md.find("| ompl-rrtconnect |"), std::string::npos);
-  EXPECT_NE(md.find("peak RSS MB"), std::string::npos);
+  EXPECT_NE(md.find("peak RSS MiB"), std::string::npos);
   EXPECT_NE(md.find("CPU ms per plan"), std::string::npos);
 }
 
