@@ -15,6 +15,9 @@ option(DQP_BUILD_BENCH "Build Google Benchmark benchmarks" ON)
 option(DQP_WITH_OMPL "OMPL planners as benchmark peers in dqp-sim (needs libompl-dev)" ON)
 option(DQP_SANITIZE "Build everything with ASan + UBSan" OFF)
 option(DQP_FUZZ "Build only the libFuzzer targets (clang; tests/fuzz)" OFF)
+# Off: no tests, so no GoogleTest, Google Benchmark, valgrind or qemu needed
+# (./dqp fly and ./dqp plan build only the simulator).
+option(DQP_TESTS "Build the tests and benchmarks (tests/)" ON)
 
 if(DQP_FUZZ)
   # Coverage feedback from the code under test, not only the fuzz target.
@@ -54,4 +57,6 @@ add_subdirectory(targets)
 if(DQP_BUILD_SIM OR DQP_FUZZ)
   add_subdirectory(sim_host)  # the fuzz build takes only its map loaders
 endif()
-add_subdirectory(tests)
+if(DQP_TESTS OR DQP_FUZZ)
+  add_subdirectory(tests)
+endif()

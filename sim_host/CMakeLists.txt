@@ -66,10 +66,15 @@ else()
   target_sources(dqp_sim PRIVATE src/ompl_peer_absent.cpp)
 endif()
 target_compile_options(dqp_sim PRIVATE -Wall -Wextra -Werror)
+# The commands' code (options, reports, pictures) is mostly CLI11 and
+# nlohmann-json templates, whose optimisation is most of a first build;
+# nothing in it is timed (plans run in the core, the LIDAR and the truth in
+# dqp_maps and hal, all at the build type's level).
+target_compile_options(dqp_sim PRIVATE $<$<CONFIG:Release>:-O1>)
 
 add_executable(dqp-sim src/main.cpp)
 target_link_libraries(dqp-sim PRIVATE dqp_sim)
-target_compile_options(dqp-sim PRIVATE -Wall -Wextra -Werror)
+target_compile_options(dqp-sim PRIVATE -Wall -Wextra -Werror $<$<CONFIG:Release>:-O1>)
 
 # dqp-can: DBC, documentation table, candump decoding with the core's codec.
 add_executable(dqp-can src/dqp_can.cpp)

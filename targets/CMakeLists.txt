@@ -35,7 +35,8 @@ target_compile_options(dqp_node_common PRIVATE ${dqp_no_heap_flags})
 # The same options through CLI11, for dqp-sim (may allocate and throw).
 add_library(dqp_options_cli STATIC common/planner_options_cli.cpp)
 target_link_libraries(dqp_options_cli PUBLIC dqp_options dqp_cli11)
-target_compile_options(dqp_options_cli PRIVATE -Wall -Wextra -Werror)
+# The CLI11 adapter: option parsing, nothing timed (see sim_host on -O1).
+target_compile_options(dqp_options_cli PRIVATE -Wall -Wextra -Werror $<$<CONFIG:Release>:-O1>)
 
 # dqp-replay: a flight's bus log through the node loop, on the host.
 # Its reader and comparison are a library of their own: the fuzz build

@@ -10,7 +10,7 @@ set -euo pipefail
 replay="$(realpath "${1:?usage: plan-instructions.sh DQP_REPLAY LOG NODE_OPTIONS...}")"
 log="$(realpath "${2:?}")"
 shift 2
-command -v valgrind >/dev/null || { echo "plan-instructions: valgrind not found (./dqp setup installs it)" >&2; exit 2; }
+command -v valgrind >/dev/null || { echo "plan-instructions: valgrind not found (./dqp setup tests installs it)" >&2; exit 2; }
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 (cd "$work" && valgrind --tool=callgrind --collect-atstart=no --toggle-collect='dqp::run_plan_job(dqp::PlanJob&)' \

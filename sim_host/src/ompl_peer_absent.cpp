@@ -7,11 +7,11 @@ namespace dqp::sim {
 
 bool have_ompl() { return false; }
 
-const char* ompl_planner_names() { return "(no OMPL peers: this dqp-sim was built with DQP_WITH_OMPL=OFF)"; }
+const char* ompl_planner_names() { return "(no OMPL peers: this dqp-sim was built without OMPL; ./dqp bench builds them in)"; }
 
 bool parse_ompl_planner(const std::string& name, OmplSpec&) {
   if (name.rfind("ompl-", 0) != 0) return false;
-  throw InputError("--planner '" + name.substr(0, 40) + "': this dqp-sim was built without OMPL (DQP_WITH_OMPL=OFF)");
+  throw InputError("--planner '" + name.substr(0, 40) + "': this dqp-sim was built without OMPL (DQP_WITH_OMPL=OFF; ./dqp bench installs libompl-dev and builds them in)");
 }
 
 std::shared_ptr<Planner> make_ompl_planner(const OmplSpec&) { return nullptr; }

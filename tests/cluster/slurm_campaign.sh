@@ -10,7 +10,7 @@ set -euo pipefail
 src="$1" build="$2" out="$3"
 die() { printf 'cluster: error: %s\n' "$*" >&2; exit 1; }
 for tool in munged slurmctld slurmd sbatch scontrol sinfo; do
-  command -v "$tool" >/dev/null || die "$tool not found (./dqp setup --full installs slurm-wlm and munge)"
+  command -v "$tool" >/dev/null || die "$tool not found (./dqp setup cluster installs slurm-wlm and munge)"
 done
 rm -rf "$out"
 mkdir -p "$out/state" "$out/spool"

@@ -9,7 +9,7 @@ if(DEFINED SOURCE)
     execute_process(COMMAND ${CMAKE_COMMAND} --preset jetson-orin WORKING_DIRECTORY "${SOURCE}"
                     OUTPUT_QUIET RESULT_VARIABLE configure_rc)
     if(NOT configure_rc EQUAL 0)
-      message(FATAL_ERROR "configuring jetson-orin failed (run: cmake --preset jetson-orin; ./dqp setup installs the cross compiler)")
+      message(FATAL_ERROR "configuring jetson-orin failed (run: cmake --preset jetson-orin; ./dqp setup cross installs the cross compiler)")
     endif()
   endif()
   execute_process(COMMAND ${CMAKE_COMMAND} --build --preset jetson-orin --target dqp-digest WORKING_DIRECTORY "${SOURCE}"

@@ -7,11 +7,38 @@
 # usage: hil.sh ARCH BUILD_DIR OUT_DIR [dqp-sim fly options...]
 set -euo pipefail
 arch="${1:?usage: hil.sh ARCH BUILD_DIR OUT_DIR [fly options]}"
-build="$(cd "${2:?}" && pwd)"
+# Physical paths (pwd -P): the VM mounts the host's folders by their real
+# names, which a path through a symbolic link is not.
+build="$(cd "${2:?}" && pwd -P)"
 mkdir -p "${3:?}"
-out="$(cd "$3" && pwd)"
+out="$(cd "$3" && pwd -P)"
 shift 3
-here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd -P)"
+
+# The run writes its report, picture and trace into OUT_DIR; a --report,
+# --svg or --trace of the user's gets a copy of that file at the end.
+die() { printf 'hil: error: %s\n' "$*" >&2; exit 2; }
+copies=() fly_args=() prev=""
+for arg in "$@"; do
+  case "$prev" in
+    --report) copies+=("fly.json=$arg"); prev=""; continue ;;
+    --svg) copies+=("fly.svg=$arg"); prev=""; continue ;;
+    --trace) copies+=("trace.csv=$arg"); prev=""; continue ;;
+  esac
+  case "$arg" in
+    --report|--svg|--trace) prev="$arg"; continue ;;
+    --report=*) copies+=("fly.json=${arg#*=}"); continue ;;
+    --svg=*) copies+=("fly.svg=${arg#*=}"); continue ;;
+    --trace=*) copies+=("trace.csv=${arg#*=}"); continue ;;
+  esac
+  fly_args+=("$arg")
+done
+[ -z "$prev" ] || die "$prev needs a file name"
+for c in "${copies[@]}"; do
+  dest="${c#*=}"
+  [ -d "$(dirname "$dest")" ] || die "${dest}: its folder does not exist"
+done
+set -- "${fly_args[@]}"
 
 host_has_vcan() {
   [ "$arch" = "$(uname -m)" ] || return 1
@@ -59,6 +86,9 @@ else
   [ -s "$out/vm-run.log" ] && cat "$out/vm-run.log" >&2
 fi
 [ -f "$out/fly.txt" ] && cat "$out/fly.txt"
+for c in "${copies[@]}"; do
+  if [ -f "$out/${c%%=*}" ]; then cp "$out/${c%%=*}" "${c#*=}"; else printf 'hil: no %s to copy to %s\n' "${c%%=*}" "${c#*=}" >&2; rc=1; fi
+done
 printf 'hil: %s, exit %d, wall %d s; bus log %s (replay: canplayer -I %s)\n' "$out" "$rc" "$SECONDS" \
   "$out/bus.log" "$out/bus.log" >&2
 exit "$rc"

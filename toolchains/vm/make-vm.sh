@@ -28,7 +28,7 @@ if [ -f "$out/vmlinuz" ] && [ -f "$out/initramfs.cpio.gz" ] &&
   exit 0
 fi
 for tool in apt-get dpkg depmod cpio gzip; do
-  command -v "$tool" >/dev/null || die "$tool not found (./dqp setup installs it)"
+  command -v "$tool" >/dev/null || die "$tool not found (./dqp setup hil installs it)"
 done
 busybox="/bin/busybox"
 sysroot=""

@@ -20,7 +20,7 @@ case "$arch" in
   aarch64) qemu=(qemu-system-aarch64 -M virt -cpu cortex-a57) console=ttyAMA0 ;;
   *) die "unknown ARCH '$arch'" ;;
 esac
-command -v "${qemu[0]}" >/dev/null || die "${qemu[0]} not found (./dqp setup installs it)"
+command -v "${qemu[0]}" >/dev/null || die "${qemu[0]} not found (./dqp setup hil installs it)"
 # No KVM here: TCG, one host thread per virtual CPU.
 timeout --foreground -k 10 "$timeout_s" "${qemu[@]}" -accel tcg,thread=multi -smp "${DQP_VM_CPUS:-$(nproc)}" -m 2048 \
   -nographic -no-reboot -kernel "$vm/vmlinuz" -initrd "$vm/initramfs.cpio.gz" \
