@@ -262,3 +262,60 @@ TEST(Bench, AFailedOutputKeepsTheOthers) {
 }
 
 }  // namespace dqp::sim
+
+namespace dqp::sim {
+
+namespace {
+
+// A ROS map (0.1 m pixels) of three rooms in a row, 20 x 10 m, joined by
+// 1.4 m doors at different heights in 0.2 m walls: a user's first map.
+std::filesystem::path rooms_with_doors(const std::filesystem::path& dir) {
+  const int w = 200, h = 100;
+  std::string pixels(static_cast<std::size_t>(w * h), static_cast<char>(254));
+  auto wall = [&](int x0, int y0, int x1, int y1) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) pixels[static_cast<std::size_t>(y * w + x)] = 0;
+  };
+  wall(0, 0, w, 2), wall(0, h - 2, w, h), wall(0, 0, 2, h), wall(w - 2, 0, w, h);
+  for (const auto& [x, door] : {std::pair{66, 63}, {133, 23}}) {
+    wall(x, 0, x + 2, door);
+    wall(x, door + 14, x + 2, h);
+  }
+  test::write_file(dir / "rooms.pgm", "P5\n200 100\n255\n" + pixels);
+  test::write_file(dir / "rooms.yaml", "image: rooms.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+                                       "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  return dir / "rooms.yaml";
+}
+
+// Runs `args`; when it finds no way, its one reason names the resolution
+// that opens it, and that resolution finds the way.
+void finds_the_way_or_names_the_resolution(const std::string& args) {
+  const auto first = run(kSim + " " + args);
+  if (first.exit_code == 0) return;
+  ASSERT_EQ(first.exit_code, 1) << args << "\n" << first.err;
+  const std::size_t at = first.err.find("--resolution ");
+  ASSERT_NE(at, std::string::npos) << args << ": the refusal names no resolution\n" << first.err;
+  const std::string resolution = first.err.substr(at + 13, first.err.find(' ', at + 13) - at - 13);
+  const auto second = run(kSim + " " + args + " --resolution " + resolution);
+  EXPECT_EQ(second.exit_code, 0) << args << " --resolution " << resolution << "\n" << second.err;
+}
+
+}  // namespace
+
+TEST(FirstContact, RoomsJoinedByDoorsFindTheWayOrNameTheResolutionThatDoes) {
+  const auto dir = test::temp_dir("first-contact");
+  const std::string map = rooms_with_doors(dir).string();
+  // At the defaults (1 m cells for plan, 0.5 m for fly) the doors close.
+  const auto plan = run(kSim + " plan --world " + map + " --start 2,5 --goal 18,5");
+  EXPECT_EQ(plan.exit_code, 1);
+  EXPECT_NE(plan.err.find("--resolution 0.5 opens it"), std::string::npos) << plan.err;
+  EXPECT_EQ(count_lines(plan.err), 1) << plan.err;
+  finds_the_way_or_names_the_resolution("plan --world " + map + " --start 2,5 --goal 18,5");
+  finds_the_way_or_names_the_resolution("fly --quiet --world " + map + " --start 2,5 --goal 18,5");
+  // Where the grid is not the cause, no resolution is named.
+  const auto closed = run(kSim + " plan --world " + map + " --start 2,5 --goal 18,5 --robot-radius 0.8");
+  EXPECT_EQ(closed.exit_code, 1);
+  EXPECT_NE(closed.err.find("at any resolution"), std::string::npos) << closed.err;
+}
+
+}  // namespace dqp::sim
