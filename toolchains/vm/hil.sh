@@ -64,7 +64,7 @@ else
     [ -n "${DQP_HIL_RESTART_NODE_AT:-}" ] && printf 'export DQP_HIL_RESTART_NODE_AT=%q\n' "$DQP_HIL_RESTART_NODE_AT"
     [ -n "${DQP_HIL_HEAP_COUNTER:-}" ] && printf 'export DQP_HIL_HEAP_COUNTER=%q\n' "$DQP_HIL_HEAP_COUNTER"
     printf 'exec bash %q %q %q' "$here/hil-mission.sh" "$build" "$out"
-    printf ' %q' "$@"
+    [ $# -eq 0 ] || printf ' %q' "$@"  # printf with no argument would still print ''
     printf '\n'
   } > "$out/vm-run.sh"
   # The mission runs in real time: allow its --max-time (default 300 s) plus boot and shutdown.
