@@ -13,8 +13,10 @@ foreach(world indoor outdoor)
   set_tests_properties(hil.${world}_mission_over_vcan PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900
                        FIXTURES_SETUP hil_${world}_log)
 endforeach()
+# Run through symbolic links with a --report of the caller's (run_mission.sh).
 add_test(NAME hil.vehicle_state_unplugged_for_1s
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/unplug
+  COMMAND env DQP_HIL_THROUGH_LINK=1
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/unplug
           --world indoor --unplug 8,1)
 set_tests_properties(hil.vehicle_state_unplugged_for_1s PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)
 

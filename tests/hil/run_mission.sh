@@ -22,10 +22,24 @@ for latency in 0 0.05 0.1 0.2 0.4 0.8; do
   "$build/sim_host/dqp-sim" fly "${reference[@]}" --plan-latency "$latency" --quiet \
     --report "$out/in-process-$latency.json" > "$out/in-process-$latency.txt" || true
 done
+# DQP_HIL_THROUGH_LINK=1: the tree and the run folder reached through
+# symbolic links (a checkout under a linked folder), with a --report of the
+# caller's: the VM must mount them by their real names, and the run's report
+# must be copied to the caller's file.
+hil_src="$src" hil_out="$out" copy=()
+if [ "${DQP_HIL_THROUGH_LINK:-0}" = 1 ]; then
+  ln -sfn "$src" "$out.tree-link"
+  ln -sfn "$out" "$out.out-link"
+  hil_src="$out.tree-link" hil_out="$out.out-link" copy=(--report "$out/report-copy.json")
+fi
 set +e
 # DQP_HIL_ARCH=aarch64 with DQP_HIL_BUILD=<the jetson-nano build>: the
 # Cortex-A57 VM with that build's dqp-node and dqp-sim.
-bash "$src/toolchains/vm/hil.sh" "${DQP_HIL_ARCH:-x86_64}" "${DQP_HIL_BUILD:-$build}" "$out" "$@"
+bash "$hil_src/toolchains/vm/hil.sh" "${DQP_HIL_ARCH:-x86_64}" "${DQP_HIL_BUILD:-$build}" "$hil_out" "$@" "${copy[@]}"
 rc=$?
 set -e
+if [ "${#copy[@]}" -gt 0 ] && ! cmp -s "$out/fly.json" "$out/report-copy.json"; then
+  echo "run_mission: the caller's --report is not a copy of the run's fly.json" >&2
+  rc=1
+fi
 /usr/bin/python3 "$src/tests/hil/check_mission.py" "$out" "$rc" "$@"
