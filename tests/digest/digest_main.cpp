@@ -40,7 +40,10 @@ int main(int argc, char** argv) {
     g.nx = 24 + static_cast<int>(rng.below(16));
     g.ny = 24 + static_cast<int>(rng.below(16));
     g.resolution = m % 2 == 0 ? 1.0 : 0.5;
-    map->configure(g, {});
+    if (map->configure(g, {}) != dqp::Status::kOk) {
+      std::fprintf(stderr, "dqp-digest: map %d does not configure\n", m);
+      return 1;
+    }
     map->fill(dqp::CellState::kFree);
     for (int b = 0; b < 30; ++b) {
       const int x0 = static_cast<int>(rng.below(g.nx)), y0 = static_cast<int>(rng.below(g.ny));

@@ -1,9 +1,11 @@
 #pragma once
-// Every fallible core call returns a Status; core never throws.
+// Every fallible core call returns a Status; core never throws. The type
+// itself is [[nodiscard]]: no call that returns one can be ignored silently
+// (the one error idiom of onboard code; a deliberate discard says (void)).
 
 namespace dqp {
 
-enum class Status {
+enum class [[nodiscard]] Status {
   kOk = 0,
   kNoPath,             // planner ran to its caps without a collision-free path
   kCapacityExceeded,   // a map, path or tree larger than the compile-time capacity
