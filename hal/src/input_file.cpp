@@ -42,10 +42,6 @@ bool check_input_file(const std::string& path, std::size_t max_bytes, std::size_
   return true;
 }
 
-}  // namespace dqp::hal
-
-namespace dqp::hal {
-
 namespace {
 
 // The same file whether or not it exists yet: both canonical paths, or the

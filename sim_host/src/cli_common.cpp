@@ -49,16 +49,19 @@ std::string grid_hint(const MapSource& src, PlannerSetup& setup, const SafetyPar
     return plan_path(setup.set->select(spec), setup.set->refiner, *grid, start, goal, 1, setup.refine, *out) == Status::kOk;
   };
   if (astar_finds(resolution)) return "";  // the grid has a way: the planner missed it
+  char hint[256];
   for (double r = resolution / 2; r >= 0.05 - 1e-9; r /= 2)
     if (astar_finds(r)) {
-      char hint[256];
       std::snprintf(hint, sizeof hint,
                     "; at %g m cells no way keeps %.2f m from obstacles between start and goal (a passage closes at this "
                     "resolution): --resolution %g opens it",
                     resolution, safety.robot_radius, r);
       return hint;
     }
-  return "; no way keeps " + std::to_string(safety.robot_radius).substr(0, 4) + " m from obstacles between start and goal at any resolution down to 5 cm";
+  std::snprintf(hint, sizeof hint,
+                "; no way keeps %.2f m from obstacles between start and goal at any resolution down to 5 cm",
+                safety.robot_radius);
+  return hint;
 }
 
 namespace {

@@ -77,7 +77,6 @@ constexpr Range kJobsRange = Range::closed(0, 256);
 constexpr Range kReferenceRange = Range::closed(0, 1e6);
 constexpr Range kInstructionsRange = Range::closed(0, 1000);
 
-
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());

@@ -78,18 +78,16 @@ void draw_mission(const MissionPicture& p, const std::string& svg_path) {
   const Svg::Frame f{55, 30, scale, p.x0, p.y0, p.height};
   const GridMap& map = *p.map;
   const GridGeometry& g = map.geometry();
-  // Space no scan has seen yet (under the truth, which the UAV does not know).
-  for (int i = 0; i < map.cell_count(); ++i) {
-    if (map.state(i) != CellState::kUnknown) continue;
-    const CellCoord c = map.coord(i);
-    svg.world_rect(f, g.origin.x() + c.x * g.resolution, g.origin.y() + c.y * g.resolution, g.resolution, g.resolution, "#e2e2f2");
-  }
+  auto cells = [&](CellState state, const char* fill) {
+    for (int i = 0; i < map.cell_count(); ++i) {
+      if (map.state(i) != state) continue;
+      const CellCoord c = map.coord(i);
+      svg.world_rect(f, g.origin.x() + c.x * g.resolution, g.origin.y() + c.y * g.resolution, g.resolution, g.resolution, fill);
+    }
+  };
+  cells(CellState::kUnknown, "#e2e2f2");  // space no scan has seen, under the truth the UAV does not know
   if (p.truth != nullptr) svg.truth_layer(f, *p.truth, "#c8c8c8");
-  for (int i = 0; i < map.cell_count(); ++i) {
-    if (map.state(i) != CellState::kOccupied) continue;
-    const CellCoord c = map.coord(i);
-    svg.world_rect(f, g.origin.x() + c.x * g.resolution, g.origin.y() + c.y * g.resolution, g.resolution, g.resolution, "#000");
-  }
+  cells(CellState::kOccupied, "#000");
   svg.axes(f, p.width, p.height);
   const std::vector<PlanRecord>& plans = *p.plans;
   for (std::size_t i = 0; i < plans.size(); ++i) svg.polyline(f, plans[i].trajectory, colour(i), 1.2, "stroke-opacity=\"0.8\"");

@@ -59,10 +59,8 @@ void OptionParser::number(const char* name, double& field, const char* help, con
 }
 void OptionParser::integer(const char* name, int& field, const char* help, const Range& range, const char* shown_default) {
   add(name, Kind::kInt, &field, help, 0, &range);
-  if (!overflow_) std::snprintf(entries_[count_ - 1].default_text, sizeof entries_[count_ - 1].default_text, "%s", shown_default);
-}
-void OptionParser::integer(const char* name, int& field, const char* help, const Range& range) {
-  add(name, Kind::kInt, &field, help, 0, &range);
+  if (shown_default != nullptr && !overflow_)
+    std::snprintf(entries_[count_ - 1].default_text, sizeof entries_[count_ - 1].default_text, "%s", shown_default);
 }
 void OptionParser::integer(const char* name, std::uint64_t& field, const char* help) {
   add(name, Kind::kU64, &field, help, 0);

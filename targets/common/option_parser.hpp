@@ -24,10 +24,9 @@ class OptionParser {
   // Every name starts with "--"; `help` is one line. The field's value at
   // declaration is its default (shown in --help).
   void number(const char* name, double& field, const char* help, const Range& range);
-  void integer(const char* name, int& field, const char* help, const Range& range);
-  // The same, where the field's initial value means "the mode's choice":
-  // --help shows `shown_default` instead of that value.
-  void integer(const char* name, int& field, const char* help, const Range& range, const char* shown_default);
+  // `shown_default`, when given: what --help shows as the default, where the
+  // field's initial value means "the mode's choice".
+  void integer(const char* name, int& field, const char* help, const Range& range, const char* shown_default = nullptr);
   // Any value of the type (a seed).
   void integer(const char* name, std::uint64_t& field, const char* help);
   void flag(const char* name, bool& field, const char* help);

@@ -54,12 +54,8 @@ struct RangeChecker {
     if (ok && !r.contains(v)) ok = refuse_out_of_range(name, v, r, false, why, why_size);
   }
   template <class Int>
-  void integer(const char* name, const Int& v, const char*, const Range& r) {
+  void integer(const char* name, const Int& v, const char*, const Range& r, const char* = nullptr) {
     if (ok && !r.contains(static_cast<double>(v))) ok = refuse_out_of_range(name, static_cast<double>(v), r, true, why, why_size);
-  }
-  template <class Int>
-  void integer(const char* name, const Int& v, const char* help, const Range& r, const char*) {
-    integer(name, v, help, r);
   }
   template <class Int>
   void integer(const char*, const Int&, const char*) {}  // any value of its type

@@ -64,11 +64,11 @@ struct Cli11Options {
     app.add_option(name, field, help)->capture_default_str()->check(in_range(range));
   }
   template <class Int>
-  void integer(const char* name, Int& field, const char* help, const Range& range) {
-    app.add_option(name, field, help)->capture_default_str()->check(in_range(range, true));
-  }
-  void integer(const char* name, int& field, const char* help, const Range& range, const char* shown_default) {
-    app.add_option(name, field, help)->default_str(shown_default)->check(in_range(range, true));
+  void integer(const char* name, Int& field, const char* help, const Range& range, const char* shown_default = nullptr) {
+    CLI::Option* option = app.add_option(name, field, help);
+    if (shown_default != nullptr) option->default_str(shown_default);
+    else option->capture_default_str();
+    option->check(in_range(range, true));
   }
   void integer(const char* name, std::uint64_t& field, const char* help) {
     app.add_option(name, field, help)->capture_default_str();

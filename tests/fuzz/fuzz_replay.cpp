@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -69,7 +70,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static auto storage = std::make_unique<NodeStorage>();
   static auto planners = std::make_unique<PlannerSet>();
   static const std::string dir = "/tmp/fuzz_replay." + std::to_string(::getpid());
-  static const bool made = (std::system(("mkdir -p " + dir).c_str()) == 0);
+  static const bool made = [] {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    return std::filesystem::is_directory(dir, ec);
+  }();
   if (!made) fuzz::broken("fuzz_replay", "no scratch folder");
   fuzz::Input in(data, size);
   const std::string log = log_from(in);
