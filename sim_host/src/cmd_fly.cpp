@@ -484,6 +484,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
       if (static_cast<int>(plans.size()) + 1 == mission.plans()) {
         rec.episodes = r.episodes;
         rec.window = r.window;
+        rec.complexity = r.complexity;
         rec.rewards.assign(r.rewards.begin(), r.rewards.end());
         if (rec.event.ok)
           for (const auto& s : mission.last_plan().trajectory) rec.trajectory.push_back(s.position);
@@ -686,9 +687,13 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
     report["failsafe_holds"] = node.failsafe_entries();
   }
   nlohmann::json plan_list = nlohmann::json::array();
-  for (const auto& p : plans)
-    plan_list.push_back({{"t_s", p.event.t_s}, {"plan_ms", p.event.plan_ms}, {"episodes", p.episodes}, {"window", p.window},
-                         {"ok", p.event.ok}, {"status", to_string(p.event.status)}});
+  for (const auto& p : plans) {
+    nlohmann::json entry = {{"t_s", p.event.t_s}, {"plan_ms", p.event.plan_ms}, {"episodes", p.episodes},
+                            {"window", p.window}, {"ok", p.event.ok}, {"status", to_string(p.event.status)}};
+    if (nlohmann::json terms = complexity_terms_json(p.complexity); !terms.is_null())
+      entry["complexity_terms"] = std::move(terms);
+    plan_list.push_back(std::move(entry));
+  }
   report["plans"] = plan_list;
   if (trace.is_open()) finish_output(trace, a.trace_csv);
   if (!a.report_json.empty()) write_json(a.report_json, report);

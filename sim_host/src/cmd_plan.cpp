@@ -104,16 +104,10 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   report["warm_start"] = setup.set->q.params().warm_start;
   report["backward_replay"] = setup.set->q.params().backward_replay;
   report["moves"] = setup.set->q.params().diagonal_moves ? 8 : 4;
-  // The window's terms (docs/dynamic-iterations.md), as the planner computed
-  // them; none when it needed no window (start and goal in one cell, goal
-  // out of reach: grid_size is set only by compute_complexity).
-  if (const ComplexityTerms& t = out->report.complexity;
-      setup.spec.kind == PlannerKind::kDynamicQ && !setup.external && t.grid_size > 0) {
-    report["complexity_terms"] = {{"obstacles", t.num_obstacles}, {"occupied_cells", t.occupied_cells},
-                                  {"density", t.density}, {"goal_distance_m", t.goal_distance},
-                                  {"avg_distance_expected_m", t.avg_distance_expected},
-                                  {"avg_distance_current_m", t.avg_distance_current},
-                                  {"spacing_measured", t.spacing_measured}, {"sdf", t.sdf}, {"max_sdf", t.max_sdf}};
+  // The window's terms (docs/dynamic-iterations.md), as the planner computed them.
+  if (setup.spec.kind == PlannerKind::kDynamicQ && !setup.external) {
+    if (nlohmann::json terms = complexity_terms_json(out->report.complexity); !terms.is_null())
+      report["complexity_terms"] = std::move(terms);
   }
   if (a.efficiency && st == Status::kOk)
     report["iteration_efficiency"] = iteration_efficiency(a, src, *grid, start, goal, setup, out->report.episodes);

@@ -48,6 +48,23 @@ void draw_rewards(Svg& svg, double left, double top, double w, double h, const s
   svg.text(left - 2, top + 10, buf, 11, "text-anchor=\"end\"");
 }
 
+// W of each plan, as a bar in the plan's colour: how the window followed what
+// the mission had identified (docs/dynamic-iterations.md).
+void draw_windows(Svg& svg, double left, double top, double w, double h, const std::vector<PlanRecord>& plans) {
+  svg.rect(left, top, w, h, "#fafafa", "stroke=\"#999\"");
+  int hi = 1;
+  for (const auto& p : plans) hi = std::max(hi, p.window);
+  const double slot = w / static_cast<double>(std::max<std::size_t>(plans.size(), 1));
+  for (std::size_t i = 0; i < plans.size(); ++i) {
+    const double bar = static_cast<double>(plans[i].window) / hi * h;
+    svg.rect(left + i * slot + 0.15 * slot, top + h - bar, 0.7 * slot, bar, colour(i));
+  }
+  svg.text(left, top - 8, "W of each plan (episodes the reward must be stable over)", 13);
+  svg.text(left, top + h + 16, "plan 1", 11);
+  svg.text(left + w - 50, top + h + 16, "plan " + std::to_string(plans.size()), 11);
+  svg.text(left - 2, top + 10, std::to_string(hi), 11, "text-anchor=\"end\"");
+}
+
 // Over the bus the plans themselves stay in the node: what PLANNER_STATUS
 // told of each (its time, when it was seen) as bars over the mission.
 void draw_plan_times(Svg& svg, double left, double top, double w, double h, const std::vector<PlanRecord>& plans,
@@ -108,7 +125,11 @@ void draw_mission(const MissionPicture& p, const std::string& svg_path) {
   svg.legend(250, map_h + 80,
              {{"#1040ff", "flown path"}, {"#ff9900", p.over_bus ? p.setpoint_label : "(re)plan points, coloured lines: each plan"}});
   if (p.over_bus) draw_plan_times(svg, map_w + 105, 50, 470, std::min(260.0, map_h - 80), plans, p.mission_s);
-  else draw_rewards(svg, map_w + 105, 50, 470, map_h - 40, plans);
+  else {
+    const double rewards_h = 0.62 * (map_h - 40);
+    draw_rewards(svg, map_w + 105, 50, 470, rewards_h, plans);
+    draw_windows(svg, map_w + 105, 50 + rewards_h + 60, 470, map_h - 40 - rewards_h - 60, plans);
+  }
   svg.write(svg_path);
 }
 

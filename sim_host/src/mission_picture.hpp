@@ -17,6 +17,7 @@ struct PlanRecord {
   PlanEvent event;
   int episodes = 0;
   int window = 0;
+  ComplexityTerms complexity;  // W's terms (in process only; the bus carries W alone)
   std::vector<float> rewards;
   std::vector<Vec3> trajectory;
 };

@@ -37,6 +37,20 @@ nlohmann::json plan_report_json(const PlanReport& r, double plan_ms) {
   return j;
 }
 
+nlohmann::json complexity_terms_json(const ComplexityTerms& t) {
+  // grid_size is set only by compute_complexity: a plan with start and goal
+  // in one cell, or a goal out of reach, computed no window.
+  if (!(t.grid_size > 0)) return nullptr;
+  return {{"obstacles", t.num_obstacles}, {"occupied_cells", t.occupied_cells},
+          {"environment_size", t.environment_size},
+          {"density", t.density}, {"goal_distance_m", t.goal_distance},
+          {"avg_distance_expected_m", t.avg_distance_expected},
+          {"avg_distance_current_m", t.avg_distance_current},
+          {"spacing_measured", t.spacing_measured}, {"sdf", t.sdf}, {"max_sdf", t.max_sdf},
+          {"complexity", t.complexity}, {"window_scale", t.window_scale},
+          {"window_min", t.window_min}, {"window_max", t.window_max}};
+}
+
 double min_truth_clearance(const TruthMap& truth, const Trajectory& t) {
   double m = 10.0;
   for (const TrajectorySample& s : t) m = std::min(m, truth.clearance(s.position.x(), s.position.y(), 10.0));

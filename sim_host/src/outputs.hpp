@@ -16,6 +16,9 @@ namespace dqp::sim {
 
 // The fields every plan reports (planner-independent and planner-specific).
 nlohmann::json plan_report_json(const PlanReport& r, double plan_ms);
+// The dynamic window's terms as one plan computed them
+// (docs/dynamic-iterations.md); null when the plan needed no window.
+nlohmann::json complexity_terms_json(const ComplexityTerms& t);
 // Smallest distance from the trajectory to a truth obstacle (m, capped at 10).
 double min_truth_clearance(const TruthMap& truth, const Trajectory& t);
 void write_trajectory_csv(const std::string& path, const Trajectory& t, double z_offset);

@@ -8,6 +8,7 @@ add_executable(dqp_integration_tests
   test_hostile_input.cpp
   test_hostile_tools.cpp
   test_map_fidelity.cpp
+  test_dynamic_window.cpp
 )
 if(DQP_WITH_OMPL)
   target_sources(dqp_integration_tests PRIVATE test_ompl_peers.cpp)

@@ -173,7 +173,10 @@ TEST(Cli, PlanReportsTheWindowTermsItsPlannerUsed) {
   EXPECT_GE(planned["complexity_terms"]["obstacles"].get<int>(), 1);
   const double complexity = planned["complexity"].get<double>();
   EXPECT_GT(complexity, 0.0);
-  EXPECT_EQ(planned["window"].get<int>(), std::clamp(static_cast<int>(std::lround(complexity)), 10, 500));
+  const auto& terms = planned["complexity_terms"];
+  EXPECT_EQ(planned["window"].get<int>(),
+            std::clamp(static_cast<int>(std::lround(terms["window_scale"].get<double>() * complexity)),
+                       terms["window_min"].get<int>(), terms["window_max"].get<int>()));
   const auto one_cell = plan_report("--start 2,2 --goal 2.2,2.1", "one-cell");
   EXPECT_EQ(one_cell["window"].get<int>(), 0);
   EXPECT_FALSE(one_cell.contains("complexity_terms"));

@@ -47,13 +47,13 @@ TEST(Complexity, EmptyMapHasNoComplexityAndTheSmallestWindow) {
   const ComplexityTerms t = Meter{}(*map, {0.5, 0.5, 0}, {9.5, 9.5, 0});
   EXPECT_EQ(t.num_obstacles, 0);
   EXPECT_DOUBLE_EQ(t.complexity, 0.0);
-  EXPECT_EQ(stability_window(t.complexity, 10, 500), 10);
+  EXPECT_EQ(stability_window(t.complexity, 1.0, 10, 500), 10);
 }
 
 TEST(Complexity, FourSpreadObstaclesByHand) {
-  // Four one-cell obstacles two cells apart: 4 objects covering 4 of 400
-  // cells, each 2 m from its nearest neighbour, against 0.5 * sqrt(400 / 4)
-  // = 5 m for obstacles spread at random.
+  // Four one-cell obstacles two cells apart on a known 400 m^2: 4 obstacles
+  // of one 2 m tile each (density 16 / 400), each 2 m from its nearest
+  // neighbour, against 0.5 * sqrt(400 / 4) = 5 m for a random spread.
   auto map = make_map(20, 20);
   occupy(*map, 5, 5);
   occupy(*map, 7, 5);
@@ -63,14 +63,15 @@ TEST(Complexity, FourSpreadObstaclesByHand) {
   const ComplexityTerms t = Meter{}(*map, {1.0, 10.0, 0}, {19.0, 10.0, 0});
   EXPECT_EQ(t.num_obstacles, 4);
   EXPECT_EQ(t.occupied_cells, 4);
-  EXPECT_DOUBLE_EQ(t.density, 0.01);
+  EXPECT_DOUBLE_EQ(t.environment_size, 400.0);
+  EXPECT_DOUBLE_EQ(t.density, 0.04);
   EXPECT_DOUBLE_EQ(t.goal_distance, 18.0);
   EXPECT_DOUBLE_EQ(t.avg_distance_expected, 5.0);
   EXPECT_TRUE(t.spacing_measured);
   EXPECT_NEAR(t.avg_distance_current, 2.0, 1e-6);
   EXPECT_NEAR(t.sdf, 0.4, 1e-6);
   EXPECT_DOUBLE_EQ(t.max_sdf, 2.1491);
-  EXPECT_NEAR(t.complexity, 0.01 * (324.0 / 5.0) * (0.4 / 2.1491), 1e-6);
+  EXPECT_NEAR(t.complexity, 0.04 * (324.0 / 5.0) * (0.4 / 2.1491), 1e-6);
 }
 
 TEST(Complexity, ASpreadBeyondRegularPackingCountsAsRegular) {
@@ -85,24 +86,43 @@ TEST(Complexity, ASpreadBeyondRegularPackingCountsAsRegular) {
   const ComplexityTerms t = Meter{}(*map, {1.0, 5.0, 0}, {9.0, 5.0, 0});
   EXPECT_NEAR(t.avg_distance_current, 9.0, 1e-5);
   EXPECT_NEAR(t.sdf, 3.6, 1e-5);
-  EXPECT_NEAR(t.complexity, 0.04 * (64.0 / 2.5), 1e-9);
+  EXPECT_NEAR(t.complexity, 0.16 * (64.0 / 2.5), 1e-9);
 }
 
-TEST(Complexity, AnObstacleIsAConnectedGroupOfCells) {
+TEST(Complexity, AnObstacleIsAConnectedGroupOfAtMostTwoMetres) {
   auto map = make_map(30, 30);
-  for (int x = 2; x < 12; ++x) occupy(*map, x, 10);  // a wall: one obstacle
-  for (int i = 0; i < 5; ++i) occupy(*map, 20 + i, 20 + i);  // a diagonal: cells touching at corners, one
-  occupy(*map, 2, 12);  // one free cell from the wall: its own obstacle
+  occupy(*map, 20, 20);  // two cells touching at a corner, 2 m across: one obstacle
+  occupy(*map, 21, 21);
+  occupy(*map, 2, 24);   // a lone cell: one obstacle
+  for (int x = 3; x < 9; ++x) occupy(*map, x, 10);  // a 6 m wall: one obstacle per 2 m tile it crosses
   map->update_layers();
   Meter meter;
   const ComplexityTerms t = meter(*map, {1, 1, 0}, {28, 28, 0});
-  EXPECT_EQ(t.num_obstacles, 3);
-  EXPECT_EQ(t.occupied_cells, 16);
-  // Centroids (7, 10.5), (22.5, 22.5), (2.5, 12.5): nearest distances
-  // sqrt(4.5^2 + 2^2) twice and the diagonal's to the wall's centroid.
-  const double wall_single = std::hypot(4.5, 2.0);
-  const double diagonal_wall = std::hypot(15.5, 12.0);
-  EXPECT_NEAR(t.avg_distance_current, (2 * wall_single + diagonal_wall) / 3, 1e-5);
+  // The wall's cells 3 | 4 5 | 6 7 | 8 fall in the tiles 2-3, 4-5, 6-7, 8-9.
+  EXPECT_EQ(t.num_obstacles, 6);
+  EXPECT_EQ(t.occupied_cells, 9);
+  // Centroids (21, 21), (2.5, 24.5), wall pieces (3.5, 10.5), (5, 10.5),
+  // (7, 10.5), (8.5, 10.5): nearest distances below, by hand.
+  const double pair = std::hypot(12.5, 10.5);     // pair -> last piece
+  const double lone = std::hypot(1.0, 14.0);      // lone cell -> first piece
+  const double pieces = 1.5 + 1.5 + 1.5 + 1.5;  // each piece to its neighbour
+  EXPECT_NEAR(t.avg_distance_current, (pair + lone + pieces) / 6, 1e-5);
+}
+
+TEST(Complexity, TheEnvironmentIsWhatTheMapKnows) {
+  // A map built in flight: only what the scans crossed is known. The density
+  // and the expected spacing are those of the known part.
+  auto map = make_map(40, 40);
+  map->fill(CellState::kUnknown);
+  for (int y = 0; y < 10; ++y)
+    for (int x = 0; x < 20; ++x) map->set_state({x, y, 0}, CellState::kFree);
+  occupy(*map, 5, 5);
+  occupy(*map, 15, 5);
+  map->update_layers();
+  const ComplexityTerms t = Meter{}(*map, {1, 1, 0}, {39, 39, 0});
+  EXPECT_DOUBLE_EQ(t.environment_size, 200.0);
+  EXPECT_DOUBLE_EQ(t.density, 2 * 4.0 / 200.0);
+  EXPECT_DOUBLE_EQ(t.avg_distance_expected, 0.5 * std::sqrt(100.0));
 }
 
 TEST(Complexity, TouchingAcrossLayersJoinsObstaclesIn3d) {
@@ -119,31 +139,25 @@ TEST(Complexity, TouchingAcrossLayersJoinsObstaclesIn3d) {
 
 TEST(Complexity, TheSameWorldGivesTheSameTermsAtEveryResolution) {
   // Thin walls and small posts, as boxes in metres: the cell size changes how
-  // many cells they touch, not how many obstacles there are or their area.
+  // many cells they touch, not how many obstacles there are.
   std::vector<double> complexities;
   for (const double res : {1.0, 0.5, 0.25}) {
     const int n = static_cast<int>(std::lround(40.0 / res));
     auto map = make_map(n, n, 1, res);
-    map->add_obstacle_box(5.1, 10.1, 30.1, 10.3);   // a 20 cm wall
-    map->add_obstacle_box(12.1, 20.1, 12.3, 35.1);  // another
+    map->add_obstacle_box(5.1, 10.1, 30.1, 10.3);   // a 20 cm wall across the 2 m tiles 2..15
+    map->add_obstacle_box(12.1, 20.1, 12.3, 35.1);  // another across the tiles 10..17
     for (int i = 0; i < 6; ++i) {                   // 30 cm posts
       const double x = 20.1 + 3.0 * i;
       map->add_obstacle_box(x, 25.1, x + 0.3, 25.4);
     }
     map->update_layers();
     const ComplexityTerms t = Meter{}(*map, {2, 2, 0}, {38, 38, 0});
-    EXPECT_EQ(t.num_obstacles, 8) << res;
-    // The sub-cell mask (1/16 of a cell) can widen each box by one sub-cell a side.
-    auto area = [](double grow) {
-      return (25.0 + 2 * grow) * (0.2 + 2 * grow) + (0.2 + 2 * grow) * (15.0 + 2 * grow) +
-             6 * (0.3 + 2 * grow) * (0.3 + 2 * grow);
-    };
-    EXPECT_GE(t.density, area(0.0) / 1600.0) << res;
-    EXPECT_LE(t.density, area(res / GridMap::kSubCells) / 1600.0) << res;
+    EXPECT_EQ(t.num_obstacles, 14 + 8 + 6) << res;
+    EXPECT_DOUBLE_EQ(t.density, 28 * 4.0 / 1600.0) << res;
     complexities.push_back(t.complexity);
   }
   const auto [lo, hi] = std::minmax_element(complexities.begin(), complexities.end());
-  EXPECT_LT(*hi / *lo, 1.3);
+  EXPECT_LT(*hi / *lo, 1.1);
 }
 
 TEST(Complexity, BucketedNearestNeighboursAgreeWithBruteForce) {
@@ -232,11 +246,31 @@ TEST(Complexity, GrowsWithObstaclesAndGoalDistance) {
   EXPECT_GT(more, few);
 }
 
-TEST(Complexity, WindowIsRoundedAndClamped) {
-  EXPECT_EQ(stability_window(123.4, 10, 500), 123);
-  EXPECT_EQ(stability_window(3.0, 10, 500), 10);
-  EXPECT_EQ(stability_window(1e12, 10, 500), 500);
-  EXPECT_EQ(stability_window(std::nan(""), 10, 500), 10);
+TEST(Complexity, TheWindowGrowsWithEachObstacleIdentified) {
+  // The same known area, start and goal; posts on a 4 m lattice identified
+  // row by row, as a flight would: every new row raises W.
+  auto map = make_map(60, 60);
+  map->update_layers();
+  Meter meter;
+  int last = 0;
+  for (int y = 2; y < 60; y += 4) {
+    for (int x = 2; x < 60; x += 4) occupy(*map, x, y);
+    map->update_layers();
+    const ComplexityTerms t = meter(*map, {1, 1, 0}, {59, 59, 0});
+    EXPECT_DOUBLE_EQ(t.environment_size, 3600.0);
+    const int w = stability_window(t.complexity, 1.0, 1, 100000);
+    EXPECT_GT(w, last) << "row at y = " << y << ", " << t.num_obstacles << " obstacles";
+    last = w;
+  }
+}
+
+TEST(Complexity, WindowIsScaledRoundedAndClamped) {
+  EXPECT_EQ(stability_window(123.4, 1.0, 10, 500), 123);
+  EXPECT_EQ(stability_window(123.4, 0.2, 10, 500), 25);
+  EXPECT_EQ(stability_window(3.0, 1.0, 10, 500), 10);
+  EXPECT_EQ(stability_window(1e12, 1.0, 10, 500), 500);
+  EXPECT_EQ(stability_window(std::nan(""), 1.0, 10, 500), 10);
+  EXPECT_EQ(stability_window(-5.0, 1.0, 10, 500), 10);
 }
 
 }  // namespace dqp

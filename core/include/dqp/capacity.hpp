@@ -27,7 +27,7 @@ inline constexpr std::size_t kMaxCells = DQP_MAX_CELLS;
 inline constexpr std::size_t kMaxPath = DQP_MAX_PATH;
 inline constexpr std::size_t kMaxEpisodes = DQP_MAX_EPISODES;
 inline constexpr std::size_t kMaxTree = DQP_MAX_TREE;
-// Obstacles (connected groups of occupied cells) whose centroids the
+// Obstacles (docs/dynamic-iterations.md: groups of occupied cells up to 2 m) whose centroids the
 // environment complexity keeps to measure their spacing.
 inline constexpr std::size_t kMaxObstacles = DQP_MAX_OBSTACLES;
 // Steps of one Q-learning episode kept for backward replay (the last ones).

@@ -1,7 +1,6 @@
 #include "dqp/map/obstacle_objects.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -13,8 +12,8 @@ void ObstacleObjects::find(const GridMap& map, std::span<std::uint8_t> cell_mark
   const double res = g.resolution;
   count_ = 0;
   kept_ = 0;
-  sub_cells_ = 0;
-  cell_count_ = map.cell_count();
+  known_size_ = 0.0;
+  is_3d_ = map.is_3d();
   width_ = g.nx * res;
   height_ = g.ny * res;
   const int cells = map.cell_count();
@@ -22,49 +21,98 @@ void ObstacleObjects::find(const GridMap& map, std::span<std::uint8_t> cell_mark
     return;
   }
   std::fill(cell_mark.begin(), cell_mark.begin() + cells, std::uint8_t{0});
-  const bool is_3d = map.is_3d();
-  const int kz = is_3d ? 1 : 0;
+  const int piece_cells = std::max(1, static_cast<int>(std::lround(kMaxObstacleExtentM / res)));
+  int known = 0;
   for (int seed = 0; seed < cells; ++seed) {
+    known += map.state(seed) != CellState::kUnknown;
     if (cell_mark[seed] != 0 || map.state(seed) != CellState::kOccupied) continue;
-    // Flood fill of one object; its cells' mean coordinate is its centroid.
-    double sum_x = 0.0, sum_y = 0.0, sum_z = 0.0;
-    int head = 0, tail = 0;
-    cell_queue[tail++] = seed;
-    cell_mark[seed] = 1;
-    while (head < tail) {
-      const int cell = cell_queue[head++];
-      const CellCoord c = map.coord(cell);
-      sum_x += c.x;
-      sum_y += c.y;
-      sum_z += c.z;
-      for (const GridMap::SubRow row : map.mask(cell).rows) sub_cells_ += std::popcount(row);
-      for (int z = c.z - kz; z <= c.z + kz; ++z) {
-        for (int y = c.y - 1; y <= c.y + 1; ++y) {
-          for (int x = c.x - 1; x <= c.x + 1; ++x) {
-            const CellCoord o{x, y, z};
-            if (!map.in_bounds(o)) continue;
-            const int next = map.index(o);
-            if (cell_mark[next] != 0 || map.state(next) != CellState::kOccupied) continue;
-            cell_mark[next] = 1;
-            cell_queue[tail++] = next;
-          }
+    const int size = fill_object(map, seed, cell_mark, cell_queue);
+    add_pieces(map, cell_queue.first(static_cast<std::size_t>(size)), piece_cells);
+  }
+  known_size_ = known * (is_3d_ ? res * res * res : res * res);
+}
+
+int ObstacleObjects::fill_object(const GridMap& map, int seed, std::span<std::uint8_t> cell_mark,
+                                 std::span<std::int32_t> cell_queue) const {
+  const int kz = is_3d_ ? 1 : 0;
+  int head = 0, tail = 0;
+  cell_queue[tail++] = seed;
+  cell_mark[seed] = 1;
+  while (head < tail) {
+    const CellCoord c = map.coord(cell_queue[head++]);
+    for (int z = c.z - kz; z <= c.z + kz; ++z) {
+      for (int y = c.y - 1; y <= c.y + 1; ++y) {
+        for (int x = c.x - 1; x <= c.x + 1; ++x) {
+          const CellCoord o{x, y, z};
+          if (!map.in_bounds(o)) continue;
+          const int next = map.index(o);
+          if (cell_mark[next] != 0 || map.state(next) != CellState::kOccupied) continue;
+          cell_mark[next] = 1;
+          cell_queue[tail++] = next;
         }
       }
     }
-    if (kept_ < static_cast<int>(kMaxObstacles)) {
-      // Cell (i, j, k)'s centre is (i + 0.5) * res from the origin corner.
-      centroid_[kept_++] = {static_cast<float>((sum_x / tail + 0.5) * res),
-                            static_cast<float>((sum_y / tail + 0.5) * res),
-                            is_3d ? static_cast<float>((sum_z / tail + 0.5) * res) : 0.0f};
-    }
-    ++count_;
+  }
+  return tail;
+}
+
+void ObstacleObjects::add_pieces(const GridMap& map, std::span<std::int32_t> object, int piece_cells) {
+  CellCoord lo = map.coord(object[0]);
+  CellCoord hi = lo;
+  for (const std::int32_t cell : object) {
+    const CellCoord c = map.coord(cell);
+    lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
+    hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
+  }
+  const bool small = hi.x - lo.x < piece_cells && hi.y - lo.y < piece_cells && hi.z - lo.z < piece_cells;
+  if (small) {
+    add_piece(map, object);
+    return;
+  }
+  // A larger object (a wall, a hedge, trees merged by coarse cells) is one
+  // obstacle per tile of the fixed lattice it crosses: its cells sorted by
+  // tile, each run of one tile a piece. A heap sort: no recursion on the
+  // planner's stack, no memory, n log n.
+  const GridGeometry& g = map.geometry();
+  const int tiles_x = (g.nx + piece_cells - 1) / piece_cells;
+  const int tiles_y = (g.ny + piece_cells - 1) / piece_cells;
+  auto tile_of = [&](std::int32_t cell) {
+    const CellCoord c = map.coord(cell);
+    return (static_cast<long long>(c.z / piece_cells) * tiles_y + c.y / piece_cells) * tiles_x + c.x / piece_cells;
+  };
+  const auto by_tile = [&](std::int32_t a, std::int32_t b) { return tile_of(a) < tile_of(b); };
+  std::make_heap(object.begin(), object.end(), by_tile);
+  std::sort_heap(object.begin(), object.end(), by_tile);
+  std::size_t begin = 0;
+  for (std::size_t i = 1; i <= object.size(); ++i) {
+    if (i < object.size() && tile_of(object[i]) == tile_of(object[begin])) continue;
+    add_piece(map, object.subspan(begin, i - begin));
+    begin = i;
   }
 }
 
-double ObstacleObjects::area_fraction() const {
-  if (cell_count_ == 0) return 0.0;
-  constexpr double kSubCellsPerCell = GridMap::kSubCells * GridMap::kSubCells;
-  return static_cast<double>(sub_cells_) / (kSubCellsPerCell * cell_count_);
+void ObstacleObjects::add_piece(const GridMap& map, std::span<const std::int32_t> cells) {
+  ++count_;
+  if (kept_ >= static_cast<int>(kMaxObstacles)) return;
+  double sum_x = 0.0, sum_y = 0.0, sum_z = 0.0;
+  for (const std::int32_t cell : cells) {
+    const CellCoord c = map.coord(cell);
+    sum_x += c.x;
+    sum_y += c.y;
+    sum_z += c.z;
+  }
+  // Cell (i, j, k)'s centre is (i + 0.5) * res from the origin corner.
+  const double res = map.geometry().resolution;
+  const double n = static_cast<double>(cells.size());
+  centroid_[kept_++] = {static_cast<float>((sum_x / n + 0.5) * res), static_cast<float>((sum_y / n + 0.5) * res),
+                        is_3d_ ? static_cast<float>((sum_z / n + 0.5) * res) : 0.0f};
+}
+
+double ObstacleObjects::density() const {
+  // Each obstacle claims one piece of kMaxObstacleExtentM a side.
+  const double piece = is_3d_ ? std::pow(kMaxObstacleExtentM, 3) : kMaxObstacleExtentM * kMaxObstacleExtentM;
+  if (!(known_size_ > 0.0)) return 0.0;
+  return std::min(1.0, count_ * piece / known_size_);
 }
 
 int ObstacleObjects::bucket_x(double x) const {

@@ -21,28 +21,20 @@ ComplexityTerms compute_complexity(const GridMap& map, const Vec3& start, const 
                                    ObstacleObjects& objects, std::span<std::uint8_t> cell_mark,
                                    std::span<std::int32_t> cell_queue) {
   ComplexityTerms t;
-  const GridGeometry& g = map.geometry();
-  t.grid_size = g.resolution;
+  t.grid_size = map.geometry().resolution;
   t.occupied_cells = map.occupied_count();
   objects.find(map, cell_mark, cell_queue);
   t.num_obstacles = objects.count();
-  t.density = objects.area_fraction();
+  t.density = objects.density();
   Vec3 d = goal - start;
   if (!map.is_3d()) d.z() = 0.0;
   t.goal_distance = d.norm();
   if (t.num_obstacles < 2) return t;  // no spacing to speak of: complexity 0, W = window_min
 
-  const double res = g.resolution;
-  double max_ratio;
-  if (map.is_3d()) {
-    const double volume = g.nx * res * g.ny * res * g.nz * res;
-    t.avg_distance_expected = kPoissonNn3d * std::cbrt(volume / t.num_obstacles);
-    max_ratio = kMaxRatio3d;
-  } else {
-    const double area = g.nx * res * g.ny * res;
-    t.avg_distance_expected = kPoissonNn2d * std::sqrt(area / t.num_obstacles);
-    max_ratio = kMaxRatio2d;
-  }
+  t.environment_size = objects.known_size();
+  const double max_ratio = map.is_3d() ? kMaxRatio3d : kMaxRatio2d;
+  t.avg_distance_expected = map.is_3d() ? kPoissonNn3d * std::cbrt(t.environment_size / t.num_obstacles)
+                                        : kPoissonNn2d * std::sqrt(t.environment_size / t.num_obstacles);
   // Past the board's centroid capacity the arrangement is not measured: the
   // spacing term takes its value for obstacles spread at random.
   t.spacing_measured = !objects.overflow();
@@ -56,9 +48,9 @@ ComplexityTerms compute_complexity(const GridMap& map, const Vec3& start, const 
   return t;
 }
 
-int stability_window(double complexity, int window_min, int window_max) {
-  if (!(complexity > 0.0)) return window_min;  // also catches NaN
-  const double w = std::round(complexity);
+int stability_window(double complexity, double scale, int window_min, int window_max) {
+  const double w = std::round(scale * complexity);
+  if (!(w > 0.0)) return window_min;  // also catches NaN
   if (w < window_min) return window_min;
   if (w > window_max) return window_max;
   return static_cast<int>(w);

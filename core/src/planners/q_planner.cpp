@@ -525,7 +525,10 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   if (params_.policy == IterationPolicy::kDynamic) {
     const auto cells = static_cast<std::size_t>(map.cell_count());
     report.complexity = compute_complexity(map, in.start, in.goal, obstacles_, {visited_, cells}, {queue_, cells});
-    report.window = stability_window(report.complexity.complexity, params_.window_min, params_.window_max);
+    report.complexity.window_scale = params_.window_scale;
+    report.complexity.window_min = params_.window_min;
+    report.complexity.window_max = params_.window_max;
+    report.window = stability_window(report.complexity.complexity, params_.window_scale, params_.window_min, params_.window_max);
     episode_budget = params_.max_episodes;
   } else {
     report.window = 0;

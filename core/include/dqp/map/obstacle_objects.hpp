@@ -1,9 +1,12 @@
 #pragma once
-// The obstacles of a map as objects: each connected group of occupied cells
-// (8-connected in 2D, 26-connected in 3D) is one obstacle, known by its
-// centroid. This is what the environment complexity counts and spaces
-// (docs/dynamic-iterations.md): a wall or a tree is one obstacle, however
-// many cells it covers at the grid's resolution.
+// The obstacles of a map: each connected group of occupied cells (8-connected
+// in 2D, 26-connected in 3D) that fits in kMaxObstacleExtentM a side is one
+// obstacle (a tree, a box, a person); a larger group (a wall) is one obstacle
+// per tile of that size it crosses, on a fixed lattice from the map's origin.
+// Each is known by its centroid. This is what the environment complexity
+// counts and spaces (docs/dynamic-iterations.md). The count depends on what
+// the map holds, not on the cell size, and a wall seen from one side by a
+// LIDAR counts as the whole wall does.
 //
 // Memory: only what it holds (kMaxObstacles centroids and their bucket grid)
 // and the per-cell scratch its caller lends to find(). Allocates nothing.
@@ -15,6 +18,10 @@
 
 namespace dqp {
 
+// The largest obstacle counted once, m: about a tree, a box or a person with
+// room around them. A wall counts once per this length.
+inline constexpr double kMaxObstacleExtentM = 2.0;
+
 class ObstacleObjects {
  public:
   // Finds the objects of `map` and their centroids. `cell_mark` and
@@ -25,9 +32,12 @@ class ObstacleObjects {
   void find(const GridMap& map, std::span<std::uint8_t> cell_mark, std::span<std::int32_t> cell_queue);
 
   int count() const { return count_; }
-  // Share of the map the obstacles cover, from their sub-cell masks (so a
-  // thin wall counts its own area, not the whole cells it touches).
-  double area_fraction() const;
+  // The cells the map knows (free or occupied), m^2 (m^3 in 3D): the size of
+  // the environment identified so far; the whole map when it was loaded.
+  double known_size() const { return known_size_; }
+  // Obstacles per tile of kMaxObstacleExtentM a side of the known area
+  // (volume in 3D), at most 1.
+  double density() const;
   // More objects than kMaxObstacles: the centroids cover the first ones only.
   bool overflow() const { return count_ > kept_; }
 
@@ -42,14 +52,20 @@ class ObstacleObjects {
   struct Centroid {
     float x, y, z;  // metres from the map's origin corner
   };
+  // Flood-fills the object of `seed` into cell_queue; returns its cell count.
+  int fill_object(const GridMap& map, int seed, std::span<std::uint8_t> cell_mark,
+                  std::span<std::int32_t> cell_queue) const;
+  // Counts the object (its cells, reordered) as one obstacle or one per tile.
+  void add_pieces(const GridMap& map, std::span<std::int32_t> object, int piece_cells);
+  void add_piece(const GridMap& map, std::span<const std::int32_t> cells);
   int bucket_x(double x) const;
   int bucket_y(double y) const;
   double nearest_to(int object) const;
 
   int count_ = 0;
   int kept_ = 0;  // objects with a centroid: min(count_, kMaxObstacles)
-  long long sub_cells_ = 0;  // obstacle sub-cells of every object
-  int cell_count_ = 0;
+  bool is_3d_ = false;
+  double known_size_ = 0.0;  // m^2, m^3 in 3D
   double width_ = 0.0;   // map extent in x, m
   double height_ = 0.0;  // map extent in y, m
   int buckets_x_ = 0;

@@ -17,7 +17,8 @@ struct ComplexityTerms {
   double grid_size = 0.0;           // cell edge, m
   int num_obstacles = 0;            // obstacles (objects) observed so far
   int occupied_cells = 0;           // the cells they cover (reported, not used)
-  double density = 0.0;             // share of the map the obstacles cover: the paper's num_obstacles / grid_size^2
+  double environment_size = 0.0;    // the area the map knows (free or occupied), m^2; m^3 in 3D
+  double density = 0.0;             // obstacles per 2 m tile of that area, at most 1: the paper's num_obstacles / grid_size^2
   double goal_distance = 0.0;       // straight start-goal distance, m
   double avg_distance_expected = 0.0;  // mean nearest-neighbour spacing if the obstacles were spread at random, m
   double avg_distance_current = 0.0;   // measured mean nearest-neighbour spacing of the obstacles' centroids, m
@@ -25,6 +26,11 @@ struct ComplexityTerms {
   double sdf = 0.0;                 // avg_distance_current / avg_distance_expected * grid_size
   double max_sdf = 0.0;             // the largest sdf any arrangement can reach (regular packing) * grid_size
   double complexity = 0.0;          // density * goal_distance^2 / avg_distance_expected * min(1, sdf / max_sdf)
+  // The rule W was drawn with (QParams), so that a report says all of it:
+  // W = clamp(round(window_scale * complexity), window_min, window_max).
+  double window_scale = 1.0;
+  int window_min = 0;
+  int window_max = 0;
 };
 
 // `objects` receives the map's obstacles; `cell_mark` and `cell_queue` are
@@ -35,7 +41,7 @@ ComplexityTerms compute_complexity(const GridMap& map, const Vec3& start, const 
                                    ObstacleObjects& objects, std::span<std::uint8_t> cell_mark,
                                    std::span<std::int32_t> cell_queue);
 
-// W = complexity rounded, clamped to [window_min, window_max].
-int stability_window(double complexity, int window_min, int window_max);
+// W = scale * complexity rounded, clamped to [window_min, window_max].
+int stability_window(double complexity, double scale, int window_min, int window_max);
 
 }  // namespace dqp

@@ -38,7 +38,11 @@ struct QParams {
   long long max_total_steps = 20'000'000;
   IterationPolicy policy = IterationPolicy::kDynamic;
   int fixed_episodes = 300;      // for IterationPolicy::kFixed
-  int window_min = 10;           // clamp of W, see docs/dynamic-iterations.md
+  // W = clamp(round(window_scale * complexity), window_min, window_max),
+  // docs/dynamic-iterations.md. The paper's W is the complexity itself; the
+  // recommended learner settles in about a tenth of the paper's episodes.
+  double window_scale = 1.0;
+  int window_min = 10;
   int window_max = 500;
   double reward_tolerance = 1e-6;  // rewards within this (relative) count as equal
   QInit init = QInit::kUniform;
@@ -97,6 +101,8 @@ struct QParams {
     p.best_episode_fallback = true;
     p.prioritised_sweeping = true;
     p.risk_discount = true;
+    p.window_scale = 0.2;
+    p.window_min = 10;
     return p;
   }
 };
