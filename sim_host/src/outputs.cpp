@@ -24,6 +24,7 @@ nlohmann::json plan_report_json(const PlanReport& r, double plan_ms) {
   j["window"] = r.window;
   j["converged"] = r.converged;
   j["step_cap"] = r.step_cap;
+  j["abandoned"] = r.abandoned;
   j["training_steps"] = r.training_steps;
   j["q_updates"] = r.q_updates;
   j["deadline_cut"] = r.deadline_cut;

@@ -54,8 +54,11 @@ void OptionParser::add(const char* name, Kind kind, void* field, const char* hel
   }
 }
 
-void OptionParser::number(const char* name, double& field, const char* help, const Range& range) {
+void OptionParser::number(const char* name, double& field, const char* help, const Range& range,
+                          const char* shown_default) {
   add(name, Kind::kNumber, &field, help, 0, &range);
+  if (shown_default != nullptr && !overflow_)
+    std::snprintf(entries_[count_ - 1].default_text, sizeof entries_[count_ - 1].default_text, "%s", shown_default);
 }
 void OptionParser::integer(const char* name, int& field, const char* help, const Range& range, const char* shown_default) {
   add(name, Kind::kInt, &field, help, 0, &range);

@@ -23,7 +23,8 @@ class OptionParser {
 
   // Every name starts with "--"; `help` is one line. The field's value at
   // declaration is its default (shown in --help).
-  void number(const char* name, double& field, const char* help, const Range& range);
+  void number(const char* name, double& field, const char* help, const Range& range,
+              const char* shown_default = nullptr);
   // `shown_default`, when given: what --help shows as the default, where the
   // field's initial value means "the mode's choice".
   void integer(const char* name, int& field, const char* help, const Range& range, const char* shown_default = nullptr);

@@ -50,7 +50,7 @@ struct RangeChecker {
   char* why;
   std::size_t why_size;
   bool ok = true;
-  void number(const char* name, const double& v, const char*, const Range& r) {
+  void number(const char* name, const double& v, const char*, const Range& r, const char* = nullptr) {
     if (ok && !r.contains(v)) ok = refuse_out_of_range(name, v, r, false, why, why_size);
   }
   template <class Int>

@@ -83,6 +83,7 @@ bool choose_planner(const PlannerOptions& o, PlannerChoice& out, char* why, std:
   }
   out.q = q;
   out.refine = refine;
+  out.paper = o.paper;
   out.safety.risk_weight = o.risk_weight;
   out.safety.robot_radius = o.robot_radius;
   out.safety.risk_zone = o.risk_zone;
@@ -96,9 +97,14 @@ bool flight_options_valid(const FlightOptions& f, char* why, std::size_t n) {
   return check.ok;
 }
 
+double flight_margin(const PlannerChoice& choice, const FlightOptions& f) {
+  if (f.margin >= 0.0) return f.margin;
+  return choice.paper ? 0.0 : 0.15;
+}
+
 SafetyParams planning_safety(const PlannerChoice& choice, const FlightOptions& f) {
   SafetyParams s = choice.safety;
-  s.robot_radius += f.margin;
+  s.robot_radius += flight_margin(choice, f);
   return s;
 }
 
@@ -110,7 +116,8 @@ NodeParams make_node_params(const PlannerChoice& choice, const FlightOptions& f,
   p.mission.charge_plan_time = f.charge_plan_time;
   p.mission.plan_deadline_ms = f.plan_deadline_ms;
   p.mission.seed = seed;
-  if (f.margin > 0.0) p.mission.tight_radius = choice.safety.robot_radius;  // planning_safety adds the margin
+  if (choice.paper) p.mission.max_plan_attempts = 1;  // the paper plans once; a failed plan fails the mission
+  if (flight_margin(choice, f) > 0.0) p.mission.tight_radius = choice.safety.robot_radius;  // planning_safety adds the margin
   return p;
 }
 

@@ -63,8 +63,10 @@ void declare_planner_options(Cmd& cmd, PlannerOptions& o) {
   cmd.number("--risk-weight", o.risk_weight,
              "extra cost per metre inside the risk zone (to forbid it, raise --robot-radius)", Range::closed(0, 10));
   cmd.flag("--paper", o.paper,
-           "exactly the paper: its Q-learning (4 moves, uniform init, no warm start, replay, sweeping or risk discount) "
-           "and its refinement (pruning, spline; no extras)");
+           "the paper and nothing else: its Q-learning (4 moves, uniform init, W = the complexity, no warm start, "
+           "replay, sweeping, risk discount or step cap; an episode at 100,000 steps fails the plan), its refinement "
+           "(line-of-sight pruning over every node, a spline) and in missions one attempt per plan and no "
+           "--margin; where the paper is silent, docs/q-learning.md");
   cmd.text("--q-init", o.q_init, "Q-table initialisation: uniform (paper) or potential (default)");
   cmd.text("--warm-start", o.warm_start, "replans reuse the Q-table: on (default) or off");
   cmd.text("--episode-replay", o.replay, "replay each Q episode backwards: on (default) or off");
@@ -89,6 +91,7 @@ struct PlannerChoice {
   QParams q;
   RefineParams refine;
   SafetyParams safety;
+  bool paper = false;  // --paper: the mission's extras off too (flight_margin, make_node_params)
 };
 // False, with one line in `why`, when a number lies outside its declared range.
 [[nodiscard]] bool options_in_range(const PlannerOptions& o, char* why, std::size_t why_size);
@@ -101,7 +104,9 @@ struct PlannerChoice {
 struct FlightOptions {
   double speed = 2.0;            // cruise, m/s
   double flight_height = 3.2;    // m
-  double margin = 0.15;          // m beyond the robot radius
+  // m beyond the robot radius; kModeMargin: 0.15, or 0 with --paper (flight_margin)
+  static constexpr double kModeMargin = -1.0;
+  double margin = kModeMargin;
   bool charge_plan_time = false;
   double plan_deadline_ms = 0.0; // 0: none
 };
@@ -114,7 +119,8 @@ void declare_flight_options(Cmd& cmd, FlightOptions& f) {
              Range::above(0, 10));
   cmd.number("--height", f.flight_height, "flight height of 2D missions, m", Range::above(0, 100));
   cmd.number("--margin", f.margin,
-             "room for tracking error, m: missions plan --robot-radius + --margin from obstacles", Range::closed(0, 5));
+             "room for tracking error, m: missions plan --robot-radius + --margin from obstacles (-1: the mode's)",
+             Range::closed(-1, 5), "0.15, or 0 with --paper");
   cmd.flag("--charge-plan-time", f.charge_plan_time,
            "the vehicle keeps flying the old trajectory while a replan runs (measured time)");
   cmd.number("--plan-deadline-ms", f.plan_deadline_ms,
@@ -126,5 +132,8 @@ void declare_flight_options(Cmd& cmd, FlightOptions& f) {
 [[nodiscard]] bool flight_options_valid(const FlightOptions& f, char* why, std::size_t why_size);
 NodeParams make_node_params(const PlannerChoice& choice, const FlightOptions& f, std::uint64_t seed);
 SafetyParams planning_safety(const PlannerChoice& choice, const FlightOptions& f);
+// The planning margin a flight uses: --margin, or the mode's (0.15 m; the
+// paper plans at the robot radius alone).
+double flight_margin(const PlannerChoice& choice, const FlightOptions& f);
 
 }  // namespace dqp

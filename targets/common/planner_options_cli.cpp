@@ -60,8 +60,12 @@ namespace {
 // The five declaration methods of OptionParser, over CLI11.
 struct Cli11Options {
   CLI::App& app;
-  void number(const char* name, double& field, const char* help, const Range& range) {
-    app.add_option(name, field, help)->capture_default_str()->check(in_range(range));
+  void number(const char* name, double& field, const char* help, const Range& range,
+              const char* shown_default = nullptr) {
+    CLI::Option* option = app.add_option(name, field, help);
+    if (shown_default != nullptr) option->default_str(shown_default);
+    else option->capture_default_str();
+    option->check(in_range(range));
   }
   template <class Int>
   void integer(const char* name, Int& field, const char* help, const Range& range, const char* shown_default = nullptr) {

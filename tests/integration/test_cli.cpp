@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "planner_options.hpp"
 #include "support.hpp"
 
 namespace dqp::sim {
@@ -322,3 +323,27 @@ TEST(FirstContact, RoomsJoinedByDoorsFindTheWayOrNameTheResolutionThatDoes) {
 }
 
 }  // namespace dqp::sim
+
+namespace dqp {
+
+// Paper mode's missions plan once, at the robot radius alone: a failed plan
+// fails the mission and no margin is added (an explicit --margin still is).
+TEST(Cli, PaperModeMissionsPlanOnceWithoutAMargin) {
+  char why[160];
+  PlannerOptions o;
+  PlannerChoice recommended, paper;
+  ASSERT_TRUE(choose_planner(o, recommended, why, sizeof why)) << why;
+  o.paper = true;
+  ASSERT_TRUE(choose_planner(o, paper, why, sizeof why)) << why;
+  FlightOptions f;
+  EXPECT_DOUBLE_EQ(flight_margin(recommended, f), 0.15);
+  EXPECT_DOUBLE_EQ(flight_margin(paper, f), 0.0);
+  EXPECT_DOUBLE_EQ(planning_safety(paper, f).robot_radius, paper.safety.robot_radius);
+  EXPECT_EQ(make_node_params(paper, f, 1).mission.max_plan_attempts, 1);
+  EXPECT_EQ(make_node_params(paper, f, 1).mission.tight_radius, 0.0);
+  EXPECT_EQ(make_node_params(recommended, f, 1).mission.max_plan_attempts, MissionParams{}.max_plan_attempts);
+  f.margin = 0.3;
+  EXPECT_DOUBLE_EQ(flight_margin(paper, f), 0.3);
+}
+
+}  // namespace dqp

@@ -75,7 +75,7 @@ MissionWindows fly_and_check(const std::string& world, const std::string& option
 // terms, takes several values in a mission, and is larger among the trees.
 TEST(DynamicWindow, FollowsWhatEachMissionHasIdentified) {
   std::size_t distinct = 0, missions = 0;
-  for (const char* mode : {"", "--paper"}) {
+  for (const char* mode : {"", "--paper --resolution 1"}) {  // paper mode on the paper's grid
     for (const char* sensor : {"paper", "lidar"}) {
       const std::string options = std::string("--sensor ") + sensor + " " + mode;
       const MissionWindows indoor = fly_and_check("indoor", options);

@@ -120,15 +120,16 @@ TEST(HostileInput, NothingHangs) {
   expect_refused("decode /dev/zero", "not a regular file", DQP_CAN_BINARY);
   expect_refused("--replay /dev/zero --area 0,0,10,10", "not a regular file", DQP_REPLAY_BINARY);
   expect_refused("plan --risk-weight 1000", "--risk-weight: 1000 is out of range [0, 10]");
-  // A maze whose one corridor Q-learning does not find: training ends at its
-  // step cap (20 M steps) instead of running 3000 episodes of 100,000 steps.
+  // A maze whose one corridor Q-learning does not find: paper-mode training
+  // ends at its first episode of 100,000 steps (Plannie's rule) instead of
+  // running 3000 of them.
   test::write_file(dir / "maze.map", serpentine(61));
   const auto report = dir / "maze.json";
   const std::string maze = "plan --world " + (dir / "maze.map").string() + " --start 0.5,60.5 --goal 0.5,0.5 --planner fixed-q:3000 --paper --report " + report.string();
   const Outcome o = run_bounded(maze);
   expect_contract(o, maze);
   const auto j = nlohmann::json::parse(test::read_file(report));
-  EXPECT_TRUE(j["step_cap"].get<bool>() || j["ok"].get<bool>()) << j.dump();
+  EXPECT_TRUE(j["abandoned"].get<bool>() || j["ok"].get<bool>()) << j.dump();
   EXPECT_LE(j["training_steps"].get<long long>(), 20'000'000);
 }
 

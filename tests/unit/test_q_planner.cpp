@@ -203,6 +203,7 @@ TEST(QPlanner, StableEpisodesThatNeverReachTheGoalAreNotConvergence) {
   Fixture f;
   QParams& p = f.planners->q.params();
   p = QParams::paper();
+  p.abandon_at_step_limit = false;  // the recommended mode's reading: the episode alone ends
   p.max_steps_per_episode = 5;  // the goal is 54 steps away
   p.max_episodes = 60;
   EXPECT_NE(f.plan(*map, {1.5, 1.5, 0}, {28.5, 28.5, 0}, 3), Status::kOk);
@@ -213,6 +214,75 @@ TEST(QPlanner, StableEpisodesThatNeverReachTheGoalAreNotConvergence) {
   // The premise: the last W rewards were stable (without the goal condition it would have stopped).
   ASSERT_EQ(r.rewards.size(), static_cast<std::size_t>(p.max_episodes));
   for (int i = p.max_episodes - r.window; i < p.max_episodes; ++i) EXPECT_FLOAT_EQ(r.rewards[i], r.rewards[p.max_episodes - 1]);
+}
+
+// Paper mode does what Plannie does when an episode reaches its step limit:
+// the whole training is given up and the plan fails.
+TEST(QPlanner, PaperModeGivesUpTheTrainingAtAnEpisodesStepLimit) {
+  auto map = make_map(30, 30);
+  map->update_layers();
+  Fixture f;
+  QParams& p = f.planners->q.params();
+  p = QParams::paper();
+  p.max_steps_per_episode = 5;  // the goal is 54 steps away
+  EXPECT_EQ(f.plan(*map, {1.5, 1.5, 0}, {28.5, 28.5, 0}, 3), Status::kNoPath);
+  EXPECT_TRUE(f.out->report.abandoned);
+  EXPECT_EQ(f.out->report.episodes, 0);  // the first episode was the last
+  EXPECT_EQ(f.out->report.training_steps, 5);
+}
+
+// Paper mode has no step cap of ours: only Plannie's 3000 x 100,000 steps.
+TEST(QPlanner, PaperModeKeepsOnlyPlanniesCaps) {
+  const QParams paper = QParams::paper();
+  EXPECT_EQ(paper.max_total_steps, 3000LL * 100000);
+  EXPECT_EQ(paper.max_episodes, 3000);
+  EXPECT_EQ(paper.max_steps_per_episode, 100000);
+  EXPECT_DOUBLE_EQ(paper.window_scale, 1.0);
+  EXPECT_LT(QParams::recommended().max_total_steps, paper.max_total_steps);
+  EXPECT_FALSE(QParams::recommended().abandon_at_step_limit);
+}
+
+// The greedy action among equal values is the first of +x, -x, +y, -y
+// (Plannie numbers them +y, -y, -x, +x; with its uniform random table equal
+// values do not occur, so the order only relabels the moves).
+TEST(QPlanner, TiesGoToTheFirstActionOfOurOrder) {
+  auto map = make_map(5, 5);
+  map->update_layers();
+  auto q = std::make_unique<QPlanner>();
+  q->configure_for(*map);
+  const int state = map->index({2, 2, 0});
+  for (int a = 0; a < 4; ++a) q->set_q(state, a, 0.5f);
+  EXPECT_EQ(q->greedy_action(state), 0);  // +x
+  q->set_q(state, 0, 0.25f);
+  EXPECT_EQ(q->greedy_action(state), 1);  // -x
+  q->set_q(state, 1, 0.25f);
+  EXPECT_EQ(q->greedy_action(state), 2);  // +y
+}
+
+// The table holds floats (half the memory of Python's float64): a thousand
+// updates agree with the same updates in double to 1e-6, the tolerance the
+// reward comparison of the window uses.
+TEST(QPlanner, FloatTableFollowsADoubleReference) {
+  auto map = make_map(3, 1);
+  map->update_layers();
+  auto q = std::make_unique<QPlanner>();
+  q->configure_for(*map);
+  double ref[3][4] = {};
+  Rng rng(5);
+  for (int s = 0; s < 3; ++s)
+    for (int a = 0; a < 4; ++a) {
+      ref[s][a] = static_cast<float>(rng.uniform());
+      q->set_q(s, a, static_cast<float>(ref[s][a]));
+    }
+  for (int k = 0; k < 1000; ++k) {
+    const int s = static_cast<int>(rng.below(3)), a = static_cast<int>(rng.below(4)), next = static_cast<int>(rng.below(3));
+    const bool terminal = rng.below(10) == 0;
+    const double reward = terminal ? 100.0 / (1 + rng.below(60)) : (rng.below(4) == 0 ? -1.0 : 0.0);
+    const double best = std::max({ref[next][0], ref[next][1], ref[next][2], ref[next][3]});
+    ref[s][a] += 0.9 * (reward + (terminal ? 0.0 : 0.9 * best) - ref[s][a]);
+    q->update(s, a, reward, next, terminal);
+    ASSERT_NEAR(q->q(s, a), ref[s][a], 1e-6 * std::max(1.0, std::fabs(ref[s][a]))) << "update " << k;
+  }
 }
 
 TEST(QPlanner, FixedRunsExactlyNEpisodes) {

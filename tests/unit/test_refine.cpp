@@ -112,6 +112,29 @@ TEST(Prune, FindsAShortcutPastEightBlockedOnes) {
   EXPECT_LT(polyline_length(out), 9.0);
 }
 
+// Algorithm 2 probes every later node (paper mode); the default look-ahead
+// gives up after 8 blocked shortcuts in a row.
+TEST(Prune, PaperModeProbesEveryLaterNode) {
+  auto map = make_map(14, 20, 1, 1.0, 0.2, 0.3);
+  for (int y = 2; y <= 16; ++y) occupy(*map, 5, y);
+  map->update_layers();
+  map->set_risk_weight(0.0);
+  // Twelve blocked nodes down the wall's right side before the one in sight.
+  Polyline raw = line({{3.5, 2.5, 0}, {3.5, 17.5, 0}, {6.5, 17.5, 0}, {6.5, 16.5, 0}, {6.5, 15.5, 0}, {6.5, 14.5, 0},
+                       {6.5, 13.5, 0}, {6.5, 12.5, 0}, {6.5, 11.5, 0}, {6.5, 10.5, 0}, {6.5, 9.5, 0}, {6.5, 8.5, 0},
+                       {6.5, 7.5, 0}, {6.5, 6.5, 0}, {6.5, 5.5, 0}, {6.5, 4.5, 0}, {6.5, 0.5, 0}, {10.5, 0.5, 0}});
+  const double radius = map->safety().robot_radius;
+  ASSERT_TRUE(map->segment_clear(raw[0], raw[16], radius));
+  ASSERT_FALSE(map->segment_clear(raw[0], raw[15], radius));
+  auto refiner = std::make_unique<PathRefiner>();
+  Polyline paper, bounded;
+  refiner->prune(*map, raw, RefineParams::paper(), paper);
+  refiner->prune(*map, raw, RefineParams{}, bounded);
+  ASSERT_GE(paper.size(), 2u);
+  EXPECT_TRUE(paper[1].isApprox(raw[16]) || paper[1].isApprox(raw[17])) << paper[1].transpose();
+  EXPECT_GT(polyline_length(bounded), polyline_length(paper) + 5.0);
+}
+
 TEST(Refine, TightensToNearTheShortestPathAndNeverCollides) {
   auto map = make_map(40, 20, 1, 0.5, 0.4, 1.0);   // 20 m x 10 m
   for (int y = 0; y < 14; ++y) occupy(*map, 20, y);  // wall x in [10, 10.5), y in [0, 7)
@@ -224,6 +247,9 @@ TEST(Refine, RiskZoneKeepsADetourThatIsCheaperThanTheShortcut) {
   ASSERT_EQ(refiner->refine(*map, raw, RefineParams{}, *pruned, *traj, report), Status::kOk);
   EXPECT_GT(pruned->size(), 2u);
   EXPECT_GE(min_clearance(), 0.9);
+  // Paper mode prunes by line of sight alone: the risk weight refuses nothing.
+  ASSERT_EQ(refiner->refine(*map, raw, RefineParams::paper(), *pruned, *traj, report), Status::kOk);
+  EXPECT_EQ(pruned->size(), 2u);
 }
 
 }  // namespace dqp

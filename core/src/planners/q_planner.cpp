@@ -11,7 +11,8 @@ namespace dqp {
 
 namespace {
 
-// Action sets. Axis moves first, in Plannie's order: +x, -x, +y, -y (+z, -z).
+// Action sets. Axis moves first: +x, -x, +y, -y (+z, -z); Plannie's MazeEnv
+// numbers them +y, -y, -x, +x (a relabelling: docs/q-learning.md).
 constexpr int kSteps3d[QPlanner::kMaxActions][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
 constexpr int kSteps2dDiagonal[QPlanner::kMaxActions][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},  {0, -1, 0},
                                                             {1, 1, 0}, {1, -1, 0}, {-1, 1, 0}, {-1, -1, 0}};
@@ -95,6 +96,10 @@ void QPlanner::configure_for(const GridMap& map) {
     const double risk_weight = params_.risk_discount ? map.safety().risk_weight : 0.0;
     gamma_risky_[a] = detmath::pow(params_.gamma, move_length_[a] * (1.0 + risk_weight));
   }
+}
+
+int QPlanner::greedy_action(int state) const {
+  return for_actions([&](auto n) { return best_action<n>(state); });
 }
 
 void QPlanner::update(int state, int action, double reward, int next_state, bool terminal, bool risky_next) {
@@ -459,6 +464,10 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
       reached = t.terminal;
       if (reached) break;
     }
+    if (!reached && episode_steps == params_.max_steps_per_episode && params_.abandon_at_step_limit) {
+      report.abandoned = true;
+      break;
+    }
     if (reached && (quickest == 0.0 || elapsed < quickest)) quickest = elapsed;
     if (!goal_time_fixed) model_time = quickest;
     if (params_.backward_replay)
@@ -537,6 +546,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   episode_budget = std::clamp(episode_budget, 0, static_cast<int>(kMaxEpisodes));
 
   for_actions([&](auto n) { train<n>(map, in, rng, start, goal, episode_budget, report); });
+  if (report.abandoned) return Status::kNoPath;
   table_valid_ = true;
   table_geometry_ = g;
   table_goal_ = goal;

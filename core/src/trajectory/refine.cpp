@@ -8,7 +8,6 @@ namespace dqp {
 namespace {
 
 constexpr double kCostEpsilon = 1e-9;
-constexpr int kPruneLookahead = 8;  // nodes probed past a blocked shortcut (Algorithm 2 keeps scanning j)
 
 double polyline_cost(const GridMap& map, const Polyline& p) {
   double c = 0.0;
@@ -54,16 +53,18 @@ void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefinePara
   const double radius = map.safety().robot_radius + params.prune_margin_m;
   auto shortcut_ok = [&](std::size_t from, std::size_t to) {
     if (!map.segment_clear(in[from], in[to], radius)) return false;
+    if (!params.prune_risk_cost) return true;
     return segment_cost_at_most(map, in[from], in[to], cost_prefix_[to] - cost_prefix_[from] + kCostEpsilon);
   };
 
+  const std::size_t lookahead = params.prune_lookahead > 0 ? static_cast<std::size_t>(params.prune_lookahead) : n;
   out.push_back(in[0]);
   std::size_t anchor = 0;
   while (anchor + 1 < n) {
     std::size_t keep = anchor + 1;
     std::size_t probe = keep + 1;
     std::size_t misses = 0;
-    while (probe < n && misses <= static_cast<std::size_t>(kPruneLookahead)) {
+    while (probe < n && misses <= lookahead) {
       if (shortcut_ok(anchor, probe)) {
         keep = probe;
         misses = 0;

@@ -28,6 +28,7 @@ struct PlanReport : RefineReport {
   bool from_best_episode = false; // Q: the greedy rollout failed, the path is the best training episode
   bool deadline_cut = false;      // the plan's deadline ended the search early
   bool step_cap = false;          // Q: training ended at QParams::max_total_steps
+  bool abandoned = false;         // Q: an episode reached its step limit and training was given up (paper mode)
   long long training_steps = 0;   // Q: moves made in training, all episodes (not counting replay)
   long long q_updates = 0;        // Q: values written: one per training step, replayed step and sweep backup
   StaticVector<float, kMaxEpisodes> rewards;  // total reward of every episode
@@ -47,6 +48,7 @@ struct PlanReport : RefineReport {
     from_best_episode = false;
     deadline_cut = false;
     step_cap = false;
+    abandoned = false;
     training_steps = 0;
     q_updates = 0;
     complexity = ComplexityTerms{};

@@ -36,6 +36,9 @@ struct QParams {
   // the largest plan of the paper's worlds (outdoor at 0.25 m, paper mode)
   // trains 10.0 M steps, the budget forest at 0.5 m 1.4 M (docs/q-learning.md).
   long long max_total_steps = 20'000'000;
+  // An episode at max_steps_per_episode gives up the whole training and the
+  // plan fails, as Plannie does; otherwise the episode alone is cut short.
+  bool abandon_at_step_limit = false;
   IterationPolicy policy = IterationPolicy::kDynamic;
   int fixed_episodes = 300;      // for IterationPolicy::kFixed
   // W = clamp(round(window_scale * complexity), window_min, window_max),
@@ -88,8 +91,15 @@ struct QParams {
   // planned trajectory (here: the refinement's risk-weighted pruning cost).
   bool risk_discount = false;
 
-  // Exactly the paper / Plannie algorithm.
-  static QParams paper() { return QParams{}; }
+  // Exactly the paper / Plannie algorithm: no cap of ours on the training's
+  // steps (Plannie's own: 3000 episodes of 100,000 steps), and an episode at
+  // its step limit ends the training (docs/q-learning.md, paper mode).
+  static QParams paper() {
+    QParams p;
+    p.max_total_steps = static_cast<long long>(p.max_episodes) * p.max_steps_per_episode;
+    p.abandon_at_step_limit = true;
+    return p;
+  }
   // The mode that measures best (docs/results.md): informed potential + warm start.
   static QParams recommended() {
     QParams p;
@@ -130,6 +140,8 @@ class QPlanner final : public Planner {
   // long route to the goal.
   void update(int state, int action, double reward, int next_state, bool terminal, bool risky_next = false);
   int action_count() const { return actions_; }
+  // The action the table prefers in `state` (the first of equal values), for tests.
+  int greedy_action(int state) const;
   void set_q(int state, int action, float value) { q_[state][action] = value; }
   void configure_for(const GridMap& map);
 

@@ -38,7 +38,7 @@ class CubicSpline {
 
 // The paper's refinement is steps 1 and 3; the rest are extras, each of
 // which can be switched off (dqp-sim --prune-margin, --extra-knots, --tighten,
-// --spline-repair, --spline; docs/q-learning.md "Exact paper mode").
+// --spline-repair, --spline; docs/q-learning.md "Paper mode").
 struct RefineParams {
   double sample_spacing_m = 0.1;  // arc length between trajectory samples
   double prune_margin_m = 0.05;   // extra clearance asked of shortcuts, so the spline has room
@@ -52,16 +52,26 @@ struct RefineParams {
   // straight to the pruned polyline (the verification itself always runs).
   int spline_repair_rounds = 6;
   bool smooth = true;             // false: the trajectory is the pruned polyline
+  // A shortcut must also cost no more than the nodes it skips (length plus
+  // risk_weight times the length in the risk zone); false: line of sight alone.
+  bool prune_risk_cost = true;
+  // Nodes probed past a blocked shortcut before the pruning keeps the last
+  // good one; 0: every later node (Algorithm 2's inner loop, O(n^2)).
+  int prune_lookahead = 8;
 
-  // The paper's Algorithm 2 and spline: pruning at the robot radius, a spline
-  // through the kept nodes; only the verification's fallback (the trajectory
-  // never collides) is kept.
+  // The paper's Algorithm 2 and spline: line-of-sight pruning at the robot
+  // radius over every later node, a spline through the kept nodes. The
+  // verification stays (a piece that strays becomes the pruned polyline):
+  // the paper's B-spline (Plannie) keeps inside its control polygon, an
+  // interpolating cubic through far-apart knots does not (docs/q-learning.md).
   static RefineParams paper() {
     RefineParams p;
     p.prune_margin_m = 0.0;
     p.max_knot_spacing_m = 0.0;
     p.tighten_rounds = 0;
     p.spline_repair_rounds = 0;
+    p.prune_risk_cost = false;
+    p.prune_lookahead = 0;
     return p;
   }
 };
