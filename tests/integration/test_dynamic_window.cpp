@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -105,6 +106,33 @@ TEST(DynamicWindow, NeverFallsAsAKnownForestGrowsDenser) {
     last = w;
   }
   EXPECT_GT(last, 10);
+}
+
+// An office of 3 x 3 rooms joined by staggered doorways: many routes through
+// the doors of about the same length. On the known map the learnt path is as
+// short as A*'s (within 2 %) for every seed, at 1 and 0.5 m.
+TEST(DynamicWindow, FindsTheShortestRouteThroughAnOffice) {
+  const auto dir = test::temp_dir("window-office");
+  for (const char* resolution : {"1", "0.5"}) {
+    const auto report = dir / (std::string("r") + resolution + ".json");
+    const auto r = run(kSim + " bench --mode plan --quiet --world " + kSource + "/tests/bench/worlds/office-3x3.json" +
+                       " --resolution " + resolution + " --reps 20 --jobs 2 --planners astar,dynamic-q --json " +
+                       report.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto rep = nlohmann::json::parse(test::read_file(report));
+    std::map<int, double> astar, learnt;  // by seed
+    for (const auto& planner : rep["planners"]) {
+      auto& lengths = planner["planner"] == "astar" ? astar : learnt;
+      for (const auto& one : planner["runs"]) {
+        EXPECT_TRUE(one["ok"].get<bool>()) << planner["planner"] << " seed " << one["seed"];
+        lengths[one["seed"].get<int>()] = one["path_length_m"].get<double>();
+      }
+    }
+    ASSERT_EQ(astar.size(), 20u);
+    ASSERT_EQ(learnt.size(), 20u);
+    for (const auto& [seed, length] : learnt)
+      EXPECT_LE(length, 1.02 * astar[seed]) << resolution << " m, seed " << seed;
+  }
 }
 
 }  // namespace dqp
