@@ -49,3 +49,13 @@ if(NOT DQP_SANITIZE)
   target_compile_options(dqp_core PRIVATE -Wframe-larger-than=${DQP_BOARD_BUDGET_STACK_LARGEST_FRAME})
 endif()
 dqp_stack_report(dqp_core)
+
+# The options the node and the host programs share, declared once (names,
+# help, ranges, defaults) with the start-up that turns them into a configured
+# map, planner and node parameters (docs/architecture.md). No parser here:
+# each program parses them its own way (dqp-node allocation-free, the host
+# programs through CLI11). Allocation- and exception-free like the core; its
+# one-line reasons are formatted with snprintf into the caller's buffer.
+add_library(dqp_config STATIC src/config/planner_options.cpp src/config/node_setup.cpp)
+target_link_libraries(dqp_config PUBLIC dqp_core)
+target_compile_options(dqp_config PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic -Wshadow -Werror)

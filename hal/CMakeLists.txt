@@ -1,31 +1,22 @@
-# Hardware abstraction: the interfaces the core's callers use and their
-# backends. Outside core, so OS headers are allowed here.
+# Hardware abstraction: the onboard backends of the interfaces the core is
+# driven through (clock, SocketCAN port, the CAN vehicle link, the planner
+# thread, the heap-watch marks, the terminal a program reports on). Outside
+# core, so OS headers are allowed here; what serves only the simulator or the
+# host tools lives in sim_host/ (docs/architecture.md).
 #
-# dqp_hal_onboard: what dqp-node flies with (clock, SocketCAN, the CAN
-# vehicle link, the planner thread, the heap-watch marks). It allocates
-# nothing and throws nothing: the heap budget checks its objects, and the
-# stack budget reads its -fstack-usage / call-graph output.
-# dqp_hal: the rest, for host tools and tests (simulated LIDAR, loopback
-# port, candump files): these may allocate.
+# It allocates nothing and throws nothing: the heap budget checks its
+# objects, and the stack budget reads its -fstack-usage / call-graph output.
 find_package(Threads REQUIRED)
-add_library(dqp_hal_onboard STATIC
+add_library(dqp_hal STATIC
   src/steady_clock.cpp
   src/can_port.cpp
   src/socketcan_port.cpp
   src/can_vehicle_link.cpp
   src/plan_thread.cpp
   src/heap_watch.cpp
+  src/terminal.cpp
 )
-target_include_directories(dqp_hal_onboard PUBLIC include)
-target_link_libraries(dqp_hal_onboard PUBLIC dqp_core Threads::Threads)
-target_compile_options(dqp_hal_onboard PRIVATE -Wall -Wextra -Werror -fno-exceptions -fno-rtti)
-dqp_stack_report(dqp_hal_onboard)
-
-add_library(dqp_hal STATIC
-  src/sim_lidar.cpp
-  src/loopback_can.cpp
-  src/candump.cpp
-  src/input_file.cpp
-)
-target_link_libraries(dqp_hal PUBLIC dqp_hal_onboard)
-target_compile_options(dqp_hal PRIVATE -Wall -Wextra -Werror)
+target_include_directories(dqp_hal PUBLIC include)
+target_link_libraries(dqp_hal PUBLIC dqp_core Threads::Threads)
+target_compile_options(dqp_hal PRIVATE -Wall -Wextra -Werror -fno-exceptions -fno-rtti)
+dqp_stack_report(dqp_hal)

@@ -1,3 +1,10 @@
+# What the tests share: the in-memory CAN port pair (<dqp/test/...>), a
+# CanPort backend for tests of whatever sits on a port, on any machine.
+add_library(dqp_test_support STATIC support/src/loopback_can.cpp)
+target_include_directories(dqp_test_support PUBLIC support/include)
+target_link_libraries(dqp_test_support PUBLIC dqp_hal)
+target_compile_options(dqp_test_support PRIVATE -Wall -Wextra -Werror)
+
 # The fuzz preset builds the libFuzzer targets and nothing else.
 if(DQP_FUZZ)
   add_subdirectory(fuzz)
@@ -11,7 +18,7 @@ set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
 add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
 include(GoogleTest)
 
-# Unit tests: core, and hal's portable parts (loopback port, CAN link), so
+# Unit tests: core, and hal's portable parts (the CAN link over the loopback port), so
 # they run on every board (aarch64 under qemu-user).
 add_executable(dqp_unit_tests
   unit/test_static_vector_rng.cpp
@@ -28,8 +35,17 @@ add_executable(dqp_unit_tests
   unit/test_capacity.cpp
   unit/test_hal_can.cpp
 )
-target_link_libraries(dqp_unit_tests PRIVATE dqp_core dqp_hal dqp_board GTest::gtest_main)
+target_link_libraries(dqp_unit_tests PRIVATE dqp_core dqp_hal dqp_test_support dqp_board GTest::gtest_main)
 gtest_discover_tests(dqp_unit_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit)
+
+# The folders' include rules (docs/architecture.md), and the check's own
+# proof that it catches each kind of violation. Source only: every preset.
+find_program(DQP_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME architecture.include_rules
+  COMMAND ${DQP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py ${CMAKE_SOURCE_DIR})
+add_test(NAME architecture.check_catches_planted_violations
+  COMMAND ${DQP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py --self-test)
+set_tests_properties(architecture.include_rules architecture.check_catches_planted_violations PROPERTIES LABELS "unit;architecture")
 
 # Prints a digest of plans on seeded random maps: compared across architectures.
 add_executable(dqp-digest digest/digest_main.cpp)

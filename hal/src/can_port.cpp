@@ -1,4 +1,4 @@
-#include "dqp/hal/can_port.hpp"
+#include <dqp/hal/can_port.hpp>
 
 namespace dqp::hal {
 

@@ -1,4 +1,4 @@
-#include "dqp/hal/can_vehicle_link.hpp"
+#include <dqp/hal/can_vehicle_link.hpp>
 
 namespace dqp::hal {
 

@@ -1,4 +1,4 @@
-#include "dqp/hal/heap_watch.hpp"
+#include <dqp/hal/heap_watch.hpp>
 
 // Defined by the interposer when it is preloaded; weak, so that without it
 // they resolve to null and the marks do nothing.

@@ -1,4 +1,4 @@
-#include "dqp/hal/plan_thread.hpp"
+#include <dqp/hal/plan_thread.hpp>
 
 #include <linux/futex.h>
 #include <sched.h>

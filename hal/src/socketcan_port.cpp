@@ -1,4 +1,4 @@
-#include "dqp/hal/socketcan_port.hpp"
+#include <dqp/hal/socketcan_port.hpp>
 
 #include <errno.h>
 #include <linux/can.h>

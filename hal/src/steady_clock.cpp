@@ -1,6 +1,6 @@
 #include <chrono>
 
-#include "dqp/hal/clock.hpp"
+#include <dqp/hal/clock.hpp>
 
 namespace dqp::hal {
 

@@ -20,10 +20,10 @@
 #include <memory>
 #include <string>
 
-#include "dqp/planners/planning.hpp"
-#include "dqp/rng.hpp"
-#include "dqp/map/scan.hpp"
-#include "world.hpp"
+#include <dqp/planners/planning.hpp>
+#include <dqp/rng.hpp>
+#include <dqp/map/scan.hpp>
+#include <dqp/sim/world.hpp>
 
 namespace dqp {
 namespace {

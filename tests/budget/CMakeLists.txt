@@ -12,7 +12,7 @@ add_library(dqp_heap_counter SHARED heap_counter.c)
 add_library(dqp_planted_allocation OBJECT planted_allocation.cpp)
 add_executable(dqp-planted-program planted_program.cpp)
 add_executable(dqp-planted-heap-use planted_heap_use.cpp)
-target_link_libraries(dqp-planted-heap-use PRIVATE dqp_hal_onboard)
+target_link_libraries(dqp-planted-heap-use PRIVATE dqp_hal)
 
 # Instruction counts per replan: measured on the host (callgrind), read by
 # every board's timing budget.
@@ -41,9 +41,9 @@ file(GENERATE OUTPUT ${build_info} CONTENT "{
  \"node\": \"$<TARGET_FILE:dqp-node>\",
  \"emulator\": ${emulator},
  \"readelf\": \"${CMAKE_READELF}\", \"nm\": \"${CMAKE_NM}\", \"objdump\": \"${CMAKE_OBJDUMP}\",
- \"stack_dirs\": [\"${CMAKE_BINARY_DIR}/core/CMakeFiles/dqp_core.dir\", \"${CMAKE_BINARY_DIR}/hal/CMakeFiles/dqp_hal_onboard.dir\",
+ \"stack_dirs\": [\"${CMAKE_BINARY_DIR}/core/CMakeFiles/dqp_core.dir\", \"${CMAKE_BINARY_DIR}/hal/CMakeFiles/dqp_hal.dir\",
                 \"${CMAKE_BINARY_DIR}/targets/CMakeFiles/dqp_node_flight.dir\"],
- \"onboard_archives\": [\"$<TARGET_FILE:dqp_core>\", \"$<TARGET_FILE:dqp_hal_onboard>\", \"$<TARGET_FILE:dqp_node_flight>\"],
+ \"onboard_archives\": [\"$<TARGET_FILE:dqp_core>\", \"$<TARGET_FILE:dqp_hal>\", \"$<TARGET_FILE:dqp_node_flight>\"],
  \"unit_tests\": [\"$<TARGET_FILE:dqp_unit_tests>\"],
  \"heap_test\": \"NodeLoop.AMissionOnThePlannerThreadTakesNoHeap\",
  \"heap_counter\": \"$<TARGET_FILE:dqp_heap_counter>\",

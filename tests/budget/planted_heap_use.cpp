@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "dqp/hal/heap_watch.hpp"
+#include <dqp/hal/heap_watch.hpp>
 
 int main() {
   const dqp::hal::HeapWatchScope watched;

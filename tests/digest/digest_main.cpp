@@ -8,7 +8,7 @@
 #include <cstring>
 #include <memory>
 
-#include "dqp/planners/planning.hpp"
+#include <dqp/planners/planning.hpp>
 
 namespace {
 

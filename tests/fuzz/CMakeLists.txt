@@ -8,11 +8,11 @@ set(DQP_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs in ctest")
 # scan: LIDAR scans into the map; mission: the online mission; candump: bus
 # log lines as the host tools read them; replay: dqp-replay's reader and
 # comparison; merge: bench --merge's reader.
-set(dqp_fuzz_libs_bus dqp_core dqp_hal)
+set(dqp_fuzz_libs_bus dqp_core dqp_test_support)
 set(dqp_fuzz_libs_maps dqp_maps)
 set(dqp_fuzz_libs_scan dqp_core)
 set(dqp_fuzz_libs_mission dqp_core)
-set(dqp_fuzz_libs_candump dqp_hal)
+set(dqp_fuzz_libs_candump dqp_host)
 set(dqp_fuzz_libs_replay dqp_replay)
 set(dqp_fuzz_libs_merge dqp_bench_shards)
 foreach(target bus maps scan mission candump replay merge)

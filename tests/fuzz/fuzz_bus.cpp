@@ -10,10 +10,10 @@
 #include <cstring>
 #include <memory>
 
-#include "dqp/hal/can_vehicle_link.hpp"
-#include "dqp/hal/loopback_can.hpp"
-#include "dqp/protocol/messages.hpp"
-#include "dqp/protocol/scan_transfer.hpp"
+#include <dqp/hal/can_vehicle_link.hpp>
+#include <dqp/test/loopback_can.hpp>
+#include <dqp/protocol/messages.hpp>
+#include <dqp/protocol/scan_transfer.hpp>
 
 namespace {
 
@@ -71,7 +71,7 @@ struct Rig {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static auto bus = std::make_unique<hal::LoopbackCanPair>();
+  static auto bus = std::make_unique<test::LoopbackCanPair>();
   const auto rig = std::make_unique<Rig>(bus->a);
   std::int64_t t_us = 0;
   std::size_t at = 0;

@@ -10,11 +10,11 @@
 #include <memory>
 #include <string>
 
-#include "dqp/map/grid_map.hpp"
-#include "error.hpp"
+#include <dqp/map/grid_map.hpp>
+#include <dqp/host/input_error.hpp>
 #include "fuzz_input.hpp"
-#include "map_io.hpp"
-#include "world.hpp"
+#include <dqp/sim/map_io.hpp>
+#include <dqp/sim/world.hpp>
 
 namespace {
 
@@ -56,10 +56,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check(truth);
     truth.to_grid(resolution, SafetyParams{}, *grid);
     if (!grid->layers_current()) fuzz::broken("fuzz_maps", "a grid without current layers");
-  } catch (const InputError&) {
+  } catch (const host::InputError&) {
     // refused with a reason: the contract
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "fuzz_maps: an exception other than InputError: %s\n", e.what());
+    std::fprintf(stderr, "fuzz_maps: an exception other than host::InputError: %s\n", e.what());
     std::abort();
   }
   return 0;

@@ -1,4 +1,4 @@
-// libFuzzer target: bench --merge's reader (sim_host/src/bench_shards.cpp)
+// libFuzzer target: bench --merge's reader (sim_host/sim/src/bench_shards.cpp)
 // on one to three shard texts cut from the input (a NUL byte between them).
 // Invariants: only InputError escapes; what it accepts has, per planner,
 // runs that are objects with a seed and an exit code, sorted by seed with
@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <string>
 
-#include "bench_shards.hpp"
+#include <dqp/sim/bench_shards.hpp>
 #include "fuzz_input.hpp"
-#include "input_error.hpp"
+#include <dqp/host/input_error.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace dqp;
@@ -24,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       at = end + 1;
     }
     sim::finish_bench_shards(shards);
-  } catch (const InputError&) {
+  } catch (const host::InputError&) {
     return 0;
   }
   if (shards.planners.size() != shards.runs.size()) fuzz::broken("fuzz_merge", "planners and their runs disagree");

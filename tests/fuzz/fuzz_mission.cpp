@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <memory>
 
-#include "dqp/mission/mission.hpp"
-#include "dqp/planners/planning.hpp"
+#include <dqp/mission/mission.hpp>
+#include <dqp/planners/planning.hpp>
 #include "fuzz_input.hpp"
 
 namespace {

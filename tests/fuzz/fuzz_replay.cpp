@@ -1,4 +1,4 @@
-// libFuzzer target: dqp-replay's reader and comparison (targets/common/
+// libFuzzer target: dqp-replay's reader and comparison (sim_host/tools/src/
 // replay.cpp) on bus logs made from the input: vehicle states, the node's
 // heartbeats and setpoints (valid frames, so the time lines and the
 // comparison are what is tested), raw frames, and now and then a raw 64-bit
@@ -13,12 +13,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "dqp/hal/candump.hpp"
-#include "dqp/protocol/messages.hpp"
+#include <dqp/host/candump.hpp>
+#include <dqp/protocol/messages.hpp>
 #include "fuzz_input.hpp"
-#include "input_error.hpp"
-#include "node_setup.hpp"
-#include "replay.hpp"
+#include <dqp/host/input_error.hpp>
+#include <dqp/config/node_setup.hpp>
+#include <dqp/tools/replay.hpp>
 
 namespace {
 
@@ -59,7 +59,7 @@ std::string log_from(fuzz::Input& in) {
     }
     if (!ok) continue;
     f.timestamp_us = t_us;
-    if (hal::format_candump_line(f, "vcan0", line, sizeof line) > 0) log += std::string(line) + "\n";
+    if (host::format_candump_line(f, "vcan0", line, sizeof line) > 0) log += std::string(line) + "\n";
   }
   return log;
 }
@@ -88,14 +88,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Planner* planner = nullptr;
   char why[256];
   if (!node::prepare(setup, *storage, *planners, planner, params, why, sizeof why)) fuzz::broken("fuzz_replay", why);
-  node::ReplayOptions o;
+  tools::ReplayOptions o;
   o.log = log_path;
   o.report = report;
   o.quiet = true;
   int result = -1;
   try {
-    result = node::replay(o, "fuzz", *storage, *planner, planners->refiner, params);
-  } catch (const InputError&) {
+    result = tools::replay(o, "fuzz", *storage, *planner, planners->refiner, params);
+  } catch (const host::InputError&) {
     return 0;  // refused with a reason: the contract
   }
   if (result != 0 && result != 1) fuzz::broken("fuzz_replay", "a result other than 0 or 1");

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <memory>
 
-#include "dqp/map/grid_map.hpp"
-#include "dqp/map/scan.hpp"
+#include <dqp/map/grid_map.hpp>
+#include <dqp/map/scan.hpp>
 #include "fuzz_input.hpp"
 
 namespace {

@@ -27,7 +27,7 @@ sys.exit(0 if sp["recorded"] > 500 and (exact or explained) else 1)
 PY
 # The picture of the replayed mission, as fly draws it: the flown path and the
 # replayed setpoints must be in it.
-"$(dirname "$replay")/../sim_host/dqp-sim" draw-log --log "$run/bus.log" --replayed "$run/replayed.log" --world indoor \
+"$(dirname "$replay")/dqp-sim" draw-log --log "$run/bus.log" --replayed "$run/replayed.log" --world indoor \
   --svg "$run/replay.svg"
 grep -q 'stroke="#1040ff"' "$run/replay.svg" && grep -q 'stroke-dasharray="3,2"' "$run/replay.svg" \
   || { echo "replay.svg lacks the flown path or the setpoints" >&2; exit 1; }

@@ -13,7 +13,7 @@
 #include <cstring>
 #include <string>
 
-#include "dqp/hal/socketcan_port.hpp"
+#include <dqp/hal/socketcan_port.hpp>
 
 namespace dqp::hal {
 

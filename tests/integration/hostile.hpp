@@ -6,8 +6,8 @@
 #include <chrono>
 #include <string>
 
-#include "dqp/hal/candump.hpp"
-#include "dqp/protocol/messages.hpp"
+#include <dqp/host/candump.hpp>
+#include <dqp/protocol/messages.hpp>
 #include "support.hpp"
 
 namespace dqp::sim {
@@ -74,7 +74,7 @@ inline std::string whole_flight_log(const std::filesystem::path& dir) {
     CanFrame f;
     EXPECT_EQ(protocol::encode(protocol::VehicleState{0.02 * i, Vec3(3, 4, 1), Vec3::Zero(), 0.5}, f), Status::kOk);
     f.timestamp_us = 1'700'000'000'000'000 + 20'000 * i + 137;
-    EXPECT_GT(hal::format_candump_line(f, "vcan0", line, sizeof line), 0u);
+    EXPECT_GT(host::format_candump_line(f, "vcan0", line, sizeof line), 0u);
     vehicle += std::string(line) + "\n";
   }
   test::write_file(dir / "vehicle.log", vehicle);

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "planner_options.hpp"
+#include <dqp/config/planner_options.hpp>
 #include "support.hpp"
 
 namespace dqp::sim {

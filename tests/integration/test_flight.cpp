@@ -3,7 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "quadrotor.hpp"
+#include <dqp/sim/quadrotor.hpp>
 #include "support.hpp"
 
 namespace dqp::sim {

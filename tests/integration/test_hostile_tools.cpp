@@ -13,8 +13,8 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
-#include "dqp/hal/candump.hpp"
-#include "dqp/protocol/messages.hpp"
+#include <dqp/host/candump.hpp>
+#include <dqp/protocol/messages.hpp>
 #include "hostile.hpp"
 
 namespace dqp::sim {
@@ -46,9 +46,9 @@ nlohmann::json replay_report(const std::filesystem::path& log, const std::filesy
 }
 
 bool is_frame(const std::string& line, std::uint32_t id) {
-  hal::CandumpLine l;
+  host::CandumpLine l;
   const char* why = "";
-  return hal::parse_candump_line(line, l, why) && l.frame.id == id;
+  return host::parse_candump_line(line, l, why) && l.frame.id == id;
 }
 
 }  // namespace
@@ -89,7 +89,7 @@ TEST(HostileInput, ReplayExitsZeroOnlyWhenEveryRecordedSetpointWasReplayedAndEqu
   ASSERT_EQ(protocol::encode(protocol::VehicleState{0.0, Vec3(3, 4, 1), Vec3::Zero(), 0.5}, late), Status::kOk);
   late.timestamp_us = 1'700'000'000'000'000 + 3'000'000'000;  // 50 minutes on
   char line[160];
-  ASSERT_GT(hal::format_candump_line(late, "vcan0", line, sizeof line), 0u);
+  ASSERT_GT(host::format_candump_line(late, "vcan0", line, sizeof line), 0u);
   test::write_file(dir / "late-first.log", std::string(line) + "\n" + joined(whole));
   j = replay_report(dir / "late-first.log", dir, code);
   EXPECT_NE(code, 0) << j.dump();
@@ -108,17 +108,17 @@ TEST(HostileInput, ReplayRefusesTimeLinesItCannotFollow) {
   std::vector<std::string> far;
   bool changed = false;
   for (std::string l : whole) {
-    hal::CandumpLine parsed;
+    host::CandumpLine parsed;
     const char* why = "";
     protocol::Heartbeat hb;
-    if (!changed && hal::parse_candump_line(l, parsed, why) && protocol::decode(parsed.frame, hb) == Status::kOk &&
+    if (!changed && host::parse_candump_line(l, parsed, why) && protocol::decode(parsed.frame, hb) == Status::kOk &&
         parsed.frame.id == protocol::kHeartbeatId) {
       hb.time_s += 40000.0;
       CanFrame f;
       ASSERT_EQ(protocol::encode(hb, f), Status::kOk);
       f.timestamp_us = parsed.frame.timestamp_us;
       char line[160];
-      ASSERT_GT(hal::format_candump_line(f, "vcan0", line, sizeof line), 0u);
+      ASSERT_GT(host::format_candump_line(f, "vcan0", line, sizeof line), 0u);
       l = line;
       changed = true;
     }
@@ -137,12 +137,12 @@ TEST(HostileInput, ReplayRefusesTimeLinesItCannotFollow) {
     if (day.size() < 3 && (is_frame(l, protocol::kVehicleStateId) || is_frame(l, protocol::kHeartbeatId)))
       day.push_back(l), node_frames += is_frame(l, protocol::kHeartbeatId);
   }
-  hal::CandumpLine sp;
+  host::CandumpLine sp;
   const char* why = "";
-  ASSERT_TRUE(hal::parse_candump_line(last_setpoint, sp, why));
+  ASSERT_TRUE(host::parse_candump_line(last_setpoint, sp, why));
   sp.frame.timestamp_us += 86000LL * 1'000'000;
   char line[160];
-  ASSERT_GT(hal::format_candump_line(sp.frame, "vcan0", line, sizeof line), 0u);
+  ASSERT_GT(host::format_candump_line(sp.frame, "vcan0", line, sizeof line), 0u);
   day.push_back(line);
   test::write_file(dir / "day.log", joined(day));
   expect_refused("--replay " + (dir / "day.log").string() + kArea, "the node sent nothing from", kReplay);

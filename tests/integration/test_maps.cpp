@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
-#include "error.hpp"
-#include "map_io.hpp"
+#include <dqp/host/input_error.hpp>
+#include <dqp/sim/map_io.hpp>
 #include "support.hpp"
-#include "world.hpp"
+#include <dqp/sim/world.hpp>
 
 namespace dqp::sim {
 
@@ -63,7 +63,7 @@ TEST(RosMap, BadInputNamesTheFileAndField) {
     try {
       load_ros_map((dir / "bad.yaml").string());
       FAIL() << "no error for " << needle;
-    } catch (const InputError& e) {
+    } catch (const host::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
@@ -94,11 +94,11 @@ TEST(MovingAi, PassableCharactersAndOrientation) {
 TEST(MovingAi, RejectsRowsThatDisagreeWithTheHeader) {
   const auto dir = temp_dir("mai2");
   write_file(dir / "short.map", "type octile\nheight 3\nwidth 4\nmap\n....\n...\n....\n");
-  EXPECT_THROW(load_movingai_map((dir / "short.map").string()), InputError);
+  EXPECT_THROW(load_movingai_map((dir / "short.map").string()), host::InputError);
   write_file(dir / "few.map", "type octile\nheight 3\nwidth 4\nmap\n....\n");
-  EXPECT_THROW(load_movingai_map((dir / "few.map").string()), InputError);
+  EXPECT_THROW(load_movingai_map((dir / "few.map").string()), host::InputError);
   write_file(dir / "nohead.map", "....\n");
-  EXPECT_THROW(load_movingai_map((dir / "nohead.map").string()), InputError);
+  EXPECT_THROW(load_movingai_map((dir / "nohead.map").string()), host::InputError);
 }
 
 TEST(PlanningGrid, CellIsOccupiedWhenAnyPixelIsAndCapacityIsChecked) {
@@ -114,7 +114,7 @@ TEST(PlanningGrid, CellIsOccupiedWhenAnyPixelIsAndCapacityIsChecked) {
   EXPECT_EQ(grid->state(grid->index({0, 0, 0})), CellState::kFree);
   EXPECT_EQ(grid->occupied_count(), 1);
   TruthMap big(3000, 3000, 0.1, 0.0, 0.0);
-  EXPECT_THROW(big.to_grid(0.25, SafetyParams{}, *grid), InputError);
+  EXPECT_THROW(big.to_grid(0.25, SafetyParams{}, *grid), host::InputError);
 }
 
 TEST(PlanningGrid, PixelOnACellEdgeMarksBothCells) {

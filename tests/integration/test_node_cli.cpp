@@ -8,8 +8,8 @@
 #include <iterator>
 #include <sstream>
 
-#include "dqp/hal/candump.hpp"
-#include "dqp/protocol/messages.hpp"
+#include <dqp/host/candump.hpp>
+#include <dqp/protocol/messages.hpp>
 
 #include "hostile.hpp"
 
@@ -177,15 +177,15 @@ TEST(FaultOptions, OutOfRangeOrWithoutABusAreRefused) {
 // and formatted back to a line that did not. Interface names are 1..15
 // printable bytes, as Linux's.
 TEST(Candump, InterfaceNamesArePrintableAndShort) {
-  hal::CandumpLine line;
+  host::CandumpLine line;
   const char* why = "";
   using namespace std::string_literals;
   const std::string nul = "(1734280000.123456) \t\0\0\0 123#0102"s;
   ASSERT_EQ(nul.size(), 33u);
-  EXPECT_FALSE(hal::parse_candump_line(nul, line, why));
+  EXPECT_FALSE(host::parse_candump_line(nul, line, why));
   EXPECT_NE(std::string(why).find("interface"), std::string::npos) << why;
-  EXPECT_FALSE(hal::parse_candump_line("(1.000000) averyveryverylongname 123#01", line, why));
-  EXPECT_TRUE(hal::parse_candump_line("(1.000000) vcan0 123#01", line, why)) << why;
+  EXPECT_FALSE(host::parse_candump_line("(1.000000) averyveryverylongname 123#01", line, why));
+  EXPECT_TRUE(host::parse_candump_line("(1.000000) vcan0 123#01", line, why)) << why;
   EXPECT_EQ(line.interface, "vcan0");
 }
 

@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "dqp/planners/planning.hpp"
-#include "error.hpp"
-#include "world.hpp"
+#include <dqp/planners/planning.hpp>
+#include <dqp/host/input_error.hpp>
+#include <dqp/sim/world.hpp>
 
 namespace dqp::sim {
 
@@ -34,7 +34,7 @@ TEST(Worlds, JsonErrorsNameTheField) {
   auto message = [](const std::string& text) {
     try {
       parse_world_json(text, "w.json");
-    } catch (const InputError& e) {
+    } catch (const host::InputError& e) {
       return std::string(e.what());
     }
     return std::string("no error");
@@ -52,7 +52,7 @@ TEST(Worlds, UnknownWorldListsTheChoices) {
   try {
     load_map_source("atlantis");
     FAIL();
-  } catch (const InputError& e) {
+  } catch (const host::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("indoor"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("*.yaml"), std::string::npos);
   }

@@ -5,7 +5,7 @@
 #include <queue>
 #include <vector>
 
-#include "dqp/planners/planning.hpp"
+#include <dqp/planners/planning.hpp>
 #include "test_helpers.hpp"
 
 namespace dqp {

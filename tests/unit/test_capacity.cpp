@@ -8,10 +8,10 @@
 #include <cstdio>
 #include <memory>
 
-#include "dqp/planners/astar.hpp"
-#include "dqp/board.hpp"
-#include "dqp/capacity.hpp"
-#include "dqp/planners/planning.hpp"
+#include <dqp/planners/astar.hpp>
+#include <dqp/board.hpp>
+#include <dqp/capacity.hpp>
+#include <dqp/planners/planning.hpp>
 #include "test_helpers.hpp"
 
 namespace dqp {

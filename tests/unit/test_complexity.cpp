@@ -6,7 +6,7 @@
 #include <memory>
 #include <vector>
 
-#include "dqp/planners/complexity.hpp"
+#include <dqp/planners/complexity.hpp>
 #include "test_helpers.hpp"
 
 namespace dqp {

@@ -5,8 +5,8 @@
 #include <limits>
 #include <memory>
 
-#include "dqp/rng.hpp"
-#include "dqp/map/scan.hpp"
+#include <dqp/rng.hpp>
+#include <dqp/map/scan.hpp>
 
 #include "test_helpers.hpp"
 

@@ -4,11 +4,12 @@
 
 #include <memory>
 
-#include "dqp/hal/can_vehicle_link.hpp"
-#include "dqp/hal/loopback_can.hpp"
-#include "dqp/protocol/messages.hpp"
+#include <dqp/hal/can_vehicle_link.hpp>
+#include <dqp/test/loopback_can.hpp>
+#include <dqp/protocol/messages.hpp>
 
 namespace dqp::hal {
+using test::LoopbackCanPair;
 
 namespace {
 

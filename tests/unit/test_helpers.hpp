@@ -4,9 +4,9 @@
 #include <memory>
 #include <vector>
 
-#include "dqp/geometry.hpp"
-#include "dqp/map/grid_map.hpp"
-#include "dqp/rng.hpp"
+#include <dqp/geometry.hpp>
+#include <dqp/map/grid_map.hpp>
+#include <dqp/rng.hpp>
 
 namespace dqp::test {
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "dqp/mission/mission.hpp"
+#include <dqp/mission/mission.hpp>
 #include "test_helpers.hpp"
 
 namespace dqp {

@@ -9,13 +9,13 @@
 #include <memory>
 #include <vector>
 
-#include "dqp/board.hpp"
-#include "dqp/hal/can_vehicle_link.hpp"
-#include "dqp/hal/heap_watch.hpp"
-#include "dqp/hal/loopback_can.hpp"
-#include "dqp/hal/plan_thread.hpp"
-#include "dqp/node/node_loop.hpp"
-#include "dqp/protocol/scan_transfer.hpp"
+#include <dqp/board.hpp>
+#include <dqp/hal/can_vehicle_link.hpp>
+#include <dqp/hal/heap_watch.hpp>
+#include <dqp/test/loopback_can.hpp>
+#include <dqp/hal/plan_thread.hpp>
+#include <dqp/node/node_loop.hpp>
+#include <dqp/protocol/scan_transfer.hpp>
 
 namespace dqp {
 
@@ -50,7 +50,7 @@ double cast_ray(const Vec3& p, double angle, double range) {
 }
 
 struct Rig {
-  hal::LoopbackCanPair bus;
+  test::LoopbackCanPair bus;
   hal::CanVehicleLink link{bus.a};
   std::unique_ptr<NodeStorage> storage = std::make_unique<NodeStorage>();
   std::unique_ptr<PlannerSet> planners = std::make_unique<PlannerSet>();

@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "dqp/planners/planning.hpp"
+#include <dqp/planners/planning.hpp>
 #include "test_helpers.hpp"
 
 namespace dqp {

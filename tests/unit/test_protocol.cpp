@@ -4,9 +4,9 @@
 #include <memory>
 #include <vector>
 
-#include "dqp/protocol/crc32.hpp"
-#include "dqp/protocol/messages.hpp"
-#include "dqp/protocol/scan_transfer.hpp"
+#include <dqp/protocol/crc32.hpp>
+#include <dqp/protocol/messages.hpp>
+#include <dqp/protocol/scan_transfer.hpp>
 
 namespace dqp::protocol {
 

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "dqp/planners/planning.hpp"
-#include "dqp/planners/q_planner.hpp"
+#include <dqp/planners/planning.hpp>
+#include <dqp/planners/q_planner.hpp>
 #include "test_helpers.hpp"
 
 namespace dqp {

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "dqp/rng.hpp"
-#include "dqp/trajectory/refine.hpp"
+#include <dqp/rng.hpp>
+#include <dqp/trajectory/refine.hpp>
 #include "test_helpers.hpp"
 
 namespace dqp {

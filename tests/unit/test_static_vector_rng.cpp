@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "dqp/detmath.hpp"
-#include "dqp/rng.hpp"
-#include "dqp/static_vector.hpp"
+#include <dqp/detmath.hpp>
+#include <dqp/rng.hpp>
+#include <dqp/static_vector.hpp>
 
 namespace dqp {
 

@@ -9,8 +9,8 @@
 #include <memory>
 #include <vector>
 
-#include "dqp/rng.hpp"
-#include "dqp/map/scan.hpp"
+#include <dqp/rng.hpp>
+#include <dqp/map/scan.hpp>
 
 #include "test_helpers.hpp"
 

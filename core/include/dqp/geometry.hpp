@@ -4,8 +4,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "dqp/capacity.hpp"
-#include "dqp/static_vector.hpp"
+#include <dqp/capacity.hpp>
+#include <dqp/static_vector.hpp>
 
 namespace dqp {
 

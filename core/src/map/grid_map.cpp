@@ -1,4 +1,4 @@
-#include "dqp/map/grid_map.hpp"
+#include <dqp/map/grid_map.hpp>
 
 #include <algorithm>
 #include <bit>

@@ -1,4 +1,4 @@
-#include "dqp/map/obstacle_objects.hpp"
+#include <dqp/map/obstacle_objects.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include <cmath>
 
-#include "dqp/map/grid_map.hpp"
-#include "dqp/map/scan.hpp"
+#include <dqp/map/grid_map.hpp>
+#include <dqp/map/scan.hpp>
 
 namespace dqp {
 

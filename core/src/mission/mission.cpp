@@ -1,4 +1,4 @@
-#include "dqp/mission/mission.hpp"
+#include <dqp/mission/mission.hpp>
 
 #include <algorithm>
 #include <cmath>

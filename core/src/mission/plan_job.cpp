@@ -1,4 +1,4 @@
-#include "dqp/mission/plan_job.hpp"
+#include <dqp/mission/plan_job.hpp>
 
 namespace dqp {
 

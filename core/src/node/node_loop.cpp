@@ -1,4 +1,4 @@
-#include "dqp/node/node_loop.hpp"
+#include <dqp/node/node_loop.hpp>
 
 #include <algorithm>
 #include <cmath>

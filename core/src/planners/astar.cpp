@@ -1,4 +1,4 @@
-#include "dqp/planners/astar.hpp"
+#include <dqp/planners/astar.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "dqp/planners/complexity.hpp"
+#include <dqp/planners/complexity.hpp>
 
 #include <algorithm>
 #include <cmath>

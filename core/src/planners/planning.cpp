@@ -1,4 +1,4 @@
-#include "dqp/planners/planning.hpp"
+#include <dqp/planners/planning.hpp>
 
 #include <cstring>
 

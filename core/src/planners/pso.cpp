@@ -1,4 +1,4 @@
-#include "dqp/planners/pso.hpp"
+#include <dqp/planners/pso.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,11 +1,11 @@
-#include "dqp/planners/q_planner.hpp"
+#include <dqp/planners/q_planner.hpp>
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 
-#include "dqp/planners/complexity.hpp"
-#include "dqp/detmath.hpp"
+#include <dqp/planners/complexity.hpp>
+#include <dqp/detmath.hpp>
 
 namespace dqp {
 

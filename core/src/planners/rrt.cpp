@@ -1,4 +1,4 @@
-#include "dqp/planners/rrt.hpp"
+#include <dqp/planners/rrt.hpp>
 
 #include <algorithm>
 

@@ -1,9 +1,9 @@
-#include "dqp/protocol/messages.hpp"
+#include <dqp/protocol/messages.hpp>
 
 #include <cmath>
 #include <cstring>
 
-#include "dqp/protocol/crc32.hpp"
+#include <dqp/protocol/crc32.hpp>
 
 namespace dqp::protocol {
 

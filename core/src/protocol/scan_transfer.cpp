@@ -1,4 +1,4 @@
-#include "dqp/protocol/scan_transfer.hpp"
+#include <dqp/protocol/scan_transfer.hpp>
 
 #include <cmath>
 #include <cstring>

@@ -1,4 +1,4 @@
-#include "dqp/trajectory/refine.hpp"
+#include <dqp/trajectory/refine.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -16,9 +16,9 @@
 #include <cstring>
 #include <limits>
 
-#include "dqp/capacity.hpp"
-#include "dqp/geometry.hpp"
-#include "dqp/status.hpp"
+#include <dqp/capacity.hpp>
+#include <dqp/geometry.hpp>
+#include <dqp/status.hpp>
 
 namespace dqp {
 

@@ -13,8 +13,8 @@
 #include <cstdint>
 #include <span>
 
-#include "dqp/capacity.hpp"
-#include "dqp/map/grid_map.hpp"
+#include <dqp/capacity.hpp>
+#include <dqp/map/grid_map.hpp>
 
 namespace dqp {
 

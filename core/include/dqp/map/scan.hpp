@@ -4,7 +4,7 @@
 // (world frame, radians, counter-clockwise from east) from `origin`.
 #include <cstdint>
 
-#include "dqp/geometry.hpp"
+#include <dqp/geometry.hpp>
 
 namespace dqp {
 

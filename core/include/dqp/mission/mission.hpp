@@ -14,10 +14,10 @@
 // with nothing to show leaves the vehicle holding there and is retried.
 #include <cstdint>
 
-#include "dqp/clock.hpp"
-#include "dqp/mission/plan_job.hpp"
-#include "dqp/planners/planning.hpp"
-#include "dqp/map/scan.hpp"
+#include <dqp/clock.hpp>
+#include <dqp/mission/plan_job.hpp>
+#include <dqp/planners/planning.hpp>
+#include <dqp/map/scan.hpp>
 
 namespace dqp {
 

@@ -11,8 +11,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "dqp/clock.hpp"
-#include "dqp/planners/planning.hpp"
+#include <dqp/clock.hpp>
+#include <dqp/planners/planning.hpp>
 
 namespace dqp {
 

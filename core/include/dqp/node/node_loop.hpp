@@ -25,8 +25,8 @@
 // back; landing (LAND); reached (last waypoint); failed (no path).
 #include <cstdint>
 
-#include "dqp/mission/mission.hpp"
-#include "dqp/node/ports.hpp"
+#include <dqp/mission/mission.hpp>
+#include <dqp/node/ports.hpp>
 
 namespace dqp {
 

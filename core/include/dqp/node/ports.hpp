@@ -6,8 +6,8 @@
 // in-process in the simulator, on a recorded bus log, and in tests.
 #include <cstdint>
 
-#include "dqp/protocol/messages.hpp"
-#include "dqp/map/scan.hpp"
+#include <dqp/protocol/messages.hpp>
+#include <dqp/map/scan.hpp>
 
 namespace dqp {
 

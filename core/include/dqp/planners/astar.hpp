@@ -6,8 +6,8 @@
 // the goal is optimal. Fixed-capacity indexed binary heap and closed set.
 #include <cstdint>
 
-#include "dqp/capacity.hpp"
-#include "dqp/planners/planner.hpp"
+#include <dqp/capacity.hpp>
+#include <dqp/planners/planner.hpp>
 
 namespace dqp {
 

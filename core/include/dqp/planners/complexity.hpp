@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <span>
 
-#include "dqp/geometry.hpp"
-#include "dqp/map/grid_map.hpp"
-#include "dqp/map/obstacle_objects.hpp"
+#include <dqp/geometry.hpp>
+#include <dqp/map/grid_map.hpp>
+#include <dqp/map/obstacle_objects.hpp>
 
 namespace dqp {
 

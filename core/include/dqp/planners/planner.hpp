@@ -4,15 +4,15 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "dqp/capacity.hpp"
-#include "dqp/clock.hpp"
-#include "dqp/geometry.hpp"
-#include "dqp/map/grid_map.hpp"
-#include "dqp/planners/complexity.hpp"
-#include "dqp/rng.hpp"
-#include "dqp/static_vector.hpp"
-#include "dqp/status.hpp"
-#include "dqp/trajectory/trajectory.hpp"
+#include <dqp/capacity.hpp>
+#include <dqp/clock.hpp>
+#include <dqp/geometry.hpp>
+#include <dqp/map/grid_map.hpp>
+#include <dqp/planners/complexity.hpp>
+#include <dqp/rng.hpp>
+#include <dqp/static_vector.hpp>
+#include <dqp/status.hpp>
+#include <dqp/trajectory/trajectory.hpp>
 
 namespace dqp {
 

@@ -5,12 +5,12 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "dqp/planners/astar.hpp"
-#include "dqp/planners/planner.hpp"
-#include "dqp/planners/pso.hpp"
-#include "dqp/planners/q_planner.hpp"
-#include "dqp/trajectory/refine.hpp"
-#include "dqp/planners/rrt.hpp"
+#include <dqp/planners/astar.hpp>
+#include <dqp/planners/planner.hpp>
+#include <dqp/planners/pso.hpp>
+#include <dqp/planners/q_planner.hpp>
+#include <dqp/trajectory/refine.hpp>
+#include <dqp/planners/rrt.hpp>
 
 namespace dqp {
 

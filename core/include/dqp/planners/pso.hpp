@@ -5,9 +5,9 @@
 // start, the points and goal, times (1 + violation_weight * violation), where
 // violation is the mean over spline samples of max(0, 1 - clearance / radius).
 // The best particle is then checked exactly; if it still collides the plan fails.
-#include "dqp/capacity.hpp"
-#include "dqp/planners/planner.hpp"
-#include "dqp/trajectory/refine.hpp"
+#include <dqp/capacity.hpp>
+#include <dqp/planners/planner.hpp>
+#include <dqp/trajectory/refine.hpp>
 
 namespace dqp {
 

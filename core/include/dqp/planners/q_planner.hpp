@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <type_traits>
 
-#include "dqp/capacity.hpp"
-#include "dqp/map/obstacle_objects.hpp"
-#include "dqp/planners/planner.hpp"
+#include <dqp/capacity.hpp>
+#include <dqp/map/obstacle_objects.hpp>
+#include <dqp/planners/planner.hpp>
 
 namespace dqp {
 

@@ -6,8 +6,8 @@
 // the shared refinement. Fixed-capacity tree; nearest neighbour by scan.
 #include <cstdint>
 
-#include "dqp/capacity.hpp"
-#include "dqp/planners/planner.hpp"
+#include <dqp/capacity.hpp>
+#include <dqp/planners/planner.hpp>
 
 namespace dqp {
 

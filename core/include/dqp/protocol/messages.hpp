@@ -18,9 +18,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "dqp/geometry.hpp"
-#include "dqp/protocol/can_frame.hpp"
-#include "dqp/status.hpp"
+#include <dqp/geometry.hpp>
+#include <dqp/protocol/can_frame.hpp>
+#include <dqp/status.hpp>
 
 namespace dqp::protocol {
 

@@ -11,8 +11,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "dqp/protocol/messages.hpp"
-#include "dqp/map/scan.hpp"
+#include <dqp/protocol/messages.hpp>
+#include <dqp/map/scan.hpp>
 
 namespace dqp::protocol {
 

@@ -8,10 +8,10 @@
 //  4. verification: a spline piece that comes closer to an obstacle than the
 //     robot radius gets more knots; after the last repair round it falls back
 //     to the pruned polyline. The returned trajectory never collides.
-#include "dqp/geometry.hpp"
-#include "dqp/map/grid_map.hpp"
-#include "dqp/status.hpp"
-#include "dqp/trajectory/trajectory.hpp"
+#include <dqp/geometry.hpp>
+#include <dqp/map/grid_map.hpp>
+#include <dqp/status.hpp>
+#include <dqp/trajectory/trajectory.hpp>
 
 namespace dqp {
 

@@ -1,9 +1,9 @@
 #pragma once
 // What the refinement (refine.hpp) turns a planner's path into: a trajectory
 // sampled at a fixed arc length, and the lengths it measured on the way.
-#include "dqp/capacity.hpp"
-#include "dqp/geometry.hpp"
-#include "dqp/static_vector.hpp"
+#include <dqp/capacity.hpp>
+#include <dqp/geometry.hpp>
+#include <dqp/static_vector.hpp>
 
 namespace dqp {
 

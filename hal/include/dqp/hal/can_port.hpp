@@ -5,7 +5,7 @@
 // core's CanFrame value type; no call allocates.
 #include <cstdint>
 
-#include "dqp/protocol/can_frame.hpp"
+#include <dqp/protocol/can_frame.hpp>
 
 namespace dqp::hal {
 

@@ -7,9 +7,9 @@
 // (the node loop's).
 #include <cstdint>
 
-#include "dqp/hal/can_port.hpp"
-#include "dqp/node/ports.hpp"
-#include "dqp/protocol/scan_transfer.hpp"
+#include <dqp/hal/can_port.hpp>
+#include <dqp/node/ports.hpp>
+#include <dqp/protocol/scan_transfer.hpp>
 
 namespace dqp::hal {
 

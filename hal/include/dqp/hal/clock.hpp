@@ -1,7 +1,7 @@
 #pragma once
 // The OS clocks: the monotonic one behind the core's Clock interface (plan
 // timing and deadlines), and UTC, the time base of CAN receive timestamps.
-#include "dqp/clock.hpp"
+#include <dqp/clock.hpp>
 
 namespace dqp::hal {
 

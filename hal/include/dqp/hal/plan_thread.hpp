@@ -18,7 +18,7 @@
 
 #include <pthread.h>
 
-#include "dqp/mission/plan_job.hpp"
+#include <dqp/mission/plan_job.hpp>
 
 namespace dqp::hal {
 

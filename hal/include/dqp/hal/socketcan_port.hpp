@@ -4,7 +4,7 @@
 // on (controller state, bus-off). Linux only.
 #include <cstddef>
 
-#include "dqp/hal/can_port.hpp"
+#include <dqp/hal/can_port.hpp>
 
 namespace dqp::hal {
 

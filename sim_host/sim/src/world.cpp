@@ -1,0 +1,241 @@
+#include <dqp/sim/world.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include <dqp/sim/builtin_worlds.hpp>
+#include <dqp/host/input_error.hpp>
+#include <dqp/sim/map_io.hpp>
+
+namespace dqp::sim {
+
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void fail(const std::string& origin, const std::string& what) { throw host::InputError(origin + ": " + what); }
+
+double number(const json& v, const std::string& origin, const std::string& field) {
+  if (!v.is_number()) fail(origin, "field '" + field + "' must be a number");
+  const double d = v.get<double>();
+  // No world is bigger than the raster limit (409.6 m at 0.1 m); a bound on
+  // every coordinate keeps differences of them finite.
+  if (!(std::fabs(d) <= kMaxWorldCoordinate))
+    fail(origin, "field '" + field + "' must be a finite number within +-1e6 m");
+  return d;
+}
+
+std::vector<double> numbers(const json& v, std::size_t n, const std::string& origin, const std::string& field) {
+  if (!v.is_array() || v.size() != n) fail(origin, "field '" + field + "' must be an array of " + std::to_string(n) + " numbers");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n; ++i) out.push_back(number(v[i], origin, field + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+// Squared distance from point (px, py) to the segment (ax, ay)-(bx, by).
+double segment_sqdist(double px, double py, double ax, double ay, double bx, double by) {
+  const double vx = bx - ax, vy = by - ay;
+  const double len2 = vx * vx + vy * vy;
+  double t = len2 > 0 ? ((px - ax) * vx + (py - ay) * vy) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  const double dx = ax + t * vx - px, dy = ay + t * vy - py;
+  return dx * dx + dy * dy;
+}
+
+// Squared distance from a segment to an axis-aligned square [x0,x0+s] x [y0,y0+s].
+double segment_box_sqdist(const Wall& w, double x0, double y0, double s) {
+  // The square's corners to the segment, and the segment's ends to the square,
+  // cover every case except a crossing, which distance 0 catches below.
+  auto box_d2 = [&](double px, double py) {
+    const double dx = px < x0 ? x0 - px : (px > x0 + s ? px - x0 - s : 0.0);
+    const double dy = py < y0 ? y0 - py : (py > y0 + s ? py - y0 - s : 0.0);
+    return dx * dx + dy * dy;
+  };
+  double best = std::min(box_d2(w.x0, w.y0), box_d2(w.x1, w.y1));
+  const double cx[4] = {x0, x0 + s, x0, x0 + s}, cy[4] = {y0, y0, y0 + s, y0 + s};
+  for (int i = 0; i < 4; ++i) best = std::min(best, segment_sqdist(cx[i], cy[i], w.x0, w.y0, w.x1, w.y1));
+  // Does the segment cross the square? Sample-free test: clip it (Liang-Barsky).
+  double t0 = 0.0, t1 = 1.0;
+  const double dx = w.x1 - w.x0, dy = w.y1 - w.y0;
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {w.x0 - x0, x0 + s - w.x0, w.y0 - y0, y0 + s - w.y0};
+  bool crosses = true;
+  for (int i = 0; i < 4 && crosses; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) crosses = false;
+    } else {
+      const double t = q[i] / p[i];
+      if (p[i] < 0.0) t0 = std::max(t0, t);
+      else t1 = std::min(t1, t);
+      if (t0 > t1) crosses = false;
+    }
+  }
+  return crosses ? 0.0 : best;
+}
+
+}  // namespace
+
+World parse_world_json(const std::string& text, const std::string& origin) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::exception& e) {  // a syntax error, or a number out of double's range (1e999)
+    fail(origin, std::string("not valid JSON (") + e.what() + ")");
+  }
+  if (!doc.is_object()) fail(origin, "top level must be an object");
+  World w;
+  w.name = origin;
+  if (doc.contains("name")) {
+    if (!doc["name"].is_string()) fail(origin, "field 'name' must be a string");
+    w.name = doc["name"].get<std::string>();
+  }
+  if (!doc.contains("size")) fail(origin, "missing field 'size'");
+  const auto size = numbers(doc["size"], 2, origin, "size");
+  w.size_x = size[0];
+  w.size_y = size[1];
+  if (!(w.size_x > 0 && w.size_y > 0)) fail(origin, "field 'size' must be positive");
+  if (doc.contains("wall_thickness")) w.wall_thickness = number(doc["wall_thickness"], origin, "wall_thickness");
+  if (!(w.wall_thickness > 0)) fail(origin, "field 'wall_thickness' must be positive");
+  if (doc.contains("border")) {
+    if (!doc["border"].is_boolean()) fail(origin, "field 'border' must be true or false");
+    w.border = doc["border"].get<bool>();
+  }
+  if (doc.contains("walls")) {
+    if (!doc["walls"].is_array()) fail(origin, "field 'walls' must be an array");
+    for (std::size_t i = 0; i < doc["walls"].size(); ++i) {
+      const auto v = numbers(doc["walls"][i], 4, origin, "walls[" + std::to_string(i) + "]");
+      w.walls.push_back({v[0], v[1], v[2], v[3]});
+    }
+  }
+  if (doc.contains("trees")) {
+    if (!doc["trees"].is_array()) fail(origin, "field 'trees' must be an array");
+    for (std::size_t i = 0; i < doc["trees"].size(); ++i) {
+      const auto v = numbers(doc["trees"][i], 3, origin, "trees[" + std::to_string(i) + "]");
+      if (!(v[2] > 0)) fail(origin, "trees[" + std::to_string(i) + "] radius must be positive");
+      w.trees.push_back({v[0], v[1], v[2]});
+    }
+  }
+  for (const char* key : {"start", "goal"}) {
+    if (!doc.contains(key)) continue;
+    const auto v = numbers(doc[key], 2, origin, key);
+    (std::string(key) == "start" ? w.start : w.goal) = Vec3(v[0], v[1], 0.0);
+  }
+  return w;
+}
+
+TruthMap rasterise(const World& world, double pixel, const std::string& origin) {
+  // Sizes are checked in floating point before anything is allocated.
+  const double width_px = std::ceil(world.size_x / pixel - 1e-9), height_px = std::ceil(world.size_y / pixel - 1e-9);
+  char what[160];
+  std::snprintf(what, sizeof what, "%s: world of %g x %g m at %g m pixels", origin.c_str(), world.size_x, world.size_y, pixel);
+  check_truth_size(width_px, height_px, what);
+  const int width = static_cast<int>(width_px), height = static_cast<int>(height_px);
+  std::vector<Wall> walls = world.walls;
+  if (world.border) {
+    walls.push_back({0, 0, world.size_x, 0});
+    walls.push_back({world.size_x, 0, world.size_x, world.size_y});
+    walls.push_back({world.size_x, world.size_y, 0, world.size_y});
+    walls.push_back({0, world.size_y, 0, 0});
+  }
+  const double half = 0.5 * world.wall_thickness;
+  // Shapes are drawn through their bounding boxes, clipped to the world in
+  // floating point (a coordinate of 1e300 overflows no integer); a long wall
+  // is drawn in pieces of at most a metre, so a diagonal wall costs its
+  // length, not the square it spans. The work is counted before drawing.
+  auto box_pixels = [&](double x0, double y0, double x1, double y1, int& px0, int& py0, int& px1, int& py1) {
+    auto clip = [](double v, int n) { return static_cast<int>(std::clamp(v, 0.0, n - 1.0)); };
+    px0 = clip(std::floor(x0 / pixel) - 1, width);
+    py0 = clip(std::floor(y0 / pixel) - 1, height);
+    px1 = clip(std::ceil(x1 / pixel) + 1, width);
+    py1 = clip(std::ceil(y1 / pixel) + 1, height);
+    return (px1 - px0 + 1.0) * (py1 - py0 + 1.0);
+  };
+  // Calls draw(wall, px0, py0, px1, py1) for every piece of every wall, in
+  // order, while `go` holds.
+  auto for_each_piece = [&](auto draw, auto go) {
+    for (const Wall& w : walls) {
+      const double n = std::max(1.0, std::min(std::ceil(std::hypot(w.x1 - w.x0, w.y1 - w.y0)), kMaxRasterWork));
+      for (double k = 0; k < n && go(); ++k) {
+        const double t0 = k / n, t1 = (k + 1) / n;
+        const double ax = w.x0 + (w.x1 - w.x0) * t0, ay = w.y0 + (w.y1 - w.y0) * t0;
+        const double bx = w.x0 + (w.x1 - w.x0) * t1, by = w.y0 + (w.y1 - w.y0) * t1;
+        int px0, py0, px1, py1;
+        const double cost = box_pixels(std::min(ax, bx) - half, std::min(ay, by) - half, std::max(ax, bx) + half,
+                                       std::max(ay, by) + half, px0, py0, px1, py1);
+        draw(w, px0, py0, px1, py1, cost);
+      }
+    }
+  };
+  double work = 0.0;
+  for_each_piece([&](const Wall&, int, int, int, int, double cost) { work += cost; },
+                 [&] { return work <= kMaxRasterWork; });
+  for (const Tree& t : world.trees) {
+    int a, b, c, d;
+    work += box_pixels(t.x - t.radius, t.y - t.radius, t.x + t.radius, t.y + t.radius, a, b, c, d);
+  }
+  if (work > kMaxRasterWork) {
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "%s: its walls and trees cover more than %.0f pixel tests at %g m pixels (too many or too large shapes)",
+                  origin.c_str(), kMaxRasterWork, pixel);
+    throw host::InputError(why);
+  }
+  TruthMap truth(width, height, pixel, 0.0, 0.0);
+  auto mark = [&](int px0, int py0, int px1, int py1, auto touches) {
+    for (int py = py0; py <= py1; ++py)
+      for (int px = px0; px <= px1; ++px)
+        if (touches(px * pixel, py * pixel)) truth.set(px, py, Truth::kOccupied);
+  };
+  // A pixel touches a wall when its square comes within half the thickness of
+  // the wall's centre line; strictly closer, so a wall ending exactly on a
+  // pixel edge does not spill into the next pixel. (Each piece tests against
+  // its whole wall: the pieces only bound the pixels looked at.)
+  for_each_piece(
+      [&](const Wall& w, int px0, int py0, int px1, int py1, double) {
+        mark(px0, py0, px1, py1, [&](double x, double y) { return segment_box_sqdist(w, x, y, pixel) < half * half - 1e-12; });
+      },
+      [] { return true; });
+  for (const Tree& t : world.trees) {
+    int px0, py0, px1, py1;
+    box_pixels(t.x - t.radius, t.y - t.radius, t.x + t.radius, t.y + t.radius, px0, py0, px1, py1);
+    mark(px0, py0, px1, py1, [&](double x, double y) {
+      const double dx = t.x < x ? x - t.x : (t.x > x + pixel ? t.x - x - pixel : 0.0);
+      const double dy = t.y < y ? y - t.y : (t.y > y + pixel ? t.y - y - pixel : 0.0);
+      return dx * dx + dy * dy < t.radius * t.radius - 1e-12;
+    });
+  }
+  return truth;
+}
+
+std::vector<std::string> builtin_world_names() {
+  std::vector<std::string> names;
+  for (const BuiltinWorld& b : builtin_worlds()) names.push_back(b.name);
+  return names;
+}
+
+MapSource load_map_source(const std::string& spec) {
+  for (const BuiltinWorld& b : builtin_worlds()) {
+    if (spec == b.name) {
+      const World w = parse_world_json(b.json, std::string("built-in world ") + b.name);
+      return {spec, rasterise(w, 0.1, spec), w.start, w.goal};
+    }
+  }
+  auto ends_with = [&](const char* suffix) {
+    const std::string s(suffix);
+    return spec.size() >= s.size() && spec.compare(spec.size() - s.size(), s.size(), s) == 0;
+  };
+  if (ends_with(".yaml") || ends_with(".yml")) return {spec, load_ros_map(spec), {}, {}};
+  if (ends_with(".map")) return {spec, load_movingai_map(spec), {}, {}};
+  if (ends_with(".json")) {
+    const World w = parse_world_json(read_input_file(spec, kMaxTextFileBytes), spec);
+    return {spec, rasterise(w, 0.1, spec), w.start, w.goal};
+  }
+  std::string known;
+  for (const auto& n : builtin_world_names()) known += n + ", ";
+  throw host::InputError("unknown world '" + spec + "': expected one of " + known +
+                   "or a map file (*.yaml ROS map_server, *.map MovingAI, *.json world)");
+}
+
+}  // namespace dqp::sim

@@ -1,0 +1,252 @@
+#include <dqp/target/node.hpp>
+
+#include <pthread.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include <dqp/board.hpp>
+#include <dqp/capacity.hpp>
+#include <dqp/hal/can_vehicle_link.hpp>
+#include <dqp/hal/clock.hpp>
+#include <dqp/hal/plan_thread.hpp>
+#include <dqp/hal/socketcan_port.hpp>
+#include <dqp/node/node_loop.hpp>
+#include <dqp/hal/terminal.hpp>
+#include <dqp/target/flight_loop.hpp>
+#include <dqp/config/node_setup.hpp>
+#include <dqp/target/option_parser.hpp>
+
+namespace dqp::node {
+
+namespace {
+
+// All planner storage is static: its size is known at link time and shows in
+// the memory report and in the per-board budgets.
+NodeStorage g_storage;
+PlannerSet g_planners;
+// The planner thread's stack, sized by the board file; the stack budget
+// checks that the deepest planning call path fits in it.
+alignas(64) std::byte g_planner_stack[board::kPLANNER_STACK_KB * 1024];
+
+// The sizes the board file budgets, checked where they are fixed: at compile
+// time. (The budget tests check them again from `--memory`, with one line each.)
+static_assert(sizeof(GridMap) <= board::kBUDGET_BYTES_GRID_MAP, "budget bytes.grid_map: GridMap is over the board's limit");
+static_assert(sizeof(QPlanner) <= board::kBUDGET_BYTES_Q_PLANNER, "budget bytes.q_planner: QPlanner is over the board's limit");
+static_assert(sizeof(AStarPlanner) <= board::kBUDGET_BYTES_ASTAR, "budget bytes.astar: AStarPlanner is over the board's limit");
+static_assert(sizeof(RrtPlanner) <= board::kBUDGET_BYTES_RRT, "budget bytes.rrt: RrtPlanner is over the board's limit");
+static_assert(sizeof(PsoPlanner) <= board::kBUDGET_BYTES_PSO, "budget bytes.pso: PsoPlanner is over the board's limit");
+static_assert(sizeof(PathRefiner) <= board::kBUDGET_BYTES_REFINER, "budget bytes.refiner: PathRefiner is over the board's limit");
+static_assert(sizeof(Mission) <= board::kBUDGET_BYTES_MISSION, "budget bytes.mission: Mission is over the board's limit");
+static_assert(sizeof(NodeStorage) <= board::kBUDGET_BYTES_NODE_STORAGE,
+              "budget bytes.node_storage: NodeStorage is over the board's limit");
+
+struct NodeOptions {
+  NodeSetupOptions setup;
+  FixedText<32> can;
+  int realtime = 0;  // SCHED_FIFO priority of the node loop; 0: normal. Planning stays background work.
+  bool lock_memory = false;
+  int cpu = -1, planner_cpu = -1;
+  FixedText<256> report;
+  double duration_s = 0.0;
+  bool exit_when_done = false;
+  bool memory = false;
+  bool quiet = false;
+};
+NodeOptions g_options;  // static, like the rest: its text fields are a few hundred bytes
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+
+// Every error of the node's start-up: one line on stderr, exit 2.
+int refuse(const char* why) {
+  hal::print_refusal("dqp-node", why);
+  return 2;
+}
+
+// What --memory prints: the board's capacities and the bytes of each
+// planner and of the mission state, with the names the board file budgets
+// them under (budget.bytes.<name>).
+void print_memory(const BoardInfo& board) {
+  std::printf(
+      "{\"board\": \"%s\",\n"
+      " \"capacities\": {\"max_cells\": %zu, \"max_path\": %zu, \"max_episodes\": %zu, \"max_episode_trace\": %zu, "
+      "\"max_tree\": %zu},\n"
+      " \"bytes\": {\"grid_map\": %zu, \"q_planner\": %zu, \"astar\": %zu, \"rrt\": %zu, \"pso\": %zu, "
+      "\"refiner\": %zu, \"mission\": %zu, \"plan_output\": %zu, \"node_storage\": %zu, \"planner_set\": %zu, "
+      "\"planner_stack\": %zu},\n"
+      " \"static_total_bytes\": %zu}\n",
+      board.name, kMaxCells, kMaxPath, kMaxEpisodes, kMaxEpisodeTrace, kMaxTree, sizeof(GridMap), sizeof(QPlanner),
+      sizeof(AStarPlanner), sizeof(RrtPlanner), sizeof(PsoPlanner), sizeof(PathRefiner), sizeof(Mission),
+      sizeof(PlanOutput), sizeof(NodeStorage), sizeof(PlannerSet), sizeof(g_planner_stack),
+      sizeof(g_storage) + sizeof(g_planners) + sizeof(g_planner_stack));
+}
+
+bool apply_realtime(const NodeOptions& o, hal::PlanThread& planner, char* why, std::size_t n) {
+  if (o.lock_memory && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    std::snprintf(why, n, "--mlockall: %s (needs root or CAP_IPC_LOCK)", std::strerror(errno));
+    return false;
+  }
+  if (o.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(o.cpu, &set);
+    if (::sched_setaffinity(0, sizeof set, &set) != 0) {
+      std::snprintf(why, n, "--cpu %d: %s", o.cpu, std::strerror(errno));
+      return false;
+    }
+  }
+  if (o.planner_cpu >= 0 && !planner.pin_to_cpu(o.planner_cpu)) {
+    std::snprintf(why, n, "--planner-cpu %d: the OS refused", o.planner_cpu);
+    return false;
+  }
+  if (o.realtime > 0) {
+    // Only this thread: the planner thread was created before, as a normal thread.
+    sched_param p{};
+    p.sched_priority = o.realtime;
+    const int err = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &p);
+    if (err != 0) {
+      std::snprintf(why, n, "--realtime %d: %s (needs root or CAP_SYS_NICE)", o.realtime, std::strerror(err));
+      return false;
+    }
+  }
+  return true;
+}
+
+void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& node, const hal::CanVehicleLink& link,
+                  const hal::SocketCanPort& port, const RunFigures& fig) {
+  const Mission& m = node.mission();
+  const bool started = node.mission_started();
+  const LinkCounters c = link.counters();
+  char json[2048];
+  std::snprintf(json, sizeof json,
+                "{\"board\": \"%s\", \"can\": \"%s\", \"mode\": \"%s\", \"failure\": \"%s\", \"runtime_s\": %.3f,\n"
+                " \"plans\": %d, \"replans\": %d, \"plan_ms\": {\"min\": %.3f, \"mean\": %.3f, \"max\": %.3f},\n"
+                " \"deadline_overruns\": %d, \"failsafe_holds\": %d, \"scans\": %u, \"setpoints\": %u,\n"
+                " \"largest_setpoint_interval_ms\": %.3f, \"largest_loop_step_ms\": %.3f,\n"
+                " \"rejected_frames\": %u, \"dropped_scans\": %u, \"partial_scans\": %u, \"lost_frames\": %u, \"send_failures\": %u,\n"
+                " \"bus\": {\"state\": \"%s\", \"tx_frames\": %llu, \"rx_frames\": %llu, \"error_frames\": %llu, \"bus_off\": %llu}}\n",
+                board.name, o.can.c_str(), protocol::to_string(node.mode()), node.failure_reason(), fig.runtime_s,
+                started ? m.plans() : 0, started ? m.replans() : 0, started ? m.plan_ms_min() : 0.0,
+                started ? m.plan_ms_mean() : 0.0, started ? m.plan_ms_max() : 0.0, started ? m.deadline_overruns() : 0,
+                fig.failsafe_holds >= 0 ? fig.failsafe_holds : node.failsafe_entries(), node.scans_taken(),
+                node.setpoints_sent(), fig.largest_setpoint_interval_s * 1e3,
+                fig.largest_step_s * 1e3, c.rejected_frames, c.dropped_scans, c.partial_scans, c.lost_frames, link.send_failures(),
+                hal::to_string(port.state()), static_cast<unsigned long long>(port.stats().tx_frames),
+                static_cast<unsigned long long>(port.stats().rx_frames),
+                static_cast<unsigned long long>(port.stats().error_frames),
+                static_cast<unsigned long long>(port.stats().bus_off));
+  if (!o.quiet) std::fputs(json, stderr);
+  if (o.report.empty()) return;
+  std::FILE* f = std::fopen(o.report.c_str(), "w");
+  const bool written = f != nullptr && std::fputs(json, f) >= 0;
+  if (f == nullptr || std::fclose(f) != 0 || !written)
+    std::fprintf(stderr, "dqp-node: cannot write the report %s: %s\n", o.report.c_str(), std::strerror(errno));
+}
+
+int fly(const BoardInfo& board, const NodeOptions& o) {
+  char why[320];
+  NodeParams params;
+  Planner* planner = nullptr;
+  if (!prepare(o.setup, g_storage, g_planners, planner, params, why, sizeof why)) return refuse(why);
+
+  hal::SocketCanPort port;
+  char port_why[256];
+  if (!port.open(o.can.c_str(), port_why, sizeof port_why)) {
+    std::snprintf(why, sizeof why, "--can: %s", port_why);
+    return refuse(why);
+  }
+  hal::PlanThread planner_thread;
+  int error = 0;
+  if (!planner_thread.launch(g_planner_stack, error)) {
+    const long least = ::sysconf(_SC_THREAD_STACK_MIN);
+    if (error == EINVAL && least > 0 && sizeof g_planner_stack < static_cast<std::size_t>(least))
+      std::snprintf(why, sizeof why, "cannot start the planner thread: its stack (planner_stack_kb %lld of the board file) is below "
+                    "this system's minimum of %ld KB", static_cast<long long>(board::kPLANNER_STACK_KB), least / 1024);
+    else
+      std::snprintf(why, sizeof why, "cannot start the planner thread: %s", std::strerror(error));
+    return refuse(why);
+  }
+  if (!apply_realtime(o, planner_thread, why, sizeof why)) return refuse(why);
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+
+  hal::SteadyClock clock;
+  hal::CanVehicleLink link(port);
+  NodeLoop node;
+  node.configure(g_storage, *planner, g_planners.refiner, planner_thread, &clock, params);
+  if (!o.quiet)
+    std::fprintf(stderr, "dqp-node (%s): planning on %s, %s at %g m, %dx%d cells\n", board.name, o.can.c_str(),
+                 planner->name(), o.setup.planner.resolution, g_storage.map.geometry().nx, g_storage.map.geometry().ny);
+
+  const std::int64_t origin_us = hal::utc_now_us() / 1'000'000 * 1'000'000;
+  link.set_time_origin_us(origin_us);
+  node.set_clock_origin(static_cast<std::uint32_t>(origin_us / 1'000'000));
+  FlightLimits limits;
+  limits.duration_s = o.duration_s;
+  limits.exit_when_done = o.exit_when_done;
+  const RunFigures fig = run_flight_loop(node, link, clock, origin_us, g_stop, limits);
+  write_report(o, board, node, link, port, fig);
+  return node.mode() == protocol::NodeMode::kFailed ? 1 : 0;
+}
+
+}  // namespace
+
+int run(const BoardInfo& board, int argc, char** argv) {
+  NodeOptions& o = g_options;
+  // On the vehicle every plan has a deadline (the board file's): a plan cut
+  // by it flies its best path so far, or holds.
+  o.setup.flight.plan_deadline_ms = static_cast<double>(board::kPLAN_DEADLINE_MS);
+  OptionParser cmd;
+  cmd.text("--can", o.can, "SocketCAN interface of the vehicle bus (CAN FD, mtu 72), e.g. can0 or vcan0");
+  declare_node_setup_options(cmd, o.setup);
+  cmd.integer("--realtime", o.realtime,
+              "SCHED_FIFO priority of the node loop, 1-99 (the planner thread stays a normal thread); 0: off",
+              Range::closed(0, 99));
+  cmd.flag("--mlockall", o.lock_memory, "lock all memory (no page faults in flight)");
+  cmd.integer("--cpu", o.cpu, "pin the node loop to this CPU (-1: no pinning)", Range::closed(-1, CPU_SETSIZE - 1));
+  cmd.integer("--planner-cpu", o.planner_cpu, "pin the planner thread to this CPU (-1: no pinning)",
+              Range::closed(-1, CPU_SETSIZE - 1));
+  cmd.text("--report", o.report, "write the run's figures (JSON) here at exit");
+  cmd.number("--duration", o.duration_s, "exit after this many seconds (0: run until SIGINT/SIGTERM)",
+             Range::closed(0, 1e7));
+  cmd.flag("--exit-when-done", o.exit_when_done, "exit a second after the mission is reached or has failed");
+  cmd.flag("--memory", o.memory, "print the static storage of the planner (JSON, bytes) and exit");
+  cmd.flag("--quiet", o.quiet, "no start-up line and no report on stderr");
+  char why[320];
+  switch (cmd.parse(argc, argv, why, sizeof why)) {
+    case OptionParser::Result::kHelp: {
+      char intro[512];
+      std::snprintf(intro, sizeof intro,
+                    "dqp-node (%s: %s): the onboard Dynamic Q-planning planner. Takes vehicle state, LIDAR scans and "
+                    "mission commands from a CAN FD bus, sends setpoints, status and heartbeat (docs/can-protocol.md). "
+                    "A flight's bus log replays with dqp-replay.\n\nusage: dqp-node --can IFACE --area X0,Y0,X1,Y1 "
+                    "[OPTIONS]",
+                    board.name, board.description);
+      cmd.print_help(stdout, intro);
+      return hal::finish_stdout("dqp-node");
+    }
+    case OptionParser::Result::kError:
+      hal::print_refusal("dqp-node", why, " (try --help)");
+      return 2;
+    case OptionParser::Result::kOk: break;
+  }
+  if (o.memory) {
+    print_memory(board);
+    return hal::finish_stdout("dqp-node");
+  }
+  if (o.can.empty()) return refuse("--can IFACE is required (try --help)");
+  return fly(board, o);
+}
+
+}  // namespace dqp::node
