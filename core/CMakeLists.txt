@@ -33,6 +33,9 @@ target_compile_definitions(dqp_core PUBLIC
   DQP_MAX_EPISODE_TRACE=${DQP_BOARD_MAX_EPISODE_TRACE}
   DQP_MAX_TREE=${DQP_BOARD_MAX_TREE}
   DQP_MAX_OBSTACLES=${DQP_BOARD_MAX_OBSTACLES}
+  DQP_MAX_SCAN_BEAMS=${DQP_BOARD_MAX_SCAN_BEAMS}
+  DQP_MAX_PLAN_STARTS=${DQP_BOARD_MAX_PLAN_STARTS}
+  DQP_MAX_PSO_PARTICLES=${DQP_BOARD_MAX_PSO_PARTICLES}
 )
 target_compile_options(dqp_core PRIVATE
   -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic -Wshadow -Werror

@@ -39,7 +39,7 @@ function(dqp_read_board board)
     endif()
   endforeach()
   string(APPEND header "}  // namespace dqp::board\n")
-  foreach(required ROOT MAX_CELLS MAX_PATH MAX_EPISODES MAX_EPISODE_TRACE MAX_TREE MAX_OBSTACLES PLANNER_STACK_KB PLAN_DEADLINE_MS
+  foreach(required ROOT MAX_CELLS MAX_PATH MAX_EPISODES MAX_EPISODE_TRACE MAX_TREE MAX_OBSTACLES MAX_SCAN_BEAMS MAX_PLAN_STARTS MAX_PSO_PARTICLES PLANNER_STACK_KB PLAN_DEADLINE_MS
                    BUDGET_STACK_LARGEST_FRAME)
     if(NOT required IN_LIST keys)
       message(FATAL_ERROR "${board_file}: missing entry for ${required}")

@@ -60,7 +60,10 @@ int main(int argc, char** argv) {
       const bool is_q = std::strstr(name, "-q") != nullptr;
       for (int paper = 0; paper < (is_q ? 2 : 1); ++paper) {
         dqp::PlannerSpec spec;
-        dqp::parse_planner(name, spec);
+        if (!dqp::parse_planner(name, spec)) {
+          std::fprintf(stderr, "dqp-digest: unknown planner %s\n", name);
+          return 2;
+        }
         planners->q.params() = paper ? dqp::QParams::paper() : dqp::QParams::recommended();
         planners->q.reset();
         // Small caps: this also runs under qemu-user, about 50x slower.

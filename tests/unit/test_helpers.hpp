@@ -85,7 +85,7 @@ inline Polyline bfs_path(const GridMap& map, const CellCoord& a, const CellCoord
   if (parent[map.index(b)] == -2) return path;
   std::vector<int> rev;
   for (int cur = map.index(b); cur != -1; cur = parent[cur]) rev.push_back(cur);
-  for (auto it = rev.rbegin(); it != rev.rend(); ++it) path.push_back(map.cell_center(*it));
+  for (auto it = rev.rbegin(); it != rev.rend(); ++it) EXPECT_TRUE(path.push_back(map.cell_center(*it)));
   return path;
 }
 

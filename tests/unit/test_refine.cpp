@@ -15,7 +15,7 @@ namespace {
 
 Polyline line(std::initializer_list<Vec3> pts) {
   Polyline p;
-  for (const Vec3& v : pts) p.push_back(v);
+  for (const Vec3& v : pts) EXPECT_TRUE(p.push_back(v));
   return p;
 }
 
@@ -23,9 +23,9 @@ Polyline line(std::initializer_list<Vec3> pts) {
 Polyline staircase(const GridMap& map, CellCoord a, CellCoord b) {
   Polyline p;
   CellCoord c = a;
-  p.push_back(map.cell_center(c));
-  while (c.x != b.x) { c.x += b.x > c.x ? 1 : -1; p.push_back(map.cell_center(c)); }
-  while (c.y != b.y) { c.y += b.y > c.y ? 1 : -1; p.push_back(map.cell_center(c)); }
+  EXPECT_TRUE(p.push_back(map.cell_center(c)));
+  while (c.x != b.x) { c.x += b.x > c.x ? 1 : -1; EXPECT_TRUE(p.push_back(map.cell_center(c))); }
+  while (c.y != b.y) { c.y += b.y > c.y ? 1 : -1; EXPECT_TRUE(p.push_back(map.cell_center(c))); }
   return p;
 }
 
@@ -75,9 +75,9 @@ TEST(Prune, KeepsTheCornerAroundAnObstacle) {
   map->update_layers();
   // Up the left side, over the top, down the right side.
   Polyline raw;
-  for (int y = 1; y <= 10; ++y) raw.push_back(map->cell_center({2, y, 0}));
-  for (int x = 3; x <= 9; ++x) raw.push_back(map->cell_center({x, 10, 0}));
-  for (int y = 9; y >= 1; --y) raw.push_back(map->cell_center({9, y, 0}));
+  for (int y = 1; y <= 10; ++y) EXPECT_TRUE(raw.push_back(map->cell_center({2, y, 0})));
+  for (int x = 3; x <= 9; ++x) EXPECT_TRUE(raw.push_back(map->cell_center({x, 10, 0})));
+  for (int y = 9; y >= 1; --y) EXPECT_TRUE(raw.push_back(map->cell_center({9, y, 0})));
   map->set_risk_weight(0.0);
   RefineParams params;
   auto refiner = std::make_unique<PathRefiner>();
@@ -142,10 +142,10 @@ TEST(Refine, TightensToNearTheShortestPathAndNeverCollides) {
   // A wasteful raw path: up to the top edge, across, back down.
   Polyline raw;
   CellCoord c{4, 4, 0};
-  raw.push_back(map->cell_center(c));
-  while (c.y < 19) { ++c.y; raw.push_back(map->cell_center(c)); }
-  while (c.x < 36) { ++c.x; raw.push_back(map->cell_center(c)); }
-  while (c.y > 4) { --c.y; raw.push_back(map->cell_center(c)); }
+  EXPECT_TRUE(raw.push_back(map->cell_center(c)));
+  while (c.y < 19) { ++c.y; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
+  while (c.x < 36) { ++c.x; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
+  while (c.y > 4) { --c.y; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
   map->set_risk_weight(0.0);
   RefineParams params;
   auto refiner = std::make_unique<PathRefiner>();

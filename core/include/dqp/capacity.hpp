@@ -1,25 +1,13 @@
 #pragma once
-// Compile-time capacities. Each board file (targets/*/<board>.board) sets them;
-// these defaults only apply when core is compiled outside the project build.
+// Compile-time capacities, from the board file only (targets/*/<board>.board,
+// read by targets/board.cmake, which passes each as a DQP_MAX_* definition).
+// There are no defaults: a core built without a board is refused here.
 #include <cstddef>
 
-#ifndef DQP_MAX_CELLS
-#define DQP_MAX_CELLS 65536
-#endif
-#ifndef DQP_MAX_PATH
-#define DQP_MAX_PATH 8192
-#endif
-#ifndef DQP_MAX_EPISODES
-#define DQP_MAX_EPISODES 5000
-#endif
-#ifndef DQP_MAX_EPISODE_TRACE
-#define DQP_MAX_EPISODE_TRACE 131072
-#endif
-#ifndef DQP_MAX_TREE
-#define DQP_MAX_TREE 8192
-#endif
-#ifndef DQP_MAX_OBSTACLES
-#define DQP_MAX_OBSTACLES 8192
+#if !defined(DQP_MAX_CELLS) || !defined(DQP_MAX_PATH) || !defined(DQP_MAX_EPISODES) || \
+    !defined(DQP_MAX_EPISODE_TRACE) || !defined(DQP_MAX_TREE) || !defined(DQP_MAX_OBSTACLES) || \
+    !defined(DQP_MAX_SCAN_BEAMS) || !defined(DQP_MAX_PLAN_STARTS) || !defined(DQP_MAX_PSO_PARTICLES)
+#error "the core's capacities come from a board file: build through the project's CMake (DQP_BOARD)"
 #endif
 
 namespace dqp {
@@ -32,4 +20,10 @@ inline constexpr std::size_t kMaxTree = DQP_MAX_TREE;
 inline constexpr std::size_t kMaxObstacles = DQP_MAX_OBSTACLES;
 // Steps of one Q-learning episode kept for backward replay (the last ones).
 inline constexpr std::size_t kMaxEpisodeTrace = DQP_MAX_EPISODE_TRACE;
+// Beams of one LIDAR scan.
+inline constexpr int kMaxScanBeams = DQP_MAX_SCAN_BEAMS;
+// Start points one plan job offers the planner (samples of the active trajectory).
+inline constexpr std::size_t kMaxPlanStarts = DQP_MAX_PLAN_STARTS;
+// PSO's swarm.
+inline constexpr int kMaxPsoParticles = DQP_MAX_PSO_PARTICLES;
 }  // namespace dqp

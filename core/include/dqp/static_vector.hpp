@@ -10,20 +10,28 @@ class StaticVector {
  public:
   static constexpr std::size_t kCapacity = N;
 
-  bool push_back(const T& value) {
+  // False, changing nothing, when full: every caller says what a full vector
+  // means for it (a Status, or (void) where the capacity was checked before).
+  [[nodiscard]] bool push_back(const T& value) {
     if (size_ >= N) return false;
     data_[size_++] = value;
     return true;
   }
+  // A copy of another vector of the same capacity (its elements only, not the
+  // whole storage): it always fits.
+  void assign(const StaticVector& other) {
+    for (std::size_t i = 0; i < other.size_; ++i) data_[i] = other.data_[i];
+    size_ = other.size_;
+  }
   void pop_back() { if (size_ > 0) --size_; }
   void clear() { size_ = 0; }
-  bool resize(std::size_t n) {
+  [[nodiscard]] bool resize(std::size_t n) {
     if (n > N) return false;
     size_ = n;
     return true;
   }
   // Inserts before position pos; false when full.
-  bool insert(std::size_t pos, const T& value) {
+  [[nodiscard]] bool insert(std::size_t pos, const T& value) {
     if (size_ >= N || pos > size_) return false;
     for (std::size_t i = size_; i > pos; --i) data_[i] = data_[i - 1];
     data_[pos] = value;

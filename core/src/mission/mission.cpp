@@ -24,11 +24,6 @@ double wrapped_turn(double from, double to) {
   return std::fabs(std::remainder(to - from, 2.0 * M_PI));
 }
 
-void copy_trajectory(const Trajectory& from, Trajectory& to) {
-  to.clear();
-  for (const TrajectorySample& s : from) to.push_back(s);
-}
-
 }  // namespace
 
 Vec3 Mission::flat(const Vec3& p) const {
@@ -267,7 +262,7 @@ bool Mission::adopt_pending(double t, const Vec3& position) {
 }
 
 void Mission::adopt(const Trajectory& t, const Vec3& position) {
-  copy_trajectory(t, active_);
+  active_.assign(t);
   end_ = active_.size();
   progress_ = 0;
   progress_ = nearest_ahead(active_, 0, end_, position);

@@ -6,10 +6,12 @@
 namespace dqp {
 
 bool PsoPlanner::fit(const PlanInput& in, const Vec3* cp) {
+  // At most kMaxControlPoints + 2 knots in a Polyline of kMaxPath: they fit.
+  static_assert(kMaxControlPoints + 2 <= static_cast<int>(kMaxPath));
   knots_.clear();
-  knots_.push_back(in.start);
-  for (int k = 0; k < points_; ++k) knots_.push_back(cp[k]);
-  knots_.push_back(in.goal);
+  (void)knots_.push_back(in.start);
+  for (int k = 0; k < points_; ++k) (void)knots_.push_back(cp[k]);
+  (void)knots_.push_back(in.goal);
   return spline_.fit(knots_);
 }
 
@@ -114,7 +116,7 @@ Status PsoPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanR
   // against the inflated obstacles (exact segment checks).
   if (!fit(in, global_best_)) return Status::kNoPath;
   raw.clear();
-  raw.push_back(in.start);
+  (void)raw.push_back(in.start);  // raw is empty
   const double radius = map.safety().robot_radius;
   for (std::size_t i = 0; i < spline_.intervals(); ++i) {
     const double h = spline_.interval_length(i);

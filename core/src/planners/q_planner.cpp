@@ -477,7 +477,7 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
       keep_best_episode(goal, episode_steps);
       if (!best_episode_.empty()) best_elapsed = elapsed;
     }
-    report.rewards.push_back(static_cast<float>(total));
+    (void)report.rewards.push_back(static_cast<float>(total));  // episodes <= kMaxEpisodes (the budget's clamp)
     report.episodes = episode + 1;
     if (params_.policy != IterationPolicy::kDynamic) continue;
     const double tol = params_.reward_tolerance * std::max(1.0, std::fabs(stable_value));

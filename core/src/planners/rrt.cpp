@@ -58,7 +58,7 @@ Status RrtPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanR
   if (goal_parent < 0) return Status::kNoPath;
   // Back from the goal through the tree, then reverse into start..goal order.
   raw.clear();
-  raw.push_back(in.goal);
+  (void)raw.push_back(in.goal);  // raw is empty
   for (int i = goal_parent; i >= 0; i = parent_[i])
     if (!raw.push_back(node_[i])) return Status::kCapacityExceeded;
   reverse(raw);

@@ -43,12 +43,15 @@ void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefinePara
   out.clear();
   const std::size_t n = in.size();
   if (n <= 2) {
-    for (const Vec3& p : in) out.push_back(p);
+    out.assign(in);
     return;
   }
+  // cost_prefix_ and out hold kMaxPath, as `in` does, and take at most n
+  // entries: the push_backs below cannot fail.
   cost_prefix_.clear();
-  cost_prefix_.push_back(0.0);
-  for (std::size_t k = 1; k < n; ++k) cost_prefix_.push_back(cost_prefix_[k - 1] + segment_cost(map, in[k - 1], in[k]));
+  (void)cost_prefix_.push_back(0.0);
+  for (std::size_t k = 1; k < n; ++k)
+    (void)cost_prefix_.push_back(cost_prefix_[k - 1] + segment_cost(map, in[k - 1], in[k]));
 
   const double radius = map.safety().robot_radius + params.prune_margin_m;
   auto shortcut_ok = [&](std::size_t from, std::size_t to) {
@@ -58,7 +61,7 @@ void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefinePara
   };
 
   const std::size_t lookahead = params.prune_lookahead > 0 ? static_cast<std::size_t>(params.prune_lookahead) : n;
-  out.push_back(in[0]);
+  (void)out.push_back(in[0]);
   std::size_t anchor = 0;
   while (anchor + 1 < n) {
     std::size_t keep = anchor + 1;
@@ -73,7 +76,7 @@ void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefinePara
       }
       ++probe;
     }
-    out.push_back(in[keep]);
+    (void)out.push_back(in[keep]);
     anchor = keep;
   }
 }
@@ -81,7 +84,7 @@ void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefinePara
 bool PathRefiner::densify(const Polyline& in, double spacing, Polyline& out) const {
   out.clear();
   if (in.empty()) return true;
-  out.push_back(in[0]);
+  (void)out.push_back(in[0]);  // out is empty
   for (std::size_t i = 1; i < in.size(); ++i) {
     const Vec3 d = in[i] - in[i - 1];
     const int steps = std::max(1, static_cast<int>(std::ceil(d.norm() / spacing)));
@@ -97,14 +100,15 @@ bool CubicSpline::fit(const Polyline& knots) {
   if (n < 2) return false;
   knots_.clear();
   s_.clear();
+  // Every array here holds kMaxPath, as `knots` does: none can overflow.
   for (std::size_t i = 0; i < n; ++i) {
-    knots_.push_back(knots[i]);
-    s_.push_back(i == 0 ? 0.0 : s_[i - 1] + (knots[i] - knots[i - 1]).norm());
+    (void)knots_.push_back(knots[i]);
+    (void)s_.push_back(i == 0 ? 0.0 : s_[i - 1] + (knots[i] - knots[i - 1]).norm());
     if (i > 0 && !(s_[i] > s_[i - 1])) return false;
   }
-  m_.resize(n);
-  c_.resize(n);
-  d_.resize(n);
+  (void)m_.resize(n);
+  (void)c_.resize(n);
+  (void)d_.resize(n);
   for (std::size_t i = 0; i < n; ++i) m_[i] = Vec3::Zero();
   if (n < 3) return true;
   // Interior rows i = 1..n-2 of  h0 M[i-1] + 2 (h0 + h1) M[i] + h1 M[i+1] = rhs,
@@ -226,8 +230,7 @@ Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const Refine
     }
     idle_rounds = 0;
     best_cost = cost;
-    pruned.clear();
-    for (const Vec3& p : scratch_b_) pruned.push_back(p);
+    pruned.assign(scratch_b_);
   }
   report.pruned_length_m = polyline_length(pruned);
 
@@ -248,7 +251,7 @@ Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const Refine
     trajectory.clear();
     TrajectorySample only;
     only.position = knots_[0];
-    trajectory.push_back(only);
+    (void)trajectory.push_back(only);  // trajectory is empty
     report.path_length_m = 0.0;
     return Status::kOk;
   }
@@ -276,14 +279,13 @@ Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const Refine
       // intervals, which lie on the collision-free pruned polyline.
       scratch_a_.clear();
       for (std::size_t i = 0; i + 1 < knots_.size(); ++i) {
-        scratch_a_.push_back(knots_[i]);
+        if (!scratch_a_.push_back(knots_[i])) return Status::kCapacityExceeded;
         if (interval_bad_[i] && !scratch_a_.push_back(0.5 * (knots_[i] + knots_[i + 1]))) {
           return Status::kCapacityExceeded;
         }
       }
-      scratch_a_.push_back(knots_.back());
-      knots_.clear();
-      for (const Vec3& p : scratch_a_) knots_.push_back(p);
+      if (!scratch_a_.push_back(knots_.back())) return Status::kCapacityExceeded;
+      knots_.assign(scratch_a_);
       continue;
     }
     // Last resort, piece by piece: the pruned polyline itself.

@@ -90,7 +90,7 @@ class GridMap {
     return {index % geo_.nx, (index / geo_.nx) % geo_.ny, index / (geo_.nx * geo_.ny)};
   }
   // False when p lies outside the map (in 2D only x and y are looked at).
-  bool world_to_cell(const Vec3& p, CellCoord& out) const;
+  [[nodiscard]] bool world_to_cell(const Vec3& p, CellCoord& out) const;
   bool contains(const Vec3& p) const;
   Vec3 cell_center(const CellCoord& c) const;
   Vec3 cell_center(int index) const { return cell_center(coord(index)); }

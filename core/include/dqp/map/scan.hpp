@@ -4,12 +4,13 @@
 // (world frame, radians, counter-clockwise from east) from `origin`.
 #include <cstdint>
 
+#include <dqp/capacity.hpp>
 #include <dqp/geometry.hpp>
 
 namespace dqp {
 
 struct Scan {
-  static constexpr int kMaxBeams = 2048;
+  static constexpr int kMaxBeams = kMaxScanBeams;  // the board file's max_scan_beams
   double stamp_s = 0.0;
   Vec3 origin = Vec3::Zero();
   double yaw = 0.0;

@@ -141,7 +141,7 @@ class Mission {
   std::size_t stopping_sample(double speed, std::size_t blocked) const;
   // pending_ = active_[progress_ .. commit] (none for kFromVehicle) followed by
   // the new plan, with the turn at the junction marked for the speed governor.
-  bool build_pending(std::size_t commit, const Vec3& velocity);
+  [[nodiscard]] bool build_pending(std::size_t commit, const Vec3& velocity);
   void adopt(const Trajectory& t, const Vec3& position);
   // Makes the planned trajectory active once its (charged) planning time is over.
   bool adopt_pending(double t, const Vec3& position);

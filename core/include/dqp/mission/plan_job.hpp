@@ -11,13 +11,14 @@
 #include <cstddef>
 #include <cstdint>
 
+#include <dqp/capacity.hpp>
 #include <dqp/clock.hpp>
 #include <dqp/planners/planning.hpp>
 
 namespace dqp {
 
 struct PlanJob {
-  static constexpr std::size_t kMaxStarts = 128;
+  static constexpr std::size_t kMaxStarts = kMaxPlanStarts;  // the board file's max_plan_starts
   // Inputs.
   const GridMap* map = nullptr;  // a snapshot: the live map keeps taking scans meanwhile
   Planner* planner = nullptr;

@@ -36,7 +36,7 @@ class VehicleLink {
   // The oldest input not yet taken that arrived at or before `up_to` (node
   // time, s), in arrival order; returns false when there is none (yet). Never
   // blocks. Scans are written to `scan`, which is left alone otherwise.
-  virtual bool poll(double up_to, NodeInput& input, Scan& scan) = 0;
+  [[nodiscard]] virtual bool poll(double up_to, NodeInput& input, Scan& scan) = 0;
   virtual void send_setpoint(const protocol::SetpointMsg& setpoint) = 0;
   virtual void send_status(const protocol::PlannerStatus& status) = 0;
   virtual void send_heartbeat(const protocol::Heartbeat& heartbeat) = 0;
@@ -51,7 +51,7 @@ class RangeSensor {
  public:
   // Fills `scan` and returns true when a new sweep is there at time t (s);
   // never blocks.
-  virtual bool poll(double t, Scan& scan) = 0;
+  [[nodiscard]] virtual bool poll(double t, Scan& scan) = 0;
 
  protected:
   ~RangeSensor() = default;

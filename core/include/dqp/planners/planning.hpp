@@ -25,7 +25,7 @@ struct PlannerSpec {
 constexpr bool is_q_learning(PlannerKind kind) { return kind == PlannerKind::kDynamicQ || kind == PlannerKind::kFixedQ; }
 
 // Parses "dynamic-q", "fixed-q:300", "astar", "astar4", "rrt", "pso". False for anything else.
-bool parse_planner(const char* text, PlannerSpec& out);
+[[nodiscard]] bool parse_planner(const char* text, PlannerSpec& out);
 // The accepted names, comma separated, for error messages and --help.
 const char* planner_names();
 

@@ -26,7 +26,7 @@ struct PsoParams {
 
 class PsoPlanner final : public Planner {
  public:
-  static constexpr int kMaxParticles = 64;
+  static constexpr int kMaxParticles = kMaxPsoParticles;  // the board file's max_pso_particles
   static constexpr int kMaxControlPoints = 16;
 
   PsoParams& params() { return params_; }
@@ -37,7 +37,7 @@ class PsoPlanner final : public Planner {
  private:
   // Cost of the control points `cp`; also the violation, through `violation`.
   double cost(const GridMap& map, const PlanInput& in, const Vec3* cp, double* violation);
-  bool fit(const PlanInput& in, const Vec3* cp);
+  [[nodiscard]] bool fit(const PlanInput& in, const Vec3* cp);
 
   PsoParams params_{};
   int points_ = 5;  // control points of the current plan (params clamped to capacity)

@@ -18,6 +18,7 @@ namespace dqp::protocol {
 
 inline constexpr int kMaxScanDataFrames = (Scan::kMaxBeams + kBeamsPerSegment - 1) / kBeamsPerSegment;
 inline constexpr int kMaxScanFrames = 1 + kMaxScanDataFrames;
+static_assert(kMaxScanDataFrames <= kMaxScanSegments, "the board's max_scan_beams is more than one scan transfer carries");
 
 // Writes the frames of `scan` (META first) into frames[0 .. count). Fails with
 // kInvalidArgument when the scan has no beams or a value out of the protocol's

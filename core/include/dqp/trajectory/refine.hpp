@@ -21,7 +21,7 @@ class CubicSpline {
  public:
   // False when there are more knots than the capacity or fewer than two, or
   // two consecutive knots coincide.
-  bool fit(const Polyline& knots);
+  [[nodiscard]] bool fit(const Polyline& knots);
   std::size_t intervals() const { return knots_.size() - 1; }
   double interval_length(std::size_t i) const { return s_[i + 1] - s_[i]; }
   // Point at parameter t in [0, interval_length(i)] of interval i, with the
@@ -91,8 +91,8 @@ class PathRefiner {
   static bool segment_cost_at_most(const GridMap& map, const Vec3& a, const Vec3& b, double bound);
 
  private:
-  bool densify(const Polyline& in, double spacing, Polyline& out) const;
-  bool sample(const GridMap& map, const Polyline& knots, const bool* straight, double spacing, Trajectory& out,
+  [[nodiscard]] bool densify(const Polyline& in, double spacing, Polyline& out) const;
+  [[nodiscard]] bool sample(const GridMap& map, const Polyline& knots, const bool* straight, double spacing, Trajectory& out,
               StaticVector<int, kMaxPath>& interval_of_sample) const;
 
   Polyline scratch_a_;

@@ -9,7 +9,7 @@
 
 namespace dqp::hal {
 
-enum class CanResult {
+enum class [[nodiscard]] CanResult {
   kOk,
   kTimeout,     // receive: nothing within the timeout
   kWouldBlock,  // send: the transmit queue is full; the frame was not sent

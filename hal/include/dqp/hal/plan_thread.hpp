@@ -35,7 +35,7 @@ class PlanThread final : public PlanExecutor {
   void start(PlanJob& job) override;
   bool finished() override;
   // Pins the planner thread to a CPU; false when the OS refuses.
-  bool pin_to_cpu(int cpu);
+  [[nodiscard]] bool pin_to_cpu(int cpu);
 
  private:
   enum : int { kIdle, kRequested, kRunning, kDone, kStop };

@@ -18,7 +18,7 @@ class SocketCanPort final : public CanPort {
   // Opens `iface`. On failure returns false and writes one line into `why`:
   // no CAN in this kernel, no such interface, interface down, not CAN FD,
   // no permission, or the failing call with its errno text.
-  bool open(const char* iface, char* why, std::size_t why_size);
+  [[nodiscard]] bool open(const char* iface, char* why, std::size_t why_size);
   void close();
   bool is_open() const { return fd_ >= 0; }
 

@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""Digests of dqp-sim's plan and mission reports over a fixed matrix of runs,
+for "this change alters no decision": every report field except times and
+sizes, hashed per run.
+
+    report_digests.py DQP_SIM OUT.json            runs the matrix, writes {run: digest}
+    report_digests.py --compare A.json B.json     exit 0 when every run agrees,
+                                                  else 1 and the runs that differ
+
+The matrix: plan on both paper worlds at 1, 0.5 and 0.25 m with every core
+planner, recommended and paper mode, two seeds, and dynamic-q's switches;
+fly on both worlds at 1 and 0.5 m with both sensors and every core planner.
+"""
+import concurrent.futures
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+# Fields that measure the machine, not the decisions.
+MACHINE_FIELDS = ("_ms", "wall_time", "static_bytes", "bytes", "cpu", "instructions")
+
+PLANNERS = ["dynamic-q", "fixed-q:300", "astar", "astar4", "rrt", "pso"]
+
+
+def runs():
+    out = []
+    for world in ("indoor", "outdoor"):
+        for res in ("1", "0.5", "0.25"):
+            for planner in PLANNERS:
+                for mode in ([], ["--paper"]):
+                    if mode and res == "0.25":
+                        continue  # the paper's step limit fails these plans by design (README)
+                    for seed in ("1", "2"):
+                        out.append(["plan", "--world", world, "--resolution", res, "--planner", planner, "--seed", seed] + mode)
+        for extra in (["--moves", "4"], ["--sweeping", "off"], ["--q-init", "uniform"], ["--tighten", "off"],
+                      ["--risk-weight", "1"], ["--robot-radius", "0.3"]):
+            out.append(["plan", "--world", world, "--resolution", "0.5", "--planner", "dynamic-q"] + extra)
+        for res in ("1", "0.5"):
+            for sensor in ("lidar", "paper"):
+                for planner in ("dynamic-q", "fixed-q:300", "astar", "rrt", "pso"):
+                    out.append(["fly", "--world", world, "--resolution", res, "--sensor", sensor, "--planner", planner])
+                out.append(["fly", "--world", world, "--resolution", res, "--sensor", sensor, "--planner", "dynamic-q", "--paper"])
+    return out
+
+
+def decisions(value):
+    if isinstance(value, dict):
+        return {k: decisions(v) for k, v in value.items() if not any(f in k for f in MACHINE_FIELDS)}
+    if isinstance(value, list):
+        return [decisions(v) for v in value]
+    return value
+
+
+def digest(sim, args):
+    with tempfile.TemporaryDirectory() as tmp:
+        report = os.path.join(tmp, "report.json")
+        quiet = ["--quiet"] if args[0] == "fly" else []
+        done = subprocess.run([sim] + args + ["--report", report] + quiet, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.PIPE, text=True, timeout=600)
+        if not os.path.exists(report):
+            return f"no report (exit {done.returncode}: {done.stderr.strip()[:200]})"
+        with open(report) as f:
+            text = json.dumps(decisions(json.load(f)), sort_keys=True)
+    return f"exit {done.returncode} " + hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def run_matrix(sim, out_path):
+    matrix = runs()
+    results = {}
+    with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
+        futures = {pool.submit(digest, sim, args): " ".join(args) for args in matrix}
+        for n, future in enumerate(concurrent.futures.as_completed(futures), 1):
+            results[futures[future]] = future.result()
+            if n % 20 == 0 or n == len(matrix):
+                print(f"{n} / {len(matrix)} runs", file=sys.stderr)
+    with open(out_path, "w") as f:
+        json.dump(dict(sorted(results.items())), f, indent=1)
+    print(f"{len(results)} digests written to {out_path}")
+    return 0
+
+
+def compare(a_path, b_path):
+    a, b = (json.load(open(p)) for p in (a_path, b_path))
+    differ = [k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
+    for k in differ:
+        print(f"differs: {k}: {a.get(k)} / {b.get(k)}")
+    print(f"{len(a) - len(differ)} of {len(a)} runs agree" + ("" if not differ else f", {len(differ)} differ"))
+    return 1 if differ else 0
+
+
+def main():
+    if len(sys.argv) == 4 and sys.argv[1] == "--compare":
+        return compare(sys.argv[2], sys.argv[3])
+    if len(sys.argv) == 3 and not sys.argv[1].startswith("-"):
+        return run_matrix(sys.argv[1], sys.argv[2])
+    print(__doc__, file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
