@@ -65,6 +65,8 @@ add_library(dqp_sim STATIC
   sim/src/outputs.cpp
   sim/src/quadrotor.cpp
   sim/src/lidar.cpp
+  sim/src/bus_vehicle.cpp
+  sim/src/node_end.cpp
   sim/src/cmd_fly.cpp
   sim/src/mission_picture.cpp
   sim/src/cmd_draw_log.cpp

@@ -1,5 +1,7 @@
 #include <dqp/hal/can_vehicle_link.hpp>
 
+#include <dqp/protocol/dispatch.hpp>
+
 namespace dqp::hal {
 
 using namespace dqp::protocol;
@@ -29,30 +31,45 @@ bool CanVehicleLink::poll(double up_to, NodeInput& input, Scan& scan) {
   return false;
 }
 
+namespace {
+
+// What the node takes from the bus: the vehicle's state, mission commands and
+// scans (through the assembler, which counts what it rejects and drops).
+struct NodeInputs {
+  NodeInput& input;
+  Scan& scan;
+  ScanAssembler& scans;
+  bool made = false;
+
+  void on(const VehicleState& m) {
+    input.state = m;
+    input.kind = NodeInput::Kind::kState;
+    made = true;
+  }
+  void on(const MissionCommand& m) {
+    input.command = m;
+    input.kind = NodeInput::Kind::kCommand;
+    made = true;
+  }
+  void on_scan_frame(const CanFrame& f) {
+    if (scans.accept(f) != ScanAssembler::Result::kComplete) return;
+    scan = scans.scan();
+    input.kind = NodeInput::Kind::kScan;
+    made = true;
+  }
+};
+
+}  // namespace
+
 bool CanVehicleLink::take(const CanFrame& f, NodeInput& input, Scan& scan) {
-  switch (f.id) {
-    case kVehicleStateId:
-      if (decode(f, input.state) != Status::kOk) break;
-      input.kind = NodeInput::Kind::kState;
-      return true;
-    case kMissionCommandId:
-      if (decode(f, input.command) != Status::kOk) break;
-      input.kind = NodeInput::Kind::kCommand;
-      return true;
-    case kScanMetaId:
-    case kScanDataId:
-      // The assembler counts what it rejects and drops.
-      if (scans_.accept(f) != ScanAssembler::Result::kComplete) return false;
-      scan = scans_.scan();
-      input.kind = NodeInput::Kind::kScan;
-      return true;
-    case kSetpointId:
-    case kHeartbeatId:
-    case kPlannerStatusId:
+  NodeInputs inputs{input, scan, scans_};
+  switch (dispatch(f, inputs)) {
+    case Dispatched::kTaken: return inputs.made;
+    case Dispatched::kIgnored:  // a node's output
       ++foreign_;  // another node is talking on this bus
       return false;
-    default:
-      break;
+    case Dispatched::kRejected:
+    case Dispatched::kUnknown: break;
   }
   ++rejected_;
   return false;

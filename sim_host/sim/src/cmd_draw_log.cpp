@@ -8,12 +8,14 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <dqp/sim/commands.hpp>
 #include <dqp/sim/outputs.hpp>
 #include <dqp/host/candump.hpp>
+#include <dqp/protocol/dispatch.hpp>
 #include <dqp/protocol/messages.hpp>
 #include <dqp/protocol/scan_transfer.hpp>
 #include <dqp/map/scan.hpp>
@@ -42,6 +44,107 @@ struct DrawArgs {
   double resolution = 0.25;
 };
 
+// What the vehicle's side of the log shows: where it flew, the goal it was
+// sent to, and the scans, reassembled as the node does.
+struct VehicleSide {
+  std::vector<Vec3> flown;
+  std::vector<std::pair<std::int64_t, Vec3>> at;  // where the vehicle was, by receive time
+  std::optional<Vec3> goal;
+  std::unique_ptr<ScanAssembler> scans = std::make_unique<ScanAssembler>();
+  std::vector<std::unique_ptr<Scan>> taken;
+  std::int64_t frame_us = 0;  // the receive time of the frame being read
+
+  void on(const VehicleState& s) {
+    if (flown.empty() || (s.position - flown.back()).head<2>().norm() > 0.02) flown.push_back(s.position);
+    at.emplace_back(frame_us, s.position);
+  }
+  void on(const MissionCommand& c) {
+    if (c.action == CommandAction::kGoto) goal = c.point;
+  }
+  void on_scan_frame(const CanFrame& f) {
+    if (scans->accept(f) == ScanAssembler::Result::kComplete) taken.push_back(std::make_unique<Scan>(scans->scan()));
+  }
+};
+
+// What the node's side shows: its setpoints and, from its status, its plans.
+struct NodeSide {
+  explicit NodeSide(const VehicleSide& v) : vehicle(v) {}
+  const VehicleSide& vehicle;
+  std::vector<Vec3> trail;
+  std::vector<PlanRecord> plans;
+  int plans_seen = 0, setpoints = 0;
+  std::size_t k = 0;  // the vehicle's last position at or before this frame
+  double first_s = -1, last_s = 0;
+  std::int64_t frame_us = 0;
+
+  void on(const SetpointMsg& sp) {
+    if (setpoints++ % 5 == 0) trail.push_back(sp.position);
+    if (first_s < 0) first_s = sp.time_s;
+    last_s = sp.time_s;
+  }
+  void on(const PlannerStatus& st) {
+    if (st.plans <= plans_seen) return;
+    const auto& at = vehicle.at;
+    while (k + 1 < at.size() && at[k + 1].first <= frame_us) ++k;
+    add_plans_from_status(st, first_s < 0 ? 0 : last_s - first_s, at.empty() ? Vec3::Zero() : at[k].second,
+                          plans_seen, plans);
+  }
+};
+
+template <class Side>
+void read_side(const std::vector<CanFrame>& frames, Side& side) {
+  for (const CanFrame& f : frames) {
+    side.frame_us = f.timestamp_us;
+    (void)dispatch(f, side);  // a frame that does not decode shows nothing
+  }
+}
+
+struct Area {
+  double lo_x = 1e18, lo_y = 1e18, hi_x = -1e18, hi_y = -1e18;
+};
+
+// The world drawn: the truth's, else where the scans reached, else 5 m
+// around the flown path.
+Area picture_area(const VehicleSide& v, const MapSource* truth) {
+  if (truth != nullptr) {
+    const TruthMap& t = truth->truth;
+    return {t.origin_x(), t.origin_y(), t.origin_x() + t.size_x(), t.origin_y() + t.size_y()};
+  }
+  Area r;
+  for (const auto& sc : v.taken) {
+    r.lo_x = std::min(r.lo_x, sc->origin.x() - sc->range_max);
+    r.lo_y = std::min(r.lo_y, sc->origin.y() - sc->range_max);
+    r.hi_x = std::max(r.hi_x, sc->origin.x() + sc->range_max);
+    r.hi_y = std::max(r.hi_y, sc->origin.y() + sc->range_max);
+  }
+  if (!v.taken.empty()) return r;
+  r.lo_x = r.hi_x = v.flown.front().x();
+  r.lo_y = r.hi_y = v.flown.front().y();
+  for (const Vec3& p : v.flown) {
+    r.lo_x = std::min(r.lo_x, p.x() - 5);
+    r.hi_x = std::max(r.hi_x, p.x() + 5);
+    r.lo_y = std::min(r.lo_y, p.y() - 5);
+    r.hi_y = std::max(r.hi_y, p.y() + 5);
+  }
+  return r;
+}
+
+// The map of what the scans showed, coarser when the area is large.
+std::unique_ptr<GridMap> scan_map(const VehicleSide& v, const Area& area, double resolution) {
+  GridGeometry g;
+  g.resolution = resolution;
+  const double w = area.hi_x - area.lo_x, h = area.hi_y - area.lo_y;
+  while (std::ceil(w / g.resolution) * std::ceil(h / g.resolution) > static_cast<double>(kMaxCells)) g.resolution *= 2;
+  g.nx = static_cast<int>(std::ceil(w / g.resolution));
+  g.ny = static_cast<int>(std::ceil(h / g.resolution));
+  g.origin = Vec3(area.lo_x, area.lo_y, 0);
+  auto map = std::make_unique<GridMap>();
+  if (map->configure(g, SafetyParams{}) != Status::kOk) throw host::InputError("the log's area does not make a map");
+  map->fill(CellState::kUnknown);
+  for (const auto& sc : v.taken) integrate_scan(*map, *sc);
+  return map;
+}
+
 int draw_log(const DrawArgs& a) {
   if (a.svg.empty()) throw host::InputError("--svg FILE is required");
   check_outputs({{"--svg", a.svg}}, {a.log, a.replayed, a.world});
@@ -51,114 +154,42 @@ int draw_log(const DrawArgs& a) {
     throw host::InputError(why);
   }
   const std::vector<CanFrame> bus = read_log(a.log);
-  const std::vector<CanFrame> node = a.replayed.empty() ? bus : read_log(a.replayed);
-
-  std::vector<Vec3> flown;
-  std::vector<std::pair<std::int64_t, Vec3>> at;  // where the vehicle was, by receive time
-  Vec3 goal = Vec3::Zero();
-  bool have_goal = false;
-  auto scans = std::make_unique<ScanAssembler>();
-  std::vector<std::unique_ptr<Scan>> taken;
-  double lo_x = 1e18, lo_y = 1e18, hi_x = -1e18, hi_y = -1e18;
-  for (const CanFrame& f : bus) {
-    VehicleState s;
-    MissionCommand c;
-    if (f.id == kVehicleStateId && decode(f, s) == Status::kOk) {
-      if (flown.empty() || (s.position - flown.back()).head<2>().norm() > 0.02) flown.push_back(s.position);
-      at.emplace_back(f.timestamp_us, s.position);
-    } else if (f.id == kMissionCommandId && decode(f, c) == Status::kOk && c.action == CommandAction::kGoto) {
-      goal = c.point;
-      have_goal = true;
-    } else if ((f.id == kScanMetaId || f.id == kScanDataId) && scans->accept(f) == ScanAssembler::Result::kComplete) {
-      taken.push_back(std::make_unique<Scan>(scans->scan()));
-      const Scan& sc = *taken.back();
-      lo_x = std::min(lo_x, sc.origin.x() - sc.range_max);
-      lo_y = std::min(lo_y, sc.origin.y() - sc.range_max);
-      hi_x = std::max(hi_x, sc.origin.x() + sc.range_max);
-      hi_y = std::max(hi_y, sc.origin.y() + sc.range_max);
-    }
-  }
-  if (flown.empty()) throw host::InputError(a.log + ": no VEHICLE_STATE frames: not a dqp bus log");
-  MissionPicture pic;
+  VehicleSide vehicle;
+  read_side(bus, vehicle);
+  if (vehicle.flown.empty()) throw host::InputError(a.log + ": no VEHICLE_STATE frames: not a dqp bus log");
   std::optional<MapSource> src;
-  if (!a.world.empty()) {
-    src = load_map_source(a.world);
-    pic.truth = &src->truth;
-    lo_x = src->truth.origin_x();
-    lo_y = src->truth.origin_y();
-    hi_x = lo_x + src->truth.size_x();
-    hi_y = lo_y + src->truth.size_y();
-  } else if (taken.empty()) {
-    lo_x = hi_x = flown.front().x();
-    lo_y = hi_y = flown.front().y();
-    for (const Vec3& p : flown) {
-      lo_x = std::min(lo_x, p.x() - 5);
-      hi_x = std::max(hi_x, p.x() + 5);
-      lo_y = std::min(lo_y, p.y() - 5);
-      hi_y = std::max(hi_y, p.y() + 5);
-    }
-  }
-  // The map of what the scans showed, coarser when the area is large.
-  GridGeometry g;
-  g.resolution = a.resolution;
-  while (std::ceil((hi_x - lo_x) / g.resolution) * std::ceil((hi_y - lo_y) / g.resolution) > static_cast<double>(kMaxCells))
-    g.resolution *= 2;
-  g.nx = static_cast<int>(std::ceil((hi_x - lo_x) / g.resolution));
-  g.ny = static_cast<int>(std::ceil((hi_y - lo_y) / g.resolution));
-  g.origin = Vec3(lo_x, lo_y, 0);
-  auto map = std::make_unique<GridMap>();
-  if (map->configure(g, SafetyParams{}) != Status::kOk) throw host::InputError("the log's area does not make a map");
-  map->fill(CellState::kUnknown);
-  for (const auto& sc : taken) integrate_scan(*map, *sc);
+  if (!a.world.empty()) src = load_map_source(a.world);
+  const Area area = picture_area(vehicle, src ? &*src : nullptr);
+  const std::unique_ptr<GridMap> map = scan_map(vehicle, area, a.resolution);
+  NodeSide node(vehicle);
+  read_side(a.replayed.empty() ? bus : read_log(a.replayed), node);  // the node's setpoints and plans: recorded, or replayed
 
-  // Setpoints and plans: the node's (recorded, or replayed).
-  std::vector<Vec3> trail;
-  std::vector<PlanRecord> plans;
-  int plans_seen = 0, setpoints = 0;
-  std::size_t k = 0;
-  double first_s = -1, last_s = 0;
-  for (const CanFrame& f : node) {
-    SetpointMsg sp;
-    PlannerStatus st;
-    if (f.id == kSetpointId && decode(f, sp) == Status::kOk) {
-      if (setpoints++ % 5 == 0) trail.push_back(sp.position);
-      if (first_s < 0) first_s = sp.time_s;
-      last_s = sp.time_s;
-    } else if (f.id == kPlannerStatusId && decode(f, st) == Status::kOk && st.plans > plans_seen) {
-      while (k + 1 < at.size() && at[k + 1].first <= f.timestamp_us) ++k;
-      for (; plans_seen < st.plans; ++plans_seen) {
-        PlanRecord r;
-        r.event.t_s = first_s < 0 ? 0 : last_s - first_s;
-        r.event.from = at.empty() ? Vec3::Zero() : at[k].second;
-        r.event.plan_ms = st.last_plan_ms;
-        r.event.ok = (st.faults & kFaultPlanFailed) == 0;
-        plans.push_back(r);
-      }
-    }
-  }
+  const std::vector<Vec3>& flown = vehicle.flown;
   double flown_m = 0;
   for (std::size_t i = 1; i < flown.size(); ++i) flown_m += (flown[i] - flown[i - 1]).head<2>().norm();
-  pic.x0 = lo_x;
-  pic.y0 = lo_y;
-  pic.width = hi_x - lo_x;
-  pic.height = hi_y - lo_y;
+  MissionPicture pic;
+  pic.truth = src ? &src->truth : nullptr;
+  pic.x0 = area.lo_x;
+  pic.y0 = area.lo_y;
+  pic.width = area.hi_x - area.lo_x;
+  pic.height = area.hi_y - area.lo_y;
   pic.map = map.get();
-  pic.plans = &plans;
-  pic.setpoint_trail = &trail;
+  pic.plans = &node.plans;
+  pic.setpoint_trail = &node.trail;
   pic.flown_path = &flown;
   pic.start = flown.front();
-  pic.goal = have_goal ? goal : flown.back();
+  pic.goal = vehicle.goal.value_or(flown.back());
   pic.over_bus = true;
-  pic.mission_s = std::max(0.0, last_s - first_s);
+  pic.mission_s = std::max(0.0, node.last_s - node.first_s);
   pic.setpoint_label = a.replayed.empty() ? "(re)plan points; dashed: the node's setpoints"
                                           : "(re)plan points; dashed: the replayed node's setpoints";
   char caption[512];
   std::snprintf(caption, sizeof caption, "%s%s: flown %.2f m, %zu scans, %d plans, %d setpoints", a.log.c_str(),
-                a.replayed.empty() ? "" : " (replayed)", flown_m, taken.size(), plans_seen, setpoints);
+                a.replayed.empty() ? "" : " (replayed)", flown_m, vehicle.taken.size(), node.plans_seen, node.setpoints);
   pic.caption = caption;
   draw_mission(pic, a.svg);
-  std::printf("%s: flown %.2f m, %zu scans, %d plans, %d setpoints -> %s\n", a.log.c_str(), flown_m, taken.size(),
-              plans_seen, setpoints, a.svg.c_str());
+  std::printf("%s: flown %.2f m, %zu scans, %d plans, %d setpoints -> %s\n", a.log.c_str(), flown_m,
+              vehicle.taken.size(), node.plans_seen, node.setpoints, a.svg.c_str());
   return 0;
 }
 

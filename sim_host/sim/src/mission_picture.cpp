@@ -66,13 +66,15 @@ void draw_windows(Svg& svg, double left, double top, double w, double h, const s
 }
 
 // Over the bus the plans themselves stay in the node: what PLANNER_STATUS
-// told of each (its time, when it was seen) as bars over the mission.
+// told of each (its time, when it was seen) as bars over the mission. A
+// status tells of the newest plan only.
 void draw_plan_times(Svg& svg, double left, double top, double w, double h, const std::vector<PlanRecord>& plans,
                      double mission_s) {
   svg.rect(left, top, w, h, "#fafafa", "stroke=\"#999\"");
   double hi = 1.0;
   for (const auto& p : plans) hi = std::max(hi, p.event.plan_ms);
   for (const auto& p : plans) {
+    if (p.event.plan_ms <= 0.0) continue;  // made between two status messages: only counted
     const double x = left + p.event.t_s / std::max(mission_s, 1e-3) * w;
     const double bar = p.event.plan_ms / hi * h;
     svg.rect(x - 1.5, top + h - bar, 3, bar, p.event.ok ? "#4363d8" : "#d01010");
@@ -131,6 +133,22 @@ void draw_mission(const MissionPicture& p, const std::string& svg_path) {
     draw_windows(svg, map_w + 105, 50 + rewards_h + 60, 470, map_h - 40 - rewards_h - 60, plans);
   }
   svg.write(svg_path);
+}
+
+void add_plans_from_status(const protocol::PlannerStatus& status, double t, const Vec3& where, int& seen,
+                           std::vector<PlanRecord>& plans) {
+  while (seen < status.plans) {
+    PlanRecord rec;
+    ++seen;
+    rec.event.t_s = t;
+    rec.event.from = where;
+    if (seen == status.plans) {
+      rec.event.plan_ms = status.last_plan_ms;
+      rec.episodes = status.last_episodes;
+      rec.event.ok = (status.faults & protocol::kFaultPlanFailed) == 0;
+    }
+    plans.push_back(std::move(rec));
+  }
 }
 
 }  // namespace dqp::sim

@@ -8,6 +8,7 @@
 
 #include <dqp/map/grid_map.hpp>
 #include <dqp/mission/mission.hpp>
+#include <dqp/protocol/messages.hpp>
 #include <dqp/sim/truth_map.hpp>
 
 namespace dqp::sim {
@@ -21,6 +22,14 @@ struct PlanRecord {
   std::vector<float> rewards;
   std::vector<Vec3> trajectory;
 };
+
+// Plan records from the node's status messages (a flight over the bus, or its
+// log): each status that counts more plans than `seen` adds a record per new
+// plan, at time `t` from `where`. The newest carries what the status says of
+// it (time, episodes, whether it found a path); any before it, made between
+// two status messages, are only counted.
+void add_plans_from_status(const protocol::PlannerStatus& status, double t, const Vec3& where, int& seen,
+                           std::vector<PlanRecord>& plans);
 
 struct MissionPicture {
   const TruthMap* truth = nullptr;  // null: not known (a real flight's log)
