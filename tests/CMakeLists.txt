@@ -45,7 +45,14 @@ add_test(NAME architecture.include_rules
   COMMAND ${DQP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py ${CMAKE_SOURCE_DIR})
 add_test(NAME architecture.check_catches_planted_violations
   COMMAND ${DQP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py --self-test)
-set_tests_properties(architecture.include_rules architecture.check_catches_planted_violations PROPERTIES LABELS "unit;architecture")
+# No function of core, hal, targets or sim_host over 80 lines (tests aside).
+add_test(NAME architecture.functions_fit_on_a_screen
+  COMMAND ${DQP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/function_sizes.py ${CMAKE_SOURCE_DIR} --limit 80)
+add_test(NAME architecture.function_sizes_finds_a_long_function
+  COMMAND ${DQP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/function_sizes.py --self-test)
+set_tests_properties(architecture.include_rules architecture.check_catches_planted_violations
+                     architecture.functions_fit_on_a_screen architecture.function_sizes_finds_a_long_function
+                     PROPERTIES LABELS "unit;architecture")
 
 # Prints a digest of plans on seeded random maps: compared across architectures.
 add_executable(dqp-digest digest/digest_main.cpp)

@@ -27,77 +27,27 @@ bool AStarPlanner::before(int a, int b) const {
   return a < b;
 }
 
-void AStarPlanner::sift_up(int pos) {
-  const int cell = heap_[pos];
-  while (pos > 0) {
-    const int parent = (pos - 1) / 2;
-    if (!before(cell, heap_[parent])) break;
-    heap_[pos] = heap_[parent];
-    heap_pos_[heap_[pos]] = pos;
-    pos = parent;
-  }
-  heap_[pos] = cell;
-  heap_pos_[cell] = pos;
-}
-
-void AStarPlanner::sift_down(int pos) {
-  const int cell = heap_[pos];
-  for (;;) {
-    int child = 2 * pos + 1;
-    if (child >= heap_size_) break;
-    if (child + 1 < heap_size_ && before(heap_[child + 1], heap_[child])) ++child;
-    if (!before(heap_[child], cell)) break;
-    heap_[pos] = heap_[child];
-    heap_pos_[heap_[pos]] = pos;
-    pos = child;
-  }
-  heap_[pos] = cell;
-  heap_pos_[cell] = pos;
-}
-
-void AStarPlanner::heap_push_or_decrease(int cell) {
-  if (heap_pos_[cell] < 0) {
-    heap_[heap_size_] = cell;
-    heap_pos_[cell] = heap_size_;
-    ++heap_size_;
-  }
-  sift_up(heap_pos_[cell]);
-}
-
-int AStarPlanner::heap_pop() {
-  const int top = heap_[0];
-  heap_pos_[top] = -1;
-  --heap_size_;
-  if (heap_size_ > 0) {
-    heap_[0] = heap_[heap_size_];
-    heap_pos_[heap_[0]] = 0;
-    sift_down(0);
-  }
-  return top;
-}
-
 Status AStarPlanner::find_path(const PlanInput& in, Rng& /*rng: A* is deterministic*/, Polyline& raw,
                                PlanReport& report) {
   const GridMap& map = in.map;
   const int n = map.cell_count();
   const double res = map.resolution();
   std::fill(state_, state_ + n, std::uint8_t{0});
-  std::fill(heap_pos_, heap_pos_ + n, -1);
-  heap_size_ = 0;
+  open_.clear();
   const int start = map.index(in.start_cell);
   const int goal = map.index(in.goal_cell);
   g_[start] = 0.0;
   f_[start] = heuristic(in.start_cell, in.goal_cell, res);
   parent_[start] = -1;
   state_[start] = 1;
-  heap_push_or_decrease(start);
+  open_.push(start);
   // The planar moves (axis first), then up and down in 3D.
   const int planar = params_.eight_connected ? 8 : 4;
   const int moves = planar + (map.is_3d() ? 2 : 0);
   report.expanded_nodes = 0;
 
-  while (heap_size_ > 0) {
-    const int cur = heap_pop();
+  while (!open_.empty()) {
+    const int cur = open_.pop();
     state_[cur] = 2;
     ++report.expanded_nodes;
     if (cur == goal) break;
@@ -121,8 +71,12 @@ Status AStarPlanner::find_path(const PlanInput& in, Rng& /*rng: A* is determinis
       g_[next] = g;
       f_[next] = g + heuristic(nc, in.goal_cell, res);
       parent_[next] = cur;
-      state_[next] = 1;
-      heap_push_or_decrease(next);
+      if (state_[next] == 1) {
+        open_.raise(next);  // a cheaper way to an open cell
+      } else {
+        state_[next] = 1;
+        open_.push(next);
+      }
     }
   }
   if (state_[goal] != 2) return Status::kNoPath;

@@ -193,42 +193,17 @@ void QPlanner::replay_backward(const GridMap& map, int goal, int steps, double e
 }
 
 void QPlanner::sweep_push(int state, float priority) {
-  int at = sweep_place_[state] - 1;
-  if (at < 0) {
-    at = sweep_size_++;
-  } else if (priority <= sweep_heap_[at].priority) {
-    return;  // queued already, as high or higher
+  if (!sweep_.contains(state)) {
+    sweep_.push({priority, state});
+    return;
   }
-  while (at > 0) {  // sift up
-    const int parent = (at - 1) / 2;
-    if (sweep_heap_[parent].priority >= priority) break;
-    sweep_heap_[at] = sweep_heap_[parent];
-    sweep_place_[sweep_heap_[at].state] = at + 1;
-    at = parent;
-  }
-  sweep_heap_[at] = {priority, state};
-  sweep_place_[state] = at + 1;
+  QueuedState& queued = sweep_.entry_of(state);
+  if (priority <= queued.priority) return;  // queued already, as high or higher
+  queued.priority = priority;
+  sweep_.raise(state);
 }
 
-int QPlanner::sweep_pop() {
-  const int top = sweep_heap_[0].state;
-  sweep_place_[top] = 0;
-  const QueuedState last = sweep_heap_[--sweep_size_];
-  if (sweep_size_ == 0) return top;
-  int at = 0;
-  for (;;) {  // sift down
-    int child = 2 * at + 1;
-    if (child >= sweep_size_) break;
-    if (child + 1 < sweep_size_ && sweep_heap_[child + 1].priority > sweep_heap_[child].priority) ++child;
-    if (sweep_heap_[child].priority <= last.priority) break;
-    sweep_heap_[at] = sweep_heap_[child];
-    sweep_place_[sweep_heap_[at].state] = at + 1;
-    at = child;
-  }
-  sweep_heap_[at] = last;
-  sweep_place_[last.state] = at + 1;
-  return top;
-}
+int QPlanner::sweep_pop() { return sweep_.pop().state; }
 
 template <int N>
 long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, long long budget) {
@@ -239,7 +214,7 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, l
   // wait (the goal is queued again after every episode), the rest spread.
   const double goal_reward = quickest > 0.0 ? params_.max_reward / quickest : 0.0;
   const auto cells = static_cast<unsigned>(map.cell_count());
-  while (sweep_size_ > 0 && budget > 0) {
+  while (!sweep_.empty() && budget > 0) {
     const int s = sweep_pop();
     if (s == goal && quickest <= 0.0) continue;
     const double value = max_q<N>(s);
@@ -281,14 +256,14 @@ void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double 
   constexpr long long kChunk = 64;  // backups between checks of the deadline and the queue's top
   long long left = params_.max_total_steps;
   const int start = map.index(in.start_cell);
-  while (sweep_size_ > 0 && left > 0) {
+  while (!sweep_.empty() && left > 0) {
     if (in.deadline_expired()) {
       report.deadline_cut = true;
       break;
     }
     // The greedy walk climbs from the start's value: what is queued below it
     // cannot draw the walk (in a mission most of it is unknown space).
-    if (sweep_heap_[0].priority < max_q<N>(start)) break;
+    if (sweep_.top().priority < max_q<N>(start)) break;
     const long long chunk = std::min(left, kChunk);
     left -= chunk - sweep_drain<N>(map, goal, quickest, chunk);
   }
@@ -311,8 +286,7 @@ void QPlanner::back_up_moves(const GridMap& map, int state, int goal, double qui
 }
 
 void QPlanner::sweep_clear() {
-  for (int i = 0; i < sweep_size_; ++i) sweep_place_[sweep_heap_[i].state] = 0;
-  sweep_size_ = 0;
+  sweep_.clear();
 }
 
 void QPlanner::keep_best_episode(int goal, int steps) {
@@ -379,22 +353,89 @@ int QPlanner::goal_distance(const GridMap& map, int start, int goal) {
 }
 
 template <int N>
+QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in, Rng& rng, int start, int goal,
+                                        Training& tr, PlanReport& report) {
+  Episode e;
+  int s = start;
+  for (int steps = 1; steps <= params_.max_steps_per_episode; ++steps) {
+    if ((steps & 4095) == 0 && in.deadline_expired()) {
+      report.deadline_cut = true;  // this episode is cut short and not counted as stable
+      break;
+    }
+    if (++tr.total_steps > params_.max_total_steps) {
+      report.step_cap = true;  // likewise
+      break;
+    }
+    Move move;
+    if (rng.uniform() < tr.epsilon) {
+      const int explored = static_cast<int>(rng.below(static_cast<std::uint32_t>(N)));
+      move = {explored, next_of(s, explored)};
+    } else {
+      move = greedy_move<N>(map, s);
+    }
+    const int a = move.action;
+    // Once epsilon is below the draw's resolution only a draw of exactly 0
+    // explores, whatever epsilon is; decaying further only makes it a
+    // subnormal number (0.9 times the least one rounds back to it, so it
+    // never reaches 0), which x86 multiplies many times slower. So it stops
+    // there: the same draws explore as if it went on (for any decay above
+    // 0.5; below, it would reach 0).
+    if (tr.epsilon > Rng::kUniformResolution) tr.epsilon *= params_.epsilon_decay;
+    const Transition t = step(s, move, goal);
+    e.elapsed += move_length_[a];
+    // With sweeping the goal pays what the quickest episode earned (this one
+    // if it is quicker): one goal reward for the whole table, so a slow
+    // episode does not mark its own route as worse than unexplored ones.
+    const double goal_time = params_.prioritised_sweeping && tr.quickest > 0.0 ? std::min(tr.quickest, e.elapsed) : e.elapsed;
+    const double reward = reward_of(t, goal_time);
+    if (params_.prioritised_sweeping) {
+      // Pass a change on at once, so an episode that runs into a dead end
+      // learns it is one while it is still in it.
+      const double value_before = max_q<N>(s);
+      const double learned = tr.goal_time_fixed ? reward_of(t, tr.model_time) : reward;
+      td_update<N>(s, a, learned, t.next, t.terminal, map.risky(t.next));
+      const double value_after = max_q<N>(s);
+      if (value_changed(value_before, value_after)) sweep_push(s, static_cast<float>(std::max(value_before, value_after)));
+      sweep_drain<N>(map, goal, tr.model_time, params_.sweep_backups_per_step);
+    } else {
+      td_update<N>(s, a, reward, t.next, t.terminal, map.risky(t.next));
+    }
+    trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
+    e.steps = steps;
+    e.total += reward;
+    s = t.next;
+    e.reached = t.terminal;
+    if (e.reached) break;
+  }
+  return e;
+}
+
+template <int N>
+void QPlanner::learn_from_episode(const GridMap& map, int goal, const Episode& e, Training& tr) {
+  if (e.reached && (tr.quickest == 0.0 || e.elapsed < tr.quickest)) tr.quickest = e.elapsed;
+  if (!tr.goal_time_fixed) tr.model_time = tr.quickest;
+  if (params_.backward_replay)
+    replay_backward<N>(map, goal, e.steps, params_.prioritised_sweeping && e.reached ? tr.model_time : e.elapsed);
+  if (params_.prioritised_sweeping) sweep_push(goal, static_cast<float>(params_.max_reward));  // its reward may be new
+  if (params_.best_episode_fallback && e.reached && (tr.best_elapsed == 0.0 || e.elapsed < tr.best_elapsed)) {
+    keep_best_episode(goal, e.steps);
+    if (!best_episode_.empty()) tr.best_elapsed = e.elapsed;
+  }
+}
+
+template <int N>
 void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int start, int goal, int episode_budget,
                      PlanReport& report) {
   for (const std::int32_t cell : best_episode_) position_in_best_[cell] = 0;
   best_episode_.clear();
   sweep_clear();
   replayed_and_swept_ = 0;
-  double best_elapsed = 0.0;
-  double epsilon = params_.epsilon;
-  int stable_run = 0;
-  double stable_value = 0.0;
   report.rewards.clear();
   report.converged = false;
   report.deadline_cut = false;
   report.step_cap = false;
-  long long total_steps = 0;
-  double quickest = 0.0;  // the shortest time of an episode that reached the goal, 0: none yet
+  Training tr;
+  tr.epsilon = params_.epsilon;
   // The time the model's goal reward pays for (the sweeps, the replay and,
   // with sweeping, training's own goal reward): the quickest episode's in the
   // plan that built the table, then fixed while the table lives (warm starts
@@ -402,100 +443,42 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
   // scale, but every value does: a replan from nearer the goal would make its
   // episodes quicker, and the new reward would have to be swept into every
   // cell of the table while the agent walks in a half-rescaled one.
-  const bool goal_time_fixed = params_.prioritised_sweeping && table_goal_time_ > 0.0;
-  double model_time = goal_time_fixed ? table_goal_time_ : 0.0;
+  tr.goal_time_fixed = params_.prioritised_sweeping && table_goal_time_ > 0.0;
+  tr.model_time = tr.goal_time_fixed ? table_goal_time_ : 0.0;
+  // Dynamic iterations: W episodes in a row whose rewards agree within the
+  // tolerance, the last of them reaching the goal.
+  int stable_run = 0;
+  double stable_value = 0.0;
   for (int episode = 0; episode < episode_budget && !report.deadline_cut && !report.step_cap; ++episode) {
     if (in.deadline_expired()) {
       report.deadline_cut = true;
       break;
     }
-    int s = start;
-    double total = 0.0;
-    bool reached = false;
-    int episode_steps = 0;
-    double elapsed = 0.0;  // episode time in steps (equals the step count without diagonals)
-    for (int steps = 1; steps <= params_.max_steps_per_episode; ++steps) {
-      if ((steps & 4095) == 0 && in.deadline_expired()) {
-        report.deadline_cut = true;  // this episode is cut short and not counted as stable
-        break;
-      }
-      if (++total_steps > params_.max_total_steps) {
-        report.step_cap = true;  // likewise
-        break;
-      }
-      Move move;
-      if (rng.uniform() < epsilon) {
-        const int explored = static_cast<int>(rng.below(static_cast<std::uint32_t>(N)));
-        move = {explored, next_of(s, explored)};
-      } else {
-        move = greedy_move<N>(map, s);
-      }
-      const int a = move.action;
-      // Once epsilon is below the draw's resolution only a draw of exactly 0
-      // explores, whatever epsilon is; decaying further only makes it a
-      // subnormal number (0.9 times the least one rounds back to it, so it
-      // never reaches 0), which x86 multiplies many times slower. So it stops
-      // there: the same draws explore as if it went on (for any decay above
-      // 0.5; below, it would reach 0). It was 40 % of paper mode's training.
-      if (epsilon > Rng::kUniformResolution) epsilon *= params_.epsilon_decay;
-      const Transition t = step(s, move, goal);
-      elapsed += move_length_[a];
-      // With sweeping the goal pays what the quickest episode earned (this one
-      // if it is quicker): one goal reward for the whole table, so a slow
-      // episode does not mark its own route as worse than unexplored ones.
-      const double goal_time = params_.prioritised_sweeping && quickest > 0.0 ? std::min(quickest, elapsed) : elapsed;
-      const double reward = reward_of(t, goal_time);
-      if (params_.prioritised_sweeping) {
-        // Pass a change on at once, so an episode that runs into a dead end
-        // learns it is one while it is still in it.
-        const double value_before = max_q<N>(s);
-        const double learned = goal_time_fixed ? reward_of(t, model_time) : reward;
-        td_update<N>(s, a, learned, t.next, t.terminal, map.risky(t.next));
-        const double value_after = max_q<N>(s);
-        if (value_changed(value_before, value_after)) sweep_push(s, static_cast<float>(std::max(value_before, value_after)));
-        sweep_drain<N>(map, goal, model_time, params_.sweep_backups_per_step);
-      } else {
-        td_update<N>(s, a, reward, t.next, t.terminal, map.risky(t.next));
-      }
-      trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
-      episode_steps = steps;
-      total += reward;
-      s = t.next;
-      reached = t.terminal;
-      if (reached) break;
-    }
-    if (!reached && episode_steps == params_.max_steps_per_episode && params_.abandon_at_step_limit) {
+    const Episode e = run_episode<N>(map, in, rng, start, goal, tr, report);
+    if (!e.reached && e.steps == params_.max_steps_per_episode && params_.abandon_at_step_limit) {
       report.abandoned = true;
       break;
     }
-    if (reached && (quickest == 0.0 || elapsed < quickest)) quickest = elapsed;
-    if (!goal_time_fixed) model_time = quickest;
-    if (params_.backward_replay)
-      replay_backward<N>(map, goal, episode_steps, params_.prioritised_sweeping && reached ? model_time : elapsed);
-    if (params_.prioritised_sweeping) sweep_push(goal, static_cast<float>(params_.max_reward));  // its reward may be new
-    if (params_.best_episode_fallback && reached && (best_elapsed == 0.0 || elapsed < best_elapsed)) {
-      keep_best_episode(goal, episode_steps);
-      if (!best_episode_.empty()) best_elapsed = elapsed;
-    }
-    (void)report.rewards.push_back(static_cast<float>(total));  // episodes <= kMaxEpisodes (the budget's clamp)
+    learn_from_episode<N>(map, goal, e, tr);
+    (void)report.rewards.push_back(static_cast<float>(e.total));  // episodes <= kMaxEpisodes (the budget's clamp)
     report.episodes = episode + 1;
     if (params_.policy != IterationPolicy::kDynamic) continue;
     const double tol = params_.reward_tolerance * std::max(1.0, std::fabs(stable_value));
-    if (stable_run > 0 && std::fabs(total - stable_value) <= tol) {
+    if (stable_run > 0 && std::fabs(e.total - stable_value) <= tol) {
       ++stable_run;
     } else {
       stable_run = 1;
-      stable_value = total;
+      stable_value = e.total;
     }
-    if (reached && stable_run >= report.window) {
+    if (e.reached && stable_run >= report.window) {
       report.converged = true;
       break;
     }
   }
 
-  if (params_.prioritised_sweeping) settle<N>(map, in, goal, model_time, report);
-  if (params_.prioritised_sweeping) table_goal_time_ = model_time;  // kept (warm starts, the rollout); 0: none reached yet
-  report.training_steps = std::min(total_steps, params_.max_total_steps);
+  if (params_.prioritised_sweeping) settle<N>(map, in, goal, tr.model_time, report);
+  if (params_.prioritised_sweeping) table_goal_time_ = tr.model_time;  // kept (warm starts, the rollout); 0: none reached yet
+  report.training_steps = std::min(tr.total_steps, params_.max_total_steps);
   report.q_updates = report.training_steps + replayed_and_swept_;
 }
 

@@ -203,19 +203,14 @@ bool PathRefiner::sample(const GridMap& map, const Polyline& knots, const bool* 
   return emit(knots.back(), d1, Vec3::Zero(), arc, static_cast<int>(knots.size()) - 2);
 }
 
-Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const RefineParams& params, Polyline& pruned,
-                           Trajectory& trajectory, RefineReport& report) {
-  if (raw.size() < 2 || !(params.sample_spacing_m > 0.0)) return Status::kInvalidArgument;
-  const double radius = map.safety().robot_radius;
-  report.raw_length_m = polyline_length(raw);
-
-  // 1 + 2: prune, then densify and prune again while the cost keeps falling.
+void PathRefiner::prune_and_tighten(const GridMap& map, const Polyline& raw, const RefineParams& params,
+                                    Polyline& pruned, double raw_length_m) {
   // Passes alternate direction: a forward pass leaves a vertex past an
   // obstacle corner (the furthest point the anchor sees), the backward pass
   // then pulls it back onto the corner.
   prune(map, raw, params, pruned);
   double best_cost = polyline_cost(map, pruned);
-  const double dense_spacing = std::max(0.5 * map.resolution(), report.raw_length_m / (0.5 * kMaxPath));
+  const double dense_spacing = std::max(0.5 * map.resolution(), raw_length_m / (0.5 * kMaxPath));
   int idle_rounds = 0;
   for (int round = 0; round < params.tighten_rounds && idle_rounds < 2; ++round) {
     const bool backward = round % 2 == 0;
@@ -232,9 +227,9 @@ Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const Refine
     best_cost = cost;
     pruned.assign(scratch_b_);
   }
-  report.pruned_length_m = polyline_length(pruned);
+}
 
-  // 3 + 4: spline through the kept nodes; repair pieces that come too close.
+Status PathRefiner::place_knots(const Polyline& pruned, const RefineParams& params) {
   knots_.clear();
   for (std::size_t i = 0; i < pruned.size(); ++i) {
     const Vec3& p = pruned[i];
@@ -247,45 +242,44 @@ Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const Refine
     }
     if (!knots_.push_back(p)) return Status::kCapacityExceeded;
   }
-  if (knots_.size() < 2) {  // start == goal: a single sample
-    trajectory.clear();
-    TrajectorySample only;
-    only.position = knots_[0];
-    (void)trajectory.push_back(only);  // trajectory is empty
-    report.path_length_m = 0.0;
-    return Status::kOk;
+  return Status::kOk;
+}
+
+bool PathRefiner::mark_straying_intervals(const GridMap& map, const Trajectory& trajectory) {
+  const double radius = map.safety().robot_radius;
+  std::fill(interval_bad_, interval_bad_ + knots_.size(), false);
+  bool any_bad = false;
+  for (std::size_t k = 1; k < trajectory.size(); ++k) {
+    if (map.segment_clear(trajectory[k - 1].position, trajectory[k].position, radius)) continue;
+    interval_bad_[sample_interval_[k - 1]] = true;
+    interval_bad_[sample_interval_[k]] = true;
+    any_bad = true;
   }
-  const double spacing = std::max(params.sample_spacing_m, report.pruned_length_m * 1.5 / (kMaxPath - 4));
+  return any_bad;
+}
+
+Status PathRefiner::add_repair_knots() {
+  scratch_a_.clear();
+  for (std::size_t i = 0; i + 1 < knots_.size(); ++i) {
+    if (!scratch_a_.push_back(knots_[i])) return Status::kCapacityExceeded;
+    if (interval_bad_[i] && !scratch_a_.push_back(0.5 * (knots_[i] + knots_[i + 1]))) return Status::kCapacityExceeded;
+  }
+  if (!scratch_a_.push_back(knots_.back())) return Status::kCapacityExceeded;
+  knots_.assign(scratch_a_);
+  return Status::kOk;
+}
+
+Status PathRefiner::fit_checked_spline(const GridMap& map, const RefineParams& params, double pruned_length_m,
+                                       Trajectory& trajectory) {
+  const double spacing = std::max(params.sample_spacing_m, pruned_length_m * 1.5 / (kMaxPath - 4));
   for (std::size_t i = 0; i < kMaxPath; ++i) straight_[i] = !params.smooth;
-  bool clean = false;
   for (int round = 0;; ++round) {
     if (!spline_.fit(knots_)) return Status::kCapacityExceeded;
     if (!sample(map, knots_, straight_, spacing, trajectory, sample_interval_)) return Status::kCapacityExceeded;
-    std::fill(interval_bad_, interval_bad_ + knots_.size(), false);
-    bool any_bad = false;
-    for (std::size_t k = 1; k < trajectory.size(); ++k) {
-      if (map.segment_clear(trajectory[k - 1].position, trajectory[k].position, radius)) continue;
-      interval_bad_[sample_interval_[k - 1]] = true;
-      interval_bad_[sample_interval_[k]] = true;
-      any_bad = true;
-    }
-    if (!any_bad) {
-      clean = true;
-      break;
-    }
+    if (!mark_straying_intervals(map, trajectory)) return Status::kOk;
     const bool any_straight = std::any_of(straight_, straight_ + knots_.size() - 1, [](bool s) { return s; });
     if (round < params.spline_repair_rounds && !any_straight) {
-      // More knots where the spline strays: the midpoints of the offending
-      // intervals, which lie on the collision-free pruned polyline.
-      scratch_a_.clear();
-      for (std::size_t i = 0; i + 1 < knots_.size(); ++i) {
-        if (!scratch_a_.push_back(knots_[i])) return Status::kCapacityExceeded;
-        if (interval_bad_[i] && !scratch_a_.push_back(0.5 * (knots_[i] + knots_[i + 1]))) {
-          return Status::kCapacityExceeded;
-        }
-      }
-      if (!scratch_a_.push_back(knots_.back())) return Status::kCapacityExceeded;
-      knots_.assign(scratch_a_);
+      if (const Status st = add_repair_knots(); st != Status::kOk) return st;
       continue;
     }
     // Last resort, piece by piece: the pruned polyline itself.
@@ -296,9 +290,26 @@ Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const Refine
         changed = true;
       }
     }
-    if (!changed) break;  // straight pieces collide: the raw path was not collision-free
+    if (!changed) return Status::kNoPath;  // straight pieces collide: the raw path was not collision-free
   }
-  if (!clean) return Status::kNoPath;
+}
+
+Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const RefineParams& params, Polyline& pruned,
+                           Trajectory& trajectory, RefineReport& report) {
+  if (raw.size() < 2 || !(params.sample_spacing_m > 0.0)) return Status::kInvalidArgument;
+  report.raw_length_m = polyline_length(raw);
+  prune_and_tighten(map, raw, params, pruned, report.raw_length_m);
+  report.pruned_length_m = polyline_length(pruned);
+  if (const Status st = place_knots(pruned, params); st != Status::kOk) return st;
+  if (knots_.size() < 2) {  // start == goal: a single sample
+    trajectory.clear();
+    TrajectorySample only;
+    only.position = knots_[0];
+    (void)trajectory.push_back(only);  // trajectory is empty
+    report.path_length_m = 0.0;
+    return Status::kOk;
+  }
+  if (const Status st = fit_checked_spline(map, params, report.pruned_length_m, trajectory); st != Status::kOk) return st;
   if (params.smooth)  // without smoothing every piece is straight by request, not as a fallback
     for (std::size_t i = 0; i + 1 < knots_.size(); ++i) report.spline_fallback_segments += straight_[i] ? 1 : 0;
   report.path_length_m = trajectory.back().s;

@@ -36,6 +36,73 @@ bool digits(std::string_view s, std::int64_t& value, std::size_t max_digits) {
   return true;
 }
 
+// Each part of a line: nullptr when it is well formed, else why not.
+
+// A Linux interface name: 1..15 printable bytes (IFNAMSIZ), no spaces.
+const char* interface_problem(std::string_view name) {
+  if (name.size() > 15) return "bad interface name (more than 15 characters)";
+  for (const char c : name)
+    if (static_cast<unsigned char>(c) <= 0x20 || static_cast<unsigned char>(c) >= 0x7F) return "bad interface name (not printable)";
+  return nullptr;
+}
+
+// "(SECONDS.MICROSECONDS)": six digits after the point, as candump writes them (up to six taken).
+const char* parse_timestamp(std::string_view stamp, std::int64_t& us) {
+  const std::string_view t = stamp.substr(1, stamp.size() - 2);
+  const std::size_t dot = t.find('.');
+  std::int64_t sec = 0, usec = 0;
+  if (dot == std::string_view::npos || !digits(t.substr(0, dot), sec, 12) || !digits(t.substr(dot + 1), usec, 6))
+    return "bad timestamp (expected (SECONDS.MICROSECONDS))";
+  for (std::size_t d = t.size() - dot - 1; d < 6; ++d) usec *= 10;  // fewer than six digits: a hand-written log
+  us = sec * 1'000'000 + usec;
+  return nullptr;
+}
+
+// The identifier before the '#' at `hash`: 3 hex digits (standard) or 8 (extended, with the error flag).
+const char* parse_id(std::string_view id_text, CandumpLine& out) {
+  std::uint32_t id = 0;
+  for (char c : id_text) {
+    const int v = hex_value(c);
+    if (v < 0) return "bad id";
+    id = id << 4 | static_cast<std::uint32_t>(v);
+  }
+  const bool extended = id_text.size() == 8;
+  out.error_frame = (id & 0x20000000u) != 0;
+  out.frame.id = id & (extended ? 0x1FFFFFFFu : 0x7FFu);
+  if (extended) out.frame.flags |= CanFrame::kExtended;
+  return nullptr;
+}
+
+// After "ID#": "DATA" (classic), "#F DATA" (CAN FD with flags F); remote frames are refused.
+const char* parse_data(std::string_view data, CanFrame& frame) {
+  if (!data.empty() && data.front() == '#') {
+    const int flags = data.size() >= 2 ? hex_value(data[1]) : -1;
+    if (flags < 0) return "bad CAN FD flags";
+    frame.flags |= CanFrame::kFd;
+    if (flags & 1) frame.flags |= CanFrame::kBitRateSwitch;
+    data.remove_prefix(2);
+  } else if (!data.empty() && (data.front() == 'R' || data.front() == 'r')) {
+    return "remote frame";
+  }
+  std::size_t len = 0;
+  int high = -1;
+  for (char c : data) {
+    if (c == '.') continue;
+    const int v = hex_value(c);
+    if (v < 0) return "bad data";
+    if (high < 0) {
+      high = v;
+      continue;
+    }
+    if (len == CanFrame::kMaxData) return "more than 64 data bytes";
+    frame.data[len++] = static_cast<std::uint8_t>(high << 4 | v);
+    high = -1;
+  }
+  if (high >= 0 || !valid_fd_length(static_cast<unsigned>(len)) || (!frame.fd() && len > 8)) return "bad data length";
+  frame.len = static_cast<std::uint8_t>(len);
+  return nullptr;
+}
+
 }  // namespace
 
 bool parse_candump_line(std::string_view line, CandumpLine& out, const char*& why) {
@@ -48,84 +115,15 @@ bool parse_candump_line(std::string_view line, CandumpLine& out, const char*& wh
     why = "not a candump log line";
     return false;
   }
-  // A Linux interface name: 1..15 printable bytes (IFNAMSIZ), no spaces.
-  if (out.interface.size() > 15) {
-    why = "bad interface name (more than 15 characters)";
-    return false;
-  }
-  for (const char c : out.interface) {
-    if (static_cast<unsigned char>(c) <= 0x20 || static_cast<unsigned char>(c) >= 0x7F) {
-      why = "bad interface name (not printable)";
-      return false;
-    }
-  }
-  // "(SECONDS.MICROSECONDS)": six digits after the point, as candump writes them (up to six taken).
-  const std::string_view t = stamp.substr(1, stamp.size() - 2);
-  const std::size_t dot = t.find('.');
-  std::int64_t sec = 0, usec = 0;
-  if (dot == std::string_view::npos || !digits(t.substr(0, dot), sec, 12) || !digits(t.substr(dot + 1), usec, 6)) {
-    why = "bad timestamp (expected (SECONDS.MICROSECONDS))";
-    return false;
-  }
-  for (std::size_t d = t.size() - dot - 1; d < 6; ++d) usec *= 10;  // fewer than six digits: a hand-written log
-  out.frame.timestamp_us = sec * 1'000'000 + usec;
   const std::size_t hash = body.find('#');
-  if (hash == std::string_view::npos || (hash != 3 && hash != 8)) {
-    why = "no ID#DATA (3 or 8 hex digits of id)";
-    return false;
-  }
-  std::uint32_t id = 0;
-  for (char c : body.substr(0, hash)) {
-    const int v = hex_value(c);
-    if (v < 0) {
-      why = "bad id";
-      return false;
-    }
-    id = id << 4 | static_cast<std::uint32_t>(v);
-  }
-  out.error_frame = (id & 0x20000000u) != 0;
-  out.frame.id = id & (hash == 8 ? 0x1FFFFFFFu : 0x7FFu);
-  if (hash == 8) out.frame.flags |= CanFrame::kExtended;
-  std::string_view data = body.substr(hash + 1);
-  if (!data.empty() && data.front() == '#') {
-    const int flags = data.size() >= 2 ? hex_value(data[1]) : -1;
-    if (flags < 0) {
-      why = "bad CAN FD flags";
-      return false;
-    }
-    out.frame.flags |= CanFrame::kFd;
-    if (flags & 1) out.frame.flags |= CanFrame::kBitRateSwitch;
-    data.remove_prefix(2);
-  } else if (!data.empty() && (data.front() == 'R' || data.front() == 'r')) {
-    why = "remote frame";
-    return false;
-  }
-  std::size_t len = 0;
-  int high = -1;
-  for (char c : data) {
-    if (c == '.') continue;
-    const int v = hex_value(c);
-    if (v < 0) {
-      why = "bad data";
-      return false;
-    }
-    if (high < 0) {
-      high = v;
-      continue;
-    }
-    if (len == CanFrame::kMaxData) {
-      why = "more than 64 data bytes";
-      return false;
-    }
-    out.frame.data[len++] = static_cast<std::uint8_t>(high << 4 | v);
-    high = -1;
-  }
-  if (high >= 0 || !valid_fd_length(static_cast<unsigned>(len)) || (!out.frame.fd() && len > 8)) {
-    why = "bad data length";
-    return false;
-  }
-  out.frame.len = static_cast<std::uint8_t>(len);
-  return true;
+  const char* problem = interface_problem(out.interface);
+  if (problem == nullptr) problem = parse_timestamp(stamp, out.frame.timestamp_us);
+  if (problem == nullptr && (hash == std::string_view::npos || (hash != 3 && hash != 8)))
+    problem = "no ID#DATA (3 or 8 hex digits of id)";
+  if (problem == nullptr) problem = parse_id(body.substr(0, hash), out);
+  if (problem == nullptr) problem = parse_data(body.substr(hash + 1), out.frame);
+  if (problem != nullptr) why = problem;
+  return problem == nullptr;
 }
 
 std::size_t format_candump_line(const CanFrame& f, std::string_view interface, char* buf, std::size_t size) {

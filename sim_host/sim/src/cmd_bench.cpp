@@ -171,49 +171,61 @@ std::string eta_text(double seconds) {
   return b;
 }
 
-// Runs every (planner, seed) task on `jobs` forked workers (one for --jobs 1),
-// each run in a process of its own; results in task order. Each run sends its
-// result as one JSON line on its worker's pipe.
-std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::string>& planners,
-                                      const std::vector<std::uint64_t>& seeds, int jobs, bool tty) {
-  const std::size_t per_planner = seeds.size();
-  const std::size_t n = planners.size() * per_planner;
-  std::vector<nlohmann::json> results(n);
-  auto task_planner = [&](std::size_t t) { return planners[t / per_planner]; };
-  auto task_seed = [&](std::size_t t) { return seeds[t % per_planner]; };
-  const auto t0 = std::chrono::steady_clock::now();
-  std::size_t done = 0;
-  auto progress = [&]() {
+// The tasks of a bench: every planner with every seed, task t being planner
+// t / seeds and seed t % seeds.
+struct Tasks {
+  const std::vector<std::string>& planners;
+  const std::vector<std::uint64_t>& seeds;
+  std::size_t size() const { return planners.size() * seeds.size(); }
+  const std::string& planner(std::size_t t) const { return planners[t / seeds.size()]; }
+  std::uint64_t seed(std::size_t t) const { return seeds[t % seeds.size()]; }
+};
+
+struct Worker {
+  pid_t pid;
+  int fd;
+  std::string buffer;
+};
+
+// The progress bar on a terminal: runs done, time, an estimate of the rest.
+struct Progress {
+  bool tty;
+  std::size_t n, done = 0;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  void step() {
+    ++done;
     if (!tty) return;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const int width = 30, filled = static_cast<int>(width * done / n);
     std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu runs, %s elapsed, ETA %s   ", filled,
                  "##############################", width - filled, "", done, n, eta_text(elapsed).c_str(),
                  done ? eta_text(elapsed / done * (n - done)).c_str() : "?");
-  };
-  jobs = static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(jobs), n)));
+  }
+  void clear() const {
+    if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
+  }
+};
+
+// Forks `jobs` workers; worker w runs tasks w, w + jobs, ..., each in a
+// process of its own forked from the worker (which never plans): its peak RSS
+// is its own, whatever ran before it, and nothing one run leaves in the heap
+// reaches the next. Nothing but results goes on a worker's pipe.
+std::vector<Worker> start_workers(BenchArgs& a, const Tasks& tasks, int jobs) {
+  const std::size_t n = tasks.size();
   std::fflush(nullptr);
-  struct Worker {
-    pid_t pid;
-    int fd;
-    std::string buffer;
-  };
   std::vector<Worker> workers;
   for (int w = 0; w < jobs; ++w) {
     int fds[2];
     if (::pipe(fds) != 0) throw host::InputError(std::string("bench: pipe failed: ") + std::strerror(errno));
     const pid_t pid = ::fork();
     if (pid < 0) throw host::InputError(std::string("bench: fork failed: ") + std::strerror(errno));
-    if (pid == 0) {  // the worker: tasks w, w + jobs, ...; nothing but results on its pipe
+    if (pid == 0) {
       ::close(fds[0]);
       for (const Worker& other : workers) ::close(other.fd);
-      // Each run in a process of its own, forked from this worker (which
-      // never plans): its peak RSS is its own, whatever ran before it,
-      // and nothing one run leaves in the heap reaches the next.
       for (std::size_t t = static_cast<std::size_t>(w); t < n; t += static_cast<std::size_t>(jobs)) {
         const pid_t run = ::fork();
         if (run < 0) ::_exit(3);
-        if (run == 0) ::_exit(run_in_child(a, task_planner(t), task_seed(t), t, fds[1]));
+        if (run == 0) ::_exit(run_in_child(a, tasks.planner(t), tasks.seed(t), t, fds[1]));
         int status = 0;
         if (::waitpid(run, &status, 0) != run || !WIFEXITED(status)) ::_exit(3);
         if (WEXITSTATUS(status) != 0) ::_exit(WEXITSTATUS(status));
@@ -223,7 +235,28 @@ std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::strin
     ::close(fds[1]);
     workers.push_back({pid, fds[0], {}});
   }
-  std::string refusal;  // the first worker's reason for refusing its input
+  return workers;
+}
+
+// Takes the complete lines in a worker's buffer: "TASK JSON", or "E REASON"
+// when the run refused its input (the first reason is kept).
+void take_lines(Worker& worker, std::vector<nlohmann::json>& results, std::string& refusal, Progress& progress) {
+  for (std::size_t nl; (nl = worker.buffer.find('\n')) != std::string::npos;) {
+    const std::string line = worker.buffer.substr(0, nl);
+    worker.buffer.erase(0, nl + 1);
+    if (line.rfind("E ", 0) == 0) {
+      if (refusal.empty()) refusal = line.substr(2);
+      continue;
+    }
+    const std::size_t space = line.find(' ');
+    results[std::stoul(line.substr(0, space))] = nlohmann::json::parse(line.substr(space + 1));
+    progress.step();
+  }
+}
+
+// Reads every worker's pipe until all are closed.
+void read_results(std::vector<Worker>& workers, std::vector<nlohmann::json>& results, std::string& refusal,
+                  Progress& progress) {
   std::size_t open = workers.size();
   std::vector<pollfd> pfds(workers.size());
   char chunk[65536];
@@ -242,21 +275,24 @@ std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::strin
         continue;
       }
       workers[w].buffer.append(chunk, static_cast<std::size_t>(k));
-      for (std::size_t nl; (nl = workers[w].buffer.find('\n')) != std::string::npos;) {
-        const std::string line = workers[w].buffer.substr(0, nl);
-        workers[w].buffer.erase(0, nl + 1);
-        const std::size_t space = line.find(' ');
-        if (line.rfind("E ", 0) == 0) {
-          if (refusal.empty()) refusal = line.substr(2);
-          continue;
-        }
-        const std::size_t t = std::stoul(line.substr(0, space));
-        results[t] = nlohmann::json::parse(line.substr(space + 1));
-        ++done;
-        progress();
-      }
+      take_lines(workers[w], results, refusal, progress);
     }
   }
+}
+
+// Runs every (planner, seed) task on `jobs` forked workers (one for --jobs 1),
+// each run in a process of its own; results in task order. Each run sends its
+// result as one JSON line on its worker's pipe.
+std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::string>& planners,
+                                      const std::vector<std::uint64_t>& seeds, int jobs, bool tty) {
+  const Tasks tasks{planners, seeds};
+  const std::size_t n = tasks.size();
+  std::vector<nlohmann::json> results(n);
+  Progress progress{tty, n};
+  jobs = static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(jobs), n)));
+  std::vector<Worker> workers = start_workers(a, tasks, jobs);
+  std::string refusal;  // the first worker's reason for refusing its input
+  read_results(workers, results, refusal, progress);
   for (const Worker& w : workers) {
     int status = 0;
     ::waitpid(w.pid, &status, 0);
@@ -265,20 +301,20 @@ std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::strin
       throw host::InputError("bench: a worker process failed (exit status " + std::to_string(status) + "); its runs are lost");
   }
   if (!refusal.empty()) {
-    if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
+    progress.clear();
     throw host::InputError(refusal);
   }
   for (std::size_t t = 0; t < n; ++t)
     if (results[t].is_null()) throw host::InputError("bench: run " + std::to_string(t) + " sent no result");
-  if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
+  progress.clear();
   return results;
 }
 
-// The summary of one planner's runs: printed as one line, returned as JSON.
-nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const std::vector<nlohmann::json>& runs) {
-  const bool fly = a.mode == "fly";
-  const std::string world = fly ? a.fly.world : a.plan.world;
-  const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
+// One planner's runs, column by column: what the summary line and the
+// summary's JSON are made of. The one place the bench reads a run's report
+// back (runs arrive as JSON lines from the worker processes, or from shard
+// files).
+struct RunColumns {
   std::vector<double> lengths, plan_ms, plan_ms_max, every_plan_ms, episodes, replans, clearance, bytes, rss_kb;
   std::vector<double> efficiency, enough;  // --efficiency: episodes used / enough, and enough
   std::vector<double> cpu_ms;              // fly: planner thread CPU per plan, per run
@@ -286,52 +322,64 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   int counted_elsewhere = 0;               // counted runs whose run under valgrind ended elsewhere
   int no_greedy_path = 0;
   int successes = 0, collisions = 0, fallbacks = 0;
-  for (const nlohmann::json& r : runs) {
-    const bool ok = r["exit_code"].get<int>() == 0;
-    successes += ok;
-    if (!r.contains("plan_ms")) continue;  // refused before it ran (reason in end_reason)
-    if (r.contains("static_bytes")) bytes.push_back(r["static_bytes"].get<double>());
-    if (r.contains("instructions")) {
-      for (const auto& c : r["instructions"]["per_plan"]) instructions.push_back(c.get<double>());
-      counted_elsewhere += !r["instructions"]["same_result"].get<bool>();
-    }
-    if (r.contains("peak_rss_kb")) rss_kb.push_back(r["peak_rss_kb"].get<double>());
-    if (r.contains("iteration_efficiency")) {
-      const auto& e = r["iteration_efficiency"];
-      if (e.contains("ratio")) {
-        efficiency.push_back(e["ratio"].get<double>());
-        enough.push_back(e["enough"].get<double>());
-      } else {
-        ++no_greedy_path;
-      }
-    }
-    if (fly) {
-      collisions += r["collisions"].get<int>();
-      plan_ms.push_back(r["plan_ms"]["mean"].get<double>());
-      plan_ms_max.push_back(r["plan_ms"]["max"].get<double>());
-      replans.push_back(r["replans"].get<int>());
-      if (r.contains("plan_cpu_ms")) cpu_ms.push_back(r["plan_cpu_ms"]["per_plan"].get<double>());
-      for (const auto& p : r["plans"]) {
-        every_plan_ms.push_back(p["plan_ms"].get<double>());
-        episodes.push_back(p["episodes"].get<int>());
-      }
-      if (ok) {
-        lengths.push_back(r["flown_length_m"].get<double>());
-        clearance.push_back(r["min_clearance_m"].get<double>());
-      }
+
+  void add(const nlohmann::json& r, bool fly);
+
+ private:
+  void add_fly(const nlohmann::json& r, bool ok);
+  void add_plan(const nlohmann::json& r, bool ok);
+};
+
+void RunColumns::add(const nlohmann::json& r, bool fly) {
+  const bool ok = r["exit_code"].get<int>() == 0;
+  successes += ok;
+  if (!r.contains("plan_ms")) return;  // refused before it ran (reason in end_reason)
+  if (r.contains("static_bytes")) bytes.push_back(r["static_bytes"].get<double>());
+  if (r.contains("instructions")) {
+    for (const auto& c : r["instructions"]["per_plan"]) instructions.push_back(c.get<double>());
+    counted_elsewhere += !r["instructions"]["same_result"].get<bool>();
+  }
+  if (r.contains("peak_rss_kb")) rss_kb.push_back(r["peak_rss_kb"].get<double>());
+  if (r.contains("iteration_efficiency")) {
+    const auto& e = r["iteration_efficiency"];
+    if (e.contains("ratio")) {
+      efficiency.push_back(e["ratio"].get<double>());
+      enough.push_back(e["enough"].get<double>());
     } else {
-      plan_ms.push_back(r["plan_ms"].get<double>());
-      every_plan_ms.push_back(r["plan_ms"].get<double>());
-      episodes.push_back(r["episodes"].get<int>());
-      if (ok) {
-        lengths.push_back(r["path_length_m"].get<double>());
-        clearance.push_back(r["min_clearance_m"].get<double>());
-        fallbacks += r["from_best_episode"].get<bool>();
-      }
+      ++no_greedy_path;
     }
   }
-  const double worst = max_of(lengths);
-  // What this run changed from the defaults (Q-learning mode, vehicle, sensor).
+  if (fly) add_fly(r, ok);
+  else add_plan(r, ok);
+}
+
+void RunColumns::add_fly(const nlohmann::json& r, bool ok) {
+  collisions += r["collisions"].get<int>();
+  plan_ms.push_back(r["plan_ms"]["mean"].get<double>());
+  plan_ms_max.push_back(r["plan_ms"]["max"].get<double>());
+  replans.push_back(r["replans"].get<int>());
+  if (r.contains("plan_cpu_ms")) cpu_ms.push_back(r["plan_cpu_ms"]["per_plan"].get<double>());
+  for (const auto& p : r["plans"]) {
+    every_plan_ms.push_back(p["plan_ms"].get<double>());
+    episodes.push_back(p["episodes"].get<int>());
+  }
+  if (!ok) return;
+  lengths.push_back(r["flown_length_m"].get<double>());
+  clearance.push_back(r["min_clearance_m"].get<double>());
+}
+
+void RunColumns::add_plan(const nlohmann::json& r, bool ok) {
+  plan_ms.push_back(r["plan_ms"].get<double>());
+  every_plan_ms.push_back(r["plan_ms"].get<double>());
+  episodes.push_back(r["episodes"].get<int>());
+  if (!ok) return;
+  lengths.push_back(r["path_length_m"].get<double>());
+  clearance.push_back(r["min_clearance_m"].get<double>());
+  fallbacks += r["from_best_episode"].get<bool>();
+}
+
+// What this run changed from the defaults (Q-learning mode, vehicle, sensor).
+std::string options_changed(const BenchArgs& a, const PlannerOptions& po) {
   std::string changed;
   if (po.paper) changed += " paper";
   if (!po.q_init.empty()) changed += std::string(" q-init=") + po.q_init.c_str();
@@ -342,56 +390,81 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
                                     {" tighten=", &po.tighten}, {" spline-repair=", &po.spline_repair}, {" spline=", &po.spline}})
     if (!value->empty()) changed += std::string(name) + value->c_str();
   if (po.moves != 0) changed += " moves=" + std::to_string(po.moves);
-  if (fly) changed += vehicle_options_changed(a.fly);
+  if (a.mode == "fly") changed += vehicle_options_changed(a.fly);
   if (!a.merge.empty()) changed = a.merged_options;  // the shards', not this command line's
-  const int n = static_cast<int>(runs.size());
+  return changed;
+}
+
+void print_summary_line(const BenchArgs& a, const std::string& world, const std::string& planner, const std::string& changed,
+                        double resolution, int n, const RunColumns& c) {
+  const bool fly = a.mode == "fly";
   std::printf("%s %s %s%s res=%.2f: success %d/%d", a.mode.c_str(), world.c_str(), planner.c_str(), changed.c_str(),
-              po.resolution, successes, n);
-  if (!lengths.empty()) {
-    std::printf(", length mean %.2f best %.2f worst %.2f m", mean(lengths), min_of(lengths), worst);
+              resolution, c.successes, n);
+  if (!c.lengths.empty()) {
+    const double worst = max_of(c.lengths);
+    std::printf(", length mean %.2f best %.2f worst %.2f m", mean(c.lengths), min_of(c.lengths), worst);
     if (a.reference > 0) std::printf(" (worst %+.1f%% of %.2f)", (worst / a.reference - 1.0) * 100.0, a.reference);
   }
   if (fly) {
-    std::printf(", plan ms mean-of-means %.1f max %.1f, replans mean %.1f, collisions %d", mean(plan_ms), max_of(plan_ms_max),
-                mean(replans), collisions);
+    std::printf(", plan ms mean-of-means %.1f max %.1f, replans mean %.1f, collisions %d", mean(c.plan_ms),
+                max_of(c.plan_ms_max), mean(c.replans), c.collisions);
   } else {
-    std::printf(", plan ms median %.1f max %.1f, episodes mean %.0f", median(plan_ms), max_of(plan_ms), mean(episodes));
-    if (fallbacks > 0) std::printf(", best-episode paths %d", fallbacks);
-    if (!efficiency.empty())
-      std::printf(", iteration efficiency %.2f (enough %.0f episodes)", mean(efficiency), mean(enough));
+    std::printf(", plan ms median %.1f max %.1f, episodes mean %.0f", median(c.plan_ms), max_of(c.plan_ms), mean(c.episodes));
+    if (c.fallbacks > 0) std::printf(", best-episode paths %d", c.fallbacks);
+    if (!c.efficiency.empty())
+      std::printf(", iteration efficiency %.2f (enough %.0f episodes)", mean(c.efficiency), mean(c.enough));
   }
-  if (!clearance.empty()) std::printf(", min clearance %.2f m", min_of(clearance));
-  if (!instructions.empty())
-    std::printf(", %.2f M instructions per plan (%zu plans%s)", mean(instructions) / 1e6, instructions.size(),
-                counted_elsewhere ? ", counted runs that differ from the timed ones: see runs_counted_elsewhere" : "");
+  if (!c.clearance.empty()) std::printf(", min clearance %.2f m", min_of(c.clearance));
+  if (!c.instructions.empty())
+    std::printf(", %.2f M instructions per plan (%zu plans%s)", mean(c.instructions) / 1e6, c.instructions.size(),
+                c.counted_elsewhere ? ", counted runs that differ from the timed ones: see runs_counted_elsewhere" : "");
   std::printf("\n");
+}
+
+nlohmann::json summary_json(const BenchArgs& a, const std::string& world, const std::string& planner,
+                            const std::string& changed, double resolution, int n, const RunColumns& c) {
+  const bool fly = a.mode == "fly";
   nlohmann::json doc;
   doc["mode"] = a.mode;
   doc["world"] = world;
   doc["planner"] = planner;
   doc["options"] = changed;
-  doc["resolution"] = po.resolution;
+  doc["resolution"] = resolution;
   doc["seeds"] = n;
   doc["first_seed"] = a.first_seed;
-  doc["successes"] = successes;
-  doc["collisions"] = collisions;
-  doc["length_m"] = {{"mean", mean(lengths)}, {"sd", stddev(lengths)}, {"best", min_of(lengths)}, {"worst", worst}};
-  doc["plan_ms"] = {{"median", median(plan_ms)},
-                    {"mean", mean(plan_ms)},
-                    {"max", fly ? max_of(plan_ms_max) : max_of(plan_ms)},
-                    {"every_plan", {{"mean", mean(every_plan_ms)}, {"sd", stddev(every_plan_ms)}, {"best", min_of(every_plan_ms)}}}};
-  doc["episodes_per_plan"] = mean(episodes);
-  if (fly) doc["replans_mean"] = mean(replans);
-  if (!cpu_ms.empty()) doc["plan_cpu_ms"] = {{"mean", mean(cpu_ms)}, {"sd", stddev(cpu_ms)}};
-  if (!instructions.empty())
-    doc["instructions_per_plan"] = {{"mean", mean(instructions)}, {"sd", stddev(instructions)},
-                                    {"plans", instructions.size()}, {"runs_counted_elsewhere", counted_elsewhere}};
-  doc["min_clearance_m"] = min_of(clearance);
-  if (!bytes.empty()) doc["planner_static_bytes"] = max_of(bytes);
-  if (!rss_kb.empty()) doc["peak_rss_kb"] = max_of(rss_kb);
-  if (!efficiency.empty() || no_greedy_path > 0)
-    doc["iteration_efficiency"] = {{"mean", mean(efficiency)}, {"best", min_of(efficiency)}, {"worst", max_of(efficiency)},
-                                   {"enough_mean", mean(enough)}, {"runs_without_greedy_path", no_greedy_path}};
+  doc["successes"] = c.successes;
+  doc["collisions"] = c.collisions;
+  doc["length_m"] = {{"mean", mean(c.lengths)}, {"sd", stddev(c.lengths)}, {"best", min_of(c.lengths)}, {"worst", max_of(c.lengths)}};
+  doc["plan_ms"] = {{"median", median(c.plan_ms)},
+                    {"mean", mean(c.plan_ms)},
+                    {"max", fly ? max_of(c.plan_ms_max) : max_of(c.plan_ms)},
+                    {"every_plan", {{"mean", mean(c.every_plan_ms)}, {"sd", stddev(c.every_plan_ms)}, {"best", min_of(c.every_plan_ms)}}}};
+  doc["episodes_per_plan"] = mean(c.episodes);
+  if (fly) doc["replans_mean"] = mean(c.replans);
+  if (!c.cpu_ms.empty()) doc["plan_cpu_ms"] = {{"mean", mean(c.cpu_ms)}, {"sd", stddev(c.cpu_ms)}};
+  if (!c.instructions.empty())
+    doc["instructions_per_plan"] = {{"mean", mean(c.instructions)}, {"sd", stddev(c.instructions)},
+                                    {"plans", c.instructions.size()}, {"runs_counted_elsewhere", c.counted_elsewhere}};
+  doc["min_clearance_m"] = min_of(c.clearance);
+  if (!c.bytes.empty()) doc["planner_static_bytes"] = max_of(c.bytes);
+  if (!c.rss_kb.empty()) doc["peak_rss_kb"] = max_of(c.rss_kb);
+  if (!c.efficiency.empty() || c.no_greedy_path > 0)
+    doc["iteration_efficiency"] = {{"mean", mean(c.efficiency)}, {"best", min_of(c.efficiency)}, {"worst", max_of(c.efficiency)},
+                                   {"enough_mean", mean(c.enough)}, {"runs_without_greedy_path", c.no_greedy_path}};
+  return doc;
+}
+
+// The summary of one planner's runs: printed as one line, returned as JSON.
+nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const std::vector<nlohmann::json>& runs) {
+  const bool fly = a.mode == "fly";
+  const std::string world = fly ? a.fly.world : a.plan.world;
+  const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
+  RunColumns columns;
+  for (const nlohmann::json& r : runs) columns.add(r, fly);
+  const std::string changed = options_changed(a, po);
+  const int n = static_cast<int>(runs.size());
+  print_summary_line(a, world, planner, changed, po.resolution, n, columns);
+  nlohmann::json doc = summary_json(a, world, planner, changed, po.resolution, n, columns);
   doc["runs"] = runs;
   return doc;
 }

@@ -65,6 +65,66 @@ nlohmann::json iteration_efficiency(const PlanArgs& a, const MapSource& src, con
   return e;
 }
 
+// Bad input the plan found: endpoints in an obstacle, a path longer than the
+// board holds.
+void refuse_plan_status(const PlanArgs& a, Status st) {
+  if (st == Status::kStartInvalid || st == Status::kGoalInvalid) throw host::InputError(to_string(st));
+  if (st != Status::kCapacityExceeded) return;
+  char why[256];
+  std::snprintf(why, sizeof why,
+                "the path needs more than the %zu waypoints this board holds (max_path): plan at a coarser --resolution "
+                "than %g m, or with a nearer --goal",
+                kMaxPath, a.planner.resolution);
+  throw host::InputError(why);
+}
+
+// What the plan was asked, with which options, and what it found.
+nlohmann::json plan_report(const PlanArgs& a, host::PlannerSetup& setup, const PlanOutput& out, double plan_ms,
+                           const Vec3& start, const Vec3& goal) {
+  nlohmann::json report = plan_report_json(out.report, plan_ms);
+  report["world"] = a.world;
+  report["planner"] = a.planner.planner.c_str();
+  report["resolution"] = a.planner.resolution;
+  report["seed"] = a.planner.seed;
+  report["start"] = {start.x(), start.y()};
+  report["goal"] = {goal.x(), goal.y()};
+  const QParams& q = setup.set->q.params();
+  report["q_init"] = q.init == QInit::kPotential ? "potential" : "uniform";
+  report["warm_start"] = q.warm_start;
+  report["backward_replay"] = q.backward_replay;
+  report["moves"] = q.diagonal_moves ? 8 : 4;
+  // The window's terms (docs/dynamic-iterations.md), as the planner computed them.
+  if (setup.spec.kind == PlannerKind::kDynamicQ && !setup.external) {
+    if (nlohmann::json terms = complexity_terms_json(out.report.complexity); !terms.is_null())
+      report["complexity_terms"] = std::move(terms);
+  }
+  report["risk_discount"] = q.risk_discount;
+  report["refinement"] = {{"prune_margin_m", setup.refine.prune_margin_m},
+                          {"max_knot_spacing_m", setup.refine.max_knot_spacing_m},
+                          {"tighten_rounds", setup.refine.tighten_rounds},
+                          {"spline_repair_rounds", setup.refine.spline_repair_rounds},
+                          {"spline", setup.refine.smooth}};
+  return report;
+}
+
+void draw_plan_picture(const PlanArgs& a, const TruthMap& truth, const GridMap& grid, const PlanOutput& out,
+                       double plan_ms, const Vec3& start, const Vec3& goal) {
+  const double scale = std::clamp(800.0 / std::max(truth.size_x(), truth.size_y()), 1.0, 40.0);
+  Svg svg(std::max(truth.size_x() * scale + 65, 700.0), truth.size_y() * scale + 170);
+  const Svg::Frame f{55, 24, scale, truth.origin_x(), truth.origin_y(), truth.size_y()};
+  draw_plan(svg, f, truth, grid, out, start, goal);
+  svg.axes(f, truth.size_x(), truth.size_y());
+  const double ly = truth.size_y() * scale + 78;
+  svg.legend(10, ly, {{"#303030", "occupied cell"}, {"#f2a0a0", "inflation (robot radius)"}, {"#fbe3a0", "risk zone"},
+                      {"#d8d8e8", "unknown (the map does not say)"}});
+  svg.legend(230, ly, {{"#888888", "raw grid path"}, {"#1f5fd0", "pruned path"}, {"#119944", "cubic spline trajectory"}});
+  char caption[256];
+  std::snprintf(caption, sizeof caption, "%s  %s  %.2f m  %.1f ms  episodes %d  W %d", a.world.c_str(),
+                a.planner.planner.c_str(), out.report.path_length_m, plan_ms, out.report.episodes, out.report.window);
+  svg.text(10, 16, caption, 12);
+  svg.write(a.svg);
+}
+
 }  // namespace
 
 int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
@@ -83,41 +143,11 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   const auto t0 = std::chrono::steady_clock::now();
   const Status st = plan_path(setup.planner(), setup.set->refiner, *grid, start, goal, a.planner.seed, setup.refine, *out);
   const double plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (st == Status::kStartInvalid || st == Status::kGoalInvalid) throw host::InputError(to_string(st));
-  if (st == Status::kCapacityExceeded) {
-    char why[256];
-    std::snprintf(why, sizeof why,
-                  "the path needs more than the %zu waypoints this board holds (max_path): plan at a coarser --resolution "
-                  "than %g m, or with a nearer --goal",
-                  kMaxPath, a.planner.resolution);
-    throw host::InputError(why);
-  }
-
-  report = plan_report_json(out->report, plan_ms);
-  report["world"] = a.world;
-  report["planner"] = a.planner.planner.c_str();
-  report["resolution"] = a.planner.resolution;
-  report["seed"] = a.planner.seed;
-  report["start"] = {start.x(), start.y()};
-  report["goal"] = {goal.x(), goal.y()};
-  report["q_init"] = setup.set->q.params().init == QInit::kPotential ? "potential" : "uniform";
-  report["warm_start"] = setup.set->q.params().warm_start;
-  report["backward_replay"] = setup.set->q.params().backward_replay;
-  report["moves"] = setup.set->q.params().diagonal_moves ? 8 : 4;
-  // The window's terms (docs/dynamic-iterations.md), as the planner computed them.
-  if (setup.spec.kind == PlannerKind::kDynamicQ && !setup.external) {
-    if (nlohmann::json terms = complexity_terms_json(out->report.complexity); !terms.is_null())
-      report["complexity_terms"] = std::move(terms);
-  }
-  if (a.efficiency && st == Status::kOk)
+  refuse_plan_status(a, st);
+  report = plan_report(a, setup, *out, plan_ms, start, goal);
+  const bool ok = st == Status::kOk;
+  if (a.efficiency && ok)
     report["iteration_efficiency"] = iteration_efficiency(a, src, *grid, start, goal, setup, out->report.episodes);
-  report["risk_discount"] = setup.set->q.params().risk_discount;
-  report["refinement"] = {{"prune_margin_m", setup.refine.prune_margin_m},
-                          {"max_knot_spacing_m", setup.refine.max_knot_spacing_m},
-                          {"tighten_rounds", setup.refine.tighten_rounds},
-                          {"spline_repair_rounds", setup.refine.spline_repair_rounds},
-                          {"spline", setup.refine.smooth}};
-  bool ok = st == Status::kOk;
   bool collision = false;
   if (ok) {
     const double clearance = min_truth_clearance(src.truth, out->trajectory);
@@ -128,22 +158,7 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   }
   if (!a.report_json.empty()) write_json(a.report_json, report);
   if (ok && !a.path_csv.empty()) write_trajectory_csv(a.path_csv, out->trajectory, 0.0);
-  if (!a.svg.empty()) {
-    const double scale = std::clamp(800.0 / std::max(src.truth.size_x(), src.truth.size_y()), 1.0, 40.0);
-    Svg svg(std::max(src.truth.size_x() * scale + 65, 700.0), src.truth.size_y() * scale + 170);
-    const Svg::Frame f{55, 24, scale, src.truth.origin_x(), src.truth.origin_y(), src.truth.size_y()};
-    draw_plan(svg, f, src.truth, *grid, *out, start, goal);
-    svg.axes(f, src.truth.size_x(), src.truth.size_y());
-    const double ly = src.truth.size_y() * scale + 78;
-    svg.legend(10, ly, {{"#303030", "occupied cell"}, {"#f2a0a0", "inflation (robot radius)"}, {"#fbe3a0", "risk zone"},
-                        {"#d8d8e8", "unknown (the map does not say)"}});
-    svg.legend(230, ly, {{"#888888", "raw grid path"}, {"#1f5fd0", "pruned path"}, {"#119944", "cubic spline trajectory"}});
-    char caption[256];
-    std::snprintf(caption, sizeof caption, "%s  %s  %.2f m  %.1f ms  episodes %d  W %d", a.world.c_str(),
-                  a.planner.planner.c_str(), out->report.path_length_m, plan_ms, out->report.episodes, out->report.window);
-    svg.text(10, 16, caption, 12);
-    svg.write(a.svg);
-  }
+  if (!a.svg.empty()) draw_plan_picture(a, src.truth, *grid, *out, plan_ms, start, goal);
   if (ok && print) {
     std::printf("%s: path %.2f m (raw %.2f, pruned %.2f), %.1f ms, episodes %d, W %d, min clearance %.2f m\n",
                 a.planner.planner.c_str(), out->report.path_length_m, out->report.raw_length_m,

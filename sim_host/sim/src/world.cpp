@@ -125,6 +125,90 @@ World parse_world_json(const std::string& text, const std::string& origin) {
   return w;
 }
 
+namespace {
+
+// Shapes are drawn through their bounding boxes, clipped to the world in
+// floating point (a coordinate of 1e300 overflows no integer); a long wall is
+// drawn in pieces of at most a metre, so a diagonal wall costs its length, not
+// the square it spans. The work is counted before drawing.
+class Rasteriser {
+ public:
+  Rasteriser(const World& world, double pixel, int width, int height)
+      : world_(world), pixel_(pixel), width_(width), height_(height), half_(0.5 * world.wall_thickness), walls_(world.walls) {
+    if (!world.border) return;
+    walls_.push_back({0, 0, world.size_x, 0});
+    walls_.push_back({world.size_x, 0, world.size_x, world.size_y});
+    walls_.push_back({world.size_x, world.size_y, 0, world.size_y});
+    walls_.push_back({0, world.size_y, 0, 0});
+  }
+
+  // Pixel tests the drawing would make, counted up to just past `limit`.
+  double work(double limit) const {
+    double work = 0.0;
+    for_each_piece([&](const Wall&, const Box& box) { work += box.pixels(); }, [&] { return work <= limit; });
+    for (const Tree& t : world_.trees) work += tree_box(t).pixels();
+    return work;
+  }
+
+  // A pixel touches a wall when its square comes within half the thickness of
+  // the wall's centre line; strictly closer, so a wall ending exactly on a
+  // pixel edge does not spill into the next pixel. (Each piece tests against
+  // its whole wall: the pieces only bound the pixels looked at.)
+  void draw(TruthMap& truth) const {
+    for_each_piece(
+        [&](const Wall& w, const Box& box) {
+          mark(truth, box, [&](double x, double y) { return segment_box_sqdist(w, x, y, pixel_) < half_ * half_ - 1e-12; });
+        },
+        [] { return true; });
+    for (const Tree& t : world_.trees) {
+      mark(truth, tree_box(t), [&](double x, double y) {
+        const double dx = t.x < x ? x - t.x : (t.x > x + pixel_ ? t.x - x - pixel_ : 0.0);
+        const double dy = t.y < y ? y - t.y : (t.y > y + pixel_ ? t.y - y - pixel_ : 0.0);
+        return dx * dx + dy * dy < t.radius * t.radius - 1e-12;
+      });
+    }
+  }
+
+ private:
+  struct Box {
+    int px0, py0, px1, py1;
+    double pixels() const { return (px1 - px0 + 1.0) * (py1 - py0 + 1.0); }
+  };
+  Box box(double x0, double y0, double x1, double y1) const {
+    auto clip = [](double v, int n) { return static_cast<int>(std::clamp(v, 0.0, n - 1.0)); };
+    return {clip(std::floor(x0 / pixel_) - 1, width_), clip(std::floor(y0 / pixel_) - 1, height_),
+            clip(std::ceil(x1 / pixel_) + 1, width_), clip(std::ceil(y1 / pixel_) + 1, height_)};
+  }
+  Box tree_box(const Tree& t) const { return box(t.x - t.radius, t.y - t.radius, t.x + t.radius, t.y + t.radius); }
+  // Calls draw(wall, box) for every piece of every wall, in order, while `go` holds.
+  template <class Draw, class Go>
+  void for_each_piece(Draw draw, Go go) const {
+    for (const Wall& w : walls_) {
+      const double n = std::max(1.0, std::min(std::ceil(std::hypot(w.x1 - w.x0, w.y1 - w.y0)), kMaxRasterWork));
+      for (double k = 0; k < n && go(); ++k) {
+        const double t0 = k / n, t1 = (k + 1) / n;
+        const double ax = w.x0 + (w.x1 - w.x0) * t0, ay = w.y0 + (w.y1 - w.y0) * t0;
+        const double bx = w.x0 + (w.x1 - w.x0) * t1, by = w.y0 + (w.y1 - w.y0) * t1;
+        draw(w, box(std::min(ax, bx) - half_, std::min(ay, by) - half_, std::max(ax, bx) + half_, std::max(ay, by) + half_));
+      }
+    }
+  }
+  template <class Touches>
+  void mark(TruthMap& truth, const Box& b, Touches touches) const {
+    for (int py = b.py0; py <= b.py1; ++py)
+      for (int px = b.px0; px <= b.px1; ++px)
+        if (touches(px * pixel_, py * pixel_)) truth.set(px, py, Truth::kOccupied);
+  }
+
+  const World& world_;
+  double pixel_;
+  int width_, height_;
+  double half_;
+  std::vector<Wall> walls_;
+};
+
+}  // namespace
+
 TruthMap rasterise(const World& world, double pixel, const std::string& origin) {
   // Sizes are checked in floating point before anything is allocated.
   const double width_px = std::ceil(world.size_x / pixel - 1e-9), height_px = std::ceil(world.size_y / pixel - 1e-9);
@@ -132,50 +216,8 @@ TruthMap rasterise(const World& world, double pixel, const std::string& origin) 
   std::snprintf(what, sizeof what, "%s: world of %g x %g m at %g m pixels", origin.c_str(), world.size_x, world.size_y, pixel);
   check_truth_size(width_px, height_px, what);
   const int width = static_cast<int>(width_px), height = static_cast<int>(height_px);
-  std::vector<Wall> walls = world.walls;
-  if (world.border) {
-    walls.push_back({0, 0, world.size_x, 0});
-    walls.push_back({world.size_x, 0, world.size_x, world.size_y});
-    walls.push_back({world.size_x, world.size_y, 0, world.size_y});
-    walls.push_back({0, world.size_y, 0, 0});
-  }
-  const double half = 0.5 * world.wall_thickness;
-  // Shapes are drawn through their bounding boxes, clipped to the world in
-  // floating point (a coordinate of 1e300 overflows no integer); a long wall
-  // is drawn in pieces of at most a metre, so a diagonal wall costs its
-  // length, not the square it spans. The work is counted before drawing.
-  auto box_pixels = [&](double x0, double y0, double x1, double y1, int& px0, int& py0, int& px1, int& py1) {
-    auto clip = [](double v, int n) { return static_cast<int>(std::clamp(v, 0.0, n - 1.0)); };
-    px0 = clip(std::floor(x0 / pixel) - 1, width);
-    py0 = clip(std::floor(y0 / pixel) - 1, height);
-    px1 = clip(std::ceil(x1 / pixel) + 1, width);
-    py1 = clip(std::ceil(y1 / pixel) + 1, height);
-    return (px1 - px0 + 1.0) * (py1 - py0 + 1.0);
-  };
-  // Calls draw(wall, px0, py0, px1, py1) for every piece of every wall, in
-  // order, while `go` holds.
-  auto for_each_piece = [&](auto draw, auto go) {
-    for (const Wall& w : walls) {
-      const double n = std::max(1.0, std::min(std::ceil(std::hypot(w.x1 - w.x0, w.y1 - w.y0)), kMaxRasterWork));
-      for (double k = 0; k < n && go(); ++k) {
-        const double t0 = k / n, t1 = (k + 1) / n;
-        const double ax = w.x0 + (w.x1 - w.x0) * t0, ay = w.y0 + (w.y1 - w.y0) * t0;
-        const double bx = w.x0 + (w.x1 - w.x0) * t1, by = w.y0 + (w.y1 - w.y0) * t1;
-        int px0, py0, px1, py1;
-        const double cost = box_pixels(std::min(ax, bx) - half, std::min(ay, by) - half, std::max(ax, bx) + half,
-                                       std::max(ay, by) + half, px0, py0, px1, py1);
-        draw(w, px0, py0, px1, py1, cost);
-      }
-    }
-  };
-  double work = 0.0;
-  for_each_piece([&](const Wall&, int, int, int, int, double cost) { work += cost; },
-                 [&] { return work <= kMaxRasterWork; });
-  for (const Tree& t : world.trees) {
-    int a, b, c, d;
-    work += box_pixels(t.x - t.radius, t.y - t.radius, t.x + t.radius, t.y + t.radius, a, b, c, d);
-  }
-  if (work > kMaxRasterWork) {
+  const Rasteriser raster(world, pixel, width, height);
+  if (raster.work(kMaxRasterWork) > kMaxRasterWork) {
     char why[256];
     std::snprintf(why, sizeof why,
                   "%s: its walls and trees cover more than %.0f pixel tests at %g m pixels (too many or too large shapes)",
@@ -183,29 +225,7 @@ TruthMap rasterise(const World& world, double pixel, const std::string& origin) 
     throw host::InputError(why);
   }
   TruthMap truth(width, height, pixel, 0.0, 0.0);
-  auto mark = [&](int px0, int py0, int px1, int py1, auto touches) {
-    for (int py = py0; py <= py1; ++py)
-      for (int px = px0; px <= px1; ++px)
-        if (touches(px * pixel, py * pixel)) truth.set(px, py, Truth::kOccupied);
-  };
-  // A pixel touches a wall when its square comes within half the thickness of
-  // the wall's centre line; strictly closer, so a wall ending exactly on a
-  // pixel edge does not spill into the next pixel. (Each piece tests against
-  // its whole wall: the pieces only bound the pixels looked at.)
-  for_each_piece(
-      [&](const Wall& w, int px0, int py0, int px1, int py1, double) {
-        mark(px0, py0, px1, py1, [&](double x, double y) { return segment_box_sqdist(w, x, y, pixel) < half * half - 1e-12; });
-      },
-      [] { return true; });
-  for (const Tree& t : world.trees) {
-    int px0, py0, px1, py1;
-    box_pixels(t.x - t.radius, t.y - t.radius, t.x + t.radius, t.y + t.radius, px0, py0, px1, py1);
-    mark(px0, py0, px1, py1, [&](double x, double y) {
-      const double dx = t.x < x ? x - t.x : (t.x > x + pixel ? t.x - x - pixel : 0.0);
-      const double dy = t.y < y ? y - t.y : (t.y > y + pixel ? t.y - y - pixel : 0.0);
-      return dx * dx + dy * dy < t.radius * t.radius - 1e-12;
-    });
-  }
+  raster.draw(truth);
   return truth;
 }
 

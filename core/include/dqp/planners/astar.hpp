@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include <dqp/capacity.hpp>
+#include <dqp/indexed_heap.hpp>
 #include <dqp/planners/planner.hpp>
 
 namespace dqp {
@@ -24,20 +25,22 @@ class AStarPlanner final : public Planner {
 
  private:
   double heuristic(const CellCoord& c, const CellCoord& goal, double res) const;
-  void heap_push_or_decrease(int cell);
-  int heap_pop();
-  void sift_up(int pos);
-  void sift_down(int pos);
   bool before(int a, int b) const;
+  // The open list's order: before(a, b).
+  struct OpenOrder {
+    const AStarPlanner* planner;
+    bool operator()(int a, int b) const { return planner->before(a, b); }
+  };
+  struct CellKey {
+    int operator()(int cell) const { return cell; }
+  };
 
   AStarParams params_{};
   double g_[kMaxCells]{};
   double f_[kMaxCells]{};
   std::int32_t parent_[kMaxCells]{};
-  std::int32_t heap_[kMaxCells]{};
-  std::int32_t heap_pos_[kMaxCells]{};  // -1: not in the heap
-  std::uint8_t state_[kMaxCells]{};     // 0 new, 1 open, 2 closed
-  int heap_size_ = 0;
+  IndexedHeap<std::int32_t, kMaxCells, CellKey, OpenOrder> open_{OpenOrder{this}};
+  std::uint8_t state_[kMaxCells]{};  // 0 new, 1 open, 2 closed
 };
 
 }  // namespace dqp

@@ -38,6 +38,18 @@ class PsoPlanner final : public Planner {
   // Cost of the control points `cp`; also the violation, through `violation`.
   double cost(const GridMap& map, const PlanInput& in, const Vec3* cp, double* violation);
   [[nodiscard]] bool fit(const PlanInput& in, const Vec3* cp);
+  // Where the control points may be, and how fast they may move.
+  struct Bounds {
+    Vec3 lo, hi, vmax;
+    bool planar;
+  };
+  // Random particles at rest; returns the best cost among them.
+  double seed_swarm(const PlanInput& in, Rng& rng, const Bounds& b, int particles);
+  // One velocity and position update of particle p; it bounces off the map's edge.
+  void move_particle(int p, const Bounds& b, double inertia, Rng& rng);
+  // The best particle's spline, sampled at half a cell into `raw`: kNoPath
+  // unless every piece is collision-free against the inflated obstacles.
+  [[nodiscard]] Status sample_best(const PlanInput& in, Polyline& raw);
 
   PsoParams params_{};
   int points_ = 5;  // control points of the current plan (params clamped to capacity)

@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include <dqp/capacity.hpp>
+#include <dqp/indexed_heap.hpp>
 #include <dqp/map/obstacle_objects.hpp>
 #include <dqp/planners/planner.hpp>
 
@@ -254,6 +255,29 @@ class QPlanner final : public Planner {
   template <int N>
   void train(const GridMap& map, const PlanInput& in, Rng& rng, int start, int goal, int episode_budget,
              PlanReport& report);
+  // What training carries from one episode to the next.
+  struct Training {
+    double epsilon = 0.0;
+    long long total_steps = 0;
+    double quickest = 0.0;     // the shortest time of an episode that reached the goal, 0: none yet
+    bool goal_time_fixed = false;
+    double model_time = 0.0;   // the time the model's goal reward pays for
+    double best_elapsed = 0.0;  // of the kept best episode
+  };
+  struct Episode {
+    double total = 0.0;    // reward
+    bool reached = false;
+    int steps = 0;
+    double elapsed = 0.0;  // episode time in steps (equals the step count without diagonals)
+  };
+  // One episode from `start`, learning as it goes; it stops at the goal, at
+  // max_steps_per_episode, or with report.deadline_cut or report.step_cap.
+  template <int N>
+  Episode run_episode(const GridMap& map, const PlanInput& in, Rng& rng, int start, int goal, Training& tr,
+                      PlanReport& report);
+  // After an episode: the replay backwards, the goal's sweep, the best episode.
+  template <int N>
+  void learn_from_episode(const GridMap& map, int goal, const Episode& e, Training& tr);
   template <int N>
   Status rollout(const GridMap& map, const PlanInput& in, Polyline& raw);
   // Breadth-first flood over the cells the agent may enter: the fewest moves
@@ -328,16 +352,20 @@ class QPlanner final : public Planner {
   // Best episode of the current plan: its cells start..goal without loops.
   StaticVector<std::int32_t, kMaxPath> best_episode_;
   std::int32_t position_in_best_[kMaxCells]{};  // index + 1 in best_episode_, 0 if absent
-  // Prioritised sweeping's queue: a binary max-heap of states by priority
-  // (their value; kept beside the state, so sifting reads one array), with
-  // each state's place in it plus one (0: not queued).
+  // Prioritised sweeping's queue: states by priority (their value), the
+  // highest first; the priority is kept beside the state, so sifting reads
+  // one array.
   struct QueuedState {
     float priority;
     std::int32_t state;
   };
-  QueuedState sweep_heap_[kMaxCells]{};
-  std::int32_t sweep_place_[kMaxCells]{};
-  int sweep_size_ = 0;
+  struct StateKey {
+    int operator()(const QueuedState& q) const { return q.state; }
+  };
+  struct HigherPriority {
+    bool operator()(const QueuedState& a, const QueuedState& b) const { return a.priority > b.priority; }
+  };
+  IndexedHeap<QueuedState, kMaxCells, StateKey, HigherPriority> sweep_;
   long long replayed_and_swept_ = 0;  // this plan's Q-values written besides the training steps
 };
 

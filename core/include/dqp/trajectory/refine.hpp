@@ -91,6 +91,22 @@ class PathRefiner {
   static bool segment_cost_at_most(const GridMap& map, const Vec3& a, const Vec3& b, double bound);
 
  private:
+  // Steps 1 and 2: prune, then densify and prune again while the cost falls.
+  void prune_and_tighten(const GridMap& map, const Polyline& raw, const RefineParams& params, Polyline& pruned,
+                         double raw_length_m);
+  // The spline's knots: the pruned nodes, at most max_knot_spacing_m apart.
+  [[nodiscard]] Status place_knots(const Polyline& pruned, const RefineParams& params);
+  // Steps 3 and 4: the spline through knots_, sampled and checked; pieces that
+  // stray get more knots, then become straight. kNoPath when straight pieces
+  // collide too.
+  [[nodiscard]] Status fit_checked_spline(const GridMap& map, const RefineParams& params, double pruned_length_m,
+                                          Trajectory& trajectory);
+  // Marks the knot intervals whose samples come closer than the robot radius
+  // (interval_bad_); true when any does.
+  bool mark_straying_intervals(const GridMap& map, const Trajectory& trajectory);
+  // More knots where the spline strays: the midpoints of the offending
+  // intervals, which lie on the collision-free pruned polyline.
+  [[nodiscard]] Status add_repair_knots();
   [[nodiscard]] bool densify(const Polyline& in, double spacing, Polyline& out) const;
   [[nodiscard]] bool sample(const GridMap& map, const Polyline& knots, const bool* straight, double spacing, Trajectory& out,
               StaticVector<int, kMaxPath>& interval_of_sample) const;
