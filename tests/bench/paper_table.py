@@ -4,7 +4,7 @@ runs per planner) with dqp's campaign beside it, row by row.
 
 Reads `dqp-sim bench --mode fly --json` files of one world (several files,
 for example one run per planner group, are merged by planner name) and prints
-Markdown: the paper's columns (its figures from ../shared/paper/NOTES.md; the
+Markdown: the paper's columns (its figures, copied from the paper's notes; the
 outdoor dynamic-Q CPU is the paper's 451.17, not NOTES' 413.7), then ours from
 the same missions: complete %, flown m mean +- sd, plan ms per (re)plan mean
 +- sd and best, the planner thread's CPU ms per plan, the instructions per

@@ -192,4 +192,27 @@ TEST(PlannerNames, EveryBaselineIsInTheTableAndTheList) {
   for (const char* bad : {"astar8", "rrt*", "PSO", "a*"}) EXPECT_FALSE(parse_planner(bad, s)) << bad;
 }
 
+// The planners write into the caller's vector, whatever its capacity: a path
+// longer than it holds is kCapacityExceeded, never a write past its end.
+TEST(Baselines, APathLongerThanTheCallersVectorIsCapacityExceeded) {
+  auto map = make_map(40, 3);
+  map->update_layers();
+  auto astar = std::make_unique<AStarPlanner>();
+  const Vec3 s = map->cell_center({1, 1, 0}), g = map->cell_center({38, 1, 0});
+  PlanInput in{*map, s, g, {1, 1, 0}, {38, 1, 0}};
+  Rng rng(1);
+  PlanReport report;
+  StaticVector<Vec3, 8> short_path;
+  EXPECT_EQ(astar->find_path(in, rng, short_path, report), Status::kCapacityExceeded);
+  EXPECT_LE(short_path.size(), 8u);
+  StaticVector<Vec3, 64> room;
+  ASSERT_EQ(astar->find_path(in, rng, room, report), Status::kOk);
+  EXPECT_GT(room.size(), 8u);
+  EXPECT_EQ(room.front(), s);
+  EXPECT_EQ(room.back(), g);
+  auto refiner = std::make_unique<PathRefiner>();
+  StaticVector<Vec3, 1> one;
+  EXPECT_EQ(refiner->prune(*map, room, RefineParams{}, one), Status::kCapacityExceeded);
+}
+
 }  // namespace dqp

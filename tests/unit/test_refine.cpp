@@ -63,7 +63,7 @@ TEST(Prune, StaircaseInFreeSpaceBecomesOneSegment) {
   map->update_layers();
   auto refiner = std::make_unique<PathRefiner>();
   Polyline out;
-  refiner->prune(*map, staircase(*map, {1, 1, 0}, {10, 8, 0}), RefineParams{}, out);
+  ASSERT_EQ(refiner->prune(*map, staircase(*map, {1, 1, 0}, {10, 8, 0}), RefineParams{}, out), Status::kOk);
   ASSERT_EQ(out.size(), 2u);
   EXPECT_TRUE(out[0].isApprox(map->cell_center({1, 1, 0})));
   EXPECT_TRUE(out[1].isApprox(map->cell_center({10, 8, 0})));
@@ -82,7 +82,7 @@ TEST(Prune, KeepsTheCornerAroundAnObstacle) {
   RefineParams params;
   auto refiner = std::make_unique<PathRefiner>();
   Polyline out;
-  refiner->prune(*map, raw, params, out);
+  ASSERT_EQ(refiner->prune(*map, raw, params, out), Status::kOk);
   ASSERT_GE(out.size(), 3u);
   EXPECT_LT(out.size(), raw.size() / 3);
   for (std::size_t i = 1; i < out.size(); ++i) {
@@ -106,7 +106,7 @@ TEST(Prune, FindsAShortcutPastEightBlockedOnes) {
   ASSERT_TRUE(map->segment_clear(raw[0], raw[10], radius));
   auto refiner = std::make_unique<PathRefiner>();
   Polyline out;
-  refiner->prune(*map, raw, RefineParams{}, out);
+  ASSERT_EQ(refiner->prune(*map, raw, RefineParams{}, out), Status::kOk);
   ASSERT_GE(out.size(), 2u);
   EXPECT_TRUE(out[1].isApprox(raw[10]) || out[1].isApprox(raw[11])) << out[1].transpose();
   EXPECT_LT(polyline_length(out), 9.0);
@@ -128,8 +128,8 @@ TEST(Prune, PaperModeProbesEveryLaterNode) {
   ASSERT_FALSE(map->segment_clear(raw[0], raw[15], radius));
   auto refiner = std::make_unique<PathRefiner>();
   Polyline paper, bounded;
-  refiner->prune(*map, raw, RefineParams::paper(), paper);
-  refiner->prune(*map, raw, RefineParams{}, bounded);
+  ASSERT_EQ(refiner->prune(*map, raw, RefineParams::paper(), paper), Status::kOk);
+  ASSERT_EQ(refiner->prune(*map, raw, RefineParams{}, bounded), Status::kOk);
   ASSERT_GE(paper.size(), 2u);
   EXPECT_TRUE(paper[1].isApprox(raw[16]) || paper[1].isApprox(raw[17])) << paper[1].transpose();
   EXPECT_GT(polyline_length(bounded), polyline_length(paper) + 5.0);

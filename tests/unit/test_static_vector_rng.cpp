@@ -22,6 +22,45 @@ TEST(StaticVector, ReportsOverflowInsteadOfGrowing) {
   EXPECT_FALSE(v.resize(4));
 }
 
+// What the size-erased Vector<T> promises: one function serves vectors of
+// every capacity, each keeping to its own.
+int fill_until_full(Vector<int>& v) {
+  int n = 0;
+  while (v.push_back(n)) ++n;
+  return n;
+}
+
+TEST(StaticVector, OneFunctionServesEveryCapacityThroughVector) {
+  StaticVector<int, 3> small;
+  StaticVector<int, 100> large;
+  EXPECT_EQ(fill_until_full(small), 3);
+  EXPECT_EQ(fill_until_full(large), 100);
+  EXPECT_EQ(small.capacity(), 3u);
+  EXPECT_TRUE(small.full());
+  // A copy into a smaller vector fails and changes nothing; into a larger one it fits.
+  StaticVector<int, 200> larger;
+  EXPECT_FALSE(small.assign(large));
+  EXPECT_EQ(small.size(), 3u);
+  EXPECT_TRUE(larger.assign(large));
+  EXPECT_EQ(larger.size(), 100u);
+  EXPECT_EQ(larger[99], 99);
+}
+
+TEST(StaticVector, ACopyHoldsItsOwnElements) {
+  StaticVector<int, 4> a;
+  ASSERT_TRUE(a.push_back(1));
+  StaticVector<int, 4> b = a;
+  b[0] = 7;
+  ASSERT_TRUE(b.push_back(2));
+  EXPECT_EQ(a[0], 1);
+  EXPECT_EQ(a.size(), 1u);
+  a = b;
+  b[1] = 9;
+  EXPECT_EQ(a.size(), 2u);
+  EXPECT_EQ(a[1], 2);
+  EXPECT_EQ(a.data() + 1, &a[1]);  // its own storage, not b's
+}
+
 TEST(Rng, SameSeedSameSequenceOtherSeedOtherSequence) {
   Rng a(42), b(42), c(43);
   int differ = 0;

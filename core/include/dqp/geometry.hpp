@@ -14,8 +14,8 @@ using Vec3 = Eigen::Vector3d;
 // A polyline of world points (a raw planner path, or its pruned version).
 using Polyline = StaticVector<Vec3, kMaxPath>;
 
-double polyline_length(const Polyline& p);
+double polyline_length(const Vector<Vec3>& p);
 // Reverses the order of the points in place (planners that walk back from the goal).
-void reverse(Polyline& p);
+void reverse(Vector<Vec3>& p);
 
 }  // namespace dqp

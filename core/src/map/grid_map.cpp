@@ -647,7 +647,7 @@ double GridMap::segment_risk_length(const Vec3& a, const Vec3& b, double enough)
   return risk;
 }
 
-void reverse(Polyline& p) {
+void reverse(Vector<Vec3>& p) {
   for (std::size_t i = 0, j = p.size(); i + 1 < j; ++i, --j) {
     const Vec3 t = p[i];
     p[i] = p[j - 1];
@@ -655,7 +655,7 @@ void reverse(Polyline& p) {
   }
 }
 
-double polyline_length(const Polyline& p) {
+double polyline_length(const Vector<Vec3>& p) {
   double len = 0.0;
   for (std::size_t i = 1; i < p.size(); ++i) len += (p[i] - p[i - 1]).norm();
   return len;

@@ -220,7 +220,7 @@ std::size_t Mission::stopping_sample(double speed, std::size_t blocked) const {
 }
 
 bool Mission::build_pending(std::size_t commit, const Vec3& velocity) {
-  const Trajectory& plan = work_->trajectory;
+  const Vector<TrajectorySample>& plan = work_->trajectory;
   pending_.clear();
   double joined_heading = 0.0;
   bool moving = false;
@@ -270,7 +270,7 @@ void Mission::adopt(const Trajectory& t, const Vec3& position) {
   map_changed_ = true;  // seen obstacles may have arrived while it was planned
 }
 
-std::size_t Mission::nearest_ahead(const Trajectory& t, std::size_t from, std::size_t end, const Vec3& p) const {
+std::size_t Mission::nearest_ahead(const Vector<TrajectorySample>& t, std::size_t from, std::size_t end, const Vec3& p) const {
   if (t.empty() || end == 0) return 0;
   from = std::min(from, end - 1);
   const Vec3 q = flat(p);
@@ -293,7 +293,7 @@ double Mission::check_radius(bool tight) const {
   return tight ? own : 0.5 * (own + planned);
 }
 
-std::size_t Mission::first_blocked(const Trajectory& t, std::size_t from, std::size_t end, double radius) const {
+std::size_t Mission::first_blocked(const Vector<TrajectorySample>& t, std::size_t from, std::size_t end, double radius) const {
   for (std::size_t k = from + 1; k < end; ++k)
     if (!map_->segment_clear(t[k - 1].position, t[k].position, radius)) return k;
   return end;

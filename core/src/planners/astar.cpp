@@ -27,7 +27,7 @@ bool AStarPlanner::before(int a, int b) const {
   return a < b;
 }
 
-Status AStarPlanner::find_path(const PlanInput& in, Rng& /*rng: A* is deterministic*/, Polyline& raw,
+Status AStarPlanner::find_path(const PlanInput& in, Rng& /*rng: A* is deterministic*/, Vector<Vec3>& raw,
                                PlanReport& report) {
   const GridMap& map = in.map;
   const int n = map.cell_count();

@@ -86,7 +86,7 @@ void PsoPlanner::move_particle(int p, const Bounds& b, double inertia, Rng& rng)
   }
 }
 
-Status PsoPlanner::sample_best(const PlanInput& in, Polyline& raw) {
+Status PsoPlanner::sample_best(const PlanInput& in, Vector<Vec3>& raw) {
   const GridMap& map = in.map;
   if (!fit(in, global_best_)) return Status::kNoPath;
   raw.clear();
@@ -104,7 +104,7 @@ Status PsoPlanner::sample_best(const PlanInput& in, Polyline& raw) {
   return Status::kOk;
 }
 
-Status PsoPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) {
+Status PsoPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) {
   const GridGeometry& g = in.map.geometry();
   const int particles = std::clamp(params_.particles, 1, kMaxParticles);
   points_ = std::clamp(params_.control_points, 1, kMaxControlPoints);

@@ -315,7 +315,7 @@ void QPlanner::keep_best_episode(int goal, int steps) {
   }
 }
 
-Status QPlanner::best_episode_path(const GridMap& map, const PlanInput& in, Polyline& raw) const {
+Status QPlanner::best_episode_path(const GridMap& map, const PlanInput& in, Vector<Vec3>& raw) const {
   raw.clear();
   if (best_episode_.empty()) return Status::kNoPath;
   if (!raw.push_back(in.start)) return Status::kCapacityExceeded;
@@ -482,7 +482,7 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
   report.q_updates = report.training_steps + replayed_and_swept_;
 }
 
-Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) {
+Status QPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) {
   const GridMap& map = in.map;
   configure_for(map);
   for_actions([&](auto n) { tabulate_moves<n>(map); });
@@ -492,8 +492,8 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
   const int goal = map.index(in.goal_cell);
   const int distance = goal_distance(map, start, goal);
   if (distance < 0) return Status::kNoPath;
-  // start, every cell, goal: no path of this many moves fits a Polyline.
-  if (distance + 3 > static_cast<int>(kMaxPath)) return Status::kCapacityExceeded;
+  // start, every cell, goal: no path of this many moves fits `raw`.
+  if (distance + 3 > static_cast<int>(raw.capacity())) return Status::kCapacityExceeded;
 
   if (warm_start_possible(map, in)) {
     // Re-initialise only the cells whose safety flags changed, and the cells
@@ -541,7 +541,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanRep
 }
 
 template <int N>
-Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Polyline& raw) {
+Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Vector<Vec3>& raw) {
   raw.clear();
   const int goal = map.index(in.goal_cell);
   std::fill(visited_, visited_ + map.cell_count(), std::uint8_t{0});

@@ -4,7 +4,7 @@
 
 namespace dqp {
 
-Status RrtPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) {
+Status RrtPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) {
   const GridMap& map = in.map;
   const GridGeometry& g = map.geometry();
   const double radius = map.safety().robot_radius;

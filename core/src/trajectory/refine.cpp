@@ -9,7 +9,7 @@ namespace {
 
 constexpr double kCostEpsilon = 1e-9;
 
-double polyline_cost(const GridMap& map, const Polyline& p) {
+double polyline_cost(const GridMap& map, const Vector<Vec3>& p) {
   double c = 0.0;
   for (std::size_t i = 1; i < p.size(); ++i) c += PathRefiner::segment_cost(map, p[i - 1], p[i]);
   return c;
@@ -39,15 +39,13 @@ bool PathRefiner::segment_cost_at_most(const GridMap& map, const Vec3& a, const 
   return len + w * risk <= bound;
 }
 
-void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefineParams& params, Polyline& out) {
+Status PathRefiner::prune(const GridMap& map, const Vector<Vec3>& in, const RefineParams& params, Vector<Vec3>& out) {
   out.clear();
   const std::size_t n = in.size();
-  if (n <= 2) {
-    out.assign(in);
-    return;
-  }
-  // cost_prefix_ and out hold kMaxPath, as `in` does, and take at most n
-  // entries: the push_backs below cannot fail.
+  if (n <= 2) return out.assign(in) ? Status::kOk : Status::kCapacityExceeded;
+  // cost_prefix_ and out take at most n entries: with n within both
+  // capacities the push_backs below cannot fail.
+  if (n > cost_prefix_.capacity() || n > out.capacity()) return Status::kCapacityExceeded;
   cost_prefix_.clear();
   (void)cost_prefix_.push_back(0.0);
   for (std::size_t k = 1; k < n; ++k)
@@ -79,9 +77,10 @@ void PathRefiner::prune(const GridMap& map, const Polyline& in, const RefinePara
     (void)out.push_back(in[keep]);
     anchor = keep;
   }
+  return Status::kOk;
 }
 
-bool PathRefiner::densify(const Polyline& in, double spacing, Polyline& out) const {
+bool PathRefiner::densify(const Vector<Vec3>& in, double spacing, Vector<Vec3>& out) const {
   out.clear();
   if (in.empty()) return true;
   (void)out.push_back(in[0]);  // out is empty
@@ -95,12 +94,12 @@ bool PathRefiner::densify(const Polyline& in, double spacing, Polyline& out) con
   return true;
 }
 
-bool CubicSpline::fit(const Polyline& knots) {
+bool CubicSpline::fit(const Vector<Vec3>& knots) {
   const std::size_t n = knots.size();
-  if (n < 2) return false;
+  if (n < 2 || n > knots_.capacity()) return false;
   knots_.clear();
   s_.clear();
-  // Every array here holds kMaxPath, as `knots` does: none can overflow.
+  // Every array here holds kMaxPath, at least n: none can overflow.
   for (std::size_t i = 0; i < n; ++i) {
     (void)knots_.push_back(knots[i]);
     (void)s_.push_back(i == 0 ? 0.0 : s_[i - 1] + (knots[i] - knots[i - 1]).norm());
@@ -141,8 +140,8 @@ Vec3 CubicSpline::eval(std::size_t i, double t, Vec3* d1, Vec3* d2) const {
   return m0 * (u * u * u / (6.0 * h)) + m1 * (t * t * t / (6.0 * h)) + a * u + b * t;
 }
 
-bool PathRefiner::sample(const GridMap& map, const Polyline& knots, const bool* straight, double spacing,
-                         Trajectory& out, StaticVector<int, kMaxPath>& interval_of_sample) const {
+bool PathRefiner::sample(const GridMap& map, const Vector<Vec3>& knots, const bool* straight, double spacing,
+                         Vector<TrajectorySample>& out, StaticVector<int, kMaxPath>& interval_of_sample) const {
   out.clear();
   interval_of_sample.clear();
   auto emit = [&](const Vec3& p, const Vec3& d1, const Vec3& d2, double s, int interval) {
@@ -203,20 +202,20 @@ bool PathRefiner::sample(const GridMap& map, const Polyline& knots, const bool* 
   return emit(knots.back(), d1, Vec3::Zero(), arc, static_cast<int>(knots.size()) - 2);
 }
 
-void PathRefiner::prune_and_tighten(const GridMap& map, const Polyline& raw, const RefineParams& params,
-                                    Polyline& pruned, double raw_length_m) {
+Status PathRefiner::prune_and_tighten(const GridMap& map, const Vector<Vec3>& raw, const RefineParams& params,
+                                      Vector<Vec3>& pruned, double raw_length_m) {
   // Passes alternate direction: a forward pass leaves a vertex past an
   // obstacle corner (the furthest point the anchor sees), the backward pass
   // then pulls it back onto the corner.
-  prune(map, raw, params, pruned);
+  if (const Status st = prune(map, raw, params, pruned); st != Status::kOk) return st;
   double best_cost = polyline_cost(map, pruned);
-  const double dense_spacing = std::max(0.5 * map.resolution(), raw_length_m / (0.5 * kMaxPath));
+  const double dense_spacing = std::max(0.5 * map.resolution(), raw_length_m / (0.5 * scratch_a_.capacity()));
   int idle_rounds = 0;
   for (int round = 0; round < params.tighten_rounds && idle_rounds < 2; ++round) {
     const bool backward = round % 2 == 0;
     if (!densify(pruned, dense_spacing, scratch_a_)) break;
     if (backward) reverse(scratch_a_);
-    prune(map, scratch_a_, params, scratch_b_);
+    (void)prune(map, scratch_a_, params, scratch_b_);  // both hold kMaxPath: it fits
     if (backward) reverse(scratch_b_);
     const double cost = polyline_cost(map, scratch_b_);
     if (cost >= best_cost - 1e-4) {
@@ -225,11 +224,12 @@ void PathRefiner::prune_and_tighten(const GridMap& map, const Polyline& raw, con
     }
     idle_rounds = 0;
     best_cost = cost;
-    pruned.assign(scratch_b_);
+    if (!pruned.assign(scratch_b_)) return Status::kCapacityExceeded;
   }
+  return Status::kOk;
 }
 
-Status PathRefiner::place_knots(const Polyline& pruned, const RefineParams& params) {
+Status PathRefiner::place_knots(const Vector<Vec3>& pruned, const RefineParams& params) {
   knots_.clear();
   for (std::size_t i = 0; i < pruned.size(); ++i) {
     const Vec3& p = pruned[i];
@@ -245,7 +245,7 @@ Status PathRefiner::place_knots(const Polyline& pruned, const RefineParams& para
   return Status::kOk;
 }
 
-bool PathRefiner::mark_straying_intervals(const GridMap& map, const Trajectory& trajectory) {
+bool PathRefiner::mark_straying_intervals(const GridMap& map, const Vector<TrajectorySample>& trajectory) {
   const double radius = map.safety().robot_radius;
   std::fill(interval_bad_, interval_bad_ + knots_.size(), false);
   bool any_bad = false;
@@ -270,8 +270,8 @@ Status PathRefiner::add_repair_knots() {
 }
 
 Status PathRefiner::fit_checked_spline(const GridMap& map, const RefineParams& params, double pruned_length_m,
-                                       Trajectory& trajectory) {
-  const double spacing = std::max(params.sample_spacing_m, pruned_length_m * 1.5 / (kMaxPath - 4));
+                                       Vector<TrajectorySample>& trajectory) {
+  const double spacing = std::max(params.sample_spacing_m, pruned_length_m * 1.5 / (trajectory.capacity() - 4.0));
   for (std::size_t i = 0; i < kMaxPath; ++i) straight_[i] = !params.smooth;
   for (int round = 0;; ++round) {
     if (!spline_.fit(knots_)) return Status::kCapacityExceeded;
@@ -294,11 +294,11 @@ Status PathRefiner::fit_checked_spline(const GridMap& map, const RefineParams& p
   }
 }
 
-Status PathRefiner::refine(const GridMap& map, const Polyline& raw, const RefineParams& params, Polyline& pruned,
-                           Trajectory& trajectory, RefineReport& report) {
+Status PathRefiner::refine(const GridMap& map, const Vector<Vec3>& raw, const RefineParams& params, Vector<Vec3>& pruned,
+                           Vector<TrajectorySample>& trajectory, RefineReport& report) {
   if (raw.size() < 2 || !(params.sample_spacing_m > 0.0)) return Status::kInvalidArgument;
   report.raw_length_m = polyline_length(raw);
-  prune_and_tighten(map, raw, params, pruned, report.raw_length_m);
+  if (const Status st = prune_and_tighten(map, raw, params, pruned, report.raw_length_m); st != Status::kOk) return st;
   report.pruned_length_m = polyline_length(pruned);
   if (const Status st = place_knots(pruned, params); st != Status::kOk) return st;
   if (knots_.size() < 2) {  // start == goal: a single sample

@@ -137,7 +137,7 @@ class OmplPlanner final : public Planner {
  public:
   explicit OmplPlanner(const OmplSpec& spec);
   const char* name() const override { return name_.c_str(); }
-  Status find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) override;
+  Status find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) override;
   std::size_t static_bytes() const override { return sizeof(*this); }
 
  private:
@@ -187,7 +187,7 @@ OmplPlanner::OmplPlanner(const OmplSpec& spec) : spec_(spec) {
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
 }
 
-Status OmplPlanner::find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) {
+Status OmplPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) {
   // The core is built without exceptions: none may cross back into it.
   try {
     const GridMap& map = in.map;

@@ -133,7 +133,7 @@ class Mission {
   bool collect_plan();
   // Index of the first sample of t[from + 1 .. end) that the vehicle cannot
   // reach from the one before it keeping `radius` clear; `end` when none.
-  std::size_t first_blocked(const Trajectory& t, std::size_t from, std::size_t end, double radius) const;
+  std::size_t first_blocked(const Vector<TrajectorySample>& t, std::size_t from, std::size_t end, double radius) const;
   // ... on the active trajectory ahead of the vehicle, at its check radius.
   std::size_t first_blocked() const;
   // The first sample ahead where the vehicle, braking from `speed`, has
@@ -145,7 +145,7 @@ class Mission {
   void adopt(const Trajectory& t, const Vec3& position);
   // Makes the planned trajectory active once its (charged) planning time is over.
   bool adopt_pending(double t, const Vec3& position);
-  std::size_t nearest_ahead(const Trajectory& t, std::size_t from, std::size_t end, const Vec3& p) const;
+  std::size_t nearest_ahead(const Vector<TrajectorySample>& t, std::size_t from, std::size_t end, const Vec3& p) const;
   double speed_at(std::size_t index) const;
   Vec3 flat(const Vec3& p) const;
 

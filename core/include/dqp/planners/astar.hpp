@@ -20,7 +20,7 @@ class AStarPlanner final : public Planner {
  public:
   AStarParams& params() { return params_; }
   const char* name() const override { return params_.eight_connected ? "astar" : "astar4"; }
-  Status find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) override;
+  Status find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) override;
   std::size_t static_bytes() const override { return sizeof(*this); }
 
  private:

@@ -75,7 +75,7 @@ class Planner {
   virtual const char* name() const = 0;
   // Writes a collision-free polyline from in.start to in.goal (both included)
   // into `raw`, or returns why not. Fills the planner-specific report fields.
-  virtual Status find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) = 0;
+  virtual Status find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) = 0;
   virtual std::size_t static_bytes() const = 0;
 
  protected:

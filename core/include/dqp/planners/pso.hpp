@@ -31,7 +31,7 @@ class PsoPlanner final : public Planner {
 
   PsoParams& params() { return params_; }
   const char* name() const override { return "pso"; }
-  Status find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) override;
+  Status find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) override;
   std::size_t static_bytes() const override { return sizeof(*this); }
 
  private:
@@ -49,7 +49,7 @@ class PsoPlanner final : public Planner {
   void move_particle(int p, const Bounds& b, double inertia, Rng& rng);
   // The best particle's spline, sampled at half a cell into `raw`: kNoPath
   // unless every piece is collision-free against the inflated obstacles.
-  [[nodiscard]] Status sample_best(const PlanInput& in, Polyline& raw);
+  [[nodiscard]] Status sample_best(const PlanInput& in, Vector<Vec3>& raw);
 
   PsoParams params_{};
   int points_ = 5;  // control points of the current plan (params clamped to capacity)

@@ -125,7 +125,7 @@ class QPlanner final : public Planner {
   QParams& params() { return params_; }
   const QParams& params() const { return params_; }
   const char* name() const override { return params_.policy == IterationPolicy::kDynamic ? "dynamic-q" : "fixed-q"; }
-  Status find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) override;
+  Status find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) override;
   std::size_t static_bytes() const override { return sizeof(*this); }
 
   // Forget the table: the next plan starts from scratch even with warm start.
@@ -279,7 +279,7 @@ class QPlanner final : public Planner {
   template <int N>
   void learn_from_episode(const GridMap& map, int goal, const Episode& e, Training& tr);
   template <int N>
-  Status rollout(const GridMap& map, const PlanInput& in, Polyline& raw);
+  Status rollout(const GridMap& map, const PlanInput& in, Vector<Vec3>& raw);
   // Breadth-first flood over the cells the agent may enter: the fewest moves
   // from start to goal, or -1 when the goal is cut off. Used only to refuse
   // early (no path at all, or none that fits kMaxPath); it never guides the
@@ -302,7 +302,7 @@ class QPlanner final : public Planner {
   void replay_backward(const GridMap& map, int goal, int steps, double elapsed);
   // Keeps the episode just finished (in trace_) as best_episode_, loops cut.
   void keep_best_episode(int goal, int steps);
-  Status best_episode_path(const GridMap& map, const PlanInput& in, Polyline& raw) const;
+  Status best_episode_path(const GridMap& map, const PlanInput& in, Vector<Vec3>& raw) const;
   // Prioritised sweeping: backs up the moves into what is queued, highest
   // value first, at most `budget` backups; `quickest`: the shortest episode
   // time to the goal so far (0: none yet, the moves into the goal wait);

@@ -21,7 +21,7 @@ class RrtPlanner final : public Planner {
  public:
   RrtParams& params() { return params_; }
   const char* name() const override { return "rrt"; }
-  Status find_path(const PlanInput& in, Rng& rng, Polyline& raw, PlanReport& report) override;
+  Status find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) override;
   std::size_t static_bytes() const override { return sizeof(*this); }
 
  private:

@@ -21,7 +21,7 @@ class CubicSpline {
  public:
   // False when there are more knots than the capacity or fewer than two, or
   // two consecutive knots coincide.
-  [[nodiscard]] bool fit(const Polyline& knots);
+  [[nodiscard]] bool fit(const Vector<Vec3>& knots);
   std::size_t intervals() const { return knots_.size() - 1; }
   double interval_length(std::size_t i) const { return s_[i + 1] - s_[i]; }
   // Point at parameter t in [0, interval_length(i)] of interval i, with the
@@ -79,11 +79,13 @@ struct RefineParams {
 class PathRefiner {
  public:
   // raw: start..goal, every edge collision-free at the robot radius.
-  Status refine(const GridMap& map, const Polyline& raw, const RefineParams& params, Polyline& pruned,
-                Trajectory& trajectory, RefineReport& report);
+  Status refine(const GridMap& map, const Vector<Vec3>& raw, const RefineParams& params, Vector<Vec3>& pruned,
+                Vector<TrajectorySample>& trajectory, RefineReport& report);
 
   // Single steps, public for tests and for planners that need them.
-  void prune(const GridMap& map, const Polyline& in, const RefineParams& params, Polyline& out);
+  // kCapacityExceeded when `in` holds more points than the refiner's scratch
+  // (kMaxPath) or than `out` can hold.
+  [[nodiscard]] Status prune(const GridMap& map, const Vector<Vec3>& in, const RefineParams& params, Vector<Vec3>& out);
   // Cost used by pruning: length plus SafetyParams::risk_weight times the length in the risk zone.
   static double segment_cost(const GridMap& map, const Vec3& a, const Vec3& b);
   // segment_cost(map, a, b) <= bound, the same answer, sampling the risk zone
@@ -92,23 +94,23 @@ class PathRefiner {
 
  private:
   // Steps 1 and 2: prune, then densify and prune again while the cost falls.
-  void prune_and_tighten(const GridMap& map, const Polyline& raw, const RefineParams& params, Polyline& pruned,
+  [[nodiscard]] Status prune_and_tighten(const GridMap& map, const Vector<Vec3>& raw, const RefineParams& params, Vector<Vec3>& pruned,
                          double raw_length_m);
   // The spline's knots: the pruned nodes, at most max_knot_spacing_m apart.
-  [[nodiscard]] Status place_knots(const Polyline& pruned, const RefineParams& params);
+  [[nodiscard]] Status place_knots(const Vector<Vec3>& pruned, const RefineParams& params);
   // Steps 3 and 4: the spline through knots_, sampled and checked; pieces that
   // stray get more knots, then become straight. kNoPath when straight pieces
   // collide too.
   [[nodiscard]] Status fit_checked_spline(const GridMap& map, const RefineParams& params, double pruned_length_m,
-                                          Trajectory& trajectory);
+                                          Vector<TrajectorySample>& trajectory);
   // Marks the knot intervals whose samples come closer than the robot radius
   // (interval_bad_); true when any does.
-  bool mark_straying_intervals(const GridMap& map, const Trajectory& trajectory);
+  bool mark_straying_intervals(const GridMap& map, const Vector<TrajectorySample>& trajectory);
   // More knots where the spline strays: the midpoints of the offending
   // intervals, which lie on the collision-free pruned polyline.
   [[nodiscard]] Status add_repair_knots();
-  [[nodiscard]] bool densify(const Polyline& in, double spacing, Polyline& out) const;
-  [[nodiscard]] bool sample(const GridMap& map, const Polyline& knots, const bool* straight, double spacing, Trajectory& out,
+  [[nodiscard]] bool densify(const Vector<Vec3>& in, double spacing, Vector<Vec3>& out) const;
+  [[nodiscard]] bool sample(const GridMap& map, const Vector<Vec3>& knots, const bool* straight, double spacing, Vector<TrajectorySample>& out,
               StaticVector<int, kMaxPath>& interval_of_sample) const;
 
   Polyline scratch_a_;
