@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include <dqp/protocol/crc32.hpp>
 
@@ -41,81 +42,88 @@ constexpr SignalDef checksum(std::uint8_t byte) {
 constexpr double kPi = 3.14159265358979323846;
 constexpr const char* kModeValues = "0 idle 1 flying 2 holding 3 failsafe 4 landing 5 reached 6 failed";
 
+// Each message is one list: X(signal, field of its typed message, factor),
+// in signal order, the end-to-end check after them. The list makes both the
+// signal table (DBC, documentation, generic codec) and the typed encode and
+// decode below; `factor` converts the field to the signal's unit (1 but for
+// the status's plan time, kept in ms and sent in s).
+
 // Vehicle state and setpoint share one layout.
-#define DQP_STATE_SIGNALS(what)                                                                  \
-  sig("time", 0, 4, false, 0.001, "s", what " time"),                                            \
-  sig("pos_x", 4, 4, true, 0.001, "m", "position, east"),                                        \
-  sig("pos_y", 8, 4, true, 0.001, "m", "position, north"),                                       \
-  sig("pos_z", 12, 4, true, 0.001, "m", "position, up"),                                         \
-  sig("vel_x", 16, 2, true, 0.001, "m/s", "velocity, east"),                                     \
-  sig("vel_y", 18, 2, true, 0.001, "m/s", "velocity, north"),                                    \
-  sig("vel_z", 20, 2, true, 0.001, "m/s", "velocity, up"),                                       \
-  narrowed(sig("yaw", 22, 2, true, 0.0001, "rad", "heading, counter-clockwise from east"), -kPi, kPi)
+#define DQP_STATE_LIST(X, what)                                                                         \
+  X(sig("time", 0, 4, false, 0.001, "s", what " time"), time_s, 1)                                       \
+  X(sig("pos_x", 4, 4, true, 0.001, "m", "position, east"), position[0], 1)                              \
+  X(sig("pos_y", 8, 4, true, 0.001, "m", "position, north"), position[1], 1)                             \
+  X(sig("pos_z", 12, 4, true, 0.001, "m", "position, up"), position[2], 1)                               \
+  X(sig("vel_x", 16, 2, true, 0.001, "m/s", "velocity, east"), velocity[0], 1)                           \
+  X(sig("vel_y", 18, 2, true, 0.001, "m/s", "velocity, north"), velocity[1], 1)                          \
+  X(sig("vel_z", 20, 2, true, 0.001, "m/s", "velocity, up"), velocity[2], 1)                             \
+  X(narrowed(sig("yaw", 22, 2, true, 0.0001, "rad", "heading, counter-clockwise from east"), -kPi, kPi), yaw, 1)
 
-constexpr SignalDef kVehicleStateSignals[] = {DQP_STATE_SIGNALS("vehicle clock"), checksum(28)};
-constexpr SignalDef kSetpointSignals[] = {
-    DQP_STATE_SIGNALS("node clock"),
-    sig("plans_taken", 24, 1, false, 1, "", "plans whose result the node had taken (wraps): where each took effect, for replay"),
-    checksum(28)};
-#undef DQP_STATE_SIGNALS
+#define DQP_VEHICLE_STATE_LIST(X) DQP_STATE_LIST(X, "vehicle clock")
+#define DQP_SETPOINT_LIST(X)      \
+  DQP_STATE_LIST(X, "node clock") \
+  X(sig("plans_taken", 24, 1, false, 1, "", "plans whose result the node had taken (wraps): where each took effect, for replay"), plans_taken, 1)
 
-constexpr SignalDef kMissionCommandSignals[] = {
-    sig("seq", 0, 1, false, 1, "", "command sequence number; the waypoints of one list share it"),
-    enumeration(sig("action", 1, 1, false, 1, "", "what to do"), 3, "0 goto 1 start 2 hold 3 land"),
-    narrowed(sig("wp_index", 2, 1, false, 1, "", "goto: index of this waypoint in the list"), 0, kMaxWaypoints - 1),
-    narrowed(sig("wp_count", 3, 1, false, 1, "", "goto: waypoints in the list"), 0, kMaxWaypoints),
-    sig("x", 4, 4, true, 0.001, "m", "goto: waypoint, east"),
-    sig("y", 8, 4, true, 0.001, "m", "goto: waypoint, north"),
-    sig("z", 12, 4, true, 0.001, "m", "goto: waypoint, up"),
-    checksum(16),
-};
+#define DQP_MISSION_COMMAND_LIST(X)                                                                                      \
+  X(sig("seq", 0, 1, false, 1, "", "command sequence number; the waypoints of one list share it"), seq, 1)                \
+  X(enumeration(sig("action", 1, 1, false, 1, "", "what to do"), 3, "0 goto 1 start 2 hold 3 land"), action, 1)           \
+  X(narrowed(sig("wp_index", 2, 1, false, 1, "", "goto: index of this waypoint in the list"), 0, kMaxWaypoints - 1), index, 1) \
+  X(narrowed(sig("wp_count", 3, 1, false, 1, "", "goto: waypoints in the list"), 0, kMaxWaypoints), count, 1)            \
+  X(sig("x", 4, 4, true, 0.001, "m", "goto: waypoint, east"), point[0], 1)                                                \
+  X(sig("y", 8, 4, true, 0.001, "m", "goto: waypoint, north"), point[1], 1)                                               \
+  X(sig("z", 12, 4, true, 0.001, "m", "goto: waypoint, up"), point[2], 1)
 
-constexpr SignalDef kPlannerStatusSignals[] = {
-    enumeration(sig("mode", 0, 1, false, 1, "", "node mode"), 6, kModeValues),
-    sig("faults", 1, 1, false, 1, "", "bit 0 state timeout, 1 scan timeout, 2 plan failed, 3 deadline cut, 4 bus error"),
-    sig("plans", 2, 2, false, 1, "", "plans started (wraps)"),
-    sig("last_plan_time", 4, 2, false, 0.0001, "s", "duration of the last plan"),
-    sig("last_episodes", 6, 2, false, 1, "", "Q-learning episodes of the last plan"),
-    sig("deadline_overruns", 8, 2, false, 1, "", "plans cut by their deadline"),
-    sig("waypoint", 10, 1, false, 1, "", "index of the waypoint being flown to"),
-    sig("command_seq", 11, 1, false, 1, "", "seq of the last mission command taken"),
-    sig("rejected_frames", 12, 4, false, 1, "", "frames rejected: unknown id, wrong length, bad value"),
-    sig("dropped_scans", 16, 4, false, 1, "", "scans lost whole: their SCAN_META lost or corrupt"),
-    sig("scans", 20, 2, false, 1, "", "complete scans taken (wraps)"),
-    sig("lost_frames", 22, 4, false, 1, "", "frames lost to full receive queues (flood or stall)"),
-    checksum(28),
-};
+#define DQP_PLANNER_STATUS_LIST(X)                                                                                        \
+  X(enumeration(sig("mode", 0, 1, false, 1, "", "node mode"), 6, kModeValues), mode, 1)                                    \
+  X(sig("faults", 1, 1, false, 1, "", "bit 0 state timeout, 1 scan timeout, 2 plan failed, 3 deadline cut, 4 bus error"), faults, 1) \
+  X(sig("plans", 2, 2, false, 1, "", "plans started (wraps)"), plans, 1)                                                   \
+  X(sig("last_plan_time", 4, 2, false, 0.0001, "s", "duration of the last plan"), last_plan_ms, 1e-3)                      \
+  X(sig("last_episodes", 6, 2, false, 1, "", "Q-learning episodes of the last plan"), last_episodes, 1)                    \
+  X(sig("deadline_overruns", 8, 2, false, 1, "", "plans cut by their deadline"), deadline_overruns, 1)                     \
+  X(sig("waypoint", 10, 1, false, 1, "", "index of the waypoint being flown to"), waypoint, 1)                             \
+  X(sig("command_seq", 11, 1, false, 1, "", "seq of the last mission command taken"), command_seq, 1)                      \
+  X(sig("rejected_frames", 12, 4, false, 1, "", "frames rejected: unknown id, wrong length, bad value"), rejected_frames, 1) \
+  X(sig("dropped_scans", 16, 4, false, 1, "", "scans lost whole: their SCAN_META lost or corrupt"), dropped_scans, 1)      \
+  X(sig("scans", 20, 2, false, 1, "", "complete scans taken (wraps)"), scans, 1)                                           \
+  X(sig("lost_frames", 22, 4, false, 1, "", "frames lost to full receive queues (flood or stall)"), lost_frames, 1)
 
-constexpr SignalDef kHeartbeatSignals[] = {
-    sig("time", 0, 4, false, 0.001, "s", "node clock"),
-    sig("counter", 4, 2, false, 1, "", "increments with every heartbeat"),
-    enumeration(sig("mode", 6, 1, false, 1, "", "node mode"), 6, kModeValues),
-    sig("clock_origin", 8, 4, false, 1, "s", "UTC second (since 1970) of node time 0"),
-    checksum(12),
-};
+#define DQP_HEARTBEAT_LIST(X)                                                                  \
+  X(sig("time", 0, 4, false, 0.001, "s", "node clock"), time_s, 1)                             \
+  X(sig("counter", 4, 2, false, 1, "", "increments with every heartbeat"), counter, 1)         \
+  X(enumeration(sig("mode", 6, 1, false, 1, "", "node mode"), 6, kModeValues), mode, 1)         \
+  X(sig("clock_origin", 8, 4, false, 1, "s", "UTC second (since 1970) of node time 0"), clock_origin_s, 1)
 
-constexpr SignalDef kScanMetaSignals[] = {
-    sig("seq", 0, 2, false, 1, "", "scan sequence number"),
-    narrowed(sig("segments", 2, 1, false, 1, "", "SCAN_DATA frames that follow"), 1, kMaxScanSegments),
-    narrowed(sig("beams", 4, 2, false, 1, "", "beams in the scan"), 1, kMaxScanSegments * kBeamsPerSegment),
-    sig("range_max", 6, 2, false, 0.002, "m", "sensor range; a range at or beyond it is no obstacle"),
-    sig("stamp", 8, 4, false, 0.001, "s", "vehicle time of the sweep"),
-    sig("origin_x", 12, 4, true, 0.001, "m", "sensor position, east"),
-    sig("origin_y", 16, 4, true, 0.001, "m", "sensor position, north"),
-    sig("origin_z", 20, 4, true, 0.001, "m", "sensor position, up"),
-    narrowed(sig("yaw", 24, 2, true, 0.0001, "rad", "sensor heading"), -kPi, kPi),
-    narrowed(sig("angle_min", 26, 2, true, 0.0001, "rad", "angle of beam 0 from the heading"), -kPi, kPi),
-    narrowed(sig("angle_increment", 28, 4, false, 2e-9, "rad", "angle between beams"), 0, 2 * kPi),
-    checksum(44),  // at the end, so the reserved bytes 32-43 are checked too
-};
+#define DQP_SCAN_META_LIST(X)                                                                                        \
+  X(sig("seq", 0, 2, false, 1, "", "scan sequence number"), seq, 1)                                                   \
+  X(narrowed(sig("segments", 2, 1, false, 1, "", "SCAN_DATA frames that follow"), 1, kMaxScanSegments), segments, 1)  \
+  X(narrowed(sig("beams", 4, 2, false, 1, "", "beams in the scan"), 1, kMaxScanSegments * kBeamsPerSegment), beams, 1) \
+  X(sig("range_max", 6, 2, false, 0.002, "m", "sensor range; a range at or beyond it is no obstacle"), range_max, 1)  \
+  X(sig("stamp", 8, 4, false, 0.001, "s", "vehicle time of the sweep"), stamp_s, 1)                                    \
+  X(sig("origin_x", 12, 4, true, 0.001, "m", "sensor position, east"), origin[0], 1)                                   \
+  X(sig("origin_y", 16, 4, true, 0.001, "m", "sensor position, north"), origin[1], 1)                                  \
+  X(sig("origin_z", 20, 4, true, 0.001, "m", "sensor position, up"), origin[2], 1)                                     \
+  X(narrowed(sig("yaw", 24, 2, true, 0.0001, "rad", "sensor heading"), -kPi, kPi), yaw, 1)                              \
+  X(narrowed(sig("angle_min", 26, 2, true, 0.0001, "rad", "angle of beam 0 from the heading"), -kPi, kPi), angle_min, 1) \
+  X(narrowed(sig("angle_increment", 28, 4, false, 2e-9, "rad", "angle between beams"), 0, 2 * kPi), angle_increment, 1)
 
-constexpr SignalDef kScanDataSignals[] = {
-    sig("seq", 0, 2, false, 1, "", "scan sequence number"),
-    sig("segment", 2, 1, false, 1, "", "index of this segment"),
-    sig("segments", 3, 1, false, 1, "", "segments of the scan"),
-    array(sig("range", 4, 2, false, 0.002, "m", "range of beam segment * 28 + i; 0: no return"), kBeamsPerSegment),
-    checksum(60),
-};
+#define DQP_SCAN_DATA_LIST(X)                                                                                         \
+  X(sig("seq", 0, 2, false, 1, "", "scan sequence number"), seq, 1)                                                    \
+  X(sig("segment", 2, 1, false, 1, "", "index of this segment"), index, 1)                                             \
+  X(sig("segments", 3, 1, false, 1, "", "segments of the scan"), count, 1)                                             \
+  X(array(sig("range", 4, 2, false, 0.002, "m", "range of beam segment * 28 + i; 0: no return"), kBeamsPerSegment), ranges, 1)
+
+#define DQP_SIGNAL_OF(signal, field, factor) signal,
+
+constexpr SignalDef kVehicleStateSignals[] = {DQP_VEHICLE_STATE_LIST(DQP_SIGNAL_OF) checksum(28)};
+constexpr SignalDef kSetpointSignals[] = {DQP_SETPOINT_LIST(DQP_SIGNAL_OF) checksum(28)};
+constexpr SignalDef kMissionCommandSignals[] = {DQP_MISSION_COMMAND_LIST(DQP_SIGNAL_OF) checksum(16)};
+constexpr SignalDef kPlannerStatusSignals[] = {DQP_PLANNER_STATUS_LIST(DQP_SIGNAL_OF) checksum(28)};
+constexpr SignalDef kHeartbeatSignals[] = {DQP_HEARTBEAT_LIST(DQP_SIGNAL_OF) checksum(12)};
+// The check at the end, so the reserved bytes 32-43 are checked too.
+constexpr SignalDef kScanMetaSignals[] = {DQP_SCAN_META_LIST(DQP_SIGNAL_OF) checksum(44)};
+constexpr SignalDef kScanDataSignals[] = {DQP_SCAN_DATA_LIST(DQP_SIGNAL_OF) checksum(60)};
+
+#undef DQP_SIGNAL_OF
 
 #define DQP_SIGNALS(a) a, sizeof(a) / sizeof(a[0])
 
@@ -248,30 +256,35 @@ Status unpack(const MessageDef& def, const CanFrame& frame, double* values) {
   return Status::kOk;
 }
 
-// --- Typed messages: each one's values in signal order ---------------------
+// --- Typed messages: each one's values in signal order, from its list ------
 
 namespace {
 
+// A field as the signal's value(s): a number, an enumeration, or an array
+// (one value per element), times `factor`.
 template <typename T>
-void put_state(const T& m, double* v) {
-  v[0] = m.time_s;
-  for (int i = 0; i < 3; ++i) v[1 + i] = m.position[i];
-  for (int i = 0; i < 3; ++i) v[4 + i] = m.velocity[i];
-  v[7] = m.yaw;
-  v[8] = 0.0;  // the check, or the setpoint's plans_taken (set after)
-  v[9] = 0.0;
+void put(double*& v, const T& field, double factor) {
+  if constexpr (std::is_array_v<T>) {
+    for (const auto& e : field) *v++ = e * factor;
+  } else if constexpr (std::is_enum_v<T>) {
+    *v++ = static_cast<double>(static_cast<std::underlying_type_t<T>>(field));
+  } else {
+    *v++ = static_cast<double>(field) * factor;
+  }
 }
+// The reverse: integers and enumerations rounded to the nearest.
 template <typename T>
-void get_state(const double* v, T& m) {
-  m.time_s = v[0];
-  for (int i = 0; i < 3; ++i) m.position[i] = v[1 + i];
-  for (int i = 0; i < 3; ++i) m.velocity[i] = v[4 + i];
-  m.yaw = v[7];
-}
-
-template <typename U>
-U as(double v) {
-  return static_cast<U>(std::lround(v));
+void get(const double*& v, T& field, double factor) {
+  const double to_field = 1.0 / factor;
+  if constexpr (std::is_array_v<T>) {
+    for (auto& e : field) e = *v++ * to_field;
+  } else if constexpr (std::is_enum_v<T>) {
+    field = static_cast<T>(std::llround(*v++));
+  } else if constexpr (std::is_integral_v<T>) {
+    field = static_cast<T>(std::llround(*v++ * to_field));
+  } else {
+    field = *v++ * to_field;
+  }
 }
 
 Status unpack_id(std::uint32_t id, const CanFrame& f, double* v) {
@@ -283,135 +296,58 @@ Status pack_id(std::uint32_t id, const double* v, CanFrame& f) {
   return def ? pack(*def, v, f) : Status::kInvalidArgument;
 }
 
+// What a decoded message must also satisfy, beyond each signal's range.
+bool consistent(const VehicleState&) { return true; }
+bool consistent(const SetpointMsg&) { return true; }
+bool consistent(const PlannerStatus&) { return true; }
+bool consistent(const Heartbeat&) { return true; }
+bool consistent(const MissionCommand& m) { return m.action != CommandAction::kGoto || (m.count != 0 && m.index < m.count); }
+// The segment count must carry exactly the beams.
+bool consistent(const ScanMeta& m) { return m.segments == (m.beams + kBeamsPerSegment - 1) / kBeamsPerSegment; }
+bool consistent(const ScanData& m) { return m.count != 0 && m.index < m.count; }
+
 }  // namespace
 
-Status encode(const VehicleState& m, CanFrame& f) {
-  double v[kMaxValues];
-  put_state(m, v);
-  return pack_id(kVehicleStateId, v, f);
-}
-Status decode(const CanFrame& f, VehicleState& m) {
-  double v[kMaxValues];
-  const Status st = unpack_id(kVehicleStateId, f, v);
-  if (st == Status::kOk) get_state(v, m);
-  return st;
-}
-Status encode(const SetpointMsg& m, CanFrame& f) {
-  double v[kMaxValues];
-  put_state(m, v);
-  v[8] = m.plans_taken;
-  return pack_id(kSetpointId, v, f);
-}
-Status decode(const CanFrame& f, SetpointMsg& m) {
-  double v[kMaxValues];
-  const Status st = unpack_id(kSetpointId, f, v);
-  if (st != Status::kOk) return st;
-  get_state(v, m);
-  m.plans_taken = as<std::uint8_t>(v[8]);
-  return st;
-}
+#define DQP_PUT(signal, field, factor) put(w, m.field, factor);
+#define DQP_GET(signal, field, factor) get(r, m.field, factor);
+// encode and decode of one typed message from its list; the last value is
+// the end-to-end check's (pack writes it).
+#define DQP_TYPED_CODEC(Type, id, LIST)                 \
+  Status encode(const Type& m, CanFrame& f) {           \
+    double v[kMaxValues];                               \
+    double* w = v;                                      \
+    LIST(DQP_PUT)                                       \
+    *w++ = 0.0;                                         \
+    return pack_id(id, v, f);                           \
+  }                                                     \
+  Status decode(const CanFrame& f, Type& m) {           \
+    double v[kMaxValues];                               \
+    const Status st = unpack_id(id, f, v);              \
+    if (st != Status::kOk) return st;                   \
+    const double* r = v;                                \
+    LIST(DQP_GET)                                       \
+    return consistent(m) ? Status::kOk : Status::kInvalidArgument; \
+  }
 
-Status encode(const MissionCommand& m, CanFrame& f) {
-  const double v[] = {double(m.seq), double(static_cast<std::uint8_t>(m.action)), double(m.index), double(m.count),
-                      m.point.x(), m.point.y(), m.point.z(), 0.0};
-  return pack_id(kMissionCommandId, v, f);
-}
-Status decode(const CanFrame& f, MissionCommand& m) {
-  double v[kMaxValues];
-  const Status st = unpack_id(kMissionCommandId, f, v);
-  if (st != Status::kOk) return st;
-  m.seq = as<std::uint8_t>(v[0]);
-  m.action = static_cast<CommandAction>(as<std::uint8_t>(v[1]));
-  m.index = as<std::uint8_t>(v[2]);
-  m.count = as<std::uint8_t>(v[3]);
-  m.point = Vec3(v[4], v[5], v[6]);
-  if (m.action == CommandAction::kGoto && (m.count == 0 || m.index >= m.count)) return Status::kInvalidArgument;
-  return Status::kOk;
-}
+DQP_TYPED_CODEC(VehicleState, kVehicleStateId, DQP_VEHICLE_STATE_LIST)
+DQP_TYPED_CODEC(SetpointMsg, kSetpointId, DQP_SETPOINT_LIST)
+DQP_TYPED_CODEC(MissionCommand, kMissionCommandId, DQP_MISSION_COMMAND_LIST)
+DQP_TYPED_CODEC(PlannerStatus, kPlannerStatusId, DQP_PLANNER_STATUS_LIST)
+DQP_TYPED_CODEC(Heartbeat, kHeartbeatId, DQP_HEARTBEAT_LIST)
+DQP_TYPED_CODEC(ScanMeta, kScanMetaId, DQP_SCAN_META_LIST)
+DQP_TYPED_CODEC(ScanData, kScanDataId, DQP_SCAN_DATA_LIST)
 
-Status encode(const PlannerStatus& m, CanFrame& f) {
-  const double v[] = {double(static_cast<std::uint8_t>(m.mode)), double(m.faults), double(m.plans), m.last_plan_ms * 1e-3,
-                      double(m.last_episodes), double(m.deadline_overruns), double(m.waypoint), double(m.command_seq),
-                      double(m.rejected_frames), double(m.dropped_scans), double(m.scans), double(m.lost_frames), 0.0};
-  return pack_id(kPlannerStatusId, v, f);
-}
-Status decode(const CanFrame& f, PlannerStatus& m) {
-  double v[kMaxValues];
-  const Status st = unpack_id(kPlannerStatusId, f, v);
-  if (st != Status::kOk) return st;
-  m.mode = static_cast<NodeMode>(as<std::uint8_t>(v[0]));
-  m.faults = as<std::uint8_t>(v[1]);
-  m.plans = as<std::uint16_t>(v[2]);
-  m.last_plan_ms = v[3] * 1e3;
-  m.last_episodes = as<std::uint16_t>(v[4]);
-  m.deadline_overruns = as<std::uint16_t>(v[5]);
-  m.waypoint = as<std::uint8_t>(v[6]);
-  m.command_seq = as<std::uint8_t>(v[7]);
-  m.rejected_frames = static_cast<std::uint32_t>(std::llround(v[8]));
-  m.dropped_scans = static_cast<std::uint32_t>(std::llround(v[9]));
-  m.scans = as<std::uint16_t>(v[10]);
-  m.lost_frames = static_cast<std::uint32_t>(std::llround(v[11]));
-  return Status::kOk;
-}
-
-Status encode(const Heartbeat& m, CanFrame& f) {
-  const double v[] = {m.time_s, double(m.counter), double(static_cast<std::uint8_t>(m.mode)), double(m.clock_origin_s), 0.0};
-  return pack_id(kHeartbeatId, v, f);
-}
-Status decode(const CanFrame& f, Heartbeat& m) {
-  double v[kMaxValues];
-  const Status st = unpack_id(kHeartbeatId, f, v);
-  if (st != Status::kOk) return st;
-  m.time_s = v[0];
-  m.counter = as<std::uint16_t>(v[1]);
-  m.mode = static_cast<NodeMode>(as<std::uint8_t>(v[2]));
-  m.clock_origin_s = static_cast<std::uint32_t>(std::llround(v[3]));
-  return Status::kOk;
-}
-
-Status encode(const ScanMeta& m, CanFrame& f) {
-  const double v[] = {double(m.seq),  double(m.segments), double(m.beams), m.range_max,   m.stamp_s,
-                      m.origin.x(),   m.origin.y(),       m.origin.z(),    m.yaw,         m.angle_min,
-                      m.angle_increment, 0.0};
-  return pack_id(kScanMetaId, v, f);
-}
-Status decode(const CanFrame& f, ScanMeta& m) {
-  double v[kMaxValues];
-  const Status st = unpack_id(kScanMetaId, f, v);
-  if (st != Status::kOk) return st;
-  m.seq = as<std::uint16_t>(v[0]);
-  m.segments = as<std::uint8_t>(v[1]);
-  m.beams = as<std::uint16_t>(v[2]);
-  m.range_max = v[3];
-  m.stamp_s = v[4];
-  m.origin = Vec3(v[5], v[6], v[7]);
-  m.yaw = v[8];
-  m.angle_min = v[9];
-  m.angle_increment = v[10];
-  // The segment count must carry exactly the beams.
-  if (m.segments != (m.beams + kBeamsPerSegment - 1) / kBeamsPerSegment) return Status::kInvalidArgument;
-  return Status::kOk;
-}
-
-Status encode(const ScanData& m, CanFrame& f) {
-  double v[kMaxValues];
-  v[0] = m.seq;
-  v[1] = m.index;
-  v[2] = m.count;
-  for (int i = 0; i < kBeamsPerSegment; ++i) v[3 + i] = m.ranges[i];
-  v[3 + kBeamsPerSegment] = 0.0;  // the check
-  return pack_id(kScanDataId, v, f);
-}
-Status decode(const CanFrame& f, ScanData& m) {
-  double v[kMaxValues];
-  const Status st = unpack_id(kScanDataId, f, v);
-  if (st != Status::kOk) return st;
-  m.seq = as<std::uint16_t>(v[0]);
-  m.index = as<std::uint8_t>(v[1]);
-  m.count = as<std::uint8_t>(v[2]);
-  for (int i = 0; i < kBeamsPerSegment; ++i) m.ranges[i] = v[3 + i];
-  if (m.count == 0 || m.index >= m.count) return Status::kInvalidArgument;
-  return Status::kOk;
-}
+#undef DQP_TYPED_CODEC
+#undef DQP_GET
+#undef DQP_PUT
 
 }  // namespace dqp::protocol
+
+#undef DQP_STATE_LIST
+#undef DQP_VEHICLE_STATE_LIST
+#undef DQP_SETPOINT_LIST
+#undef DQP_MISSION_COMMAND_LIST
+#undef DQP_PLANNER_STATUS_LIST
+#undef DQP_HEARTBEAT_LIST
+#undef DQP_SCAN_META_LIST
+#undef DQP_SCAN_DATA_LIST

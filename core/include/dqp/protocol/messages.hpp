@@ -1,8 +1,9 @@
 #pragma once
-// The dqp CAN FD protocol, defined once. The tables below (kMessages) are the
-// single definition of every message: identifier, length, period, sender and
-// each signal's place, scaling, range and unit. The codec packs and unpacks
-// frames from them; `dqp-can dbc` and `dqp-can table` print docs/dqp.dbc and
+// The dqp CAN FD protocol, defined once. Each message is one list in
+// messages.cpp: its signals' place, scaling, range and unit, each bound to the
+// field of its typed message below; the list makes both the table (kMessages:
+// identifier, length, period, sender, signals) and the typed encode/decode.
+// The codec packs and unpacks frames from the table; `dqp-can dbc` and `dqp-can table` print docs/dqp.dbc and
 // the table of docs/can-protocol.md from them, and a test holds both files to
 // that output, so code, DBC and documentation cannot drift apart.
 //
