@@ -1,7 +1,6 @@
 #include <dqp/planners/q_planner.hpp>
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 
 #include <dqp/planners/complexity.hpp>
@@ -135,15 +134,15 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
   };
   const GridGeometry& geo = map.geometry();
   // A cold start needs every cell's potential, each up to once per move into
-  // it: computed once per cell (an exp each) into queue_, free until the
-  // complexity's flood fill, as the float's bits. A warm start re-initialises
-  // few cells and computes them per move.
+  // it: computed once per cell (an exp each) into the plan's scratch, free
+  // until the complexity's flood fill. A warm start re-initialises few cells
+  // and computes them per move.
   const bool every_cell = only == nullptr && params_.init == QInit::kPotential;
   if (every_cell)
     for (int z = 0; z < geo.nz; ++z)
       for (int y = 0; y < geo.ny; ++y)
         for (int x = 0; x < geo.nx; ++x)
-          queue_[map.index({x, y, z})] = std::bit_cast<std::int32_t>(static_cast<float>(potential({x, y, z})));
+          scratch_.potential[map.index({x, y, z})] = static_cast<float>(potential({x, y, z}));
   for (int z = 0; z < geo.nz; ++z) {
     for (int y = 0; y < geo.ny; ++y) {
       for (int x = 0; x < geo.nx; ++x) {
@@ -164,7 +163,7 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
           const CellCoord next{x + steps_[a][0], y + steps_[a][1], z + steps_[a][2]};
           if (!map.in_bounds(next)) q_[cell][a] = 0.0f;
           else if (next_of(cell, a) == goal) q_[cell][a] = static_cast<float>(r0);
-          else q_[cell][a] = every_cell ? std::bit_cast<float>(queue_[next_of(cell, a)]) : static_cast<float>(potential(next));
+          else q_[cell][a] = every_cell ? scratch_.potential[next_of(cell, a)] : static_cast<float>(potential(next));
         }
       }
     }
@@ -333,19 +332,20 @@ bool QPlanner::warm_start_possible(const GridMap& map, const PlanInput& in) cons
 int QPlanner::goal_distance(const GridMap& map, int start, int goal) {
   std::fill(visited_, visited_ + map.cell_count(), std::uint8_t{0});
   int head = 0, tail = 0;
-  queue_[tail++] = start;
+  std::int32_t* queue = scratch_.queue;
+  queue[tail++] = start;
   visited_[start] = 1;
-  // Layer by layer: every cell in queue_[head, layer_end) is `distance` moves away.
+  // Layer by layer: every cell in queue[head, layer_end) is `distance` moves away.
   for (int distance = 0, layer_end = tail; head < tail; ++distance, layer_end = tail) {
     for (; head < layer_end; ++head) {
-      const int s = queue_[head];
+      const int s = queue[head];
       if (s == goal) return distance;
       for (int a = 0; a < actions_; ++a) {
         if (!allowed(s, a)) continue;
         const int next = next_of(s, a);
         if (visited_[next]) continue;
         visited_[next] = 1;
-        queue_[tail++] = next;
+        queue[tail++] = next;
       }
     }
   }
@@ -516,7 +516,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, Pla
   int episode_budget;
   if (params_.policy == IterationPolicy::kDynamic) {
     const auto cells = static_cast<std::size_t>(map.cell_count());
-    report.complexity = compute_complexity(map, in.start, in.goal, obstacles_, {visited_, cells}, {queue_, cells});
+    report.complexity = compute_complexity(map, in.start, in.goal, obstacles_, {visited_, cells}, {scratch_.queue, cells});
     report.complexity.window_scale = params_.window_scale;
     report.complexity.window_min = params_.window_min;
     report.complexity.window_max = params_.window_max;

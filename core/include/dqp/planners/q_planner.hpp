@@ -341,10 +341,16 @@ class QPlanner final : public Planner {
   std::uint8_t table_flags_[kMaxCells]{};
   std::uint8_t allowed_[kMaxCells]{};  // bit a set: action a may be taken from the cell (tabulate_moves)
   // Scratch of the flood fills: the goal's reachability, the rollout's loop
-  // check and the obstacle objects of the complexity (one after the other);
-  // queue_ also holds a cold start's potentials in between (initialise).
+  // check and the obstacle objects of the complexity (one after the other).
   std::uint8_t visited_[kMaxCells]{};
-  std::int32_t queue_[kMaxCells]{};
+  // One plan's cell-sized scratch, used in turn and never by two at once: the
+  // flood fills' queue (goal_distance, then compute_complexity), and between
+  // them a cold start's potential of every cell (initialise). Each writes what
+  // it reads.
+  union CellScratch {
+    std::int32_t queue[kMaxCells]{};
+    float potential[kMaxCells];
+  } scratch_;
   ObstacleObjects obstacles_;  // the dynamic window's obstacles (compute_complexity)
   // The last kMaxEpisodeTrace (state, action) pairs of the current episode,
   // packed as state * 8 + action, in a ring.
