@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include <dqp/host/input_error.hpp>
+
 namespace dqp::host {
 
 namespace {
@@ -179,40 +181,32 @@ bool CandumpLineReader::next(std::string& line) {
   return false;
 }
 
-bool read_candump_file(const std::string& path, std::vector<CanFrame>& frames, long& unparsed, std::string& why) {
-  frames.clear();
-  unparsed = 0;
-  std::size_t size = 0;
-  if (!check_input_file(path, kMaxCandumpFileBytes, size, why)) return false;
-  std::ifstream in(path);
-  if (!in) {
-    why = path + ": cannot read file";
-    return false;
+CandumpLog read_candump_file(const std::string& path, const std::string& option) {
+  const std::string name = option.empty() ? path : option + " " + path;
+  try {
+    check_input_file(path, kMaxCandumpFileBytes);
+  } catch (const InputError& e) {
+    throw InputError(option.empty() ? std::string(e.what()) : option + " " + e.what());
   }
+  std::ifstream in(path);
+  if (!in) throw InputError(name + ": cannot read file");
+  CandumpLog log;
   std::string line;
   CandumpLineReader reader(in);
   while (reader.next(line)) {
     CandumpLine l;
     const char* reason = "";
     if (!parse_candump_line(line, l, reason)) {
-      if (reader.line_number() == 1) {
-        why = path + ": line 1: " + reason + " (a candump -L log is expected)";
-        return false;
-      }
-      ++unparsed;
+      if (reader.line_number() == 1) throw InputError(name + ": line 1: " + reason + " (a candump -L log is expected)");
+      ++log.unparsed;
       continue;
     }
-    if (!l.error_frame) frames.push_back(l.frame);
+    if (!l.error_frame) log.frames.push_back(l.frame);
   }
-  if (reader.over_limit()) {
-    why = path + ": grew past the limit of " + std::to_string(kMaxCandumpFileBytes) + " bytes while being read";
-    return false;
-  }
-  if (frames.empty()) {
-    why = path + ": no frames";
-    return false;
-  }
-  return true;
+  if (reader.over_limit())
+    throw InputError(name + ": grew past the limit of " + std::to_string(kMaxCandumpFileBytes) + " bytes while being read");
+  if (log.frames.empty()) throw InputError(name + ": no frames");
+  return log;
 }
 
 }  // namespace dqp::host

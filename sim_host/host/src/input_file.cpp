@@ -5,41 +5,37 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <system_error>
+
+#include <dqp/host/input_error.hpp>
 
 namespace dqp::host {
 
-bool check_input_file(const std::string& path, std::size_t max_bytes, std::size_t& size, std::string& why) {
-  if (path.empty()) {
-    why = "an empty file name";
-    return false;
-  }
+std::size_t check_input_file(const std::string& path, std::size_t max_bytes) {
+  if (path.empty()) throw InputError("an empty file name");
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) {
-    why = path + ": cannot open file (no such file)";
-    return false;
-  }
-  if (std::filesystem::is_directory(status)) {
-    why = path + ": is a directory, not a file";
-    return false;
-  }
-  if (!std::filesystem::is_regular_file(status)) {
-    why = path + ": not a regular file (a FIFO, device or socket); give a file";
-    return false;
-  }
+  if (ec || !std::filesystem::exists(status)) throw InputError(path + ": cannot open file (no such file)");
+  if (std::filesystem::is_directory(status)) throw InputError(path + ": is a directory, not a file");
+  if (!std::filesystem::is_regular_file(status))
+    throw InputError(path + ": not a regular file (a FIFO, device or socket); give a file");
   const auto bytes = std::filesystem::file_size(path, ec);
-  if (ec) {
-    why = path + ": cannot read its size (" + ec.message() + ")";
-    return false;
-  }
-  if (bytes > max_bytes) {
-    why = path + ": " + std::to_string(bytes) + " bytes, over the limit of " + std::to_string(max_bytes) +
-          " bytes for this kind of file";
-    return false;
-  }
-  size = static_cast<std::size_t>(bytes);
-  return true;
+  if (ec) throw InputError(path + ": cannot read its size (" + ec.message() + ")");
+  if (bytes > max_bytes)
+    throw InputError(path + ": " + std::to_string(bytes) + " bytes, over the limit of " + std::to_string(max_bytes) +
+                     " bytes for this kind of file");
+  return static_cast<std::size_t>(bytes);
+}
+
+std::string read_input_file(const std::string& path, std::size_t max_bytes) {
+  const std::size_t size = check_input_file(path, max_bytes);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::string data(size, '\0');
+  in.read(data.data(), static_cast<std::streamsize>(size));
+  if (static_cast<std::uintmax_t>(in.gcount()) != size) throw InputError(path + ": read failed (the file changed or is unreadable)");
+  return data;
 }
 
 namespace {
@@ -56,53 +52,37 @@ bool same_file(const std::string& a, const std::string& b) {
   return !ec1 && !ec2 && ca == cb;
 }
 
-bool check_one_output(const std::string& path, std::string& why) {
+// Why `path` cannot take an output, or "" when it can.
+std::string output_problem(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    why = "is a directory; give a file name";
-    return false;
-  }
+  if (std::filesystem::is_directory(path, ec)) return "is a directory; give a file name";
   std::filesystem::path folder = std::filesystem::path(path).parent_path();
   if (folder.empty()) folder = ".";
-  if (!std::filesystem::is_directory(folder, ec)) {
-    why = "its folder " + folder.string() + " does not exist";
-    return false;
-  }
+  if (!std::filesystem::is_directory(folder, ec)) return "its folder " + folder.string() + " does not exist";
   const bool exists = std::filesystem::exists(path, ec);
-  if (::access(exists ? path.c_str() : folder.c_str(), W_OK) != 0) {
-    why = std::string("cannot write ") + (exists ? "the file" : "in its folder") + " (" + std::strerror(errno) + ")";
-    return false;
-  }
-  return true;
+  if (::access(exists ? path.c_str() : folder.c_str(), W_OK) != 0)
+    return std::string("cannot write ") + (exists ? "the file" : "in its folder") + " (" + std::strerror(errno) + ")";
+  return {};
 }
 
 }  // namespace
 
-bool check_output_files(const std::vector<OutputFile>& outputs, const std::vector<std::string>& inputs, std::string& why) {
+void check_output_files(const std::vector<OutputFile>& outputs, const std::vector<std::string>& inputs) {
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const OutputFile& out = outputs[i];
     if (out.path.empty()) continue;
     const std::string name = std::string(out.option) + " " + out.path + ": ";
-    std::string reason;
-    if (!check_one_output(out.path, reason)) {
-      why = name + reason;
-      return false;
-    }
+    if (const std::string problem = output_problem(out.path); !problem.empty()) throw InputError(name + problem);
     for (const std::string& input : inputs) {
       std::error_code ec;
       if (input.empty() || !std::filesystem::exists(input, ec)) continue;  // a built-in name, or refused as an input
-      if (same_file(out.path, input)) {
-        why = name + "is also an input of this run (" + input + "); writing it would destroy what is read";
-        return false;
-      }
+      if (same_file(out.path, input))
+        throw InputError(name + "is also an input of this run (" + input + "); writing it would destroy what is read");
     }
     for (std::size_t k = 0; k < i; ++k)
-      if (!outputs[k].path.empty() && same_file(out.path, outputs[k].path)) {
-        why = name + "is also given to " + outputs[k].option + "; each output needs its own file";
-        return false;
-      }
+      if (!outputs[k].path.empty() && same_file(out.path, outputs[k].path))
+        throw InputError(name + "is also given to " + outputs[k].option + "; each output needs its own file");
   }
-  return true;
 }
 
 }  // namespace dqp::host

@@ -85,7 +85,7 @@ void finish_bench_shards(BenchShards& shards) {
 
 BenchShards read_bench_shards(const std::vector<std::string>& files) {
   BenchShards shards;
-  for (const std::string& file : files) add_bench_shard(shards, file, read_input_file(file, kMaxMergeBytes));
+  for (const std::string& file : files) add_bench_shard(shards, file, host::read_input_file(file, kMaxMergeBytes));
   finish_bench_shards(shards);
   return shards;
 }

@@ -581,7 +581,7 @@ int run_bench(BenchArgs a) {
     write_json(task->report_path, run_one(a, task->planner, task->seed));
     return 0;
   }
-  check_outputs(outputs_of(a), {a.mode == "fly" ? a.fly.world : a.plan.world});
+  host::check_output_files(outputs_of(a), {a.mode == "fly" ? a.fly.world : a.plan.world});
   const bool fly = a.mode == "fly";
   const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
   const std::vector<std::string> planners = a.planners.empty() ? std::vector<std::string>{po.planner.c_str()} : split_list(a.planners);
@@ -618,7 +618,7 @@ int run_bench(BenchArgs a) {
 
 // Reads the --json files of shards and summarises their runs as one campaign.
 int merge_shards(BenchArgs a) {
-  check_outputs(outputs_of(a), a.merge);
+  host::check_output_files(outputs_of(a), a.merge);
   const BenchShards shards = read_bench_shards(a.merge);
   a.config = shards.config;
   a.merged_options = shards.options;

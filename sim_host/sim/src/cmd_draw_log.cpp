@@ -29,13 +29,7 @@ namespace {
 
 using namespace dqp::protocol;
 
-std::vector<CanFrame> read_log(const std::string& path) {
-  std::vector<CanFrame> frames;
-  long unparsed = 0;
-  std::string why;
-  if (!host::read_candump_file(path, frames, unparsed, why)) throw host::InputError(why);
-  return frames;
-}
+std::vector<CanFrame> read_log(const std::string& path) { return host::read_candump_file(path).frames; }
 
 constexpr Range kResolutionRange = Range::closed(0.05, 5);
 
@@ -147,7 +141,7 @@ std::unique_ptr<GridMap> scan_map(const VehicleSide& v, const Area& area, double
 
 int draw_log(const DrawArgs& a) {
   if (a.svg.empty()) throw host::InputError("--svg FILE is required");
-  check_outputs({{"--svg", a.svg}}, {a.log, a.replayed, a.world});
+  host::check_output_files({{"--svg", a.svg}}, {a.log, a.replayed, a.world});
   if (!kResolutionRange.contains(a.resolution)) {
     char why[120];
     (void)refuse_out_of_range("--resolution", a.resolution, kResolutionRange, false, why, sizeof why);

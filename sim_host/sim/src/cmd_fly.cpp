@@ -371,7 +371,7 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
     print_node_args(a, node_storage->map);
     return 0;
   }
-  check_outputs({{"--report", a.report_json}, {"--trace", a.trace_csv}, {"--svg", a.svg}}, {a.world});
+  host::check_output_files({{"--report", a.report_json}, {"--trace", a.trace_csv}, {"--svg", a.svg}}, {a.world});
   SimVehicle vehicle(a, f);
   const std::unique_ptr<NodeEnd> node = make_node_end(a, f, *node_storage, vehicle);
   std::ofstream trace;

@@ -128,7 +128,7 @@ void draw_plan_picture(const PlanArgs& a, const TruthMap& truth, const GridMap& 
 }  // namespace
 
 int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
-  check_outputs({{"--report", a.report_json}, {"--path", a.path_csv}, {"--svg", a.svg}}, {a.world});
+  host::check_output_files({{"--report", a.report_json}, {"--path", a.path_csv}, {"--svg", a.svg}}, {a.world});
   const MapSource src = load_map_source(a.world);
   Vec3 start, goal;
   resolve_endpoints(src, a.start, a.goal, start, goal);

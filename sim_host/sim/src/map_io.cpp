@@ -98,17 +98,6 @@ T field(const YAML::Node& doc, const char* key, const std::string& origin) {
 
 }  // namespace
 
-std::string read_input_file(const std::string& path, std::size_t max_bytes) {
-  std::size_t size = 0;
-  std::string why;
-  if (!host::check_input_file(path, max_bytes, size, why)) throw host::InputError(why);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw host::InputError(path + ": cannot open file");
-  std::string data(size, '\0');
-  in.read(data.data(), static_cast<std::streamsize>(size));
-  if (static_cast<std::uintmax_t>(in.gcount()) != size) throw host::InputError(path + ": read failed (the file changed or is unreadable)");
-  return data;
-}
 
 RosMapHeader parse_ros_yaml(const std::string& text, const std::string& yaml_path) {
   YAML::Node doc;
@@ -167,11 +156,11 @@ TruthMap ros_truth(const RosMapHeader& h, const std::string& pgm_bytes) {
 }
 
 TruthMap load_ros_map(const std::string& yaml_path) {
-  const RosMapHeader h = parse_ros_yaml(read_input_file(yaml_path, kMaxTextFileBytes), yaml_path);
-  return ros_truth(h, read_input_file(h.image, kMaxPgmBytes));
+  const RosMapHeader h = parse_ros_yaml(host::read_input_file(yaml_path, kMaxTextFileBytes), yaml_path);
+  return ros_truth(h, host::read_input_file(h.image, kMaxPgmBytes));
 }
 
-TruthMap load_movingai_map(const std::string& path) { return parse_movingai(read_input_file(path, kMaxTextFileBytes), path); }
+TruthMap load_movingai_map(const std::string& path) { return parse_movingai(host::read_input_file(path, kMaxTextFileBytes), path); }
 
 TruthMap parse_movingai(const std::string& text, const std::string& path) {
   std::istringstream in(text);

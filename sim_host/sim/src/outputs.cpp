@@ -75,10 +75,6 @@ void write_trajectory_csv(const std::string& path, const Trajectory& t, double z
   finish_output(out, path);
 }
 
-void check_outputs(const std::vector<host::OutputFile>& outputs, const std::vector<std::string>& inputs) {
-  std::string why;
-  if (!host::check_output_files(outputs, inputs, why)) throw host::InputError(why);
-}
 
 void write_json(const std::string& path, const nlohmann::json& doc) {
   std::ofstream out(path);

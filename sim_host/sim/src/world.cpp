@@ -249,7 +249,7 @@ MapSource load_map_source(const std::string& spec) {
   if (ends_with(".yaml") || ends_with(".yml")) return {spec, load_ros_map(spec), {}, {}};
   if (ends_with(".map")) return {spec, load_movingai_map(spec), {}, {}};
   if (ends_with(".json")) {
-    const World w = parse_world_json(read_input_file(spec, kMaxTextFileBytes), spec);
+    const World w = parse_world_json(host::read_input_file(spec, kMaxTextFileBytes), spec);
     return {spec, rasterise(w, 0.1, spec), w.start, w.goal};
   }
   std::string known;

@@ -154,9 +154,7 @@ bool parse_line(const std::string& line, LogFrame& out, std::string& why) {
 
 std::istream& open_input(const std::string& path, std::ifstream& file) {
   if (path.empty() || path == "-") return std::cin;  // a stream, read line by line
-  std::size_t size = 0;
-  std::string why;
-  if (!host::check_input_file(path, host::kMaxCandumpFileBytes, size, why)) throw host::InputError(why);
+  host::check_input_file(path, host::kMaxCandumpFileBytes);
   file.open(path);
   if (!file) throw host::InputError(path + ": cannot read file");
   return file;

@@ -27,8 +27,7 @@ int run_replay(const ReplayCommand& c) {
   if (c.log.empty()) throw host::InputError("--replay LOG is required (try --help)");
   if (!c.can.empty()) throw host::InputError("a replay runs without a bus: leave out --can");
   // The outputs before the work: a replay's findings are never lost at its end.
-  std::string why;
-  if (!host::check_output_files({{"--replay-out", c.out}, {"--report", c.report}}, {c.log}, why)) throw host::InputError(why);
+  host::check_output_files({{"--replay-out", c.out}, {"--report", c.report}}, {c.log});
   if (c.setup.area.empty())
     throw host::InputError("--replay needs the flight's options too: --area and the planner options (node-args.txt of a HIL run)");
   auto storage = std::make_unique<NodeStorage>();

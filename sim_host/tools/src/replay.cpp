@@ -153,9 +153,10 @@ void split_log(const std::vector<CanFrame>& frames, RecordedFlight& flight, std:
 RecordedFlight read_flight(const std::string& log) {
   RecordedFlight flight;
   flight.log = log;
-  std::vector<CanFrame> frames, outputs;  // outputs: the node's recorded frames, decoded once the session is known
-  std::string read_error;
-  if (!host::read_candump_file(log, frames, flight.unparsed, read_error)) throw host::InputError("--replay " + read_error);
+  host::CandumpLog recorded = host::read_candump_file(log, "--replay");
+  const std::vector<CanFrame>& frames = recorded.frames;
+  flight.unparsed = recorded.unparsed;
+  std::vector<CanFrame> outputs;  // the node's recorded frames, decoded once the session is known
   split_log(frames, flight, outputs);
   if (flight.inputs.empty()) throw host::InputError("--replay " + log + ": no vehicle frames in the log");
   if (flight.start_s < 0) {

@@ -57,11 +57,16 @@ class CandumpLineReader {
   bool over_limit_ = false;
 };
 
-// A whole log file (a regular file of at most kMaxCandumpFileBytes), for the host tools (dqp-node --replay, dqp-sim draw-log);
-// allocates, so not for the flight path. Error frames are left out, lines that
-// do not parse after the first are skipped and counted in `unparsed`. Returns
-// false with `why` set when the file cannot be read, its first line is not a
-// candump line, or it holds no frame.
-bool read_candump_file(const std::string& path, std::vector<CanFrame>& frames, long& unparsed, std::string& why);
+// A whole log file (a regular file of at most kMaxCandumpFileBytes), for the
+// host tools (dqp-replay, dqp-sim draw-log); allocates, so not for the flight
+// path. Error frames are left out, lines that do not parse after the first are
+// skipped and counted in `unparsed`.
+struct CandumpLog {
+  std::vector<CanFrame> frames;
+  long unparsed = 0;
+};
+// Throws InputError ("[OPTION ]PATH: reason") when the file cannot be read,
+// its first line is not a candump line, or it holds no frame.
+CandumpLog read_candump_file(const std::string& path, const std::string& option = "");
 
 }  // namespace dqp::host

@@ -1,6 +1,10 @@
 #pragma once
 // The files a host tool reads and writes, checked before the work starts.
 //
+// Each check throws InputError with one line ("PATH: reason", "OPTION PATH:
+// reason") on a file the tool may not use: the host's one way to refuse,
+// turned into exit code 2 in main (run_program).
+//
 // check_input_file: whether a path names a file a host tool may read whole:
 // it exists, is a regular file (a FIFO would block, a device such as
 // /dev/zero never ends, a directory has no bytes) and is at most `max_bytes`
@@ -20,8 +24,10 @@
 
 namespace dqp::host {
 
-// True with `size` set, or false with `why` = "PATH: reason".
-bool check_input_file(const std::string& path, std::size_t max_bytes, std::size_t& size, std::string& why);
+// The file's size.
+std::size_t check_input_file(const std::string& path, std::size_t max_bytes);
+// The whole file, checked first.
+std::string read_input_file(const std::string& path, std::size_t max_bytes);
 
 // One file a run writes, under the name of the option that gave it.
 struct OutputFile {
@@ -29,8 +35,7 @@ struct OutputFile {
   std::string path;    // "" when the output is not wanted (then never checked)
 };
 
-// True when every wanted output may be written; false with `why` =
-// "OPTION PATH: reason". `inputs` are the files the run reads.
-bool check_output_files(const std::vector<OutputFile>& outputs, const std::vector<std::string>& inputs, std::string& why);
+// Every wanted output may be written; `inputs` are the files the run reads.
+void check_output_files(const std::vector<OutputFile>& outputs, const std::vector<std::string>& inputs);
 
 }  // namespace dqp::host

@@ -7,6 +7,7 @@
 #include <string>
 
 #include <dqp/config/option_range.hpp>
+#include <dqp/host/input_file.hpp>
 #include <dqp/sim/truth_map.hpp>
 
 namespace dqp::sim {
@@ -16,10 +17,6 @@ inline constexpr std::size_t kMaxTextFileBytes = 32u << 20;
 inline constexpr Range kRosResolution = Range::closed(0.0001, 1000);  // m per pixel
 inline constexpr Range kRosOrigin = Range::closed(-1e7, 1e7);         // m
 
-// The whole of a regular file of at most max_bytes. Refuses directories,
-// FIFOs and devices before opening them (a FIFO would block, /dev/zero
-// never ends).
-std::string read_input_file(const std::string& path, std::size_t max_bytes);
 
 // ROS map_server: image, resolution, origin [x, y, yaw] (yaw must be 0),
 // negate, occupied_thresh, free_thresh, optional mode (trinary, scale, raw).

@@ -26,11 +26,6 @@ void write_json(const std::string& path, const nlohmann::json& doc);
 // Closes `out` and throws InputError naming `path` if anything written to it
 // was lost (a full disk, /dev/full). Every file output ends with it.
 void finish_output(std::ofstream& out, const std::string& path);
-// Throws InputError now, before a long run, if an output (when wanted) cannot
-// be written or would overwrite an input or another output
-// (host::check_output_files): a result is never lost at the end for a typo in
-// its file name. Nothing is created or truncated.
-void check_outputs(const std::vector<host::OutputFile>& outputs, const std::vector<std::string>& inputs);
 // Map layers, raw / pruned / smoothed paths, start and goal.
 void draw_plan(Svg& svg, const Svg::Frame& f, const TruthMap& truth, const GridMap& grid, const PlanOutput& out,
                const Vec3& start, const Vec3& goal);
