@@ -7,6 +7,7 @@ add_library(dqp_core STATIC
   src/trajectory/refine.cpp
   src/planners/complexity.cpp
   src/planners/q_planner.cpp
+  src/planners/best_episode.cpp
   src/planners/planning.cpp
   src/planners/astar.cpp
   src/planners/rrt.cpp

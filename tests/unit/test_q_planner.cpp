@@ -435,4 +435,30 @@ TEST(QPlanner, ADeadlineEndsTrainingWithTheBestPathSoFar) {
   }
 }
 
+// The fallback's record on its own: loops cut, nothing kept that cannot be whole.
+TEST(BestEpisode, KeepsTheEpisodeWithItsLoopsCut) {
+  auto map = test::make_map(10, 1);
+  auto best = std::make_unique<BestEpisode>();
+  auto packed = [](int cell, int action) { return static_cast<std::uint32_t>(cell) * 8u + static_cast<std::uint32_t>(action); };
+  // 0 1 2 3 2 1 2 3 4 (a detour back to 1), then the goal 5; a bump repeats 4.
+  const std::uint32_t trace[] = {packed(0, 0), packed(1, 0), packed(2, 0), packed(3, 1), packed(2, 1),
+                                 packed(1, 0), packed(2, 0), packed(3, 0), packed(4, 0), packed(4, 0)};
+  best->keep(trace, 16, 10, 5);
+  ASSERT_EQ(best->cells().size(), 6u);
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(best->cells()[k], k);
+  StaticVector<Vec3, 16> raw;
+  const Vec3 start(0.1, 0.2, 0), goal(5.4, 0.5, 0);
+  ASSERT_EQ(best->path(*map, start, goal, raw), Status::kOk);
+  ASSERT_EQ(raw.size(), 8u);
+  EXPECT_EQ(raw.front(), start);
+  EXPECT_EQ(raw[3], map->cell_center(2));
+  EXPECT_EQ(raw.back(), goal);
+  StaticVector<Vec3, 4> small;
+  EXPECT_EQ(best->path(*map, start, goal, small), Status::kCapacityExceeded);
+  // An episode longer than its trace lost its beginning: nothing is kept.
+  best->keep(trace, 4, 10, 5);
+  EXPECT_TRUE(best->empty());
+  EXPECT_EQ(best->path(*map, start, goal, raw), Status::kNoPath);
+}
+
 }  // namespace dqp

@@ -288,42 +288,6 @@ void QPlanner::sweep_clear() {
   sweep_.clear();
 }
 
-void QPlanner::keep_best_episode(int goal, int steps) {
-  for (const std::int32_t cell : best_episode_) position_in_best_[cell] = 0;
-  best_episode_.clear();
-  if (steps > static_cast<int>(kMaxEpisodeTrace)) return;  // its beginning is gone from the ring
-  auto visit = [&](int cell) {
-    if (position_in_best_[cell] != 0) {  // back on a cell: cut the loop
-      while (static_cast<int>(best_episode_.size()) > position_in_best_[cell]) {
-        position_in_best_[best_episode_.back()] = 0;
-        best_episode_.pop_back();
-      }
-      return true;
-    }
-    if (!best_episode_.push_back(cell)) return false;
-    position_in_best_[cell] = static_cast<std::int32_t>(best_episode_.size());
-    return true;
-  };
-  // The trace holds the state before every step (a bump repeats it).
-  bool ok = true;
-  for (int k = 0; k < steps && ok; ++k) ok = visit(static_cast<int>(trace_[static_cast<std::size_t>(k)] >> 3));
-  if (ok) ok = visit(goal);
-  if (!ok) {  // longer than a path can be: forget it
-    for (const std::int32_t cell : best_episode_) position_in_best_[cell] = 0;
-    best_episode_.clear();
-  }
-}
-
-Status QPlanner::best_episode_path(const GridMap& map, const PlanInput& in, Vector<Vec3>& raw) const {
-  raw.clear();
-  if (best_episode_.empty()) return Status::kNoPath;
-  if (!raw.push_back(in.start)) return Status::kCapacityExceeded;
-  for (const std::int32_t cell : best_episode_)
-    if (!raw.push_back(map.cell_center(cell))) return Status::kCapacityExceeded;
-  if (!raw.push_back(in.goal)) return Status::kCapacityExceeded;
-  return Status::kOk;
-}
-
 bool QPlanner::warm_start_possible(const GridMap& map, const PlanInput& in) const {
   return params_.warm_start && table_valid_ && same_geometry(table_geometry_, map.geometry()) &&
          table_goal_ == map.index(in.goal_cell);
@@ -418,16 +382,15 @@ void QPlanner::learn_from_episode(const GridMap& map, int goal, const Episode& e
     replay_backward<N>(map, goal, e.steps, params_.prioritised_sweeping && e.reached ? tr.model_time : e.elapsed);
   if (params_.prioritised_sweeping) sweep_push(goal, static_cast<float>(params_.max_reward));  // its reward may be new
   if (params_.best_episode_fallback && e.reached && (tr.best_elapsed == 0.0 || e.elapsed < tr.best_elapsed)) {
-    keep_best_episode(goal, e.steps);
-    if (!best_episode_.empty()) tr.best_elapsed = e.elapsed;
+    best_.keep(trace_, kMaxEpisodeTrace, e.steps, goal);
+    if (!best_.empty()) tr.best_elapsed = e.elapsed;
   }
 }
 
 template <int N>
 void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int start, int goal, int episode_budget,
                      PlanReport& report) {
-  for (const std::int32_t cell : best_episode_) position_in_best_[cell] = 0;
-  best_episode_.clear();
+  best_.clear();
   sweep_clear();
   replayed_and_swept_ = 0;
   report.rewards.clear();
@@ -537,7 +500,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, Pla
   const Status greedy = for_actions([&](auto n) { return rollout<n>(map, in, raw); });
   if (greedy == Status::kOk || !params_.best_episode_fallback) return greedy;
   report.from_best_episode = true;
-  return best_episode_path(map, in, raw);
+  return best_.path(map, in.start, in.goal, raw);
 }
 
 template <int N>

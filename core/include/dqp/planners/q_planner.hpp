@@ -10,6 +10,7 @@
 #include <dqp/capacity.hpp>
 #include <dqp/indexed_heap.hpp>
 #include <dqp/map/obstacle_objects.hpp>
+#include <dqp/planners/best_episode.hpp>
 #include <dqp/planners/planner.hpp>
 
 namespace dqp {
@@ -300,9 +301,6 @@ class QPlanner final : public Planner {
   double reward_of(const Transition& t, double elapsed) const;
   template <int N>
   void replay_backward(const GridMap& map, int goal, int steps, double elapsed);
-  // Keeps the episode just finished (in trace_) as best_episode_, loops cut.
-  void keep_best_episode(int goal, int steps);
-  Status best_episode_path(const GridMap& map, const PlanInput& in, Vector<Vec3>& raw) const;
   // Prioritised sweeping: backs up the moves into what is queued, highest
   // value first, at most `budget` backups; `quickest`: the shortest episode
   // time to the goal so far (0: none yet, the moves into the goal wait);
@@ -355,9 +353,7 @@ class QPlanner final : public Planner {
   // The last kMaxEpisodeTrace (state, action) pairs of the current episode,
   // packed as state * 8 + action, in a ring.
   std::uint32_t trace_[kMaxEpisodeTrace]{};
-  // Best episode of the current plan: its cells start..goal without loops.
-  StaticVector<std::int32_t, kMaxPath> best_episode_;
-  std::int32_t position_in_best_[kMaxCells]{};  // index + 1 in best_episode_, 0 if absent
+  BestEpisode best_;  // of the current plan (best_episode_fallback)
   // Prioritised sweeping's queue: states by priority (their value), the
   // highest first; the priority is kept beside the state, so sifting reads
   // one array.
