@@ -10,48 +10,11 @@ namespace dqp {
 
 namespace {
 
-// Action sets. Axis moves first: +x, -x, +y, -y (+z, -z); Plannie's MazeEnv
-// numbers them +y, -y, -x, +x (a relabelling: docs/q-learning.md).
-constexpr int kSteps3d[QPlanner::kMaxActions][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-constexpr int kSteps2dDiagonal[QPlanner::kMaxActions][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},  {0, -1, 0},
-                                                            {1, 1, 0}, {1, -1, 0}, {-1, 1, 0}, {-1, -1, 0}};
-
-// The action set of a plan with `count` actions: 8 are the 2D moves with
-// diagonals, 4 (2D) and 6 (3D) the axis moves.
-constexpr const int (*action_steps(int count))[3] { return count == 8 ? kSteps2dDiagonal : kSteps3d; }
-
 bool same_geometry(const GridGeometry& a, const GridGeometry& b) {
   return a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.resolution == b.resolution && a.origin == b.origin;
 }
 
 }  // namespace
-
-template <int N>
-void QPlanner::tabulate_moves(const GridMap& map) {
-  // steps_ known at compile time: the bounds checks fold into a compare
-  // each. It runs over every cell at every plan.
-  constexpr const int(*steps)[3] = action_steps(N);
-  const GridGeometry& g = map.geometry();
-  for (int z = 0; z < g.nz; ++z) {
-    for (int y = 0; y < g.ny; ++y) {
-      for (int x = 0; x < g.nx; ++x) {
-        const int cell = map.index({x, y, z});
-        const std::uint16_t clear = map.clear_moves(cell);  // the move itself keeps the robot radius
-        unsigned bits = 0;
-#pragma GCC unroll 8
-        for (int a = 0; a < N; ++a) {
-          const int dx = steps[a][0], dy = steps[a][1], dz = steps[a][2];
-          if (!map.in_bounds({x + dx, y + dy, z + dz})) continue;
-          if (map.forbidden(next_of(cell, a)) || ((clear >> move_bit_[a]) & 1U) == 0) continue;
-          // The two cells beside a diagonal, inside the map since its end is.
-          if (dx != 0 && dy != 0 && (map.forbidden(cell + dx) || map.forbidden(cell + dy * g.nx))) continue;
-          bits |= 1U << a;
-        }
-        allowed_[cell] = static_cast<std::uint8_t>(bits);
-      }
-    }
-  }
-}
 
 template <int N>
 int QPlanner::break_tie(const GridMap& map, int state, int best) const {
@@ -64,7 +27,7 @@ int QPlanner::break_tie(const GridMap& map, int state, int best) const {
   double chosen_d2 = 0.0;
   for (unsigned left = tied; left != 0; left &= left - 1) {  // the tied actions, lowest first
     const int a = std::countr_zero(left);
-    const double dx = c.x + steps_[a][0] - goal_.x, dy = c.y + steps_[a][1] - goal_.y, dz = c.z + steps_[a][2] - goal_.z;
+    const double dx = c.x + moves_.step(a)[0] - goal_.x, dy = c.y + moves_.step(a)[1] - goal_.y, dz = c.z + moves_.step(a)[2] - goal_.z;
     const double d2 = dx * dx + dy * dy + dz * dz;
     if (chosen < 0 || d2 < chosen_d2) {
       chosen = a;
@@ -79,22 +42,7 @@ bool QPlanner::value_changed(double before, double after) const {
 }
 
 void QPlanner::configure_for(const GridMap& map) {
-  const bool diagonal = params_.diagonal_moves && !map.is_3d();
-  actions_ = map.is_3d() ? 6 : (diagonal ? 8 : 4);
-  steps_ = action_steps(actions_);
-  constexpr double kSqrt2 = 1.41421356237309504880;
-  const GridGeometry& g = map.geometry();
-  for (int a = 0; a < actions_; ++a) {
-    offset_[a] = steps_[a][0] + g.nx * (steps_[a][1] + g.ny * steps_[a][2]);
-    move_tag_[a] = offset_[a] * 8 + a;
-    move_bit_[a] = GridMap::move_bit(steps_[a][0], steps_[a][1], steps_[a][2]);
-    const bool is_diagonal = steps_[a][0] != 0 && steps_[a][1] != 0;
-    move_length_[a] = is_diagonal ? kSqrt2 : 1.0;
-    // Plain gamma for an axis move, so paper mode is exactly Plannie's update.
-    gamma_free_[a] = is_diagonal ? detmath::pow(params_.gamma, kSqrt2) : params_.gamma;
-    const double risk_weight = params_.risk_discount ? map.safety().risk_weight : 0.0;
-    gamma_risky_[a] = detmath::pow(params_.gamma, move_length_[a] * (1.0 + risk_weight));
-  }
+  moves_.configure(map, params_.diagonal_moves, params_.gamma, params_.risk_discount ? map.safety().risk_weight : 0.0);
 }
 
 int QPlanner::greedy_action(int state) const {
@@ -107,7 +55,7 @@ void QPlanner::update(int state, int action, double reward, int next_state, bool
 
 template <int N>
 void QPlanner::td_update(int state, int action, double reward, int next_state, bool terminal, bool risky_next) {
-  const double discount = risky_next ? gamma_risky_[action] : gamma_free_[action];
+  const double discount = moves_.discount(action, risky_next);
   const double future = terminal ? 0.0 : discount * max_q<N>(next_state);
   const double old = q_[state][action];
   q_[state][action] = static_cast<float>(old + params_.alpha * (reward + future - old));
@@ -148,7 +96,7 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
       for (int x = 0; x < geo.nx; ++x) {
         const int cell = map.index({x, y, z});
         if (only != nullptr && only[cell] == 0) continue;
-        for (int a = 0; a < actions_; ++a) {
+        for (int a = 0; a < moves_.count(); ++a) {
           if (params_.init == QInit::kUniform) {
             q_[cell][a] = static_cast<float>(rng.uniform());
             continue;
@@ -156,14 +104,14 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
           // Sweeping's model of the moves also tells which are blocked: they
           // start at what bumping earns, so training need not find every
           // obstacle by collision.
-          if (params_.prioritised_sweeping && !allowed(cell, a)) {
+          if (params_.prioritised_sweeping && !moves_.allowed(cell, a)) {
             q_[cell][a] = static_cast<float>(params_.collision_reward);
             continue;
           }
-          const CellCoord next{x + steps_[a][0], y + steps_[a][1], z + steps_[a][2]};
+          const CellCoord next{x + moves_.step(a)[0], y + moves_.step(a)[1], z + moves_.step(a)[2]};
           if (!map.in_bounds(next)) q_[cell][a] = 0.0f;
-          else if (next_of(cell, a) == goal) q_[cell][a] = static_cast<float>(r0);
-          else q_[cell][a] = every_cell ? scratch_.potential[next_of(cell, a)] : static_cast<float>(potential(next));
+          else if (moves_.next_of(cell, a) == goal) q_[cell][a] = static_cast<float>(r0);
+          else q_[cell][a] = every_cell ? scratch_.potential[moves_.next_of(cell, a)] : static_cast<float>(potential(next));
         }
       }
     }
@@ -217,14 +165,14 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, l
     const int s = sweep_pop();
     if (s == goal && quickest <= 0.0) continue;
     const double value = max_q<N>(s);
-    const double* discounts = discounts_into(map, s);
+    const double* discounts = moves_.discounts_into(map, s);
     // Every move that leads into s, from the cell it starts in (all of them,
     // so a popped state is never half passed on: the budget may end up to
     // N - 1 below zero). An allowed move from p = s - offset leads into s;
     // p outside the grid's index range has none.
     for (int a = 0; a < N; ++a) {
-      const int p = s - offset_[a];
-      if (static_cast<unsigned>(p) >= cells || p == goal || !allowed(p, a)) continue;
+      const int p = s - moves_.offset(a);
+      if (static_cast<unsigned>(p) >= cells || p == goal || !moves_.allowed(p, a)) continue;
       const double target = model_value(discounts, a, s == goal, goal_reward, value);
       const double before = max_q<N>(p);
       const float replaced = q_[p][a];
@@ -277,10 +225,10 @@ template <int N>
 void QPlanner::back_up_moves(const GridMap& map, int state, int goal, double quickest) {
   if (quickest <= 0.0) return;
   for (int a = 0; a < N; ++a) {
-    if (!allowed(state, a)) continue;
-    const int next = next_of(state, a);
+    if (!moves_.allowed(state, a)) continue;
+    const int next = moves_.next_of(state, a);
     q_[state][a] = static_cast<float>(
-        model_value(discounts_into(map, next), a, next == goal, params_.max_reward / quickest, max_q<N>(next)));
+        model_value(moves_.discounts_into(map, next), a, next == goal, params_.max_reward / quickest, max_q<N>(next)));
   }
 }
 
@@ -304,9 +252,9 @@ int QPlanner::goal_distance(const GridMap& map, int start, int goal) {
     for (; head < layer_end; ++head) {
       const int s = queue[head];
       if (s == goal) return distance;
-      for (int a = 0; a < actions_; ++a) {
-        if (!allowed(s, a)) continue;
-        const int next = next_of(s, a);
+      for (int a = 0; a < moves_.count(); ++a) {
+        if (!moves_.allowed(s, a)) continue;
+        const int next = moves_.next_of(s, a);
         if (visited_[next]) continue;
         visited_[next] = 1;
         queue[tail++] = next;
@@ -321,19 +269,22 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
                                         Training& tr, PlanReport& report) {
   Episode e;
   int s = start;
+  // The step count and epsilon in locals for the loop, written back at its end.
+  long long total_steps = tr.total_steps;
+  double epsilon = tr.epsilon;
   for (int steps = 1; steps <= params_.max_steps_per_episode; ++steps) {
     if ((steps & 4095) == 0 && in.deadline_expired()) {
       report.deadline_cut = true;  // this episode is cut short and not counted as stable
       break;
     }
-    if (++tr.total_steps > params_.max_total_steps) {
+    if (++total_steps > params_.max_total_steps) {
       report.step_cap = true;  // likewise
       break;
     }
     Move move;
-    if (rng.uniform() < tr.epsilon) {
+    if (rng.uniform() < epsilon) {
       const int explored = static_cast<int>(rng.below(static_cast<std::uint32_t>(N)));
-      move = {explored, next_of(s, explored)};
+      move = {explored, moves_.next_of(s, explored)};
     } else {
       move = greedy_move<N>(map, s);
     }
@@ -344,9 +295,9 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
     // never reaches 0), which x86 multiplies many times slower. So it stops
     // there: the same draws explore as if it went on (for any decay above
     // 0.5; below, it would reach 0).
-    if (tr.epsilon > Rng::kUniformResolution) tr.epsilon *= params_.epsilon_decay;
+    if (epsilon > Rng::kUniformResolution) epsilon *= params_.epsilon_decay;
     const Transition t = step(s, move, goal);
-    e.elapsed += move_length_[a];
+    e.elapsed += moves_.length(a);
     // With sweeping the goal pays what the quickest episode earned (this one
     // if it is quicker): one goal reward for the whole table, so a slow
     // episode does not mark its own route as worse than unexplored ones.
@@ -371,6 +322,8 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
     e.reached = t.terminal;
     if (e.reached) break;
   }
+  tr.total_steps = total_steps;
+  tr.epsilon = epsilon;
   return e;
 }
 
@@ -448,7 +401,7 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
 Status QPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) {
   const GridMap& map = in.map;
   configure_for(map);
-  for_actions([&](auto n) { tabulate_moves<n>(map); });
+  for_actions([&](auto n) { moves_.tabulate<n>(map); });
   goal_ = in.goal_cell;
   const GridGeometry& g = map.geometry();
   const int start = map.index(in.start_cell);
@@ -516,7 +469,7 @@ Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Vector<Vec3>& 
     if (params_.prioritised_sweeping) back_up_moves<N>(map, s, goal, table_goal_time_);
     const Move move = greedy_move<N>(map, s);
     // A greedy step into an obstacle or back onto the path would repeat forever.
-    if (!allowed(s, move.action) || visited_[move.to]) return Status::kNoPath;
+    if (!moves_.allowed(s, move.action) || visited_[move.to]) return Status::kNoPath;
     visited_[move.to] = 1;
     s = move.to;
     if (!raw.push_back(map.cell_center(s))) return Status::kCapacityExceeded;

@@ -11,6 +11,7 @@
 #include <dqp/indexed_heap.hpp>
 #include <dqp/map/obstacle_objects.hpp>
 #include <dqp/planners/best_episode.hpp>
+#include <dqp/planners/q_moves.hpp>
 #include <dqp/planners/planner.hpp>
 
 namespace dqp {
@@ -121,7 +122,7 @@ struct QParams {
 
 class QPlanner final : public Planner {
  public:
-  static constexpr int kMaxActions = 8;
+  static constexpr int kMaxActions = QMoves::kMaxActions;
 
   QParams& params() { return params_; }
   const QParams& params() const { return params_; }
@@ -141,7 +142,7 @@ class QPlanner final : public Planner {
   // would make an endless loop in open space (value 0) look better than a
   // long route to the goal.
   void update(int state, int action, double reward, int next_state, bool terminal, bool risky_next = false);
-  int action_count() const { return actions_; }
+  int action_count() const { return moves_.count(); }
   // The action the table prefers in `state` (the first of equal values), for tests.
   int greedy_action(int state) const;
   void set_q(int state, int action, float value) { q_[state][action] = value; }
@@ -154,7 +155,7 @@ class QPlanner final : public Planner {
   // registers. The branch is the same for a whole plan.
   template <class F>
   decltype(auto) for_actions(F&& f) const {
-    switch (actions_) {
+    switch (moves_.count()) {
       case 8: return f(std::integral_constant<int, 8>{});
       case 6: return f(std::integral_constant<int, 6>{});
       default: return f(std::integral_constant<int, 4>{});
@@ -170,7 +171,7 @@ class QPlanner final : public Planner {
   // -0 included) and the action the first maximum's, as a left-to-right scan
   // with `>` gives.
   // The tree carries each action's `tag` with it: the action itself, or for a
-  // training step the action and its move packed (move_tag_), so the next
+  // training step the action and its move packed (QMoves::tag), so the next
   // cell is known as soon as the action, with no load after the compares.
   struct RowBest {
     float top;
@@ -202,9 +203,9 @@ class QPlanner final : public Planner {
   Move greedy_move(const GridMap& map, int state) const {
     if (params_.tie_break_toward_goal) {
       const int a = break_tie<N>(map, state, best_action<N>(state));
-      return {a, next_of(state, a)};
+      return {a, moves_.next_of(state, a)};
     }
-    const int tag = row_best<N>(q_[state], [this](int a) { return move_tag_[a]; }).tag;
+    const int tag = row_best<N>(q_[state], [this](int a) { return moves_.tag(a); }).tag;
     return {tag & 7, state + (tag >> 3)};
   }
   // Bit a set: |q[a] - top| <= tol.
@@ -218,15 +219,9 @@ class QPlanner final : public Planner {
   // reward_tolerance), the one whose next cell is nearest the goal.
   template <int N>
   int break_tie(const GridMap& map, int state, int best) const;
-  // The discount of each action for a move into `next`: outside or inside the
-  // risk zone. The same for every move into one cell, so a sweep looks it up
-  // once per cell.
-  const double* discounts_into(const GridMap& map, int next) const {
-    return map.risky(next) ? gamma_risky_ : gamma_free_;
-  }
   // A full backup of `action` into a cell from the model (the sweeps and the
   // rollout's look-ahead): the goal reward, or the cell's value (`next_value`,
-  // its max) discounted for the move (`discounts`: discounts_into the cell).
+  // its max) discounted for the move (`discounts`: QMoves::discounts_into the cell).
   double model_value(const double* discounts, int action, bool next_is_goal, double goal_reward,
                      double next_value) const {
     return next_is_goal ? goal_reward : discounts[action] * next_value;
@@ -234,16 +229,6 @@ class QPlanner final : public Planner {
   // Whether a state's value moved from `before` to `after` by more than
   // reward_tolerance (relative): then the moves into it are queued for a sweep.
   bool value_changed(double before, double after) const;
-  // Tabulates, once per plan, which moves may be made from each cell of the
-  // map: inside the map, not into a forbidden cell, keeping the robot radius
-  // (GridMap::move_clear), and for a diagonal both cells beside it free (no
-  // corner cutting). Training then looks a move up in one byte instead of
-  // turning the cell index into coordinates at every step.
-  template <int N>
-  void tabulate_moves(const GridMap& map);
-  bool allowed(int state, int action) const { return ((allowed_[state] >> action) & 1U) != 0; }
-  // Where an allowed move leads.
-  int next_of(int state, int action) const { return state + offset_[action]; }
   // update for the plan's action count N.
   template <int N>
   void td_update(int state, int action, double reward, int next_state, bool terminal, bool risky_next);
@@ -293,9 +278,9 @@ class QPlanner final : public Planner {
     bool collided;
     bool terminal;
   };
-  Transition step(int state, int action, int goal) const { return step(state, {action, next_of(state, action)}, goal); }
+  Transition step(int state, int action, int goal) const { return step(state, {action, moves_.next_of(state, action)}, goal); }
   Transition step(int state, Move move, int goal) const {
-    if (!allowed(state, move.action)) return {state, true, false};
+    if (!moves_.allowed(state, move.action)) return {state, true, false};
     return {move.to, false, move.to == goal};
   }
   double reward_of(const Transition& t, double elapsed) const;
@@ -320,15 +305,7 @@ class QPlanner final : public Planner {
   int sweep_pop();
 
   QParams params_{};
-  int actions_ = 4;
-  const int (*steps_)[3] = nullptr;  // action -> cell offset, for the current action set
-  int offset_[kMaxActions]{};        // action -> change of the cell index, for the current map
-  int move_tag_[kMaxActions]{};      // offset_ * 8 + action (greedy_move)
-  static_assert(kMaxActions <= 8, "move_tag_ keeps the action in 3 bits");
-  int move_bit_[kMaxActions]{};      // action -> its GridMap::move_bit
-  double move_length_[kMaxActions]{};  // in steps: 1, or sqrt(2) for a diagonal
-  double gamma_free_[kMaxActions]{};   // discount of each move, outside / inside the risk zone
-  double gamma_risky_[kMaxActions]{};
+  QMoves moves_;  // the plan's action set and which moves each cell allows
   CellCoord goal_{};           // of the current plan, for the tie-break
   float q_[kMaxCells][kMaxActions]{};
   // Warm start: the map the table was trained on.
@@ -337,7 +314,6 @@ class QPlanner final : public Planner {
   GridGeometry table_geometry_{};
   int table_goal_ = -1;
   std::uint8_t table_flags_[kMaxCells]{};
-  std::uint8_t allowed_[kMaxCells]{};  // bit a set: action a may be taken from the cell (tabulate_moves)
   // Scratch of the flood fills: the goal's reachability, the rollout's loop
   // check and the obstacle objects of the complexity (one after the other).
   std::uint8_t visited_[kMaxCells]{};
