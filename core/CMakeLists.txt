@@ -9,6 +9,7 @@ add_library(dqp_core STATIC
   src/planners/q_planner.cpp
   src/planners/best_episode.cpp
   src/planners/q_moves.cpp
+  src/planners/q_warm_start.cpp
   src/planners/planning.cpp
   src/planners/astar.cpp
   src/planners/rrt.cpp

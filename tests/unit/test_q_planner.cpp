@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <dqp/planners/planning.hpp>
 #include <dqp/planners/q_planner.hpp>
@@ -459,6 +461,46 @@ TEST(BestEpisode, KeepsTheEpisodeWithItsLoopsCut) {
   best->keep(trace, 4, 10, 5);
   EXPECT_TRUE(best->empty());
   EXPECT_EQ(best->path(*map, start, goal, raw), Status::kNoPath);
+}
+
+// The warm start's record on its own: which plans may start from the table,
+// and which cells a changed map re-initialises.
+TEST(QWarmStart, MarksTheChangedCellsAndTheirNeighboursOnly) {
+  auto map = test::make_map(12, 12, 1, 1.0, 0.3, 0.5);
+  map->update_layers();
+  auto table = std::make_unique<QWarmStart>();
+  EXPECT_FALSE(table->possible(*map, 5));
+  table->remember(*map, 5);
+  EXPECT_TRUE(table->possible(*map, 5));
+  EXPECT_FALSE(table->possible(*map, 6));  // another goal
+  auto other = test::make_map(12, 11);
+  EXPECT_FALSE(table->possible(*other, 5));  // another geometry
+  std::vector<std::uint8_t> before(static_cast<std::size_t>(map->cell_count()));
+  for (int cell = 0; cell < map->cell_count(); ++cell) before[cell] = map->flags(cell);
+  test::occupy(*map, 6, 6);
+  map->update_layers();
+  auto mark = std::make_unique<std::uint8_t[]>(static_cast<std::size_t>(map->cell_count()));
+  table->mark_changed(*map, mark.get());
+  // Marked: exactly the cells with a changed cell in their 3 x 3 neighbourhood.
+  int marked = 0;
+  for (int y = 0; y < 12; ++y) {
+    for (int x = 0; x < 12; ++x) {
+      bool near_change = false;
+      for (int ny = std::max(0, y - 1); ny <= std::min(11, y + 1); ++ny)
+        for (int nx = std::max(0, x - 1); nx <= std::min(11, x + 1); ++nx) {
+          const int n = map->index({nx, ny, 0});
+          near_change |= map->flags(n) != before[n];
+        }
+      const int cell = map->index({x, y, 0});
+      EXPECT_EQ(mark[cell] != 0, near_change) << x << "," << y;
+      marked += mark[cell];
+    }
+  }
+  EXPECT_GE(marked, 9);  // the occupied cell and its ring at least
+  EXPECT_LT(marked, 144);
+  EXPECT_EQ(mark[map->index({0, 0, 0})], 0);
+  table->forget();
+  EXPECT_FALSE(table->possible(*map, 5));
 }
 
 }  // namespace dqp

@@ -10,9 +10,6 @@ namespace dqp {
 
 namespace {
 
-bool same_geometry(const GridGeometry& a, const GridGeometry& b) {
-  return a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.resolution == b.resolution && a.origin == b.origin;
-}
 
 }  // namespace
 
@@ -73,8 +70,8 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
   // Manhattan distance earns; on a warm start with sweeping the table's own
   // (train), so a re-initialised cell is no likelier to draw the agent than
   // the table around it.
-  const bool table_scale = only != nullptr && params_.prioritised_sweeping && table_goal_time_ > 0.0;
-  const double r0 = params_.max_reward / (table_scale ? table_goal_time_ : std::max(1, manhattan));
+  const bool table_scale = only != nullptr && params_.prioritised_sweeping && table_.goal_time() > 0.0;
+  const double r0 = params_.max_reward / (table_scale ? table_.goal_time() : std::max(1, manhattan));
   const double log_gamma = detmath::log(params_.gamma);
   auto potential = [&](const CellCoord& c) {
     const double dx = c.x - g.x, dy = c.y - g.y, dz = c.z - g.z;
@@ -236,10 +233,6 @@ void QPlanner::sweep_clear() {
   sweep_.clear();
 }
 
-bool QPlanner::warm_start_possible(const GridMap& map, const PlanInput& in) const {
-  return params_.warm_start && table_valid_ && same_geometry(table_geometry_, map.geometry()) &&
-         table_goal_ == map.index(in.goal_cell);
-}
 
 int QPlanner::goal_distance(const GridMap& map, int start, int goal) {
   std::fill(visited_, visited_ + map.cell_count(), std::uint8_t{0});
@@ -355,12 +348,12 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
   // The time the model's goal reward pays for (the sweeps, the replay and,
   // with sweeping, training's own goal reward): the quickest episode's in the
   // plan that built the table, then fixed while the table lives (warm starts
-  // keep it; table_goal_time_). The greedy walk does not depend on that
+  // keep it; QWarmStart::goal_time). The greedy walk does not depend on that
   // scale, but every value does: a replan from nearer the goal would make its
   // episodes quicker, and the new reward would have to be swept into every
   // cell of the table while the agent walks in a half-rescaled one.
-  tr.goal_time_fixed = params_.prioritised_sweeping && table_goal_time_ > 0.0;
-  tr.model_time = tr.goal_time_fixed ? table_goal_time_ : 0.0;
+  tr.goal_time_fixed = params_.prioritised_sweeping && table_.goal_time() > 0.0;
+  tr.model_time = tr.goal_time_fixed ? table_.goal_time() : 0.0;
   // Dynamic iterations: W episodes in a row whose rewards agree within the
   // tolerance, the last of them reaching the goal.
   int stable_run = 0;
@@ -393,7 +386,7 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
   }
 
   if (params_.prioritised_sweeping) settle<N>(map, in, goal, tr.model_time, report);
-  if (params_.prioritised_sweeping) table_goal_time_ = tr.model_time;  // kept (warm starts, the rollout); 0: none reached yet
+  if (params_.prioritised_sweeping) table_.set_goal_time(tr.model_time);  // kept (warm starts, the rollout); 0: none reached yet
   report.training_steps = std::min(tr.total_steps, params_.max_total_steps);
   report.q_updates = report.training_steps + replayed_and_swept_;
 }
@@ -403,7 +396,6 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, Pla
   configure_for(map);
   for_actions([&](auto n) { moves_.tabulate<n>(map); });
   goal_ = in.goal_cell;
-  const GridGeometry& g = map.geometry();
   const int start = map.index(in.start_cell);
   const int goal = map.index(in.goal_cell);
   const int distance = goal_distance(map, start, goal);
@@ -411,21 +403,13 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, Pla
   // start, every cell, goal: no path of this many moves fits `raw`.
   if (distance + 3 > static_cast<int>(raw.capacity())) return Status::kCapacityExceeded;
 
-  if (warm_start_possible(map, in)) {
+  if (params_.warm_start && table_.possible(map, goal)) {
     // Re-initialise only the cells whose safety flags changed, and the cells
     // next to them (their actions lead into the changed cells), each once.
-    std::fill(visited_, visited_ + map.cell_count(), std::uint8_t{0});
-    const int kz = map.is_3d() ? 1 : 0;
-    for (int cell = 0; cell < map.cell_count(); ++cell) {
-      if (map.flags(cell) == table_flags_[cell]) continue;
-      const CellCoord c = map.coord(cell);
-      for (int z = std::max(0, c.z - kz); z <= std::min(g.nz - 1, c.z + kz); ++z)
-        for (int y = std::max(0, c.y - 1); y <= std::min(g.ny - 1, c.y + 1); ++y)
-          for (int x = std::max(0, c.x - 1); x <= std::min(g.nx - 1, c.x + 1); ++x) visited_[map.index({x, y, z})] = 1;
-    }
+    table_.mark_changed(map, visited_);
     initialise(map, in, rng, visited_);
   } else {
-    table_goal_time_ = 0.0;
+    table_.set_goal_time(0.0);
     initialise(map, in, rng, nullptr);
   }
 
@@ -446,10 +430,7 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, Pla
 
   for_actions([&](auto n) { train<n>(map, in, rng, start, goal, episode_budget, report); });
   if (report.abandoned) return Status::kNoPath;
-  table_valid_ = true;
-  table_geometry_ = g;
-  table_goal_ = goal;
-  for (int cell = 0; cell < map.cell_count(); ++cell) table_flags_[cell] = map.flags(cell);
+  table_.remember(map, goal);
   const Status greedy = for_actions([&](auto n) { return rollout<n>(map, in, raw); });
   if (greedy == Status::kOk || !params_.best_episode_fallback) return greedy;
   report.from_best_episode = true;
@@ -466,7 +447,7 @@ Status QPlanner::rollout(const GridMap& map, const PlanInput& in, Vector<Vec3>& 
   visited_[s] = 1;
   const int limit = std::min(params_.max_rollout_steps, map.cell_count());
   for (int step = 0; step < limit && s != goal; ++step) {
-    if (params_.prioritised_sweeping) back_up_moves<N>(map, s, goal, table_goal_time_);
+    if (params_.prioritised_sweeping) back_up_moves<N>(map, s, goal, table_.goal_time());
     const Move move = greedy_move<N>(map, s);
     // A greedy step into an obstacle or back onto the path would repeat forever.
     if (!moves_.allowed(s, move.action) || visited_[move.to]) return Status::kNoPath;

@@ -12,6 +12,7 @@
 #include <dqp/map/obstacle_objects.hpp>
 #include <dqp/planners/best_episode.hpp>
 #include <dqp/planners/q_moves.hpp>
+#include <dqp/planners/q_warm_start.hpp>
 #include <dqp/planners/planner.hpp>
 
 namespace dqp {
@@ -131,7 +132,7 @@ class QPlanner final : public Planner {
   std::size_t static_bytes() const override { return sizeof(*this); }
 
   // Forget the table: the next plan starts from scratch even with warm start.
-  void reset() { table_valid_ = false; }
+  void reset() { table_.forget(); }
   float q(int state, int action) const { return q_[state][action]; }
 
   // One standard one-step Q-learning update (exposed for hand-checked tests):
@@ -235,7 +236,6 @@ class QPlanner final : public Planner {
   // Sets the Q-values of every cell, or of the cells marked in `only` (one
   // byte per cell), to their initial values (params_.init).
   void initialise(const GridMap& map, const PlanInput& in, Rng& rng, const std::uint8_t* only);
-  bool warm_start_possible(const GridMap& map, const PlanInput& in) const;
   // The episodes (until the budget, convergence, the deadline or the step
   // cap), then the sweeps' settle: the table the greedy rollout follows.
   template <int N>
@@ -309,11 +309,7 @@ class QPlanner final : public Planner {
   CellCoord goal_{};           // of the current plan, for the tie-break
   float q_[kMaxCells][kMaxActions]{};
   // Warm start: the map the table was trained on.
-  bool table_valid_ = false;
-  double table_goal_time_ = 0.0;  // the time its goal reward pays for (train), 0: none yet
-  GridGeometry table_geometry_{};
-  int table_goal_ = -1;
-  std::uint8_t table_flags_[kMaxCells]{};
+  QWarmStart table_;  // what the table was trained on (warm starts)
   // Scratch of the flood fills: the goal's reachability, the rollout's loop
   // check and the obstacle objects of the complexity (one after the other).
   std::uint8_t visited_[kMaxCells]{};
