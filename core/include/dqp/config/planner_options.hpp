@@ -2,7 +2,7 @@
 // The planner and flight options, defined once for dqp-sim (plan, fly,
 // bench) and dqp-node: their fields, their declaration (names and help,
 // driving both dqp-node's allocation-free OptionParser and CLI11 in the
-// simulator, see planner_options_cli.hpp), and what they make of a planner
+// simulator, see sim_host/host/include/dqp/host/options_cli.hpp), and what they make of a planner
 // and of the node's parameters. Allocation-free and exception-free: a value
 // out of range is refused with one line in `why`.
 #include <cstddef>
