@@ -211,7 +211,7 @@ TEST(HostileInput, BenchMergeRefusesHugeShardsAndOtherCampaigns) {
   // by its size before it is read.
   {
     std::ofstream big(dir / "big.json");
-    big << R"({"schema": "dqp-bench/1", "config": {}, "planners": [{"planner": "astar", "mode": "plan", "world": "indoor", "runs": [)";
+    big << R"({"schema": "dqp-bench/2", "config": {}, "planners": [{"planner": "astar", "mode": "plan", "world": "indoor", "runs": [)";
     std::string rewards = "1";
     for (int k = 0; k < 600; ++k) rewards += ",1";
     for (int i = 0; i < 200000; ++i)
@@ -270,7 +270,7 @@ TEST(Bench, JsonHasOneSchemaWithTheCommandLineTheCommitAndTheMachine) {
     for (const auto& [key, value] : docs[k].items()) keys[k].push_back(key);
   EXPECT_EQ(keys[0], keys[1]);
   for (const auto& d : docs) {
-    EXPECT_EQ(d["schema"], "dqp-bench/1");
+    EXPECT_EQ(d["schema"], "dqp-bench/2");
     EXPECT_EQ(d["command_line"][1], "bench");
     EXPECT_FALSE(d["commit"].get<std::string>().empty());
     EXPECT_GE(d["machine"]["cores"].get<int>(), 1);

@@ -26,7 +26,7 @@ void refuse_other_campaign(const std::string& name, const nlohmann::json& first,
 
 bool is_run(const nlohmann::json& r) {
   return r.is_object() && r.contains("seed") && r["seed"].is_number_unsigned() && r.contains("exit_code") &&
-         r["exit_code"].is_number_integer();
+         r["exit_code"].is_number_integer() && r.contains("result") && r["result"].is_object();
 }
 
 void add_summary(BenchShards& shards, const std::string& name, const nlohmann::json& summary) {
@@ -43,7 +43,7 @@ void add_summary(BenchShards& shards, const std::string& name, const nlohmann::j
   const std::size_t k = static_cast<std::size_t>(it - shards.planners.begin());
   if (it == shards.planners.end()) shards.planners.push_back(planner), shards.runs.emplace_back();
   for (const nlohmann::json& r : summary["runs"]) {
-    if (!is_run(r)) throw host::InputError("--merge " + name + ": a run of " + planner.substr(0, 40) + " without a seed and an exit code");
+    if (!is_run(r)) throw host::InputError("--merge " + name + ": a run of " + planner.substr(0, 40) + " without a seed, an exit code and a result");
     shards.runs[k].push_back(r);
   }
 }

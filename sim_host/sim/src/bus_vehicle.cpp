@@ -86,18 +86,22 @@ bool BusVehicle::wait_for_node(double seconds) {
   return false;
 }
 
+double BusVehicle::load_percent(double duration_s) const {
+  double busy = 0.0;
+  for (const auto& entry : counts_) busy += entry.second.busy_s;
+  return 100.0 * busy / duration_s;
+}
+
 nlohmann::json BusVehicle::statistics(double duration_s) const {
   nlohmann::json per = nlohmann::json::object();
-  double busy = 0.0;
   for (const auto& [id, c] : counts_) {
     const protocol::MessageDef* def = protocol::find_message(id);
     char name[32];
     std::snprintf(name, sizeof name, "0x%03X", id);
     per[def ? def->name : name] = c.frames / duration_s;
-    busy += c.busy_s;
   }
   return {{"frames_per_s", per},
-          {"bus_load_percent", 100.0 * busy / duration_s},
+          {"bus_load_percent", load_percent(duration_s)},
           {"bit_rates", "1 Mbit/s nominal, 5 Mbit/s data (BRS); stuff bits not counted"},
           {"largest_setpoint_gap_ms", largest_setpoint_gap_s * 1e3},
           {"setpoint_gap_resolution_ms", 2.5},

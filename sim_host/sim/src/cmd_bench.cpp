@@ -124,23 +124,27 @@ nlohmann::json run_one(BenchArgs& a, const std::string& planner, std::uint64_t s
   PlannerSpec spec;  // the OMPL peers' names do not parse: they do not learn
   a.plan.efficiency = a.efficiency && parse_planner(planner.c_str(), spec) && is_q_learning(spec.kind);
   nlohmann::json r;
+  RunResult result;
   reset_peak_rss();
-  r["exit_code"] = fly ? run_fly(a.fly, r, false) : run_plan(a.plan, r, false);  // bad input throws host::InputError
+  // Bad input throws host::InputError.
+  r["exit_code"] = fly ? run_fly(a.fly, r, result, false) : run_plan(a.plan, r, result, false);
   // The whole dqp-sim process: the simulator, every planner's storage (one
   // PlannerSet) and what the run allocated (OMPL's trees, the report).
-  if (const long kb = peak_rss_kb(); kb > 0) r["peak_rss_kb"] = kb;
+  if (const long kb = peak_rss_kb(); kb > 0) r["peak_rss_kb"] = result.peak_rss_kb = kb;
   r["planner"] = planner;
   r["seed"] = seed;
   r.erase("rewards");  // bulky; one plan's report has them
   if (seed < a.first_seed + static_cast<std::uint64_t>(a.instructions) && instructions_countable(planner)) {
     nlohmann::json counted = count_plan_instructions(planner, seed, fly);
-    const char* length = fly ? "flown_length_m" : "path_length_m";
     // The count belongs to this run only if the run under valgrind did the
     // same (plan_instructions.hpp says when it does not).
-    const std::size_t plans = fly ? r["plan_cpu_ms"]["jobs"].get<std::size_t>() : 1;
-    counted["same_result"] = r.contains(length) && counted["length_m"] == r[length] && counted["plans"] == plans;
+    const int plans = fly ? result.plan_jobs : 1;
+    counted["same_result"] = result.planned && counted["length_m"].get<double>() == result.length_m &&
+                             counted["plans"].get<int>() == plans;
+    result.instructions = {true, counted["per_plan"].get<std::vector<double>>(), counted["same_result"].get<bool>()};
     r["instructions"] = counted;
   }
+  r["result"] = result;
   return r;
 }
 
@@ -311,9 +315,7 @@ std::vector<nlohmann::json> run_tasks(BenchArgs& a, const std::vector<std::strin
 }
 
 // One planner's runs, column by column: what the summary line and the
-// summary's JSON are made of. The one place the bench reads a run's report
-// back (runs arrive as JSON lines from the worker processes, or from shard
-// files).
+// summary's JSON are made of.
 struct RunColumns {
   std::vector<double> lengths, plan_ms, plan_ms_max, every_plan_ms, episodes, replans, clearance, bytes, rss_kb;
   std::vector<double> efficiency, enough;  // --efficiency: episodes used / enough, and enough
@@ -323,59 +325,38 @@ struct RunColumns {
   int no_greedy_path = 0;
   int successes = 0, collisions = 0, fallbacks = 0;
 
-  void add(const nlohmann::json& r, bool fly);
-
- private:
-  void add_fly(const nlohmann::json& r, bool ok);
-  void add_plan(const nlohmann::json& r, bool ok);
+  void add(const RunResult& r);
 };
 
-void RunColumns::add(const nlohmann::json& r, bool fly) {
-  const bool ok = r["exit_code"].get<int>() == 0;
+void RunColumns::add(const RunResult& r) {
+  const bool ok = r.exit_code == 0;
   successes += ok;
-  if (!r.contains("plan_ms")) return;  // refused before it ran (reason in end_reason)
-  if (r.contains("static_bytes")) bytes.push_back(r["static_bytes"].get<double>());
-  if (r.contains("instructions")) {
-    for (const auto& c : r["instructions"]["per_plan"]) instructions.push_back(c.get<double>());
-    counted_elsewhere += !r["instructions"]["same_result"].get<bool>();
+  if (!r.planned) return;  // refused before it ran (reason in end_reason)
+  bytes.push_back(r.static_bytes);
+  if (r.instructions.counted) {
+    instructions.insert(instructions.end(), r.instructions.per_plan.begin(), r.instructions.per_plan.end());
+    counted_elsewhere += !r.instructions.same_result;
   }
-  if (r.contains("peak_rss_kb")) rss_kb.push_back(r["peak_rss_kb"].get<double>());
-  if (r.contains("iteration_efficiency")) {
-    const auto& e = r["iteration_efficiency"];
-    if (e.contains("ratio")) {
-      efficiency.push_back(e["ratio"].get<double>());
-      enough.push_back(e["enough"].get<double>());
-    } else {
-      ++no_greedy_path;
-    }
+  if (r.peak_rss_kb > 0) rss_kb.push_back(static_cast<double>(r.peak_rss_kb));
+  if (r.efficiency.measured && r.efficiency.greedy_path) {
+    efficiency.push_back(r.efficiency.ratio());
+    enough.push_back(r.efficiency.enough);
+  } else if (r.efficiency.measured) {
+    ++no_greedy_path;
   }
-  if (fly) add_fly(r, ok);
-  else add_plan(r, ok);
-}
-
-void RunColumns::add_fly(const nlohmann::json& r, bool ok) {
-  collisions += r["collisions"].get<int>();
-  plan_ms.push_back(r["plan_ms"]["mean"].get<double>());
-  plan_ms_max.push_back(r["plan_ms"]["max"].get<double>());
-  replans.push_back(r["replans"].get<int>());
-  if (r.contains("plan_cpu_ms")) cpu_ms.push_back(r["plan_cpu_ms"]["per_plan"].get<double>());
-  for (const auto& p : r["plans"]) {
-    every_plan_ms.push_back(p["plan_ms"].get<double>());
-    episodes.push_back(p["episodes"].get<int>());
+  collisions += r.collisions;
+  plan_ms.push_back(r.plan_ms_mean);
+  plan_ms_max.push_back(r.plan_ms_max);
+  replans.push_back(r.replans);
+  if (r.plan_jobs > 0) cpu_ms.push_back(r.cpu_ms_per_plan);
+  for (const PlanSample& p : r.plans) {
+    every_plan_ms.push_back(p.plan_ms);
+    episodes.push_back(p.episodes);
   }
   if (!ok) return;
-  lengths.push_back(r["flown_length_m"].get<double>());
-  clearance.push_back(r["min_clearance_m"].get<double>());
-}
-
-void RunColumns::add_plan(const nlohmann::json& r, bool ok) {
-  plan_ms.push_back(r["plan_ms"].get<double>());
-  every_plan_ms.push_back(r["plan_ms"].get<double>());
-  episodes.push_back(r["episodes"].get<int>());
-  if (!ok) return;
-  lengths.push_back(r["path_length_m"].get<double>());
-  clearance.push_back(r["min_clearance_m"].get<double>());
-  fallbacks += r["from_best_episode"].get<bool>();
+  lengths.push_back(r.length_m);
+  clearance.push_back(r.min_clearance_m);
+  fallbacks += r.from_best_episode;
 }
 
 // What this run changed from the defaults (Q-learning mode, vehicle, sensor).
@@ -460,7 +441,7 @@ nlohmann::json summarise(const BenchArgs& a, const std::string& planner, const s
   const std::string world = fly ? a.fly.world : a.plan.world;
   const PlannerOptions& po = fly ? a.fly.planner : a.plan.planner;
   RunColumns columns;
-  for (const nlohmann::json& r : runs) columns.add(r, fly);
+  for (const nlohmann::json& r : runs) columns.add(r["result"].get<RunResult>());
   const std::string changed = options_changed(a, po);
   const int n = static_cast<int>(runs.size());
   print_summary_line(a, world, planner, changed, po.resolution, n, columns);
@@ -640,20 +621,17 @@ int merge_shards(BenchArgs a) {
 // strip of dots with the mean as a bar, one row per planner.
 void write_plots(const std::string& path, const BenchArgs& a, const std::vector<nlohmann::json>& summaries) {
   const bool fly = a.mode == "fly";
-  const std::string length_key = fly ? "flown_length_m" : "path_length_m";
   std::vector<std::vector<double>> lengths(summaries.size()), times(summaries.size());
   double lo = 1e300, hi = 0, tlo = 1e300, thi = 0;
   for (std::size_t p = 0; p < summaries.size(); ++p)
-    for (const nlohmann::json& r : summaries[p]["runs"]) {
-      if (r["exit_code"].get<int>() == 0 && r.contains(length_key)) {
-        lengths[p].push_back(r[length_key].get<double>());
-        lo = std::min(lo, lengths[p].back());
-        hi = std::max(hi, lengths[p].back());
+    for (const nlohmann::json& run : summaries[p]["runs"]) {
+      const RunResult r = run["result"].get<RunResult>();
+      if (r.exit_code == 0 && r.planned) {
+        lengths[p].push_back(r.length_m);
+        lo = std::min(lo, r.length_m);
+        hi = std::max(hi, r.length_m);
       }
-      if (fly && r.contains("plans"))
-        for (const auto& e : r["plans"]) times[p].push_back(std::max(1e-3, e["plan_ms"].get<double>()));
-      else if (!fly && r.contains("plan_ms"))
-        times[p].push_back(std::max(1e-3, r["plan_ms"].get<double>()));
+      for (const PlanSample& e : r.plans) times[p].push_back(std::max(1e-3, e.plan_ms));
     }
   for (const auto& planner_times : times)
     for (double t : planner_times) tlo = std::min(tlo, t), thi = std::max(thi, t);

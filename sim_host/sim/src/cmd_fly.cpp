@@ -200,6 +200,7 @@ struct Track {
   bool reached = false;
   std::vector<Vec3> flown_path, setpoint_trail;
   std::vector<PlanRecord> plans;
+  PlanTimes times;  // of `plans`, once the mission is over
   std::string end_reason;
 
   void fly_to(const Vec3& p) {
@@ -280,11 +281,12 @@ void fly_mission(const FlyArgs& a, const Flight& f, SimVehicle& v, NodeEnd& node
   if (tty) std::fprintf(stderr, "\n");
   track.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   track.reached = node.took_mission() && node.mode() == protocol::NodeMode::kReached;
+  track.times = node.plan_times(track.plans);
   if (track.end_reason.empty() && node.mode() == protocol::NodeMode::kFailed) track.end_reason = node.failure();
 }
 
 nlohmann::json fly_report(const FlyArgs& a, const Flight& f, const Track& track, const NodeEnd& node) {
-  const PlanTimes times = node.plan_times(track.plans);
+  const PlanTimes& times = track.times;
   nlohmann::json report = nlohmann::json::object();
   report["world"] = a.world;
   report["planner"] = a.planner.planner.c_str();
@@ -317,6 +319,24 @@ nlohmann::json fly_report(const FlyArgs& a, const Flight& f, const Track& track,
   return report;
 }
 
+RunResult fly_result(const Flight& f, const Track& track) {
+  const PlanTimes& times = track.times;
+  RunResult r;
+  r.exit_code = track.reached && track.collisions == 0 ? 0 : 1;
+  r.planned = true;
+  r.length_m = track.flown;
+  r.min_clearance_m = track.min_clearance;
+  r.collisions = track.collisions;
+  r.replans = std::max(0, static_cast<int>(track.plans.size()) - 1);
+  r.plan_ms_mean = times.mean_ms;
+  r.plan_ms_max = times.max_ms;
+  for (const auto& p : track.plans) r.plans.push_back({p.event.plan_ms, p.episodes});
+  r.plan_jobs = times.cpu_jobs;
+  if (times.cpu_jobs > 0) r.cpu_ms_per_plan = times.cpu_ms / times.cpu_jobs;
+  r.static_bytes = static_cast<double>(f.static_bytes);
+  return r;
+}
+
 void draw_flight(const FlyArgs& a, const Flight& f, const GridMap& map, const Track& track) {
   MissionPicture pic;
   pic.truth = &f.src.truth;
@@ -343,7 +363,7 @@ void draw_flight(const FlyArgs& a, const Flight& f, const GridMap& map, const Tr
 }
 
 void print_summary(const FlyArgs& a, const Track& track, const NodeEnd& node) {
-  const PlanTimes times = node.plan_times(track.plans);
+  const PlanTimes& times = track.times;
   std::printf("%s: %s, flown %.2f m in %.1f s (wall %.2f s), %d replans, plan %.1f/%.1f/%.1f ms (min/mean/max), "
               "min clearance %.2f m, %d collisions\n",
               a.world.c_str(), track.reached ? "goal reached" : "mission failed", track.flown, track.t, track.wall_s,
@@ -361,7 +381,7 @@ std::unique_ptr<NodeEnd> make_node_end(const FlyArgs& a, Flight& f, NodeStorage&
 
 }  // namespace
 
-int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
+int run_fly(const FlyArgs& a, nlohmann::json& report, RunResult& result, bool print) {
   Flight f;
   check_flight(a, f);
   // In-process the node's map; over the bus the same scans, for the picture.
@@ -385,11 +405,12 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, bool print) {
   if (node->goal_refused())
     throw host::InputError("--goal is inside an obstacle or within the robot radius of one");
   report = fly_report(a, f, track, *node);
+  result = fly_result(f, track);
   if (trace.is_open()) finish_output(trace, a.trace_csv);
   if (!a.report_json.empty()) write_json(a.report_json, report);
   if (!a.svg.empty()) draw_flight(a, f, node_storage->map, track);
   if (print) print_summary(a, track, *node);
-  if (track.reached && track.collisions == 0) return 0;
+  if (result.exit_code == 0) return 0;
   if (print)
     std::fprintf(stderr, "dqp-sim fly: mission failed: %s%s\n", track.end_reason.c_str(),
                  track.collisions == 0 ? grid_hint(f.src, f.setup, f.safety, a.planner.resolution, f.start, f.goal).c_str() : "");
@@ -500,7 +521,8 @@ void register_fly(CLI::App& app, int& exit_code) {
   cmd->add_option("--bus-flood", args->bus_flood, "--bus: T,D: unknown frames at the bus's full rate from T s for D s (fault test)");
   cmd->callback([args, &exit_code]() {
     nlohmann::json report;
-    exit_code = run_fly(*args, report, true);
+    RunResult result;
+    exit_code = run_fly(*args, report, result, true);
   });
 }
 

@@ -11,6 +11,7 @@
 #include <dqp/sim/commands.hpp>
 #include <dqp/host/input_error.hpp>
 #include <dqp/sim/outputs.hpp>
+#include <dqp/sim/run_result.hpp>
 #include <dqp/sim/sim_planners.hpp>
 
 namespace dqp::sim {
@@ -25,11 +26,13 @@ namespace {
 // fixed-q:k plan is the dynamic plan's training stopped after k episodes.
 // Checkpoints every ceil(used / 200) episodes (the answer is that exact) and
 // at `used`; greedy rollouts only (no best-episode fallback).
-nlohmann::json iteration_efficiency(const PlanArgs& a, const MapSource& src, const GridMap& grid, const Vec3& start,
-                                    const Vec3& goal, const host::PlannerSetup& setup, int used) {
+EfficiencySample iteration_efficiency(const PlanArgs& a, const MapSource& src, const GridMap& grid, const Vec3& start,
+                                      const Vec3& goal, const host::PlannerSetup& setup, int used) {
   constexpr double kWithin = 1.05;
   constexpr int kCheckpoints = 200;
-  nlohmann::json e = {{"episodes", used}};
+  EfficiencySample e;
+  e.measured = true;
+  e.episodes = used;
   if (used <= 0) return e;
   host::PlannerSetup probe;
   configure_sim_planners(a.planner, probe);
@@ -50,19 +53,29 @@ nlohmann::json iteration_efficiency(const PlanArgs& a, const MapSource& src, con
     if (k == used) break;
   }
   const double final_length = lengths.back().second;
-  if (final_length < 0) {
-    e["enough"] = nullptr;  // no greedy path after all the episodes: the plan was its best episode
-    return e;
-  }
-  int enough = used;
+  if (final_length < 0) return e;  // no greedy path after all the episodes: the plan was its best episode
+  e.greedy_path = true;
+  e.enough = used;
   for (auto it = lengths.rbegin(); it != lengths.rend(); ++it) {
     if (it->second < 0 || it->second > final_length * kWithin) break;
-    enough = it->first;
+    e.enough = it->first;
   }
-  e["enough"] = enough;
-  e["checkpoint_stride"] = stride;
-  e["ratio"] = static_cast<double>(used) / enough;
+  e.checkpoint_stride = stride;
   return e;
+}
+
+// The report's face of the efficiency (docs/dynamic-iterations.md).
+nlohmann::json efficiency_json(const EfficiencySample& e) {
+  nlohmann::json j = {{"episodes", e.episodes}};
+  if (e.episodes <= 0) return j;
+  if (!e.greedy_path) {
+    j["enough"] = nullptr;
+    return j;
+  }
+  j["enough"] = e.enough;
+  j["checkpoint_stride"] = e.checkpoint_stride;
+  j["ratio"] = e.ratio();
+  return j;
 }
 
 // Bad input the plan found: endpoints in an obstacle, a path longer than the
@@ -125,9 +138,28 @@ void draw_plan_picture(const PlanArgs& a, const TruthMap& truth, const GridMap& 
   svg.write(a.svg);
 }
 
+// The one-line summary on stdout, or why the plan failed on stderr.
+void print_plan_outcome(const PlanArgs& a, Status st, const PlanOutput& out, double plan_ms, double clearance,
+                        bool collision, const MapSource& src, host::PlannerSetup& setup, const Vec3& start,
+                        const Vec3& goal) {
+  if (st == Status::kOk)
+    std::printf("%s: path %.2f m (raw %.2f, pruned %.2f), %.1f ms, episodes %d, W %d, min clearance %.2f m\n",
+                a.planner.planner.c_str(), out.report.path_length_m, out.report.raw_length_m,
+                out.report.pruned_length_m, plan_ms, out.report.episodes, out.report.window, clearance);
+  if (st == Status::kOk && !collision) return;
+  // A path closer to the truth than the robot radius is never a success
+  // (the planning grid hides something the truth has, e.g. unknown pixels).
+  if (collision)
+    std::fprintf(stderr, "dqp-sim plan: the path comes within %.2f m of an obstacle, less than the robot radius %.2f m\n",
+                 clearance, setup.safety.robot_radius);
+  else
+    std::fprintf(stderr, "dqp-sim plan: no path: %s%s\n", to_string(st),
+                 st == Status::kNoPath ? grid_hint(src, setup, setup.safety, a.planner.resolution, start, goal).c_str() : "");
+}
+
 }  // namespace
 
-int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
+int run_plan(const PlanArgs& a, nlohmann::json& report, RunResult& result, bool print) {
   host::check_output_files({{"--report", a.report_json}, {"--path", a.path_csv}, {"--svg", a.svg}}, {a.world});
   const MapSource src = load_map_source(a.world);
   Vec3 start, goal;
@@ -146,35 +178,31 @@ int run_plan(const PlanArgs& a, nlohmann::json& report, bool print) {
   refuse_plan_status(a, st);
   report = plan_report(a, setup, *out, plan_ms, start, goal);
   const bool ok = st == Status::kOk;
-  if (a.efficiency && ok)
-    report["iteration_efficiency"] = iteration_efficiency(a, src, *grid, start, goal, setup, out->report.episodes);
+  result = RunResult{};
+  result.planned = true;
+  result.plan_ms_mean = result.plan_ms_max = plan_ms;
+  result.plans = {{plan_ms, out->report.episodes}};
+  result.static_bytes = static_cast<double>(out->report.static_bytes);
+  result.from_best_episode = out->report.from_best_episode;
+  result.length_m = out->report.path_length_m;
+  if (a.efficiency && ok) {
+    result.efficiency = iteration_efficiency(a, src, *grid, start, goal, setup, out->report.episodes);
+    report["iteration_efficiency"] = efficiency_json(result.efficiency);
+  }
   bool collision = false;
   if (ok) {
-    const double clearance = min_truth_clearance(src.truth, out->trajectory);
-    report["min_clearance_m"] = clearance;
-    collision = clearance < setup.safety.robot_radius - 1e-9;
+    result.min_clearance_m = min_truth_clearance(src.truth, out->trajectory);
+    report["min_clearance_m"] = result.min_clearance_m;
+    collision = result.min_clearance_m < setup.safety.robot_radius - 1e-9;
     report["collision_free"] = !collision;
     report["samples"] = out->trajectory.size();
   }
   if (!a.report_json.empty()) write_json(a.report_json, report);
   if (ok && !a.path_csv.empty()) write_trajectory_csv(a.path_csv, out->trajectory, 0.0);
   if (!a.svg.empty()) draw_plan_picture(a, src.truth, *grid, *out, plan_ms, start, goal);
-  if (ok && print) {
-    std::printf("%s: path %.2f m (raw %.2f, pruned %.2f), %.1f ms, episodes %d, W %d, min clearance %.2f m\n",
-                a.planner.planner.c_str(), out->report.path_length_m, out->report.raw_length_m,
-                out->report.pruned_length_m, plan_ms, out->report.episodes, out->report.window,
-                report["min_clearance_m"].get<double>());
-  }
-  if (ok && !collision) return 0;
-  // A path closer to the truth than the robot radius is never a success
-  // (the planning grid hides something the truth has, e.g. unknown pixels).
-  if (print && collision)
-    std::fprintf(stderr, "dqp-sim plan: the path comes within %.2f m of an obstacle, less than the robot radius %.2f m\n",
-                 report["min_clearance_m"].get<double>(), setup.safety.robot_radius);
-  else if (print)
-    std::fprintf(stderr, "dqp-sim plan: no path: %s%s\n", to_string(st),
-                 st == Status::kNoPath ? grid_hint(src, setup, setup.safety, a.planner.resolution, start, goal).c_str() : "");
-  return 1;
+  result.exit_code = ok && !collision ? 0 : 1;
+  if (print) print_plan_outcome(a, st, *out, plan_ms, result.min_clearance_m, collision, src, setup, start, goal);
+  return result.exit_code;
 }
 
 void register_plan(CLI::App& app, int& exit_code) {
@@ -192,7 +220,8 @@ void register_plan(CLI::App& app, int& exit_code) {
                 "Q-learning: retrain with checkpoints and report the iteration efficiency (episodes used / enough)");
   cmd->callback([args, &exit_code]() {
     nlohmann::json report;
-    exit_code = run_plan(*args, report, true);
+    RunResult result;
+    exit_code = run_plan(*args, report, result, true);
   });
 }
 

@@ -142,7 +142,7 @@ void InProcessNode::collect_plans(double, const Vec3&, std::vector<PlanRecord>& 
 PlanTimes InProcessNode::plan_times(const std::vector<PlanRecord>&) const {
   if (!node_.mission_started()) return {};
   const Mission& m = node_.mission();
-  return {m.plan_ms_min(), m.plan_ms_mean(), m.plan_ms_max()};
+  return {m.plan_ms_min(), m.plan_ms_mean(), m.plan_ms_max(), plans_->jobs, plans_->cpu_ms};
 }
 
 void InProcessNode::report(double, nlohmann::json& report) const {
@@ -266,7 +266,7 @@ std::string BusNode::summary(double t) const {
   std::snprintf(line, sizeof line,
                 "bus %s: load %.1f %% of 1/5 Mbit/s CAN FD, largest setpoint gap %.1f ms, %ld setpoints, vehicle holds %d, "
                 "node rejected %u frames, dropped %u scans, %u deadline overruns\n",
-                options_.interface.c_str(), bus_->statistics(std::max(t, 1e-3))["bus_load_percent"].get<double>(),
+                options_.interface.c_str(), bus_->load_percent(std::max(t, 1e-3)),
                 bus_->largest_setpoint_gap_s * 1e3, bus_->setpoints, holds_, bus_->status.rejected_frames,
                 bus_->status.dropped_scans, static_cast<unsigned>(bus_->status.deadline_overruns));
   return line;

@@ -10,7 +10,7 @@
 namespace dqp::sim {
 
 // bench --json's one layout, whatever the planner count.
-inline constexpr const char* kBenchSchema = "dqp-bench/1";
+inline constexpr const char* kBenchSchema = "dqp-bench/2";
 // A parsed result takes some 19 times its text in memory: 32 MiB of shards
 // (about 25,000 mission runs) stay within a few hundred MB.
 inline constexpr std::size_t kMaxMergeBytes = std::size_t{32} << 20;

@@ -44,6 +44,8 @@ class BusVehicle {
   // Frames per second of each message, the bus load, the largest setpoint
   // gap and the injected faults, over `duration_s` (the report's "bus").
   nlohmann::json statistics(double duration_s) const;
+  // The share of the bus's time the frames seen so far took, in %.
+  double load_percent(double duration_s) const;
 
   // What the node last said, and when (simulated time).
   protocol::SetpointMsg setpoint;

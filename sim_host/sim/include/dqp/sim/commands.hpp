@@ -6,6 +6,7 @@
 #include <string>
 
 #include <dqp/sim/cli_common.hpp>
+#include <dqp/sim/run_result.hpp>
 
 namespace dqp::sim {
 
@@ -52,10 +53,11 @@ struct FlyArgs {
   std::string report_json, trace_csv, svg;
 };
 
-// Run once; fill `report` (the JSON the --report option writes); return the exit status.
-// `print`: the one-line summary on stdout and the reason on stderr.
-int run_plan(const PlanArgs& a, nlohmann::json& report, bool print);
-int run_fly(const FlyArgs& a, nlohmann::json& report, bool print);
+// Run once; fill `report` (the JSON the --report option writes) and `result`
+// (what bench summarises); return the exit status. `print`: the one-line
+// summary on stdout and the reason on stderr.
+int run_plan(const PlanArgs& a, nlohmann::json& report, RunResult& result, bool print);
+int run_fly(const FlyArgs& a, nlohmann::json& report, RunResult& result, bool print);
 
 // The vehicle, sensor and mission options of fly (bench --mode fly takes them too),
 // and the ones a run changed from their defaults, as " name=value ...".

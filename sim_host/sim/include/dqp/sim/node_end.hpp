@@ -22,6 +22,8 @@ namespace dqp::sim {
 
 struct PlanTimes {
   double min_ms = 0.0, mean_ms = 0.0, max_ms = 0.0;
+  int cpu_jobs = 0;       // plan jobs timed for CPU (in-process only; a retried plan's attempts are one)
+  double cpu_ms = 0.0;    // the planner thread's CPU over those jobs
 };
 
 class NodeEnd {
