@@ -43,6 +43,10 @@ TEST(NodeCli, BadInputGetsOneLine) {
   expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --frobnicate", "frobnicate");
   expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --cpu 100000", "--cpu '100000': out of range -1..1023");
   expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --input-timeout-ms nan", "--input-timeout-ms");
+  expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --speed 1 --speed=2", "--speed given twice");
+  // -1 means the mode's margin; other negative margins are refused by both parsers.
+  expect_one_line_refusal(kNode + " --can vcan0 --area 0,0,30,30 --margin -0.5", "out of range -1 or [0, 5]");
+  expect_one_line_refusal(kSim + " fly --world indoor --margin -0.5", "out of range -1 or [0, 5]");
   // No such interface, or (this machine) no CAN in the kernel at all: either
   // way one line that says which, before anything is planned.
   const auto r = run(kNode + " --can dqpnone0 --area 0,0,30,30");

@@ -183,11 +183,7 @@ bool CandumpLineReader::next(std::string& line) {
 
 CandumpLog read_candump_file(const std::string& path, const std::string& option) {
   const std::string name = option.empty() ? path : option + " " + path;
-  try {
-    check_input_file(path, kMaxCandumpFileBytes);
-  } catch (const InputError& e) {
-    throw InputError(option.empty() ? std::string(e.what()) : option + " " + e.what());
-  }
+  check_input_file(path, kMaxCandumpFileBytes, option);
   std::ifstream in(path);
   if (!in) throw InputError(name + ": cannot read file");
   CandumpLog log;

@@ -12,18 +12,19 @@
 
 namespace dqp::host {
 
-std::size_t check_input_file(const std::string& path, std::size_t max_bytes) {
-  if (path.empty()) throw InputError("an empty file name");
+std::size_t check_input_file(const std::string& path, std::size_t max_bytes, const std::string& option) {
+  const std::string name = option.empty() ? path : option + " " + path;
+  if (path.empty()) throw InputError((option.empty() ? "" : option + ": ") + "an empty file name");
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) throw InputError(path + ": cannot open file (no such file)");
-  if (std::filesystem::is_directory(status)) throw InputError(path + ": is a directory, not a file");
+  if (ec || !std::filesystem::exists(status)) throw InputError(name + ": cannot open file (no such file)");
+  if (std::filesystem::is_directory(status)) throw InputError(name + ": is a directory, not a file");
   if (!std::filesystem::is_regular_file(status))
-    throw InputError(path + ": not a regular file (a FIFO, device or socket); give a file");
+    throw InputError(name + ": not a regular file (a FIFO, device or socket); give a file");
   const auto bytes = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(path + ": cannot read its size (" + ec.message() + ")");
+  if (ec) throw InputError(name + ": cannot read its size (" + ec.message() + ")");
   if (bytes > max_bytes)
-    throw InputError(path + ": " + std::to_string(bytes) + " bytes, over the limit of " + std::to_string(max_bytes) +
+    throw InputError(name + ": " + std::to_string(bytes) + " bytes, over the limit of " + std::to_string(max_bytes) +
                      " bytes for this kind of file");
   return static_cast<std::size_t>(bytes);
 }

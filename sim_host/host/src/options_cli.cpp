@@ -1,5 +1,6 @@
 #include <dqp/host/options_cli.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -121,29 +122,51 @@ void check_flight_options(const FlightOptions& f) {
   if (!flight_options_valid(f, why, sizeof why)) throw InputError(why);
 }
 
+namespace {
+
+// The value as typed: 0.4, not 0.40000000000000002.
+std::string number_text(double v) {
+  std::ostringstream s;
+  s.precision(15);
+  s << v;
+  return s.str();
+}
+
+// The five declaration methods once more, writing each declared option with
+// the value it holds: the options as a command line. Empty texts and unset
+// flags are left out (they mean the default).
+struct ArgsWriter {
+  std::vector<std::string>& args;
+  void number(const char* name, double& field, const char*, const Range&, const char* = nullptr) {
+    args.insert(args.end(), {name, number_text(field)});
+  }
+  template <class Int>
+  void integer(const char* name, Int& field, const char*, const Range&, const char* = nullptr) {
+    args.insert(args.end(), {name, std::to_string(field)});
+  }
+  void integer(const char* name, std::uint64_t& field, const char*) { args.insert(args.end(), {name, std::to_string(field)}); }
+  void flag(const char* name, bool& field, const char*) {
+    if (field) args.push_back(name);
+  }
+  template <std::size_t N>
+  void text(const char* name, FixedText<N>& field, const char*) {
+    if (!field.empty()) args.insert(args.end(), {name, field.c_str()});
+  }
+};
+
+}  // namespace
+
 std::vector<std::string> option_args(const PlannerOptions& o, const FlightOptions& f) {
-  auto num = [](double v) {
-    std::ostringstream s;
-    s.precision(15);  // the value as typed: 0.4, not 0.40000000000000002
-    s << v;
-    return s.str();
-  };
-  std::vector<std::string> a = {"--planner", o.planner.c_str(), "--resolution", num(o.resolution), "--seed", std::to_string(o.seed),
-                                "--robot-radius", num(o.robot_radius), "--risk-zone", num(o.risk_zone), "--risk-weight",
-                                num(o.risk_weight), "--max-episodes", std::to_string(o.max_episodes), "--speed",
-                                num(f.speed), "--height", num(f.flight_height), "--margin", num(f.margin)};
+  std::vector<std::string> args;
+  ArgsWriter writer{args};
+  PlannerOptions planner = o;  // the declarations bind fields they could change
+  FlightOptions flight = f;
+  declare_planner_options(writer, planner);
+  declare_flight_options(writer, flight);
   // 0 (no deadline) is what simulated time needs; the node then keeps its own default.
-  if (f.plan_deadline_ms > 0) a.insert(a.end(), {"--plan-deadline-ms", num(f.plan_deadline_ms)});
-  if (o.paper) a.push_back("--paper");
-  for (const auto& [name, value] : {std::pair{"--q-init", &o.q_init}, {"--warm-start", &o.warm_start}, {"--episode-replay", &o.replay},
-                                            {"--sweeping", &o.sweeping}, {"--risk-discount", &o.risk_discount},
-                                            {"--prune-margin", &o.prune_margin},
-                                            {"--extra-knots", &o.extra_knots}, {"--tighten", &o.tighten},
-                                            {"--spline-repair", &o.spline_repair}, {"--spline", &o.spline}})
-    if (!value->empty()) a.insert(a.end(), {name, value->c_str()});
-  if (o.moves != 0) a.insert(a.end(), {"--moves", std::to_string(o.moves)});
-  if (f.charge_plan_time) a.push_back("--charge-plan-time");
-  return a;
+  const auto deadline = std::find(args.begin(), args.end(), "--plan-deadline-ms");
+  if (f.plan_deadline_ms <= 0 && deadline != args.end()) args.erase(deadline, deadline + 2);
+  return args;
 }
 
 std::string flight_options_changed(const FlightOptions& f) {

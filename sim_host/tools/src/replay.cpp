@@ -86,6 +86,12 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
+// `v` to `decimals` places, for a report a reader compares by eye.
+double rounded(double v, int decimals) {
+  const double scale = std::pow(10.0, decimals);
+  return std::round(v * scale) / scale;
+}
+
 struct RecordedSetpoint {
   CanFrame frame;
   SetpointMsg msg;
@@ -287,7 +293,7 @@ DeadlineCuts deadline_cuts(const RecordedFlight& flight) {
   DeadlineCuts d;
   std::uint16_t overruns = 0, plans_seen = 0;
   for (const auto& [t, st] : flight.statuses) {
-    if (st.plans != plans_seen) d.plan_ms.push_back(std::stod(fmt("%.1f", st.last_plan_ms)));
+    if (st.plans != plans_seen) d.plan_ms.push_back(rounded(st.last_plan_ms, 1));
     plans_seen = st.plans;
     if (st.deadline_overruns != overruns) {
       if (d.cuts.size() < 10)
@@ -329,7 +335,7 @@ std::string verdict(const Comparison& c, bool identical_run, bool explained) {
 
 nlohmann::json replay_report(const char* board, const RecordedFlight& flight, const ReplayedNode& node,
                              const Comparison& c, const DeadlineCuts& d, bool identical_run, bool explained) {
-  auto seconds = [](double s) { return std::stod(fmt("%.3f", s)); };
+  auto seconds = [](double s) { return rounded(s, 3); };
   nlohmann::json r = {
       {"board", board}, {"log", flight.log}, {"clock_origin_s", flight.origin_s}, {"start_s", seconds(flight.start_s)},
       {"end_s", seconds(flight.end_s)},

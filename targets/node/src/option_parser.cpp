@@ -119,6 +119,7 @@ OptionParser::Result OptionParser::parse(int argc, char** argv, char* why, std::
     std::snprintf(why, why_size, "internal error: more than %d options declared", kCapacity);
     return Result::kError;
   }
+  bool given[kCapacity] = {};  // a repeated option is refused, as CLI11 refuses it in dqp-sim
   for (int i = 1; i < argc; ++i) {
     const char* arg = argv[i];
     if (std::strcmp(arg, "--help") == 0 || std::strcmp(arg, "-h") == 0) return Result::kHelp;
@@ -133,6 +134,11 @@ OptionParser::Result OptionParser::parse(int argc, char** argv, char* why, std::
       std::snprintf(why, why_size, "%s: %s", shown, arg[0] == '-' ? "unknown option" : "unexpected argument");
       return Result::kError;
     }
+    if (given[found - entries_]) {
+      std::snprintf(why, why_size, "%s given twice: give each option once", found->name);
+      return Result::kError;
+    }
+    given[found - entries_] = true;
     if (found->kind == Kind::kFlag) {
       if (eq != nullptr) {
         std::snprintf(why, why_size, "%s is a flag: it takes no value", found->name);

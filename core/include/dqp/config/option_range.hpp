@@ -15,22 +15,29 @@ struct Range {
   double hi = 0.0;
   bool lo_open = false;  // (lo, ...: lo itself is refused
   bool hi_open = false;  // ..., hi): hi itself is refused
+  bool has_sentinel = false;  // `sentinel` is valid too, outside [lo, hi] ("-1: the mode's")
+  double sentinel = 0.0;
 
   static constexpr Range closed(double lo, double hi) { return {lo, hi, false, false}; }
   static constexpr Range above(double lo, double hi) { return {lo, hi, true, false}; }  // (lo, hi]
   static constexpr Range below(double lo, double hi) { return {lo, hi, false, true}; }  // [lo, hi)
+  // `sentinel` or [lo, hi]: a value that means "the default" beside the real ones.
+  static constexpr Range closed_or(double sentinel, double lo, double hi) { return {lo, hi, false, false, true, sentinel}; }
 
   // NaN and the infinities are never inside.
   bool contains(double v) const {
     if (!std::isfinite(v)) return false;
+    if (has_sentinel && v == sentinel) return true;
     const bool lo_ok = lo_open ? v > lo : v >= lo;
     const bool hi_ok = hi_open ? v < hi : v <= hi;
     return lo_ok && hi_ok;
   }
-  // "[0, 10]", "(0, 100]", "1..3000" (integers).
+  // "[0, 10]", "(0, 100]", "1..3000" (integers), "-1 or [0, 5]".
   void format(char* out, std::size_t n, bool integer) const {
-    if (integer) std::snprintf(out, n, "%.0f..%.0f", lo, hi);
-    else std::snprintf(out, n, "%c%g, %g%c", lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']');
+    char either[24] = "";
+    if (has_sentinel) std::snprintf(either, sizeof either, "%g or ", sentinel);
+    if (integer) std::snprintf(out, n, "%s%.0f..%.0f", either, lo, hi);
+    else std::snprintf(out, n, "%s%c%g, %g%c", either, lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']');
   }
 };
 

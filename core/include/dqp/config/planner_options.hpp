@@ -120,7 +120,7 @@ void declare_flight_options(Cmd& cmd, FlightOptions& f) {
   cmd.number("--height", f.flight_height, "flight height of 2D missions, m", Range::above(0, 100));
   cmd.number("--margin", f.margin,
              "room for tracking error, m: missions plan --robot-radius + --margin from obstacles (-1: the mode's)",
-             Range::closed(-1, 5), "0.15, or 0 with --paper");
+             Range::closed_or(-1, 0, 5), "0.15, or 0 with --paper");
   cmd.flag("--charge-plan-time", f.charge_plan_time,
            "the vehicle keeps flying the old trajectory while a replan runs (measured time)");
   cmd.number("--plan-deadline-ms", f.plan_deadline_ms,

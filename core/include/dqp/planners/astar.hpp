@@ -18,6 +18,11 @@ struct AStarParams {
 
 class AStarPlanner final : public Planner {
  public:
+  AStarPlanner() = default;
+  // The open list's order points at this object: a copy would order by the original's costs.
+  AStarPlanner(const AStarPlanner&) = delete;
+  AStarPlanner& operator=(const AStarPlanner&) = delete;
+
   AStarParams& params() { return params_; }
   const char* name() const override { return params_.eight_connected ? "astar" : "astar4"; }
   Status find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) override;

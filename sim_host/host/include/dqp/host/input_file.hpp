@@ -24,8 +24,8 @@
 
 namespace dqp::host {
 
-// The file's size.
-std::size_t check_input_file(const std::string& path, std::size_t max_bytes);
+// The file's size. `option` ("--log"), when given, starts each refusal.
+std::size_t check_input_file(const std::string& path, std::size_t max_bytes, const std::string& option = "");
 // The whole file, checked first.
 std::string read_input_file(const std::string& path, std::size_t max_bytes);
 

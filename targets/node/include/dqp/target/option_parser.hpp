@@ -2,7 +2,8 @@
 // dqp-node's command line, without the heap or exceptions: options are
 // declared into a fixed table (each binds a field of the caller's), then
 // parse() fills the fields from argv. `--name VALUE` and `--name=VALUE`;
-// flags take no value; `--help` asks for the help. The same option
+// flags take no value; an option given twice is refused; `--help` asks for
+// the help. The same option
 // declarations (declare_planner_options, ...) also drive CLI11 in dqp-sim,
 // through an adapter with the same five methods: one definition of each
 // option. Every number has its valid range (option_range.hpp), checked here
