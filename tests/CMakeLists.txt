@@ -34,9 +34,21 @@ add_executable(dqp_unit_tests
   unit/test_node_loop.cpp
   unit/test_capacity.cpp
   unit/test_hal_can.cpp
+  unit/test_hmac_sha256.cpp
 )
 target_link_libraries(dqp_unit_tests PRIVATE dqp_core dqp_hal dqp_test_support dqp_board GTest::gtest_main)
 gtest_discover_tests(dqp_unit_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit)
+
+# The core's MAC against OpenSSL's libcrypto (Debian's libssl-dev), on the
+# host only: the boards have no libcrypto of their own to compare with, and
+# the published vectors in dqp_unit_tests check them.
+if(NOT CMAKE_CROSSCOMPILING)
+  find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+  add_executable(dqp_crypto_reference_tests unit/test_hmac_against_openssl.cpp)
+  target_link_libraries(dqp_crypto_reference_tests PRIVATE dqp_core OpenSSL::Crypto GTest::gtest_main)
+  target_compile_options(dqp_crypto_reference_tests PRIVATE -Wall -Wextra -Werror)
+  gtest_discover_tests(dqp_crypto_reference_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
+endif()
 
 # The folders' include rules (docs/architecture.md), and the check's own
 # proof that it catches each kind of violation. Source only: every preset.
