@@ -28,6 +28,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 import ablation  # noqa: E402  (the rows and the plot)
 
 FOREST = os.path.join(SOURCE, "tests", "budget", "worlds", "forest-100x100.json")
@@ -551,7 +552,21 @@ loops when W stops training has no such count (it returns its best
 training episode); the efficiency is over the others.
 
 {table(["world", "cells", "Q mode", "complete", "W (mean)", "episodes used (mean)", "enough (mean)",
-        "efficiency used / enough (mean)", "best / worst", "runs without a greedy path", "length m"], rows)}"""
+        "efficiency used / enough (mean)", "best / worst", "runs without a greedy path", "length m"], rows)}
+
+{efficiency_failures(work)}"""
+
+
+def efficiency_failures(work):
+    """Why the plans of a row that failed did: their statuses, most common first."""
+    lines = []
+    for mode, world, resolution in EFFICIENCY_ROWS:
+        s = load(work, f"efficiency/{mode}-{world}-{resolution}")["planners"][0]
+        failed = [run.get("status", "refused") for run in s["runs"] if run["exit_code"] != 0]
+        if failed:
+            why = ", ".join(f"{failed.count(v)} {v}" for v in sorted(set(failed), key=failed.count, reverse=True))
+            lines.append(f"- {world} at {resolution} m, {mode} mode: {len(failed)} of {s['seeds']} plans failed ({why}).")
+    return "\n".join(lines) or "- Every plan found a path."
 
 
 MICRO_ROWS = [  # benchmark name prefix, what it is, its rate counters (name, unit)

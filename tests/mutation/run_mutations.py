@@ -22,8 +22,9 @@ import sys
 import time
 
 # Tests that need another build (the aarch64 digest) or another tool
-# (valgrind) are left to their own suites.
-EXCLUDED = "^integration[.]plans_identical_on_x86_64_and_aarch64$|^BenchUnderValgrind[.]"
+# (valgrind) are left to their own suites, and so is the results page's
+# quick run (it runs every campaign: minutes, and valgrind).
+EXCLUDED = "^integration[.]plans_identical_on_x86_64_and_aarch64$|^BenchUnderValgrind[.]|^integration[.]results_page_renders$"
 TEST_TIMEOUT_S = 60  # a mutant that loops forever is killed by this (the slowest test takes ~15 s)
 
 
