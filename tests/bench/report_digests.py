@@ -9,7 +9,10 @@ sizes, hashed per run.
 
 The matrix: plan on both paper worlds at 1, 0.5 and 0.25 m with every core
 planner, recommended and paper mode, two seeds, and dynamic-q's switches;
-fly on both worlds at 1 and 0.5 m with both sensors and every core planner.
+fly on both worlds at 1 and 0.5 m with both sensors and every core planner;
+dynamic-q's refinement switches, ten more seeds, and missions with a noisy
+LIDAR, wind, 4 moves, no sweeping, no margin, another speed; the forest and
+the office at 1 and 0.5 m.
 """
 import concurrent.futures
 import hashlib
@@ -19,6 +22,7 @@ import subprocess
 import sys
 import tempfile
 
+SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # Fields that measure the machine, not the decisions.
 MACHINE_FIELDS = ("_ms", "wall_time", "static_bytes", "bytes", "cpu", "instructions")
 
@@ -38,11 +42,25 @@ def runs():
         for extra in (["--moves", "4"], ["--sweeping", "off"], ["--q-init", "uniform"], ["--tighten", "off"],
                       ["--risk-weight", "1"], ["--robot-radius", "0.3"]):
             out.append(["plan", "--world", world, "--resolution", "0.5", "--planner", "dynamic-q"] + extra)
+        for extra in (["--risk-zone", "0.5"], ["--prune-margin", "off"], ["--extra-knots", "off"], ["--spline", "off"],
+                      ["--spline-repair", "off"], ["--episode-replay", "off"], ["--risk-discount", "off"]):
+            out.append(["plan", "--world", world, "--resolution", "0.5", "--planner", "dynamic-q"] + extra)
+        for seed in range(3, 13):
+            out.append(["plan", "--world", world, "--resolution", "0.5", "--planner", "dynamic-q", "--seed", str(seed)])
         for res in ("1", "0.5"):
             for sensor in ("lidar", "paper"):
                 for planner in ("dynamic-q", "fixed-q:300", "astar", "rrt", "pso"):
                     out.append(["fly", "--world", world, "--resolution", res, "--sensor", sensor, "--planner", planner])
                 out.append(["fly", "--world", world, "--resolution", res, "--sensor", sensor, "--planner", "dynamic-q", "--paper"])
+        for extra in (["--lidar-noise", "0.3", "--lidar-dropout", "0.2"], ["--wind", "2"], ["--moves", "4"],
+                      ["--sweeping", "off"], ["--margin", "0"], ["--speed", "3"]):
+            out.append(["fly", "--world", world, "--resolution", "0.5", "--planner", "dynamic-q"] + extra)
+    for world in (os.path.join(SOURCE, "tests", "budget", "worlds", "forest-100x100.json"),
+                  os.path.join(SOURCE, "tests", "bench", "worlds", "office-3x3.json")):
+        for res in ("1", "0.5"):
+            for planner in ("dynamic-q", "fixed-q:300", "astar"):
+                for seed in ("1", "2"):
+                    out.append(["plan", "--world", world, "--resolution", res, "--planner", planner, "--seed", seed])
     return out
 
 
