@@ -86,11 +86,20 @@ ls "$out"/campaign.slurm/shard-*.json | wc -l | grep -qx 4 || die "expected 4 sh
 
 /usr/bin/python3 - "$out/campaign.json" "$out/one-process.json" <<'PY'
 import json, sys
-# What a run's timing changes; everything else is the planner's and must match.
-TIMES = {"plan_ms", "plan_cpu_ms", "wall_time_s", "peak_rss_kb", "node"}
+# What a run's timing changes (in its report and in its typed result);
+# everything else is the planner's and must match.
+TIMES = {"plan_cpu_ms", "wall_time_s", "peak_rss_kb", "node", "cpu_ms_per_plan"}
+def timing(key):
+    return key in TIMES or key.startswith("plan_ms")
+def decisions(value):
+    if isinstance(value, dict):
+        return {k: decisions(v) for k, v in value.items() if not timing(k)}
+    if isinstance(value, list):
+        return [decisions(v) for v in value]
+    return value
 merged, single = (json.load(open(p)) for p in sys.argv[1:3])
 def runs(d):
-    return {(p["planner"], r["seed"]): {k: v for k, v in r.items() if k not in TIMES and k != "plans"}
+    return {(p["planner"], r["seed"]): decisions({k: v for k, v in r.items() if k != "plans"})
             | {"plan_count": len(r["plans"])} for p in d["planners"] for r in p["runs"]}
 a, b = runs(merged), runs(single)
 bad = [key for key in sorted(set(a) | set(b)) if a.get(key) != b.get(key)]
