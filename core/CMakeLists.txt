@@ -20,6 +20,7 @@ add_library(dqp_core STATIC
   src/node/node_loop.cpp
   src/protocol/messages.cpp
   src/protocol/scan_transfer.cpp
+  src/protocol/authentication.cpp
   src/crypto/hmac_sha256.cpp
 )
 target_include_directories(dqp_core PUBLIC include)

@@ -12,6 +12,7 @@ add_library(dqp_hal STATIC
   src/can_port.cpp
   src/socketcan_port.cpp
   src/can_vehicle_link.cpp
+  src/key_file.cpp
   src/plan_thread.cpp
   src/heap_watch.cpp
   src/terminal.cpp

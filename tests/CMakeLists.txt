@@ -36,6 +36,7 @@ add_executable(dqp_unit_tests
   unit/test_hal_can.cpp
   unit/test_hmac_sha256.cpp
   unit/test_freshness.cpp
+  unit/test_authentication.cpp
 )
 target_link_libraries(dqp_unit_tests PRIVATE dqp_core dqp_hal dqp_test_support dqp_board GTest::gtest_main)
 gtest_discover_tests(dqp_unit_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit)
@@ -70,6 +71,9 @@ set_tests_properties(architecture.include_rules architecture.check_catches_plant
 # Prints a digest of plans on seeded random maps: compared across architectures.
 add_executable(dqp-digest digest/digest_main.cpp)
 target_link_libraries(dqp-digest PRIVATE dqp_core)
+# The authentication's instructions per frame (budget mac.instructions_per_frame).
+add_executable(dqp-mac-cost budget/mac_cost.cpp)
+target_link_libraries(dqp-mac-cost PRIVATE dqp_core)
 
 # The per-board budgets: release builds only (a sanitizer's runtime owns the
 # heap and grows every frame).

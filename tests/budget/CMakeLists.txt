@@ -61,7 +61,10 @@ if(DQP_BUILD_SIM AND NOT CMAKE_CROSSCOMPILING)
     COMMAND ${DQP_PYTHON} ${budget_py} instructions --sim $<TARGET_FILE:dqp-sim> --source ${CMAKE_SOURCE_DIR}
             --out ${instructions} --plugin $<TARGET_FILE:dqp_qemu_insn_count> --digest host=$<TARGET_FILE:dqp-digest>
             --digest jetson-nano=${CMAKE_SOURCE_DIR}/build/jetson-nano/tests/dqp-digest
-            --digest jetson-orin=${CMAKE_SOURCE_DIR}/build/jetson-orin/tests/dqp-digest)
+            --digest jetson-orin=${CMAKE_SOURCE_DIR}/build/jetson-orin/tests/dqp-digest
+            --mac-cost host=$<TARGET_FILE:dqp-mac-cost>
+            --mac-cost jetson-nano=${CMAKE_SOURCE_DIR}/build/jetson-nano/tests/dqp-mac-cost
+            --mac-cost jetson-orin=${CMAKE_SOURCE_DIR}/build/jetson-orin/tests/dqp-mac-cost)
   set_tests_properties(budget.instructions_per_replan_of_the_reference_scenarios PROPERTIES
                        LABELS budget TIMEOUT 1200 FIXTURES_SETUP dqp_instructions)
 endif()
@@ -72,7 +75,7 @@ foreach(line IN LISTS board_lines)
   string(REGEX REPLACE "^budget\\.([a-z0-9_.]+).*$" "\\1" name "${line}")
   add_test(NAME budget.${name} COMMAND ${DQP_PYTHON} ${budget_py} check ${name} --build-info ${build_info})
   set_tests_properties(budget.${name} PROPERTIES LABELS budget TIMEOUT 600)
-  if(name MATCHES "^replan_ms\\.")
+  if(name MATCHES "^(replan_ms|mac)\\.")
     set_tests_properties(budget.${name} PROPERTIES FIXTURES_REQUIRED dqp_instructions)
   endif()
   if(name MATCHES "^heap\\.")
@@ -80,7 +83,7 @@ foreach(line IN LISTS board_lines)
   endif()
   add_test(NAME budget.${name}.fails_below_its_actual COMMAND ${DQP_PYTHON} ${budget_py} prove ${name} --build-info ${build_info})
   set_tests_properties(budget.${name}.fails_below_its_actual PROPERTIES LABELS budget TIMEOUT 600)
-  if(name MATCHES "^replan_ms\\.")
+  if(name MATCHES "^(replan_ms|mac)\\.")
     set_tests_properties(budget.${name}.fails_below_its_actual PROPERTIES FIXTURES_REQUIRED dqp_instructions)
   endif()
 endforeach()

@@ -397,21 +397,38 @@ def count_plan_instructions(sim, source, name):
 DIGEST_WORKLOAD = ["6", "dynamic-q"]
 
 
-def digest_instructions(plugin, board, digest):
-    """Instructions of dqp-digest's dynamic-q plans under qemu-user's
-    instruction counter (tests/budget/qemu_insn_count.c)."""
-    if not os.path.exists(digest):
-        sys.exit(f"no dqp-digest for {board} at {digest}: build that board first (./dqp build {board})")
-    with open(digest, "rb") as f:
+def counted_instructions(plugin, board, program, args):
+    """Instructions of `program ARGS` on its own instruction set, under
+    qemu-user's instruction counter (tests/budget/qemu_insn_count.c)."""
+    if not os.path.exists(program):
+        sys.exit(f"no {os.path.basename(program)} for {board} at {program}: build that board first (./dqp build {board})")
+    with open(program, "rb") as f:
         machine = f.read(20)[18]  # e_machine: 62 x86-64, 183 aarch64
     qemu = {62: ["qemu-x86_64"], 183: ["qemu-aarch64", "-L", "/usr/aarch64-linux-gnu"]}.get(machine)
     if qemu is None:
-        sys.exit(f"{digest}: neither x86-64 nor aarch64")
-    out = run(qemu + ["-plugin", plugin, digest] + DIGEST_WORKLOAD)
+        sys.exit(f"{program}: neither x86-64 nor aarch64")
+    out = run(qemu + ["-plugin", plugin, program] + args)
     m = re.search(r"^instructions (\d+)$", out.stderr, re.M)
     if out.returncode != 0 or not m:
-        sys.exit(f"{' '.join(qemu)} -plugin {plugin} {digest}: {out.stderr.strip()[-300:]}")
+        sys.exit(f"{' '.join(qemu)} -plugin {plugin} {program}: {out.stderr.strip()[-300:]}")
     return int(m.group(1)), "aarch64" if machine == 183 else "x86_64"
+
+
+def digest_instructions(plugin, board, digest):
+    """Instructions of dqp-digest's dynamic-q plans."""
+    return counted_instructions(plugin, board, digest, DIGEST_WORKLOAD)
+
+
+# Frames dqp-mac-cost seals and verifies: a multiple of its six messages.
+MAC_FRAMES = 600
+
+
+def mac_cost(plugin, board, program):
+    """Instructions to seal and verify one authenticated frame on the board's
+    instruction set: dqp-mac-cost with MAC_FRAMES frames less with none."""
+    frames, isa = counted_instructions(plugin, board, program, [str(MAC_FRAMES)])
+    none, _ = counted_instructions(plugin, board, program, ["0"])
+    return {"per_frame": (frames - none) / MAC_FRAMES, "frames": MAC_FRAMES, "isa": isa}
 
 
 def instructions_main(args):
@@ -428,6 +445,12 @@ def instructions_main(args):
             factors[board] = {"factor": count / reference, "instructions": count, "isa": isa}
             print(f"{board}: dqp-digest {' '.join(DIGEST_WORKLOAD)}: {count / 1e6:.1f} M {isa} instructions, "
                   f"{count / reference:.3f} x the host's", file=sys.stderr)
+    mac = {}
+    for item in args.mac_cost or []:
+        board, path = item.split("=", 1)
+        mac[board] = mac_cost(args.plugin, board, path)
+        print(f"{board}: sealing and verifying one frame: {mac[board]['per_frame']:.0f} {mac[board]['isa']} instructions",
+              file=sys.stderr)
     with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
         futures = {pool.submit(count_plan_instructions, args.sim, args.source, n): n for n in names}
         for fut in concurrent.futures.as_completed(futures):
@@ -437,7 +460,7 @@ def instructions_main(args):
             print(f"{n}: {r['plans']} plans, mean {r['mean'] / 1e6:.1f} M, worst {r['max'] / 1e6:.1f} M instructions ({r['outcome']})",
                   file=sys.stderr)
     with open(args.out, "w") as f:
-        json.dump({"isa": "x86_64", "plan_function": PLAN_FUNCTION, "isa_factors": factors,
+        json.dump({"isa": "x86_64", "plan_function": PLAN_FUNCTION, "isa_factors": factors, "mac_cost": mac,
                    "digest_workload": "dqp-digest " + " ".join(DIGEST_WORKLOAD), "scenarios": results}, f, indent=1)
         f.write("\n")
 
@@ -471,6 +494,22 @@ def replan_time(scenario):
     return measure
 
 
+def mac_instructions(info):
+    """Instructions to seal and verify one frame on this board's instruction
+    set (dqp-mac-cost, counted by the host-release budget tests)."""
+    path = info["instructions"]
+    if not os.path.exists(path):
+        sys.exit(f"no instruction counts at {path}: run the host-release budget tests first (./dqp budget host)")
+    with open(path) as f:
+        r = json.load(f).get("mac_cost", {}).get(info["board"])
+    if r is None:
+        sys.exit(f"{path} has no MAC cost for {info['board']}: build that board, then ./dqp budget host")
+    per_ms = float(info["board_entries"]["cpu_mhz"]) * 1e3 * float(info["board_entries"]["ipc"])
+    return r["per_frame"], "instructions", (
+        f"{r['isa']}, seal + verify, mean of the six authenticated messages over {r['frames']} frames; "
+        f"{1e3 * r['per_frame'] / per_ms:.1f} us a frame at the board's clock and IPC")
+
+
 # ------------------------------------------------------------ the budgets
 
 
@@ -483,6 +522,7 @@ def budgets(entries):
         "stack.node_loop_path": stack_path(["_ZN3dqp4node15run_flight_loop"]),
         "heap.symbols": heap_symbols,
         "heap.allocations_after_startup": heap_runtime,
+        "mac.instructions_per_frame": mac_instructions,
     }
     out = {}
     for key in entries:
@@ -616,6 +656,7 @@ def main():
     s.add_argument("--out", required=True)
     s.add_argument("--scenario", action="append")
     s.add_argument("--plugin", help="qemu_insn_count plugin, for --digest")
+    s.add_argument("--mac-cost", action="append", metavar="BOARD=PATH", help="dqp-mac-cost of that board")
     s.add_argument("--digest", action="append", metavar="BOARD=PATH",
                    help="a board's dqp-digest: its instruction ratio to the host's (host=PATH required)")
     args = p.parse_args()

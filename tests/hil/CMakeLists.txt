@@ -51,6 +51,14 @@ foreach(fault drop10 corrupt5 flood2s)
             --world indoor ${fault_args})
   set_tests_properties(hil.fault_${fault} PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)
 endforeach()
+# A rogue sender on the authenticated bus (docs/can-protocol.md,
+# "Authentication"): forged go-to, state and scan, a second of forged states
+# at the bus's full rate, replayed start and land; the mission must reach its
+# own goal with every rogue frame counted.
+add_test(NAME hil.rogue_sender_is_refused
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/rogue
+          --world indoor --bus-attack 6)
+set_tests_properties(hil.rogue_sender_is_refused PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)
 add_test(NAME hil.fault_node_killed_and_restarted
   COMMAND env DQP_HIL_RESTART_NODE_AT=10 bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR}
           ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/restart --world indoor)

@@ -24,7 +24,7 @@ failures = []
 # Bus faults (tests/hil/CMakeLists.txt): the mission must still reach the goal
 # with the faults counted; the route may differ, so its length is not judged.
 restarted = os.path.exists(f"{out}/node-first.txt")
-faults = [f for f in ("--bus-drop", "--bus-corrupt", "--bus-flood") if f in args] + (["restart"] if restarted else [])
+faults = [f for f in ("--bus-drop", "--bus-corrupt", "--bus-flood", "--bus-attack") if f in args] + (["restart"] if restarted else [])
 
 
 def check(ok, what):
@@ -111,8 +111,8 @@ if "--bus-corrupt" in args or "--bus-flood" in args:
     check(node["rejected_frames"] > 0, "the damaged or unknown frames were counted: " + counted)
 elif "--bus-drop" in args:
     check(node.get("partial_scans", 0) + node["dropped_scans"] > 0, "the lost frames show in the scan counters: " + counted)
-elif restarted:
-    print("      " + counted)
+elif restarted or "--bus-attack" in args:
+    print("      " + counted)  # the rogue's scan segments are rejected: judged below
 else:
     check(node["rejected_frames"] == 0 and node["dropped_scans"] == 0 and node.get("partial_scans", 0) == 0, counted)
 if restarted:
@@ -121,6 +121,23 @@ if restarted:
 if "--bus-flood" in args:
     flood = injected.get("flood_frames", 0)
     check(flood > 0, f"{flood} flood frames sent at the bus's full rate")
+# The bus is authenticated in every run: nothing of the vehicle's own is
+# refused, and the node's report says it checked.
+check(node.get("authenticated") is True, "the node flew with the run's bus key")
+attack = fly["bus"].get("attack", {})
+forged, segments, replayed = (attack.get(k, 0) for k in ("forged_frames", "forged_scan_segments", "replayed_frames"))
+refused = (f"node refused {node['unauthentic_frames']} unauthentic and {node['stale_frames']} stale frames, rejected "
+           f"{node['rejected_frames']}, lost {node.get('lost_frames', 0)}; the rogue sent {forged} forged ({segments} of them "
+           f"scan segments) and replayed {replayed}")
+if "--bus-attack" in args:
+    # The forged scan's segments cannot be checked without an authentic META:
+    # they are rejected as segments of no scan; every other forgery is unauthentic.
+    check(forged > segments > 0 and replayed == 2, "the rogue sent its frames: " + refused)
+    check(node["unauthentic_frames"] <= forged - segments <= node["unauthentic_frames"] + node.get("lost_frames", 0)
+          and node["rejected_frames"] >= segments and node["stale_frames"] == replayed,
+          "each rogue frame was refused and counted: " + refused)
+else:
+    check(node["unauthentic_frames"] == 0 and node["stale_frames"] == 0, "no frame of the vehicle's was refused: " + refused)
 
 if "--unplug" in args:
     t0, dur = (float(x) for x in args[args.index("--unplug") + 1].split(","))

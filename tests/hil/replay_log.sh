@@ -8,8 +8,10 @@
 set -euo pipefail
 replay="$1" run="$2"
 read -r -a args < "$run/node-args.txt"
+# The run's key, as the flight used it (a shared folder may have widened its mode).
+chmod 600 "$run/bus.key"
 set +e
-"$replay" --replay "$run/bus.log" "${args[@]}" --replay-out "$run/replayed.log" --report "$run/replay.json" --quiet
+"$replay" --replay "$run/bus.log" "${args[@]}" --key "$run/bus.key" --replay-out "$run/replayed.log" --report "$run/replay.json" --quiet
 rc=$?
 set -e
 cat "$run/replay.json"

@@ -12,7 +12,7 @@ mkdir -p "$out"
 reference=() skip=0
 for arg in "$@"; do
   if [ "$skip" = 1 ]; then skip=0; continue; fi
-  case "$arg" in --bus-drop|--bus-corrupt|--bus-flood) skip=1; continue ;; esac
+  case "$arg" in --bus-drop|--bus-corrupt|--bus-flood|--bus-attack) skip=1; continue ;; esac
   reference+=("$arg")
 done
 # Over the bus a plan takes effect when the node's planner thread is done

@@ -9,6 +9,7 @@ add_executable(dqp_integration_tests
   test_hostile_tools.cpp
   test_map_fidelity.cpp
   test_dynamic_window.cpp
+  test_bus_authentication.cpp
 )
 if(DQP_WITH_OMPL)
   target_sources(dqp_integration_tests PRIVATE test_ompl_peers.cpp)
@@ -18,7 +19,7 @@ endif()
 if(DQP_WITH_OMPL AND NOT DQP_SANITIZE)
   target_sources(dqp_integration_tests PRIVATE test_bench_instructions.cpp)
 endif()
-target_link_libraries(dqp_integration_tests PRIVATE dqp_sim GTest::gtest_main)
+target_link_libraries(dqp_integration_tests PRIVATE dqp_sim dqp_test_support GTest::gtest_main)
 target_compile_definitions(dqp_integration_tests PRIVATE DQP_SIM_BINARY="$<TARGET_FILE:dqp-sim>"
                            DQP_NODE_BINARY="$<TARGET_FILE:dqp-node>" DQP_CAN_BINARY="$<TARGET_FILE:dqp-can>"
                            DQP_REPLAY_BINARY="$<TARGET_FILE:dqp-replay>" DQP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

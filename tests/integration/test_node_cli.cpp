@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -49,7 +50,7 @@ TEST(NodeCli, BadInputGetsOneLine) {
   expect_one_line_refusal(kSim + " fly --world indoor --margin -0.5", "out of range -1 or [0, 5]");
   // No such interface, or (this machine) no CAN in the kernel at all: either
   // way one line that says which, before anything is planned.
-  const auto r = run(kNode + " --can dqpnone0 --area 0,0,30,30");
+  const auto r = run(kNode + " --can dqpnone0 --area 0,0,30,30 --insecure");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
   EXPECT_TRUE(r.err.find("no CAN interface 'dqpnone0'") != std::string::npos ||
@@ -74,7 +75,7 @@ TEST(NodeCli, TheSimulatorPrintsTheNodeOptionsOfAFlight) {
   for (const char* part : {"--area ", "--resolution 0.25", "--seed 7", "--speed 3", "--planner dynamic-q"})
     EXPECT_NE(r.out.find(part), std::string::npos) << part << " in " << r.out;
   // And the node takes them (it stops at the bus, which this test has none of).
-  const auto n = run(kNode + " --can dqpnone0 " + r.out.substr(0, r.out.find('\n')));
+  const auto n = run(kNode + " --can dqpnone0 --insecure " + r.out.substr(0, r.out.find('\n')));
   EXPECT_EQ(n.exit_code, 2);
   EXPECT_NE(n.err.find("--can:"), std::string::npos) << n.err;
 }
@@ -103,6 +104,63 @@ TEST(CanCli, DecodesALogToJsonLinesAndNamesWhatItCannot) {
   const auto missing = run(kCan + " decode " + (dir / "nope.log").string());
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_EQ(count_lines(missing.err), 1);
+}
+
+// Keys (docs/can-protocol.md, "Keys"): checked before the bus is opened, so
+// these refusals come on a machine without CAN too, each in one line.
+TEST(KeyFiles, AreCheckedBeforeTheBusAndRefusedWithOneLine) {
+  const auto dir = test::temp_dir("keys");
+  const std::string key = (dir / "bus.key").string();
+  const auto made = run(kCan + " keygen " + key);
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  EXPECT_EQ(std::filesystem::status(key).permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  expect_one_line_refusal(kCan + " keygen " + key, "a key is never overwritten");
+  test::write_file(dir / "short.key", std::string(62, 'a') + "\n");
+  test::write_file(dir / "open.key", std::string(64, 'b') + "\n");
+  test::write_file(dir / "text.key", std::string(63, 'c') + "g\n");
+  std::filesystem::permissions(dir / "short.key", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  std::filesystem::permissions(dir / "text.key", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  std::filesystem::permissions(dir / "open.key", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write |
+                                                     std::filesystem::perms::group_read);
+  const std::string node = kNode + " --can dqpnone0 --area 0,0,30,30 ";
+  const std::string vehicle = kSim + " fly --world indoor --bus dqpnone0 ";
+  for (const std::string& end : {node, vehicle}) {
+    expect_one_line_refusal(end, "no --key");
+    expect_one_line_refusal(end + "--key " + (dir / "none.key").string(), "No such file");
+    expect_one_line_refusal(end + "--key " + (dir / "short.key").string(), "not a bus key (63 bytes");
+    expect_one_line_refusal(end + "--key " + (dir / "text.key").string(), "not a bus key");
+    expect_one_line_refusal(end + "--key " + (dir / "open.key").string(), "readable or writable by group or others (mode 640)");
+    expect_one_line_refusal(end + "--key " + key + " --insecure", "--key and --insecure: give one");
+    // A good key passes: the refusal is the bus's now.
+    const auto r = run(end + "--key " + key);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.err.find("--key"), std::string::npos) << r.err;
+  }
+  expect_one_line_refusal(kSim + " fly --world indoor --bus dqpnone0 --insecure --bus-attack 5", "needs --key");
+}
+
+TEST(KeyFiles, DecodeWithTheKeyMarksEachFrame) {
+  const auto dir = test::temp_dir("keydecode");
+  const std::string key = (dir / "bus.key").string();
+  ASSERT_EQ(run(kCan + " keygen " + key).exit_code, 0);
+  // The example log's frames are unsigned: with a key each authenticated one is refused.
+  const auto ex = run(kCan + " example-log");
+  test::write_file(dir / "bus.log", ex.out);
+  const auto r = run(kCan + " decode --key " + key + " " + (dir / "bus.log").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  int forged = 0, unchecked = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    const std::string auth = j.value("auth", "");
+    if (auth.rfind("forged", 0) == 0 || auth.rfind("segment", 0) == 0) ++forged;
+    else if (auth.rfind("not authenticated", 0) == 0) ++unchecked;
+  }
+  EXPECT_EQ(unchecked, 3);  // the status at its three range points
+  EXPECT_EQ(forged, count_lines(ex.out) - 3);
+  EXPECT_NE(r.err.find("refused by authentication"), std::string::npos) << r.err;
 }
 
 TEST(CanCli, StatsCountsFramesAndTheSetpointGap) {

@@ -19,7 +19,7 @@ void reseal(CanFrame& f) {
   ASSERT_NE(d, nullptr);
   for (std::size_t i = 0; i < d->signal_count; ++i) {
     const SignalDef& s = d->signals[i];
-    if (!s.checksum) continue;
+    if (s.role != SignalRole::kChecksum) continue;
     const std::uint8_t id[4] = {static_cast<std::uint8_t>(f.id), static_cast<std::uint8_t>(f.id >> 8), 0, 0};
     const std::uint32_t crc = crc32c_final(crc32c_update(crc32c_update(crc32c_init(), id, 4), f.data, s.start_byte));
     for (int b = 0; b < 4; ++b) f.data[s.start_byte + b] = static_cast<std::uint8_t>(crc >> (8 * b));
@@ -49,7 +49,7 @@ TEST(Codec, EveryMessageRoundTripsAtItsRangeLimits) {
       v = 0;
       for (std::size_t i = 0; i < d.signal_count; ++i)
         for (int k = 0; k < d.signals[i].repeat; ++k, ++v)
-          if (!d.signals[i].checksum)  // written by pack, whatever it was given
+          if (d.signals[i].role != SignalRole::kChecksum)  // written by pack, whatever it was given
             EXPECT_NEAR(out[v], in[v], d.signals[i].scale / 2 + 1e-9) << d.name << "." << d.signals[i].name;
     }
   }
@@ -201,8 +201,7 @@ TEST(Codec, EveryBitFlipOfAControlMessageIsCaught) {
   int protected_messages = 0;
   for (std::size_t m = 0; m < kMessageCount; ++m) {
     const MessageDef& d = kMessages[m];
-    bool has_check = false;
-    for (std::size_t i = 0; i < d.signal_count; ++i) has_check |= d.signals[i].checksum;
+    const bool has_check = d.signal_of(SignalRole::kChecksum) != nullptr;
     if (!has_check) continue;
     ++protected_messages;
     double zero[kMaxValues] = {};
@@ -263,7 +262,7 @@ std::unique_ptr<ScanFrames> frames_of(const Scan& s, std::uint16_t seq) {
 TEST(ScanTransfer, AScanRoundTripsInTwoMillimetreSteps) {
   const auto s = sample_scan(360);
   const auto f = frames_of(*s, 41);
-  ASSERT_EQ(f->count, 1u + 13u);  // META + ceil(360 / 28)
+  ASSERT_EQ(f->count, 1u + 15u);  // META + ceil(360 / 24)
   auto rx = std::make_unique<ScanAssembler>();
   for (std::size_t i = 0; i + 1 < f->count; ++i) EXPECT_EQ(rx->accept(f->frames[i]), ScanAssembler::Result::kPending);
   ASSERT_EQ(rx->accept(f->frames[f->count - 1]), ScanAssembler::Result::kComplete);
@@ -300,15 +299,16 @@ TEST(ScanTransfer, SegmentsInAnyOrderBeforeTheLastMakeTheScan) {
 }
 
 TEST(ScanTransfer, ALostSegmentCostsItsBeamsNotTheScan) {
-  const auto a = sample_scan(120);  // 5 segments
+  const auto a = sample_scan(120);  // 5 segments of kBeamsPerSegment
   const auto fa = frames_of(*a, 1);
+  const int b = kBeamsPerSegment;
   auto rx = std::make_unique<ScanAssembler>();
   for (std::size_t i = 0; i + 1 < fa->count; ++i)
     if (i != 2) EXPECT_EQ(rx->accept(fa->frames[i]), ScanAssembler::Result::kPending);
   ASSERT_EQ(rx->accept(fa->frames[fa->count - 1]), ScanAssembler::Result::kComplete);
-  // Frame 2 is segment 1: beams 28..55 read "no return"; the rest are there.
+  // Frame 2 is segment 1: its beams read "no return"; the rest are there.
   for (int i = 0; i < 120; ++i)
-    if (i >= 28 && i < 56) EXPECT_EQ(rx->scan().ranges[i], 0.0f) << i;
+    if (i >= b && i < 2 * b) EXPECT_EQ(rx->scan().ranges[i], 0.0f) << i;
     else if (i > 5) EXPECT_NEAR(rx->scan().ranges[i], a->ranges[i], 0.0011) << i;
   EXPECT_EQ(rx->partial(), 1u);
   EXPECT_EQ(rx->missing_segments(), 1u);

@@ -7,7 +7,11 @@
 # Writes OUT_DIR/bus.log (candump -L: replay it with canplayer), fly.json,
 # fly.svg, trace.csv, fly.txt (the simulator's output), node.json (the node's
 # figures), node.txt, node-args.txt (the node's flight options: what
-# `dqp-replay` needs), bus-stats.json. Exits with dqp-sim fly's exit code.
+# `dqp-replay` needs), bus.key (the run's bus key: `dqp-replay --key`),
+# bus-stats.json. Exits with dqp-sim fly's exit code.
+#
+# The bus is authenticated: a new key per run (dqp-can keygen) for the node
+# and the vehicle end.
 #
 # DQP_HIL_HEAP_COUNTER: see start_node below.
 # DQP_HIL_RESTART_NODE_AT=T: kill dqp-node (SIGKILL) T seconds after the start
@@ -40,6 +44,7 @@ printf '%s\n' "$node_args" > "$out/node-args.txt"
 # (in the VM the run folder is a 9p share: writing it costs the emulator
 # time), then to OUT_DIR.
 scratch="$(mktemp -d)"
+"$can" keygen "$scratch/bus.key" 2>/dev/null || die "cannot write the run's bus key"
 candump -L "$iface" > "$scratch/bus.log" &
 dump=$!
 # The node loop at SCHED_FIFO (root here) on CPU 0, the planner thread on
@@ -52,11 +57,11 @@ heap=()
 [ -z "${DQP_HIL_HEAP_COUNTER:-}" ] || heap=(env "LD_PRELOAD=$DQP_HIL_HEAP_COUNTER" "DQP_HEAP_REPORT=$out/node-heap.json")
 start_node() {
   # shellcheck disable=SC2086  # node_args is a word list by design
-  "${heap[@]}" "$node" --can "$iface" $node_args --realtime 20 --cpu 0 --planner-cpu "$planner_cpu" --exit-when-done --report "$out/node.json" > "$1" 2>&1 &
+  "${heap[@]}" "$node" --can "$iface" --key "$scratch/bus.key" $node_args --realtime 20 --cpu 0 --planner-cpu "$planner_cpu" --exit-when-done --report "$out/node.json" > "$1" 2>&1 &
   node_pid=$!
 }
 start_node "$out/node.txt"
-"$sim" fly "$@" --bus "$iface" --report "$out/fly.json" --svg "$out/fly.svg" --trace "$scratch/trace.csv" \
+"$sim" fly "$@" --bus "$iface" --key "$scratch/bus.key" --report "$out/fly.json" --svg "$out/fly.svg" --trace "$scratch/trace.csv" \
   --bus-log "$out/bus.log" --quiet > "$out/fly.txt" 2>&1 &
 sim_pid=$!
 if [ -n "${DQP_HIL_RESTART_NODE_AT:-}" ]; then
@@ -76,6 +81,6 @@ wait "$node_pid"
 sleep 0.2
 kill -INT "$dump" 2>/dev/null
 wait "$dump" 2>/dev/null
-mv "$scratch/bus.log" "$scratch/trace.csv" "$out/" && rmdir "$scratch"
+mv "$scratch/bus.log" "$scratch/trace.csv" "$scratch/bus.key" "$out/" && rmdir "$scratch"
 "$can" stats "$out/bus.log" > "$out/bus-stats.json" || rc=2
 exit "$rc"

@@ -38,6 +38,8 @@ void NodeLoop::configure(NodeStorage& storage, Planner& planner, PathRefiner& re
   setpoint_now_ = false;
   heartbeats_ = 0;
   scans_ = setpoints_ = 0;
+  refused_seen_ = 0;
+  refused_at_ = -1e9;
 }
 
 double NodeLoop::next_timeout_s() const {
@@ -127,7 +129,7 @@ void NodeLoop::run_due(double t, VehicleLink& vehicle) {
   }
   if (grid_time(status_k_, params_.status_period_s) <= t + kTimeSlack) {
     ++status_k_;
-    send_status(vehicle);
+    send_status(t, vehicle);
   }
 }
 
@@ -274,16 +276,24 @@ protocol::SetpointMsg NodeLoop::next_setpoint(double now) {
   return out;
 }
 
-void NodeLoop::send_status(VehicleLink& vehicle) {
+void NodeLoop::send_status(double now, VehicleLink& vehicle) {
   const Mission& m = storage_->mission;
   const LinkCounters link = vehicle.counters();
+  // The authentication fault stays up for a second after the last refusal.
+  constexpr double kRefusalFaultHold_s = 1.0;
+  if (const std::uint32_t refused = link.unauthentic_frames + link.stale_frames; refused != refused_seen_) {
+    refused_seen_ = refused;
+    refused_at_ = now;
+  }
+  const bool refusing = now - refused_at_ < kRefusalFaultHold_s;
   protocol::PlannerStatus s;
   s.mode = mode_;
   const PlanEvent& e = m.last_plan_event();
   const bool planned = started_ && m.plans() > 0;
   s.faults = static_cast<std::uint8_t>(faults_ | (link.bus_fault ? protocol::kFaultBus : 0) |
                                        (planned && !e.ok ? protocol::kFaultPlanFailed : 0) |
-                                       (planned && e.deadline_cut ? protocol::kFaultDeadline : 0));
+                                       (planned && e.deadline_cut ? protocol::kFaultDeadline : 0) |
+                                       (refusing ? protocol::kFaultAuthentication : 0));
   s.plans = static_cast<std::uint16_t>(started_ ? m.plans() : 0);
   s.last_plan_ms = planned ? std::min(e.plan_ms, 6553.0) : 0.0;
   s.last_episodes = static_cast<std::uint16_t>(planned ? std::min(e.episodes, 65535) : 0);
@@ -294,6 +304,8 @@ void NodeLoop::send_status(VehicleLink& vehicle) {
   s.dropped_scans = link.dropped_scans;
   s.scans = static_cast<std::uint16_t>(scans_);
   s.lost_frames = link.lost_frames;
+  s.unauthentic_frames = link.unauthentic_frames;
+  s.stale_frames = link.stale_frames;
   vehicle.send_status(s);
 }
 

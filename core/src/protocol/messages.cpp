@@ -13,7 +13,8 @@ namespace {
 // A byte-aligned integer signal whose physical range is the whole raw range.
 constexpr SignalDef sig(const char* name, std::uint8_t byte, std::uint8_t bytes, bool is_signed, double scale,
                         const char* unit, const char* comment) {
-  const double span = bytes == 1 ? 256.0 : bytes == 2 ? 65536.0 : 4294967296.0;
+  double span = 1.0;
+  for (int b = 0; b < bytes; ++b) span *= 256.0;
   const double lo = is_signed ? -span / 2 : 0.0;
   const double hi = is_signed ? span / 2 - 1 : span - 1;
   return {name, byte, bytes, is_signed, scale, 0.0, lo * scale, hi * scale, unit, comment};
@@ -32,12 +33,28 @@ constexpr SignalDef array(SignalDef s, std::uint8_t repeat) {
   s.repeat = repeat;
   return s;
 }
-// The end-to-end check in a frame's last four bytes.
-constexpr SignalDef checksum(std::uint8_t byte) {
-  SignalDef s = sig("crc", byte, 4, false, 1, "", "CRC-32C over the identifier (4 bytes, little endian) and the bytes before");
-  s.checksum = true;
+constexpr SignalDef with_role(SignalDef s, SignalRole role) {
+  s.role = role;
   return s;
 }
+// The end-to-end check in a frame's last four bytes.
+constexpr SignalDef checksum(std::uint8_t byte) {
+  return with_role(sig("crc", byte, 4, false, 1, "", "CRC-32C over the identifier (4 bytes, little endian) and the bytes before"),
+                   SignalRole::kChecksum);
+}
+// The authentication fields (protocol/authentication.hpp).
+constexpr SignalDef freshness(std::uint8_t byte) {
+  return with_role(sig("freshness", byte, 6, false, 1, "",
+                       "sender's UTC in 10 us since 2015-01-01, increasing per message: refuses replays"),
+                   SignalRole::kFreshness);
+}
+constexpr SignalDef mac(std::uint8_t byte, const char* over) {
+  return with_role(array(sig("mac", byte, 4, false, 1, "", over), 2), SignalRole::kMac);
+}
+constexpr const char* kMacOver =
+    "HMAC-SHA-256 of the direction's key over the identifier and the bytes before, first 8 bytes (mac00: 0-3)";
+constexpr const char* kScanDataMacOver =
+    "HMAC-SHA-256 of the direction's key over the identifier, the bytes before and its SCAN_META's freshness, first 8 bytes";
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr const char* kModeValues = "0 idle 1 flying 2 holding 3 failsafe 4 landing 5 reached 6 failed";
@@ -75,7 +92,7 @@ constexpr const char* kModeValues = "0 idle 1 flying 2 holding 3 failsafe 4 land
 
 #define DQP_PLANNER_STATUS_LIST(X)                                                                                        \
   X(enumeration(sig("mode", 0, 1, false, 1, "", "node mode"), 6, kModeValues), mode, 1)                                    \
-  X(sig("faults", 1, 1, false, 1, "", "bit 0 state timeout, 1 scan timeout, 2 plan failed, 3 deadline cut, 4 bus error"), faults, 1) \
+  X(sig("faults", 1, 1, false, 1, "", "bit 0 state timeout, 1 scan timeout, 2 plan failed, 3 deadline cut, 4 bus error, 5 frames refused by authentication in the last second"), faults, 1) \
   X(sig("plans", 2, 2, false, 1, "", "plans started (wraps)"), plans, 1)                                                   \
   X(sig("last_plan_time", 4, 2, false, 0.0001, "s", "duration of the last plan"), last_plan_ms, 1e-3)                      \
   X(sig("last_episodes", 6, 2, false, 1, "", "Q-learning episodes of the last plan"), last_episodes, 1)                    \
@@ -85,7 +102,9 @@ constexpr const char* kModeValues = "0 idle 1 flying 2 holding 3 failsafe 4 land
   X(sig("rejected_frames", 12, 4, false, 1, "", "frames rejected: unknown id, wrong length, bad value"), rejected_frames, 1) \
   X(sig("dropped_scans", 16, 4, false, 1, "", "scans lost whole: their SCAN_META lost or corrupt"), dropped_scans, 1)      \
   X(sig("scans", 20, 2, false, 1, "", "complete scans taken (wraps)"), scans, 1)                                           \
-  X(sig("lost_frames", 22, 4, false, 1, "", "frames lost to full receive queues (flood or stall)"), lost_frames, 1)
+  X(sig("lost_frames", 22, 4, false, 1, "", "frames lost to full receive queues (flood or stall)"), lost_frames, 1)      \
+  X(sig("unauthentic_frames", 28, 4, false, 1, "", "frames refused: MAC missing or wrong (forged, or no key)"), unauthentic_frames, 1) \
+  X(sig("stale_frames", 32, 4, false, 1, "", "frames refused: authentic but not fresh (replayed)"), stale_frames, 1)
 
 #define DQP_HEARTBEAT_LIST(X)                                                                  \
   X(sig("time", 0, 4, false, 0.001, "s", "node clock"), time_s, 1)                             \
@@ -110,18 +129,25 @@ constexpr const char* kModeValues = "0 idle 1 flying 2 holding 3 failsafe 4 land
   X(sig("seq", 0, 2, false, 1, "", "scan sequence number"), seq, 1)                                                    \
   X(sig("segment", 2, 1, false, 1, "", "index of this segment"), index, 1)                                             \
   X(sig("segments", 3, 1, false, 1, "", "segments of the scan"), count, 1)                                             \
-  X(array(sig("range", 4, 2, false, 0.002, "m", "range of beam segment * 28 + i; 0: no return"), kBeamsPerSegment), ranges, 1)
+  X(array(sig("range", 4, 2, false, 0.002, "m", "range of beam segment * 24 + i; 0: no return"), kBeamsPerSegment), ranges, 1)
 
 #define DQP_SIGNAL_OF(signal, field, factor) signal,
 
-constexpr SignalDef kVehicleStateSignals[] = {DQP_VEHICLE_STATE_LIST(DQP_SIGNAL_OF) checksum(28)};
-constexpr SignalDef kSetpointSignals[] = {DQP_SETPOINT_LIST(DQP_SIGNAL_OF) checksum(28)};
-constexpr SignalDef kMissionCommandSignals[] = {DQP_MISSION_COMMAND_LIST(DQP_SIGNAL_OF) checksum(16)};
-constexpr SignalDef kPlannerStatusSignals[] = {DQP_PLANNER_STATUS_LIST(DQP_SIGNAL_OF) checksum(28)};
-constexpr SignalDef kHeartbeatSignals[] = {DQP_HEARTBEAT_LIST(DQP_SIGNAL_OF) checksum(12)};
-// The check at the end, so the reserved bytes 32-43 are checked too.
-constexpr SignalDef kScanMetaSignals[] = {DQP_SCAN_META_LIST(DQP_SIGNAL_OF) checksum(44)};
-constexpr SignalDef kScanDataSignals[] = {DQP_SCAN_DATA_LIST(DQP_SIGNAL_OF) checksum(60)};
+// Every message a receiver acts on is authenticated: its values, reserved
+// bytes, a freshness value and a MAC over all of them, then the check in the
+// last four bytes over everything before it. The planner's status stays CRC-only:
+// nothing acts on it but the vehicle's re-sending of the mission, which
+// authenticated commands make harmless (docs/can-protocol.md).
+constexpr SignalDef kVehicleStateSignals[] = {DQP_VEHICLE_STATE_LIST(DQP_SIGNAL_OF) freshness(30), mac(36, kMacOver),
+                                              checksum(44)};
+constexpr SignalDef kSetpointSignals[] = {DQP_SETPOINT_LIST(DQP_SIGNAL_OF) freshness(30), mac(36, kMacOver), checksum(44)};
+constexpr SignalDef kMissionCommandSignals[] = {DQP_MISSION_COMMAND_LIST(DQP_SIGNAL_OF) freshness(30), mac(36, kMacOver),
+                                                checksum(44)};
+constexpr SignalDef kPlannerStatusSignals[] = {DQP_PLANNER_STATUS_LIST(DQP_SIGNAL_OF) checksum(44)};
+constexpr SignalDef kHeartbeatSignals[] = {DQP_HEARTBEAT_LIST(DQP_SIGNAL_OF) freshness(14), mac(20, kMacOver), checksum(28)};
+constexpr SignalDef kScanMetaSignals[] = {DQP_SCAN_META_LIST(DQP_SIGNAL_OF) freshness(46), mac(52, kMacOver), checksum(60)};
+// A segment has no freshness of its own: its MAC binds it to its scan's META.
+constexpr SignalDef kScanDataSignals[] = {DQP_SCAN_DATA_LIST(DQP_SIGNAL_OF) mac(52, kScanDataMacOver), checksum(60)};
 
 #undef DQP_SIGNAL_OF
 
@@ -129,23 +155,22 @@ constexpr SignalDef kScanDataSignals[] = {DQP_SCAN_DATA_LIST(DQP_SIGNAL_OF) chec
 
 }  // namespace
 
-const MessageDef kMessages[] = {
-    {"SETPOINT", kSetpointId, 32, 20, "NODE", "VEHICLE", DQP_SIGNALS(kSetpointSignals),
+const MessageDef kMessages[kMessageCount] = {
+    {"SETPOINT", kSetpointId, 48, 20, "NODE", "VEHICLE", DQP_SIGNALS(kSetpointSignals),
      "Where the vehicle is to be: position, velocity feed-forward and heading"},
-    {"HEARTBEAT", kHeartbeatId, 16, 100, "NODE", "VEHICLE", DQP_SIGNALS(kHeartbeatSignals),
+    {"HEARTBEAT", kHeartbeatId, 32, 100, "NODE", "VEHICLE", DQP_SIGNALS(kHeartbeatSignals),
      "The node is alive; the vehicle holds when it or the setpoints stop for 500 ms"},
-    {"PLANNER_STATUS", kPlannerStatusId, 32, 200, "NODE", "VEHICLE", DQP_SIGNALS(kPlannerStatusSignals),
-     "Mode, plan counters and timings, fault flags, rejected frames"},
-    {"VEHICLE_STATE", kVehicleStateId, 32, 20, "VEHICLE", "NODE", DQP_SIGNALS(kVehicleStateSignals),
+    {"PLANNER_STATUS", kPlannerStatusId, 48, 200, "NODE", "VEHICLE", DQP_SIGNALS(kPlannerStatusSignals),
+     "Mode, plan counters and timings, fault flags, rejected and refused frames (CRC-only: nothing acts on it)"},
+    {"VEHICLE_STATE", kVehicleStateId, 48, 20, "VEHICLE", "NODE", DQP_SIGNALS(kVehicleStateSignals),
      "The vehicle's state estimate; the node holds when it stops for 200 ms"},
-    {"MISSION_COMMAND", kMissionCommandId, 20, 0, "VEHICLE", "NODE", DQP_SIGNALS(kMissionCommandSignals),
+    {"MISSION_COMMAND", kMissionCommandId, 48, 0, "VEHICLE", "NODE", DQP_SIGNALS(kMissionCommandSignals),
      "Goal or waypoint list, start, hold, land"},
-    {"SCAN_META", kScanMetaId, 48, 100, "VEHICLE", "NODE", DQP_SIGNALS(kScanMetaSignals),
+    {"SCAN_META", kScanMetaId, 64, 100, "VEHICLE", "NODE", DQP_SIGNALS(kScanMetaSignals),
      "First frame of a LIDAR scan: geometry, segment count"},
     {"SCAN_DATA", kScanDataId, 64, 100, "VEHICLE", "NODE", DQP_SIGNALS(kScanDataSignals),
-     "28 ranges of a LIDAR scan, checked on their own: a lost or corrupt segment leaves its beams out, not the scan"},
+     "24 ranges of a LIDAR scan, checked on their own: a lost or corrupt segment leaves its beams out, not the scan"},
 };
-const std::size_t kMessageCount = sizeof(kMessages) / sizeof(kMessages[0]);
 
 #undef DQP_SIGNALS
 
@@ -188,12 +213,6 @@ std::uint32_t frame_check(const CanFrame& f, std::size_t n) {
   return crc32c_final(crc32c_update(crc32c_update(crc32c_init(), id, 4), f.data, n));
 }
 
-const SignalDef* checksum_of(const MessageDef& def) {
-  for (std::size_t i = 0; i < def.signal_count; ++i)
-    if (def.signals[i].checksum) return &def.signals[i];
-  return nullptr;
-}
-
 std::uint32_t read_u32(const std::uint8_t* p) {
   return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 | static_cast<std::uint32_t>(p[2]) << 16 |
          static_cast<std::uint32_t>(p[3]) << 24;
@@ -210,26 +229,30 @@ Status pack(const MessageDef& def, const double* values, CanFrame& frame) {
   for (std::size_t i = 0; i < def.signal_count; ++i) {
     const SignalDef& s = def.signals[i];
     for (int k = 0; k < s.repeat; ++k, ++v) {
-      const double value = s.checksum ? 0.0 : values[v];  // written below, over the finished payload
+      const double value = s.role == SignalRole::kChecksum ? 0.0 : values[v];  // written below, over the finished payload
       // NaN fails both comparisons; the half step lets a value that rounds to a limit through.
       if (!(value >= s.min - s.scale / 2) || !(value <= s.max + s.scale / 2)) return Status::kInvalidArgument;
       const double raw = std::round((value - s.offset) / s.scale);
       const std::int64_t r = static_cast<std::int64_t>(raw);
-      const std::uint32_t bits = static_cast<std::uint32_t>(r);
+      const std::uint64_t bits = static_cast<std::uint64_t>(r);
       const std::size_t at = s.start_byte + static_cast<std::size_t>(k) * s.bytes;
       for (int b = 0; b < s.bytes; ++b) frame.data[at + b] = static_cast<std::uint8_t>(bits >> (8 * b));
     }
   }
-  if (const SignalDef* c = checksum_of(def)) {
+  write_check(def, frame);
+  return Status::kOk;
+}
+
+void write_check(const MessageDef& def, CanFrame& frame) {
+  if (const SignalDef* c = def.signal_of(SignalRole::kChecksum)) {
     const std::uint32_t crc = frame_check(frame, c->start_byte);
     for (int b = 0; b < 4; ++b) frame.data[c->start_byte + b] = static_cast<std::uint8_t>(crc >> (8 * b));
   }
-  return Status::kOk;
 }
 
 Status unpack(const MessageDef& def, const CanFrame& frame, double* values) {
   if (frame.id != def.id || frame.len != def.length || (frame.flags & CanFrame::kError)) return Status::kInvalidArgument;
-  if (const SignalDef* c = checksum_of(def); c && read_u32(frame.data + c->start_byte) != frame_check(frame, c->start_byte))
+  if (const SignalDef* c = def.signal_of(SignalRole::kChecksum); c && read_u32(frame.data + c->start_byte) != frame_check(frame, c->start_byte))
     return Status::kInvalidArgument;
   // Reserved bytes must be zero: a frame that decodes encodes back to itself
   // (a finding of the bus fuzzer: a CRC-valid frame with data in them).
@@ -243,11 +266,10 @@ Status unpack(const MessageDef& def, const CanFrame& frame, double* values) {
     const SignalDef& s = def.signals[i];
     for (int k = 0; k < s.repeat; ++k, ++v) {
       const std::size_t at = s.start_byte + static_cast<std::size_t>(k) * s.bytes;
-      std::uint32_t bits = 0;
-      for (int b = 0; b < s.bytes; ++b) bits |= static_cast<std::uint32_t>(frame.data[at + b]) << (8 * b);
-      std::int64_t raw = bits;
-      if (s.is_signed && s.bytes < 4 && (bits & (1u << (8 * s.bytes - 1)))) raw -= std::int64_t{1} << (8 * s.bytes);
-      if (s.is_signed && s.bytes == 4) raw = static_cast<std::int32_t>(bits);
+      std::uint64_t bits = 0;
+      for (int b = 0; b < s.bytes; ++b) bits |= static_cast<std::uint64_t>(frame.data[at + b]) << (8 * b);
+      std::int64_t raw = static_cast<std::int64_t>(bits);
+      if (s.is_signed && (bits >> (8 * s.bytes - 1)) != 0) raw -= std::int64_t{1} << (8 * s.bytes);
       const double value = static_cast<double>(raw) * s.scale + s.offset;
       if (value < s.min - s.scale / 2 || value > s.max + s.scale / 2) return Status::kInvalidArgument;
       values[v] = value;
@@ -310,14 +332,14 @@ bool consistent(const ScanData& m) { return m.count != 0 && m.index < m.count; }
 
 #define DQP_PUT(signal, field, factor) put(w, m.field, factor);
 #define DQP_GET(signal, field, factor) get(r, m.field, factor);
-// encode and decode of one typed message from its list; the last value is
-// the end-to-end check's (pack writes it).
+// encode and decode of one typed message from its list; the values after
+// the list's are the guarding fields: 0 (pack writes the check,
+// authentication.hpp the freshness and MAC).
 #define DQP_TYPED_CODEC(Type, id, LIST)                 \
   Status encode(const Type& m, CanFrame& f) {           \
-    double v[kMaxValues];                               \
+    double v[kMaxValues] = {};                          \
     double* w = v;                                      \
     LIST(DQP_PUT)                                       \
-    *w++ = 0.0;                                         \
     return pack_id(id, v, f);                           \
   }                                                     \
   Status decode(const CanFrame& f, Type& m) {           \

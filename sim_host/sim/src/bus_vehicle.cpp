@@ -4,12 +4,38 @@
 #include <cstdio>
 #include <thread>
 
+#include <dqp/hal/clock.hpp>
 #include <dqp/protocol/dispatch.hpp>
 
 namespace dqp::sim {
 
-BusVehicle::BusVehicle(hal::CanPort& port, const BusFaults& faults)
-    : port_(port), faults_(faults), rng_(faults.seed * 7919 + 17) {}
+namespace {
+
+using protocol::Direction;
+
+CanFrame land_command() {
+  CanFrame f;
+  (void)protocol::encode(protocol::MissionCommand{99, protocol::CommandAction::kLand, 0, 0, Vec3::Zero()}, f);
+  return f;
+}
+
+}  // namespace
+
+BusVehicle::BusVehicle(hal::CanPort& port, const BusFaults& faults, const BusAuthentication& auth)
+    : port_(port), faults_(faults), rng_(faults.seed * 7919 + 17) {
+  if (!auth.key) return;
+  const std::int64_t now = hal::utc_now_us();
+  sealer_.emplace(*auth.key, Direction::kVehicleToNode);
+  verifier_.emplace(*auth.key, Direction::kNodeToVehicle, now, static_cast<std::int64_t>(auth.clock_skew_s * 1e6));
+  if (faults.attack_at < 0) return;
+  protocol::BusKey rogue;
+  for (auto& b : rogue.bytes) b = static_cast<std::uint8_t>(rng_());
+  rogue_.emplace(rogue, Direction::kVehicleToNode);
+  // A land the rogue recorded before this mission (sealed with the bus key
+  // now, never sent): authentic, and older than anything the node takes.
+  captured_land_ = land_command();
+  (void)sealer_->seal(*captured_land_, now);
+}
 
 void BusVehicle::flood(double t) {
   if (faults_.flood_at < 0 || t < faults_.flood_at || t >= faults_.flood_at + faults_.flood_for) {
@@ -41,7 +67,60 @@ void BusVehicle::send_scan(const Scan& scan) {
 
 void BusVehicle::send_command(const protocol::MissionCommand& c) {
   CanFrame f;
-  if (protocol::encode(c, f) == Status::kOk) send(f);
+  if (protocol::encode(c, f) != Status::kOk) return;
+  seal(f);
+  if (c.action == protocol::CommandAction::kStart && !captured_start_) captured_start_ = f;  // what a rogue records
+  transmit(f);
+}
+
+void BusVehicle::send_forged(CanFrame f) {
+  (void)rogue_->seal(f, hal::utc_now_us());
+  put(f);
+  ++attack_forged;
+}
+
+void BusVehicle::attack(double t) {
+  if (!rogue_ || t < faults_.attack_at) return;
+  if (attack_stage_ == 0) {
+    attack_stage_ = 1;
+    CanFrame f;
+    (void)protocol::encode(protocol::MissionCommand{200, protocol::CommandAction::kGoto, 0, 1, faults_.attack_goal}, f);
+    send_forged(f);
+    put(f);  // unsigned: what an insecure sender sends (its MAC is all zeros)
+    ++attack_forged;
+    (void)protocol::encode(protocol::VehicleState{t, faults_.attack_goal, Vec3::Zero(), 0.0}, f);
+    send_forged(f);
+    // A scan of a wall across the vehicle's way: a forged META and its segments.
+    Scan wall;
+    wall.beams = 360;
+    wall.angle_min = -M_PI;
+    wall.angle_increment = 2 * M_PI / 360;
+    wall.range_max = 10;
+    for (int i = 0; i < wall.beams; ++i) wall.ranges[i] = 0.6f;
+    std::size_t n = 0;
+    if (protocol::scan_to_frames(wall, 777, frames_, protocol::kMaxScanFrames, n) == Status::kOk) {
+      for (std::size_t i = 0; i < n; ++i) send_forged(frames_[i]);
+      attack_forged_segments += static_cast<long>(n) - 1;
+    }
+    attack_flood_until_ = t;
+  }
+  if (attack_stage_ == 1) forged_state_flood(t);
+  if (attack_stage_ == 1 && t >= faults_.attack_at + 1.0) {
+    attack_stage_ = 2;
+    for (const std::optional<CanFrame>& f : {captured_start_, captured_land_})
+      if (f) {
+        put(*f);
+        ++attack_replayed;
+      }
+  }
+}
+
+// Forged vehicle states at the bus's full rate: each one costs the node a MAC.
+void BusVehicle::forged_state_flood(double t) {
+  CanFrame f;
+  (void)protocol::encode(protocol::VehicleState{t, faults_.attack_goal, Vec3::Zero(), 0.0}, f);
+  const double each = protocol::frame_time_s(f, 1e6, 5e6);
+  for (; attack_flood_until_ + each <= t; attack_flood_until_ += each) send_forged(f);
 }
 
 void BusVehicle::pump(double t) {
@@ -52,6 +131,12 @@ void BusVehicle::pump(double t) {
     if (lose()) {  // lost on its way to the vehicle
       ++dropped_rx;
       continue;
+    }
+    if (verifier_) {
+      const protocol::Verdict v = verifier_->verify(f);
+      if (v == protocol::Verdict::kForged) ++refused_unauthentic;
+      if (protocol::stale(v)) ++refused_stale;
+      if (v == protocol::Verdict::kForged || protocol::stale(v)) continue;  // never obeyed
     }
     (void)protocol::dispatch(f, *this);  // what does not decode is not acted on
   }
@@ -107,7 +192,11 @@ nlohmann::json BusVehicle::statistics(double duration_s) const {
           {"setpoint_gap_resolution_ms", 2.5},
           {"send_failures", send_failures_},
           {"injected_faults", {{"dropped_to_node", dropped_tx}, {"dropped_to_vehicle", dropped_rx},
-                               {"corrupted", corrupted}, {"flood_frames", flooded}}}};
+                               {"corrupted", corrupted}, {"flood_frames", flooded}}},
+          {"authentication", {{"keyed", sealer_.has_value()}, {"refused_unauthentic", refused_unauthentic},
+                              {"refused_stale", refused_stale}}},
+          {"attack", {{"forged_frames", attack_forged}, {"forged_scan_segments", attack_forged_segments},
+                      {"replayed_frames", attack_replayed}}}};
 }
 
 void BusVehicle::count(const CanFrame& f) {
@@ -134,7 +223,19 @@ void BusVehicle::damage(CanFrame& f) {
   }
 }
 
+void BusVehicle::seal(CanFrame& f) {
+  if (sealer_ && protocol::find_message(f.id)->authenticated()) (void)sealer_->seal(f, hal::utc_now_us());
+}
+
+// Sealed before the bus can lose or damage it: what reaches the node is a
+// sealed frame, or a damaged one.
 void BusVehicle::send(CanFrame f) {
+  seal(f);
+  transmit(f);
+}
+
+void BusVehicle::transmit(const CanFrame& sealed) {
+  CanFrame f = sealed;
   if (lose()) {  // lost on its way to the node
     ++dropped_tx;
     return;

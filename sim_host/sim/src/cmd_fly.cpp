@@ -25,6 +25,7 @@
 #include <dqp/sim/commands.hpp>
 #include <dqp/hal/heap_watch.hpp>
 #include <dqp/hal/clock.hpp>
+#include <dqp/hal/key_file.hpp>
 #include <dqp/hal/socketcan_port.hpp>
 #include <dqp/node/node_loop.hpp>
 #include <dqp/protocol/scan_transfer.hpp>
@@ -128,8 +129,13 @@ void check_flight(const FlyArgs& a, Flight& f) {
   if (f.setup.external && (f.on_bus || a.node_args))
     throw host::InputError("--planner " + std::string(a.planner.planner.c_str()) +
                      ": an OMPL peer plans in dqp-sim's process only (dqp-node is built without OMPL)");
-  if (!f.on_bus && !a.node_args && (a.bus_drop > 0 || a.bus_corrupt > 0 || !a.bus_flood.empty()))
-    throw host::InputError("--bus-drop, --bus-corrupt and --bus-flood act on a bus: they need --bus IFACE");
+  if (!f.on_bus && !a.node_args && (a.bus_drop > 0 || a.bus_corrupt > 0 || !a.bus_flood.empty() || a.bus_attack >= 0))
+    throw host::InputError("--bus-drop, --bus-corrupt, --bus-flood and --bus-attack act on a bus: they need --bus IFACE");
+  if (f.on_bus && a.key.empty() && !a.insecure)
+    throw host::InputError("--bus: no --key: the vehicle obeys only the holder of the bus key (dqp-can keygen writes one); "
+                           "--insecure flies without");
+  if (!a.key.empty() && a.insecure) throw host::InputError("--key and --insecure: give one");
+  if (f.on_bus && a.bus_attack >= 0 && a.key.empty()) throw host::InputError("--bus-attack: the rogue sender is refused by a key: needs --key");
   if ((f.on_bus || a.node_args) && a.plan_latency > 0)
     throw host::InputError("--plan-latency: over the bus dqp-node plans in real time; it is for in-process flights");
   if (!a.unplug.empty()) {
@@ -154,8 +160,25 @@ void print_node_args(const FlyArgs& a, const GridMap& map) {
   std::printf("\n");
 }
 
-BusNodeOptions bus_options(const FlyArgs& a) {
+// The far corner of the map from `goal`: where a rogue's go-to would send the vehicle.
+Vec3 far_corner(const GridMap& map, const Vec3& goal) {
+  const GridGeometry& g = map.geometry();
+  const double x0 = g.origin.x(), y0 = g.origin.y(), x1 = x0 + g.nx * g.resolution, y1 = y0 + g.ny * g.resolution;
+  return Vec3(std::abs(goal.x() - x0) > std::abs(goal.x() - x1) ? x0 + 0.5 : x1 - 0.5,
+              std::abs(goal.y() - y0) > std::abs(goal.y() - y1) ? y0 + 0.5 : y1 - 0.5, goal.z());
+}
+
+BusNodeOptions bus_options(const FlyArgs& a, const GridMap& map, const Vec3& goal) {
   BusNodeOptions o;
+  if (!a.key.empty()) {
+    protocol::BusKey key;
+    char why[400];
+    if (!hal::read_key_file(a.key.c_str(), "--key", key, why, sizeof why)) throw host::InputError(why);
+    o.auth.key = key;
+  }
+  o.auth.clock_skew_s = a.clock_skew_ms * 1e-3;
+  o.faults.attack_at = a.bus_attack;
+  o.faults.attack_goal = far_corner(map, goal);
   o.interface = a.bus;
   o.node_wait_s = a.node_wait_s;
   o.quiet = a.quiet;
@@ -373,7 +396,7 @@ void print_summary(const FlyArgs& a, const Track& track, const NodeEnd& node) {
 }
 
 std::unique_ptr<NodeEnd> make_node_end(const FlyArgs& a, Flight& f, NodeStorage& storage, SimVehicle& v) {
-  if (f.on_bus) return std::make_unique<BusNode>(bus_options(a), v.lidar, storage.map, f.goal);
+  if (f.on_bus) return std::make_unique<BusNode>(bus_options(a, storage.map, f.goal), v.lidar, storage.map, f.goal);
   NodeParams np = make_node_params(f.setup, a.flight, a.planner.seed);
   np.mission.plan_latency_s = a.plan_latency;
   return std::make_unique<InProcessNode>(storage, f.setup, np, v.lidar, f.goal);
@@ -519,6 +542,14 @@ void register_fly(CLI::App& app, int& exit_code) {
   cmd->add_option("--bus-log", args->bus_log_note, "--bus: where the bus log of this run is (recorded in the report)");
   cmd->add_option("--unplug", args->unplug, "T,D: the vehicle sends no state and no scans from T s for D s (failsafe test)");
   cmd->add_option("--bus-flood", args->bus_flood, "--bus: T,D: unknown frames at the bus's full rate from T s for D s (fault test)");
+  cmd->add_option("--key", args->key, "--bus: the bus key file (dqp-can keygen; the node's): seal what the vehicle sends, obey "
+                  "only authentic, fresh setpoints and heartbeats");
+  cmd->add_flag("--insecure", args->insecure, "--bus: no key: CRC-only frames, obeyed from anyone on the bus");
+  cmd->add_option("--clock-skew-ms", args->clock_skew_ms, "--bus --key: how far apart the vehicle's and the node's clocks may be")
+      ->capture_default_str()->check(CLI::Range(1.0, 60000.0));
+  cmd->add_option("--bus-attack", args->bus_attack,
+                  "--bus --key: T: a rogue sender from T s: forged go-to, state and scan, a second of forged states at the "
+                  "bus's full rate, then a replayed start and land (attack test)")->check(CLI::Range(0.0, 1e6));
   cmd->callback([args, &exit_code]() {
     nlohmann::json report;
     RunResult result;

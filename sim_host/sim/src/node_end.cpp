@@ -165,7 +165,7 @@ BusNode::BusNode(const BusNodeOptions& o, SimulatedLidar& lidar, GridMap& map, c
       go_{1, protocol::CommandAction::kStart, 0, 0, Vec3::Zero()} {
   char why[256];
   if (!port_.open(o.interface.c_str(), why, sizeof why)) throw host::InputError(std::string("--bus: ") + why);
-  bus_ = std::make_unique<BusVehicle>(port_, o.faults);
+  bus_ = std::make_unique<BusVehicle>(port_, o.faults, o.auth);
   if (!o.quiet) std::fprintf(stderr, "dqp-sim fly: waiting for dqp-node's heartbeat on %s\n", o.interface.c_str());
   if (!bus_->wait_for_node(o.node_wait_s)) {
     char msg[160];
@@ -194,6 +194,7 @@ void BusNode::control(double t, const QuadState& s, bool unplugged, Setpoint& sp
     bus_->send_command(go_);
     next_command_ = t + 0.5;
   }
+  bus_->attack(t);
   bus_->pump(t);
   if (node_has_mission()) took_mission_ = true;
   vehicle_failsafe(t, s, sp);
@@ -201,7 +202,7 @@ void BusNode::control(double t, const QuadState& s, bool unplugged, Setpoint& sp
 
 // The vehicle's own failsafe: no setpoint or heartbeat for 500 ms -> hold.
 void BusNode::vehicle_failsafe(double t, const QuadState& s, Setpoint& sp) {
-  const bool node_silent = t - bus_->setpoint_at > 0.5 || t - bus_->heartbeat_at > 0.5;
+  const bool node_silent = bus_->node_silent(t);
   if (node_silent && !holding_) {
     holding_ = true;
     if (bus_->setpoints > 0) ++holds_;  // before the first setpoint it simply hovers
@@ -254,6 +255,8 @@ void BusNode::report(double t, nlohmann::json& report) const {
   b["simulation_behind_wall_clock_max_s"] = behind_s_;
   b["node_status"] = {{"rejected_frames", bus_->status.rejected_frames},
                       {"dropped_scans", bus_->status.dropped_scans},
+                      {"unauthentic_frames", bus_->status.unauthentic_frames},
+                      {"stale_frames", bus_->status.stale_frames},
                       {"deadline_overruns", bus_->status.deadline_overruns},
                       {"plans", bus_->status.plans},
                       {"scans", bus_->status.scans}};

@@ -10,11 +10,14 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 
+#include <dqp/hal/key_file.hpp>
 #include <dqp/host/candump.hpp>
 #include <dqp/host/input_file.hpp>
+#include <dqp/protocol/authentication.hpp>
 #include <dqp/protocol/messages.hpp>
 #include <dqp/protocol/scan_transfer.hpp>
 #include <dqp/host/input_error.hpp>
@@ -169,7 +172,41 @@ void refuse_over_limit(const host::CandumpLineReader& reader, const std::string&
                      " MiB, the limit for a bus log (a busy bus for an hour)");
 }
 
-int decode_log(const std::string& path) {
+// --key: each authenticated frame checked as its receiver checks it, both
+// directions, the log's first frame as the receivers' start.
+struct LogVerifiers {
+  std::optional<FrameVerifier> to_node, to_vehicle;
+  long refused = 0;
+  void check(const BusKey& key, const CanFrame& f, nlohmann::json& j) {
+    if (!to_node) {
+      to_node.emplace(key, Direction::kVehicleToNode, f.timestamp_us, 100'000);
+      to_vehicle.emplace(key, Direction::kNodeToVehicle, f.timestamp_us, 100'000);
+    }
+    Verdict v = to_node->verify(f);
+    if (v == Verdict::kNotChecked) v = to_vehicle->verify(f);
+    j["auth"] = to_string(v);
+    if (v != Verdict::kAuthentic && v != Verdict::kNotChecked) ++refused;
+  }
+};
+
+BusKey read_key(const std::string& path) {
+  BusKey key;
+  char why[400];
+  if (!hal::read_key_file(path.c_str(), "--key", key, why, sizeof why)) throw host::InputError(why);
+  return key;
+}
+
+int keygen(const std::string& path) {
+  char why[400];
+  if (!hal::write_new_key_file(path.c_str(), why, sizeof why)) throw host::InputError(why);
+  std::fprintf(stderr, "dqp-can: wrote a new bus key to %s (mode 600): give it to dqp-node and to the vehicle (--key)\n",
+               path.c_str());
+  return 0;
+}
+
+int decode_log(const std::string& path, const std::string& key_file) {
+  const std::optional<BusKey> key = key_file.empty() ? std::nullopt : std::optional<BusKey>(read_key(key_file));
+  LogVerifiers verifiers;
   std::ifstream file;
   std::istream& in = open_input(path, file);
   host::CandumpLineReader reader(in);
@@ -207,6 +244,7 @@ int decode_log(const std::string& path) {
         for (int k = 0; k < d->signals[i].repeat; ++k) sig[signal_name(d->signals[i], k)] = values[v++];
       j["signals"] = sig;
     }
+    if (key && !f.error_frame) verifiers.check(*key, f.frame, j);
     if (j.contains("error")) ++bad;
     std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   }
@@ -214,7 +252,9 @@ int decode_log(const std::string& path) {
   refuse_over_limit(reader, path);
   if (n == 0) throw host::InputError(input_name(path) + ": empty, no candump line to decode");
   if (parsed == 0) throw host::InputError(input_name(path) + ": none of its " + std::to_string(n) + " lines is a candump line (candump -L or -l)");
-  std::fprintf(stderr, "dqp-can: %ld frames, %ld not decoded\n", n, bad);
+  std::fprintf(stderr, "dqp-can: %ld frames, %ld not decoded", n, bad);
+  if (key) std::fprintf(stderr, ", %ld refused by authentication", verifiers.refused);
+  std::fprintf(stderr, "\n");
   return 0;
 }
 
@@ -328,11 +368,15 @@ int example_log() {
 int main(int argc, char** argv) {
   CLI::App app{"dqp-can: the dqp CAN FD protocol on the host (docs/can-protocol.md)"};
   app.require_subcommand(1);
-  std::string file;
+  std::string file, key;
   int code = 0;
   auto* dec = app.add_subcommand("decode", "candump log (-l or -L format) to JSON lines, one per frame, with dqp's codec");
   dec->add_option("file", file, "log file, or - for standard input")->capture_default_str();
-  dec->callback([&] { code = decode_log(file); });
+  dec->add_option("--key", key, "the bus key file: verify each authenticated frame and mark it (\"auth\")");
+  dec->callback([&] { code = decode_log(file, key); });
+  auto* gen = app.add_subcommand("keygen", "write a new random bus key to a new file (mode 600)");
+  gen->add_option("file", file, "the key file to create")->required();
+  gen->callback([&] { code = keygen(file); });
   auto* st = app.add_subcommand("stats", "frames/s per message, bus load and the largest setpoint gap of a candump log (JSON)");
   st->add_option("file", file, "log file, or - for standard input");
   st->callback([&] { code = log_stats(file); });

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <dqp/board.hpp>
+#include <dqp/hal/key_file.hpp>
 #include <dqp/config/node_setup.hpp>
 #include <dqp/host/input_error.hpp>
 #include <dqp/host/input_file.hpp>
@@ -19,13 +20,23 @@ using namespace dqp;
 
 struct ReplayCommand {
   node::NodeSetupOptions setup;
-  std::string log, out, report, can;
-  bool quiet = false;
+  std::string log, out, report, can, key;
+  bool quiet = false, insecure = false;
+  double clock_skew_ms = 100.0;
 };
 
 int run_replay(const ReplayCommand& c) {
   if (c.log.empty()) throw host::InputError("--replay LOG is required (try --help)");
   if (!c.can.empty()) throw host::InputError("a replay runs without a bus: leave out --can");
+  if (!c.key.empty() && c.insecure) throw host::InputError("--key and --insecure: give one");
+  tools::ReplayOptions o;
+  if (!c.key.empty()) {
+    protocol::BusKey key;
+    char why[400];
+    if (!hal::read_key_file(c.key.c_str(), "--key", key, why, sizeof why)) throw host::InputError(why);
+    o.key = key;
+  }
+  o.clock_skew_ms = c.clock_skew_ms;
   // The outputs before the work: a replay's findings are never lost at its end.
   host::check_output_files({{"--replay-out", c.out}, {"--report", c.report}}, {c.log});
   if (c.setup.area.empty())
@@ -37,7 +48,6 @@ int run_replay(const ReplayCommand& c) {
   char prepare_why[320];
   if (!node::prepare(c.setup, *storage, *planners, planner, params, prepare_why, sizeof prepare_why))
     throw host::InputError(prepare_why);
-  tools::ReplayOptions o;
   o.log = c.log;
   o.out = c.out;
   o.report = c.report;
@@ -59,6 +69,9 @@ int main(int argc, char** argv) {
   app.add_option("--replay-out", c.out, "write the replayed node's frames here (candump -L)");
   app.add_option("--report", c.report, "write the replay's findings here (JSON)");
   app.add_flag("--quiet", c.quiet, "no summary on stderr");
+  app.add_option("--key", c.key, "the flight's bus key file: inputs verified and setpoints sealed as in flight");
+  app.add_flag("--insecure", c.insecure, "the flight had no key (dqp-node --insecure): the default without --key");
+  app.add_option("--clock-skew-ms", c.clock_skew_ms, "the flight's --clock-skew-ms")->capture_default_str()->check(CLI::Range(1.0, 60000.0));
   app.add_option("--can", c.can, "(refused: a replay runs without a bus)");
   int exit_code = 0;
   app.callback([&] { exit_code = run_replay(c); });

@@ -1,5 +1,6 @@
 #include <dqp/tools/replay.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -209,12 +210,17 @@ struct ReplayedNode {
 
 // The node loop over the recorded inputs at their receive times, each output
 // period stepped.
-ReplayedNode run_node(const RecordedFlight& flight, NodeStorage& storage, Planner& planner, PathRefiner& refiner,
-                      const NodeParams& params) {
+ReplayedNode run_node(const RecordedFlight& flight, const ReplayOptions& o, NodeStorage& storage, Planner& planner,
+                      PathRefiner& refiner, const NodeParams& params) {
   LogPort port;
   port.inputs = flight.inputs;
   hal::CanVehicleLink link(port);
   link.set_time_origin_us(flight.origin_us);
+  const BusKey key = o.key.value_or(BusKey{});
+  FrameSealer sealer(key, Direction::kNodeToVehicle);
+  // Started at the node's clock origin, as in flight (targets/node/src/node.cpp).
+  FrameVerifier verifier(key, Direction::kVehicleToNode, flight.origin_us, std::llround(o.clock_skew_ms * 1e3));
+  if (o.key) link.set_authentication(sealer, verifier);
   ReplayExecutor executor;
   NodeLoop node;
   node.configure(storage, planner, refiner, executor, nullptr, params);
@@ -359,10 +365,23 @@ void write_text(const std::string& path, const std::string& text) {
 
 }  // namespace
 
+// True when the vehicle's frames in the log carry MACs: a flight with a key.
+bool sealed_log(const RecordedFlight& flight) {
+  for (const CanFrame& f : flight.inputs) {
+    const MessageDef* def = find_message(f.id);
+    if (def == nullptr || !def->authenticated() || f.len != def->length) continue;
+    const std::uint8_t* mac = f.data + def->signal_of(SignalRole::kMac)->start_byte;
+    if (std::any_of(mac, mac + kMacBytes, [](std::uint8_t b) { return b != 0; })) return true;
+  }
+  return false;
+}
+
 int replay(const ReplayOptions& o, const char* board, NodeStorage& storage, Planner& planner, PathRefiner& refiner,
            const NodeParams& params) {
   const RecordedFlight flight = read_flight(o.log);
-  const ReplayedNode node = run_node(flight, storage, planner, refiner, params);
+  if (!o.key && sealed_log(flight))
+    throw host::InputError("--replay " + o.log + ": the flight's frames are authenticated: give its --key (the bus key file)");
+  const ReplayedNode node = run_node(flight, o, storage, planner, refiner, params);
   // Compare what the node sent in flight with what it sends now.
   const Comparison c = compare_setpoints(flight, node.sent);
   const DeadlineCuts d = deadline_cuts(flight);

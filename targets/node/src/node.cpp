@@ -16,6 +16,7 @@
 #include <dqp/capacity.hpp>
 #include <dqp/hal/can_vehicle_link.hpp>
 #include <dqp/hal/clock.hpp>
+#include <dqp/hal/key_file.hpp>
 #include <dqp/hal/plan_thread.hpp>
 #include <dqp/hal/socketcan_port.hpp>
 #include <dqp/node/node_loop.hpp>
@@ -51,6 +52,9 @@ static_assert(sizeof(NodeStorage) <= board::kBUDGET_BYTES_NODE_STORAGE,
 struct NodeOptions {
   NodeSetupOptions setup;
   FixedText<32> can;
+  FixedText<256> key;
+  bool insecure = false;
+  int clock_skew_ms = 100;
   int realtime = 0;  // SCHED_FIFO priority of the node loop; 0: normal. Planning stays background work.
   bool lock_memory = false;
   int cpu = -1, planner_cpu = -1;
@@ -133,6 +137,7 @@ void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& 
                 " \"deadline_overruns\": %d, \"failsafe_holds\": %d, \"scans\": %u, \"setpoints\": %u,\n"
                 " \"largest_setpoint_interval_ms\": %.3f, \"largest_loop_step_ms\": %.3f,\n"
                 " \"rejected_frames\": %u, \"dropped_scans\": %u, \"partial_scans\": %u, \"lost_frames\": %u, \"send_failures\": %u,\n"
+                " \"authenticated\": %s, \"unauthentic_frames\": %u, \"stale_frames\": %u,\n"
                 " \"bus\": {\"state\": \"%s\", \"tx_frames\": %llu, \"rx_frames\": %llu, \"error_frames\": %llu, \"bus_off\": %llu}}\n",
                 board.name, o.can.c_str(), protocol::to_string(node.mode()), node.failure_reason(), fig.runtime_s,
                 started ? m.plans() : 0, started ? m.replans() : 0, started ? m.plan_ms_min() : 0.0,
@@ -140,6 +145,7 @@ void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& 
                 fig.failsafe_holds >= 0 ? fig.failsafe_holds : node.failsafe_entries(), node.scans_taken(),
                 node.setpoints_sent(), fig.largest_setpoint_interval_s * 1e3,
                 fig.largest_step_s * 1e3, c.rejected_frames, c.dropped_scans, c.partial_scans, c.lost_frames, link.send_failures(),
+                o.key.empty() ? "false" : "true", c.unauthentic_frames, c.stale_frames,
                 hal::to_string(port.state()), static_cast<unsigned long long>(port.stats().tx_frames),
                 static_cast<unsigned long long>(port.stats().rx_frames),
                 static_cast<unsigned long long>(port.stats().error_frames),
@@ -157,6 +163,13 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
   NodeParams params;
   Planner* planner = nullptr;
   if (!prepare(o.setup, g_storage, g_planners, planner, params, why, sizeof why)) return refuse(why);
+  // The key before the bus: a node that cannot authenticate never joins it.
+  if (o.key.empty() && !o.insecure)
+    return refuse("no --key: the node takes commands only from who holds the bus key (dqp-can keygen writes one); "
+                  "--insecure flies without");
+  if (!o.key.empty() && o.insecure) return refuse("--key and --insecure: give one");
+  protocol::BusKey key;
+  if (!o.key.empty() && !hal::read_key_file(o.key.c_str(), "--key", key, why, sizeof why)) return refuse(why);
 
   hal::SocketCanPort port;
   char port_why[256];
@@ -183,13 +196,18 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
 
   hal::SteadyClock clock;
   hal::CanVehicleLink link(port);
+  // Frames sent before the node's clock origin (the whole second it started
+  // in) less the skew are refused: a replay of the log verifies the same.
+  const std::int64_t origin_us = hal::utc_now_us() / 1'000'000 * 1'000'000;
+  protocol::FrameSealer sealer(key, protocol::Direction::kNodeToVehicle);
+  protocol::FrameVerifier verifier(key, protocol::Direction::kVehicleToNode, origin_us, o.clock_skew_ms * 1000LL);
+  if (!o.key.empty()) link.set_authentication(sealer, verifier);
   NodeLoop node;
   node.configure(g_storage, *planner, g_planners.refiner, planner_thread, &clock, params);
   if (!o.quiet)
     std::fprintf(stderr, "dqp-node (%s): planning on %s, %s at %g m, %dx%d cells\n", board.name, o.can.c_str(),
                  planner->name(), o.setup.planner.resolution, g_storage.map.geometry().nx, g_storage.map.geometry().ny);
 
-  const std::int64_t origin_us = hal::utc_now_us() / 1'000'000 * 1'000'000;
   link.set_time_origin_us(origin_us);
   node.set_clock_origin(static_cast<std::uint32_t>(origin_us / 1'000'000));
   FlightLimits limits;
@@ -209,6 +227,12 @@ int run(const BoardInfo& board, int argc, char** argv) {
   o.setup.flight.plan_deadline_ms = static_cast<double>(board::kPLAN_DEADLINE_MS);
   OptionParser cmd;
   cmd.text("--can", o.can, "SocketCAN interface of the vehicle bus (CAN FD, mtu 72), e.g. can0 or vcan0");
+  cmd.text("--key", o.key, "bus key file (64 hex digits, mode 600; dqp-can keygen): seal what the node sends, take only "
+           "authentic, fresh frames");
+  cmd.flag("--insecure", o.insecure, "fly without a key: CRC-only frames, taken from anyone on the bus (bench use only)");
+  cmd.integer("--clock-skew-ms", o.clock_skew_ms,
+              "--key: how far apart the node's and the vehicle's UTC clocks may be; frames from further ahead, or "
+              "sent more than this before the node started, are refused", Range::closed(1, 60000));
   declare_node_setup_options(cmd, o.setup);
   cmd.integer("--realtime", o.realtime,
               "SCHED_FIFO priority of the node loop, 1-99 (the planner thread stays a normal thread); 0: off",

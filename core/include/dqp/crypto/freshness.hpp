@@ -40,6 +40,7 @@ class FreshnessWindow {
   // `start`: the receiver's clock when it started (ticks); `max_skew`: how
   // far apart the two clocks may be (ticks).
   FreshnessWindow(std::uint64_t start, std::uint64_t max_skew) : start_(start), skew_(max_skew) {}
+  FreshnessWindow() : FreshnessWindow(0, 0) {}
 
   [[nodiscard]] Freshness check(std::uint64_t value, std::uint64_t now) const {
     if (value > kFreshnessMax || value > now + skew_) return Freshness::kFromTheFuture;

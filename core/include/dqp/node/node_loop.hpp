@@ -98,7 +98,7 @@ class NodeLoop {
   // When the k-th output of that period is due.
   double grid_time(std::uint64_t k, double period) const;
   protocol::SetpointMsg next_setpoint(double now);
-  void send_status(VehicleLink& vehicle);
+  void send_status(double now, VehicleLink& vehicle);
 
   NodeStorage* storage_ = nullptr;
   Planner* planner_ = nullptr;
@@ -135,6 +135,9 @@ class NodeLoop {
   std::uint16_t heartbeats_ = 0;
   std::uint32_t clock_origin_s_ = 0;
   std::uint32_t scans_ = 0, setpoints_ = 0;
+  // Frames refused by authentication: the count last seen, and when it last grew.
+  std::uint32_t refused_seen_ = 0;
+  double refused_at_ = -1e9;
 };
 
 }  // namespace dqp

@@ -17,6 +17,8 @@ struct LinkCounters {
   std::uint32_t dropped_scans = 0;    // scans lost whole (their META lost or corrupt)
   std::uint32_t partial_scans = 0;    // scans taken with segments missing (their beams left out)
   std::uint32_t lost_frames = 0;      // frames lost to full receive queues
+  std::uint32_t unauthentic_frames = 0;  // refused: MAC missing or wrong
+  std::uint32_t stale_frames = 0;        // refused: authentic, not fresh (a replay)
   bool bus_fault = false;             // the port is not error-active (warning, passive, bus-off)
 };
 

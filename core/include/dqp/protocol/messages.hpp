@@ -8,13 +8,16 @@
 // that output, so code, DBC and documentation cannot drift apart.
 //
 // Signals are little-endian ("Intel" in DBC terms), byte aligned, integers of
-// 1, 2 or 4 bytes with physical = raw * scale + offset. Encoding rejects a
+// 1, 2, 4 or 6 bytes with physical = raw * scale + offset. Encoding rejects a
 // value outside the signal's range (or NaN) with kInvalidArgument instead of
 // clamping it: a setpoint that does not fit is a bug, not a smaller setpoint.
-// Decoding rejects a frame with a wrong length, a failed end-to-end check (the
-// control messages carry a CRC-32C over identifier and payload, so a frame
-// damaged above the CAN controller, by a gateway or in memory, is caught), or
-// an enum value out of range.
+// Decoding rejects a frame with a wrong length, a failed end-to-end check (every
+// message carries a CRC-32C over identifier and payload, so a frame damaged
+// above the CAN controller, by a gateway or in memory, is caught), or an enum
+// value out of range. The authentication fields (freshness and MAC) are
+// values like any other here: the codec packs what it is given (the typed
+// encoders give 0) and unpacks what is there; protocol/authentication.hpp
+// writes and checks them.
 // Pure functions: no state, no allocation; cost linear in the signal count.
 #include <cstddef>
 #include <cstdint>
@@ -25,10 +28,23 @@
 
 namespace dqp::protocol {
 
+// What a signal is for: a value of the message, or one of the fields that
+// guard it.
+enum class SignalRole : std::uint8_t {
+  kValue,
+  // The frame's end-to-end check, its last 4 bytes: CRC-32C over the
+  // identifier (4 bytes, little endian) and every byte before it. pack()
+  // writes it whatever value it is given; unpack() rejects a frame whose
+  // check does not match.
+  kChecksum,
+  kFreshness,  // the sender's freshness value (authentication.hpp)
+  kMac,        // the truncated MAC (authentication.hpp), as two 32-bit halves
+};
+
 struct SignalDef {
   const char* name;
   std::uint8_t start_byte;
-  std::uint8_t bytes;      // 1, 2 or 4
+  std::uint8_t bytes;      // 1, 2, 4 or 6
   bool is_signed;
   double scale;
   double offset;
@@ -39,10 +55,7 @@ struct SignalDef {
   // Value names for an enumeration ("0=idle 1=flying ..."), nullptr otherwise.
   const char* values = nullptr;
   std::uint8_t repeat = 1;  // an array: name00, name01, ... at consecutive places
-  // The frame's end-to-end check: CRC-32C over the identifier (4 bytes, little
-  // endian) and every byte before this signal. pack() writes it whatever value
-  // it is given; unpack() rejects a frame whose check does not match.
-  bool checksum = false;
+  SignalRole role = SignalRole::kValue;
 };
 
 struct MessageDef {
@@ -61,6 +74,13 @@ struct MessageDef {
     for (std::size_t i = 0; i < signal_count; ++i) n += signals[i].repeat;
     return n;
   }
+  // The signal of that role, or nullptr (a message has at most one of each).
+  const SignalDef* signal_of(SignalRole role) const {
+    for (std::size_t i = 0; i < signal_count; ++i)
+      if (signals[i].role == role) return &signals[i];
+    return nullptr;
+  }
+  bool authenticated() const { return signal_of(SignalRole::kMac) != nullptr; }
 };
 
 // Identifiers: lower wins arbitration, so the node's setpoints and heartbeat
@@ -73,14 +93,17 @@ inline constexpr std::uint32_t kMissionCommandId = 0x210;
 inline constexpr std::uint32_t kScanMetaId = 0x300;
 inline constexpr std::uint32_t kScanDataId = 0x301;
 
-// Beams carried by one SCAN_DATA frame, and the most segments a scan may have.
-inline constexpr int kBeamsPerSegment = 28;
+// Beams carried by one SCAN_DATA frame (64 bytes: a 4-byte header, the
+// ranges, its MAC and its check), and the most segments a scan may have.
+inline constexpr int kBeamsPerSegment = 24;
 inline constexpr int kMaxScanSegments = 255;
 // The most waypoints one mission command list may carry.
 inline constexpr int kMaxWaypoints = 32;
 
-extern const MessageDef kMessages[];
-extern const std::size_t kMessageCount;
+// The messages of the protocol: kMessageCount of them (a constant, so that
+// per-message state fits fixed arrays).
+inline constexpr std::size_t kMessageCount = 7;
+extern const MessageDef kMessages[kMessageCount];
 // The definition of `id`, or nullptr for an identifier the protocol does not use.
 const MessageDef* find_message(std::uint32_t id);
 // The most values any message has after expanding arrays.
@@ -89,6 +112,9 @@ inline constexpr std::size_t kMaxValues = 40;
 // Generic codec over a definition: values in signal order (arrays expanded).
 [[nodiscard]] Status pack(const MessageDef& def, const double* values, CanFrame& frame);
 [[nodiscard]] Status unpack(const MessageDef& def, const CanFrame& frame, double* values);
+// Writes the end-to-end check over the frame as it is (after its
+// authentication fields were written); nothing for a message without one.
+void write_check(const MessageDef& def, CanFrame& frame);
 
 // Time one frame holds the bus: the arbitration and end fields at the nominal
 // bit rate, the data phase (DLC, data, stuff count, CRC) at the data rate when
@@ -148,6 +174,7 @@ inline constexpr std::uint8_t kFaultScanTimeout = 2;    // no complete scan for 
 inline constexpr std::uint8_t kFaultPlanFailed = 4;     // the last plan found no path
 inline constexpr std::uint8_t kFaultDeadline = 8;       // the last plan was cut by its deadline
 inline constexpr std::uint8_t kFaultBus = 16;           // the CAN port reports errors or bus-off
+inline constexpr std::uint8_t kFaultAuthentication = 32;  // frames refused by authentication in the last second
 
 struct PlannerStatus {
   NodeMode mode = NodeMode::kIdle;
@@ -162,6 +189,8 @@ struct PlannerStatus {
   std::uint32_t dropped_scans = 0;     // scans with a lost, duplicated or corrupt segment
   std::uint16_t scans = 0;             // complete scans taken (wraps)
   std::uint32_t lost_frames = 0;       // frames the node's receive queues overflowed on
+  std::uint32_t unauthentic_frames = 0;  // refused: MAC missing or wrong (forged)
+  std::uint32_t stale_frames = 0;        // refused: authentic but not fresh (replayed)
 };
 
 // The node's clock is seconds since `clock_origin_s`, a whole second of UTC
@@ -187,7 +216,7 @@ struct ScanMeta {
   double angle_increment = 0.0;
 };
 
-// One segment of ranges: beams [index * 28, index * 28 + 28) of scan `seq`,
+// One segment of ranges: beams [index * 24, index * 24 + 24) of scan `seq`,
 // in metres; 0 = no return.
 struct ScanData {
   std::uint16_t seq = 0;

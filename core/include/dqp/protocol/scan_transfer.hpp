@@ -1,10 +1,11 @@
 #pragma once
-// A LIDAR scan over CAN FD: one SCAN_META frame, then ceil(beams / 28)
+// A LIDAR scan over CAN FD: one SCAN_META frame, then ceil(beams / 24)
 // SCAN_DATA frames (messages.hpp), sent in order. Every frame carries its own
-// end-to-end CRC and the scan's sequence number, so each one is checked on its
-// own: a lost or corrupt segment costs its 28 beams (they arrive as "no
-// return", which the map skips), not the scan. On a bus that loses 10 % of its
-// frames a 14-frame scan would otherwise arrive whole one time in four. A
+// end-to-end CRC (and MAC) and the scan's sequence number, so each one is
+// checked on its own: a lost or corrupt segment costs its 24 beams (they
+// arrive as "no return", which the map skips), not the scan. On a bus that
+// loses 10 % of its frames a 16-frame scan would otherwise arrive whole one
+// time in five. A
 // scan is handed over when its last segment arrives (or, if that one is lost,
 // when the next scan's META does); without its META a scan is dropped. Ranges
 // travel in 2 mm steps.

@@ -50,6 +50,10 @@ struct FlyArgs {
   double bus_drop = 0.0;      // probability per frame
   double bus_corrupt = 0.0;   // probability per frame sent
   std::string bus_flood;      // "T,D": unknown frames at the bus's full rate from T s for D s
+  double bus_attack = -1.0;   // the rogue sender from this time on (BusFaults::attack_at)
+  std::string key;            // the bus key file; with --bus, it or --insecure is needed
+  bool insecure = false;
+  double clock_skew_ms = 100.0;
   std::string report_json, trace_csv, svg;
 };
 

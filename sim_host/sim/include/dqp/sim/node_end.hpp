@@ -87,6 +87,7 @@ class InProcessNode final : public NodeEnd {
 struct BusNodeOptions {
   std::string interface;
   BusFaults faults;
+  BusAuthentication auth;
   double node_wait_s = 10.0;
   bool quiet = false;
   std::string log_note;  // the report's bus.log

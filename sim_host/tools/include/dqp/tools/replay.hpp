@@ -4,9 +4,11 @@
 // (vehicle state, scans, commands) are fed at their recorded receive times;
 // the setpoints and status it sends are written out and compared with the
 // ones it sent in flight. See docs/node.md, "Replaying a flight".
+#include <optional>
 #include <string>
 
 #include <dqp/node/node_loop.hpp>
+#include <dqp/protocol/authentication.hpp>
 
 namespace dqp::tools {
 
@@ -15,6 +17,10 @@ struct ReplayOptions {
   std::string out;     // the replayed node's frames (candump -L), "" for none
   std::string report;  // the replay's findings (JSON), "" for stderr only
   bool quiet = false;
+  // The flight's bus key: the inputs verified and the outputs sealed as in
+  // flight (none: an --insecure flight's log).
+  std::optional<protocol::BusKey> key;
+  double clock_skew_ms = 100.0;
 };
 
 // `storage.map` is configured as for flight (all unknown); the planner and
