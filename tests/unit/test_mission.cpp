@@ -78,13 +78,99 @@ TEST(ScanIntegration, RaysClearFreeSpaceAndMarkReturns) {
   EXPECT_TRUE(map->forbidden(map->index({16, 10, 0})));  // inflation around the new return
 }
 
-TEST(ScanIntegration, ARayNeverErasesAnObstacle) {
+// A beam through an obstacle in one scan does not erase it: it takes four
+// scans that see through it (GridMap::kEvidence; tests/unit/test_evidence.cpp).
+TEST(ScanIntegration, OneRayDoesNotEraseAnObstacle) {
   auto map = make_map(20, 20, 1, 0.5);
   map->set_state({10, 4, 0}, CellState::kOccupied);
   map->update_layers();
   const auto s = one_beam({1.2, 2.2, 0}, {9.0, 2.2, 0});  // passes through cell (10, 4)
   integrate_scan(*map, *s);
   EXPECT_EQ(map->state(map->index({10, 4, 0})), CellState::kOccupied);
+}
+
+namespace {
+
+// A wall across the map at x = 10 with one 2 m door (y 4 to 6); start west, goal east.
+std::unique_ptr<GridMap> walled_with_a_door() {
+  auto map = make_map(40, 20, 1, 0.5);
+  for (int y = 0; y < 20; ++y)
+    if (y < 8 || y > 11) test::occupy(*map, 20, y);
+  map->update_layers();
+  return map;
+}
+
+// Scans of someone standing in the door (returns in it), or of the door empty
+// again (beams through it), seen from `here`: one scan per beam direction.
+void see_the_door(Mission& mission, const Vec3& here, bool someone_there) {
+  for (double y : {4.3, 4.8, 5.3, 5.8}) {
+    const Vec3 at(10.2, y, 0);
+    auto s = one_beam(here, at);
+    if (!someone_there) s->ranges[0] = 10.0f;  // no return: the beam passes the door to the range
+    mission.on_scan(*s);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+constexpr double kDoorX = 6.0;  // where the vehicle is when it sees someone in the door
+
+// The door mission begun with `wait`, flown to x = 6, where at t = 1.1 s it
+// sees someone in the door: the plan that follows finds no path.
+Mission& blocked_at_the_door(MissionRig& rig, GridMap& map, double wait) {
+  MissionParams mp;
+  mp.blocked_wait_s = wait;
+  EXPECT_EQ(rig.begin(map, "astar", {1.0, 5.0, 0}, {19.0, 5.0, 0}, mp), Status::kOk);
+  Mission& mission = *rig.mission;
+  const Vec3 here(kDoorX, 5.0, 0);
+  mission.update(1.0, here, Vec3::Zero());
+  see_the_door(mission, here, true);
+  mission.update(1.1, here, Vec3::Zero());
+  return mission;
+}
+
+}  // namespace
+
+TEST(Mission, HoldsWhileSomeoneBlocksTheOnlyPassageAndGoesOnWhenItIsFree) {
+  auto map = walled_with_a_door();
+  MissionRig rig;
+  Mission& mission = blocked_at_the_door(rig, *map, 10.0);
+  EXPECT_EQ(mission.state(), MissionState::kFlying);  // holding, not failed
+  EXPECT_FALSE(mission.last_plan_event().ok);
+  const int plans_while_blocked = mission.plans();
+  // Four scans of the empty door free it: the next update plans through it.
+  const Vec3 here(kDoorX, 5.0, 0);
+  for (int k = 0; k < 4; ++k) see_the_door(mission, here, false);
+  mission.update(1.5, here, Vec3::Zero());
+  EXPECT_GT(mission.plans(), plans_while_blocked);
+  EXPECT_TRUE(mission.last_plan_event().ok);
+  EXPECT_EQ(mission.state(), MissionState::kFlying);
+  bool through_the_door = false;
+  for (std::size_t k = 0; k < mission.trajectory().size(); ++k) {
+    const Vec3& p = mission.trajectory()[k].position;
+    through_the_door |= std::fabs(p.x() - 10.25) < 0.3 && p.y() > 4.0 && p.y() < 6.0;
+  }
+  EXPECT_TRUE(through_the_door);
+}
+
+TEST(Mission, FailsWhenThePassageStaysBlockedForTheWholeWait) {
+  auto map = walled_with_a_door();
+  MissionRig rig;
+  Mission& mission = blocked_at_the_door(rig, *map, 2.0);
+  const Vec3 here(kDoorX, 5.0, 0);
+  double t = 1.2;
+  for (; t < 4.0 && mission.state() == MissionState::kFlying; t += 0.1) {
+    see_the_door(mission, here, true);
+    mission.update(t, here, Vec3::Zero());
+  }
+  EXPECT_EQ(mission.state(), MissionState::kFailed);
+  EXPECT_GE(t, 3.0);  // not before the 2 s wait from the first failed plan at 1.1 s
+  // With no wait the same blockage fails the mission at once.
+  auto map2 = walled_with_a_door();
+  MissionRig rig2;
+  EXPECT_EQ(blocked_at_the_door(rig2, *map2, 0.0).state(), MissionState::kFailed);
 }
 
 TEST(Mission, ReplansExactlyWhenANewObstacleBlocksTheRemainingPath) {

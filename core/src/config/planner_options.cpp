@@ -116,7 +116,11 @@ NodeParams make_node_params(const PlannerChoice& choice, const FlightOptions& f,
   p.mission.charge_plan_time = f.charge_plan_time;
   p.mission.plan_deadline_ms = f.plan_deadline_ms;
   p.mission.seed = seed;
-  if (choice.paper) p.mission.max_plan_attempts = 1;  // the paper plans once; a failed plan fails the mission
+  p.mission.blocked_wait_s = f.blocked_wait_s;
+  if (choice.paper) {  // the paper plans once; a failed plan fails the mission
+    p.mission.max_plan_attempts = 1;
+    p.mission.blocked_wait_s = 0.0;
+  }
   if (flight_margin(choice, f) > 0.0) p.mission.tight_radius = choice.safety.robot_radius;  // planning_safety adds the margin
   return p;
 }

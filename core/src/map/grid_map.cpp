@@ -176,6 +176,7 @@ GridMap& GridMap::operator=(const GridMap& other) {
   std::copy(other.moves_, other.moves_ + n, moves_);
   std::copy(other.clearance_, other.clearance_ + n, clearance_);
   std::copy(other.mask_, other.mask_ + n, mask_);
+  std::copy(other.evidence_, other.evidence_ + n, evidence_);
   return *this;
 }
 
@@ -208,8 +209,19 @@ Status GridMap::set_robot_radius(double radius) {
   return Status::kOk;
 }
 
+namespace {
+
+std::int8_t evidence_of(CellState s) {
+  return s == CellState::kOccupied ? GridMap::kEvidence.max : s == CellState::kFree ? GridMap::kEvidence.min : 0;
+}
+
+}  // namespace
+
 void GridMap::fill(CellState s) {
   std::fill(state_, state_ + count_, static_cast<std::uint8_t>(s));
+  std::fill(evidence_, evidence_ + count_, evidence_of(s));
+  std::fill(observed_, observed_ + count_, std::uint8_t{0});
+  scan_number_ = 0;
   SubMask m{};
   if (s == CellState::kOccupied) std::fill(m.rows, m.rows + kSub, kFullRow);
   std::fill(mask_, mask_ + count_, m);
@@ -259,11 +271,17 @@ void GridMap::set_state(const CellCoord& c, CellState s) {
     mark_stale(c);
   }
   state_[i] = static_cast<std::uint8_t>(s);
+  evidence_[i] = evidence_of(s);
 }
 
 GridMap::Added GridMap::add_obstacle_point(const Vec3& p) {
   CellCoord c;
   if (!world_to_cell(p, c)) return Added::kNothing;
+  evidence_[index(c)] = kEvidence.max;
+  return mark_point(c, p);
+}
+
+GridMap::Added GridMap::mark_point(const CellCoord& c, const Vec3& p) {
   const int i = index(c);
   const double s = geo_.resolution / kSub;
   const int u = floor_index((p.x() - (geo_.origin.x() + c.x * geo_.resolution)) / s, 0, kSub - 1);
@@ -277,6 +295,70 @@ GridMap::Added GridMap::add_obstacle_point(const Vec3& p) {
   state_[i] = static_cast<std::uint8_t>(CellState::kOccupied);
   ++occupied_;
   return Added::kCell;
+}
+
+void GridMap::begin_scan() {
+  if (++scan_number_ > 127) {  // the marks wrap: forget them all
+    std::fill(observed_, observed_ + count_, std::uint8_t{0});
+    scan_number_ = 1;
+  }
+}
+
+GridMap::Added GridMap::observe_return(const Vec3& p) {
+  CellCoord c;
+  if (!world_to_cell(p, c)) return Added::kNothing;
+  const int i = index(c);
+  const auto hit_mark = static_cast<std::uint8_t>(2 * scan_number_ + 1);
+  if (observed_[i] != hit_mark) {
+    observed_[i] = hit_mark;
+    const int raised = std::max<int>(evidence_[i], 0) + kEvidence.hit;
+    evidence_[i] = static_cast<std::int8_t>(std::min<int>(raised, kEvidence.max));
+  }
+  return mark_point(c, p);
+}
+
+bool GridMap::crosses_mask(const CellCoord& c, const Vec3& a, const Vec3& b) const {
+  // A walk through the 16 x 16 sub-cells (Amanatides-Woo at sub-cell scale).
+  const SubMask& m = mask_[index(c)];
+  const double s = geo_.resolution / kSub;
+  const double x0 = geo_.origin.x() + c.x * geo_.resolution, y0 = geo_.origin.y() + c.y * geo_.resolution;
+  const double ua = (a.x() - x0) / s, va = (a.y() - y0) / s, ub = (b.x() - x0) / s, vb = (b.y() - y0) / s;
+  int u = floor_index(ua, 0, kSub - 1), v = floor_index(va, 0, kSub - 1);
+  const int u_end = floor_index(ub, 0, kSub - 1), v_end = floor_index(vb, 0, kSub - 1);
+  const double du = ub - ua, dv = vb - va;
+  const int su = du > 0 ? 1 : -1, sv = dv > 0 ? 1 : -1;
+  const double inf = 1e300;
+  double next_u = du != 0 ? ((du > 0 ? u + 1 - ua : ua - u)) / std::fabs(du) : inf;
+  double next_v = dv != 0 ? ((dv > 0 ? v + 1 - va : va - v)) / std::fabs(dv) : inf;
+  const double step_u = du != 0 ? 1.0 / std::fabs(du) : inf, step_v = dv != 0 ? 1.0 / std::fabs(dv) : inf;
+  for (int n = 0; n <= 2 * kSub; ++n) {
+    if ((m.rows[v] >> u) & 1U) return true;
+    if (u == u_end && v == v_end) return false;
+    if (next_u < next_v) {
+      next_u += step_u;
+      u = std::clamp(u + su, 0, kSub - 1);
+    } else {
+      next_v += step_v;
+      v = std::clamp(v + sv, 0, kSub - 1);
+    }
+  }
+  return false;
+}
+
+GridMap::Passed GridMap::observe_pass(const CellCoord& c, const Vec3& in, const Vec3& out) {
+  const int i = index(c);
+  const auto pass_mark = static_cast<std::uint8_t>(2 * scan_number_);
+  if ((observed_[i] | 1) == pass_mark + 1) return Passed::kNothing;  // this scan saw it already
+  const bool occupied = state_[i] == static_cast<std::uint8_t>(CellState::kOccupied);
+  if (occupied && !crosses_mask(c, in, out)) return Passed::kNothing;  // beside the obstacle, not through it
+  observed_[i] = pass_mark;
+  evidence_[i] = static_cast<std::int8_t>(std::max<int>(evidence_[i] - kEvidence.miss, kEvidence.min));
+  const auto state = static_cast<CellState>(state_[i]);
+  if (state == CellState::kFree || (state == CellState::kOccupied && evidence_[i] > 0)) return Passed::kNothing;
+  const std::int8_t kept = evidence_[i];
+  set_state(c, CellState::kFree);
+  evidence_[i] = kept;
+  return state == CellState::kUnknown ? Passed::kSeenFree : Passed::kFreed;
 }
 
 void GridMap::add_obstacle_box(double x0, double y0, double x1, double y1) {

@@ -58,6 +58,8 @@ Status Mission::begin(GridMap& map, Planner& planner, PathRefiner& refiner, Plan
   plans_taken_ = 0;
   deadline_overruns_ = 0;
   new_obstacles_ = 0;
+  blocked_since_ = -1.0;
+  freed_since_try_ = false;
   plan_ms_min_ = plan_ms_max_ = plan_ms_sum_ = 0.0;
   tight_next_ = job_tight_ = false;
   pending_tight_ = active_tight_ = false;
@@ -77,6 +79,7 @@ ScanUpdate Mission::on_scan(const Scan& scan) {
   const ScanUpdate u = integrate_scan(*map_, scan);
   new_obstacles_ += u.new_occupied;
   if (u.new_obstacle_points > 0) map_changed_ = true;  // a new cell, or more of an obstacle in one
+  if (u.freed > 0) freed_since_try_ = true;
   return u;
 }
 
@@ -87,6 +90,7 @@ void Mission::retarget(double t, const Vec3& position, const Vec3& velocity, con
   failure_ = "";
   has_pending_ = false;  // planned for the old goal
   plan_requested_ = true;
+  blocked_since_ = -1.0;
   // A running job (for the old goal) is left to update(), which takes it and
   // plans again: plans are taken only there and right after they start, the
   // points a replay of the bus log can reproduce (setpoints count them).
@@ -178,6 +182,7 @@ void Mission::finish_plan() {
   last_event_ = {job_t_, ms, from, st == Status::kOk, st, job.deadline_cut, job.out->report.episodes};
   if (st == Status::kOk) {
     has_pending_ = true;
+    blocked_since_ = -1.0;
     // The part kept of the active trajectory, up to where the vehicle joins
     // the new plan, was planned before the latest scans: where they came
     // within its check radius it is flown tight; where even the robot's own
@@ -197,6 +202,7 @@ void Mission::finish_plan() {
     plan_requested_ = true;
     return;
   }
+  if (st == Status::kNoPath && hold_for_passage(job_t_)) return;
   state_ = MissionState::kFailed;
   switch (st) {
     case Status::kGoalInvalid: failure_ = "the goal lies inside an obstacle (or within the robot radius of one)"; break;
@@ -209,6 +215,13 @@ void Mission::finish_plan() {
       break;
     default: failure_ = "no path to the goal in the known map (unknown space counted as free)"; break;
   }
+}
+
+bool Mission::hold_for_passage(double t) {
+  if (params_.blocked_wait_s <= 0.0 || active_.empty()) return false;  // nothing to hold on: the first plan
+  if (blocked_since_ < 0.0) blocked_since_ = t;
+  freed_since_try_ = false;
+  return t - blocked_since_ < params_.blocked_wait_s;
 }
 
 std::size_t Mission::stopping_sample(double speed, std::size_t blocked) const {
@@ -341,6 +354,8 @@ Setpoint Mission::update(double t, const Vec3& position, const Vec3& velocity) {
       map_changed_ = false;
       blocked = first_blocked();
     }
+    // Holding for a passage: try again when cells were freed, and once more when the wait is over.
+    if (blocked_since_ >= 0.0 && (freed_since_try_ || t - blocked_since_ >= params_.blocked_wait_s)) plan_requested_ = true;
     if (blocked < end_ || plan_requested_) {
       start_plan(t, position, velocity, blocked);
       if (collect_plan() && adopt_pending(t, position)) map_changed_ = false;  // planned on the map as it is now

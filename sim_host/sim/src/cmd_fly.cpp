@@ -428,6 +428,8 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, RunResult& result, bool pr
   if (node->goal_refused())
     throw host::InputError("--goal is inside an obstacle or within the robot radius of one");
   report = fly_report(a, f, track, *node);
+  const TruthMap::ObstacleAgreement agreement = f.src.truth.obstacle_agreement(node_storage->map);
+  report["map_obstacle_cells"] = {{"at_the_end", agreement.obstacle_cells}, {"free_in_truth", agreement.free_in_truth}};
   result = fly_result(f, track);
   if (trace.is_open()) finish_output(trace, a.trace_csv);
   if (!a.report_json.empty()) write_json(a.report_json, report);

@@ -37,6 +37,31 @@ double TruthMap::clearance(double x, double y, double cap) const {
   return std::sqrt(best2);
 }
 
+TruthMap::ObstacleAgreement TruthMap::obstacle_agreement(const GridMap& grid) const {
+  ObstacleAgreement out;
+  const GridGeometry& g = grid.geometry();
+  for (int i = 0; i < grid.cell_count(); ++i) {
+    if (grid.state(i) != CellState::kOccupied) continue;
+    ++out.obstacle_cells;
+    const CellCoord c = grid.coord(i);
+    // The cell's square grown by one sub-cell, the map's error bound: a
+    // return on an obstacle face that lies on a cell edge is kept in the
+    // cell the beam came through (GridMap's sub-cells, docs/maps.md).
+    const double grow = g.resolution / GridMap::kSubCells;
+    const double x0 = g.origin.x() + c.x * g.resolution - grow, y0 = g.origin.y() + c.y * g.resolution - grow;
+    const double side = g.resolution + 2 * grow;
+    const int px0 = std::max(0, static_cast<int>(std::floor((x0 - origin_x_) / resolution_ + 1e-9)));
+    const int py0 = std::max(0, static_cast<int>(std::floor((y0 - origin_y_) / resolution_ + 1e-9)));
+    const int px1 = std::min(width_, static_cast<int>(std::ceil((x0 + side - origin_x_) / resolution_ - 1e-9)));
+    const int py1 = std::min(height_, static_cast<int>(std::ceil((y0 + side - origin_y_) / resolution_ - 1e-9)));
+    bool there = false;
+    for (int py = py0; py < py1 && !there; ++py)
+      for (int px = px0; px < px1 && !there; ++px) there = at(px, py) == Truth::kOccupied;
+    if (!there) ++out.free_in_truth;
+  }
+  return out;
+}
+
 double TruthMap::raycast(double x, double y, double angle, double max_range) const {
   // Amanatides-Woo grid traversal: visits every pixel the ray crosses.
   const double r = resolution_;

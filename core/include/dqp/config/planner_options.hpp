@@ -109,6 +109,7 @@ struct FlightOptions {
   double margin = kModeMargin;
   bool charge_plan_time = false;
   double plan_deadline_ms = 0.0; // 0: none
+  double blocked_wait_s = 10.0;  // no path left: how long to hold for the map to open one (--paper: 0)
 };
 
 template <class Cmd>
@@ -126,6 +127,10 @@ void declare_flight_options(Cmd& cmd, FlightOptions& f) {
   cmd.number("--plan-deadline-ms", f.plan_deadline_ms,
              "wall-clock deadline of a plan, ms: then the best path so far, or a hold (0: none)",
              Range::closed(0, 600000));
+  cmd.number("--blocked-wait", f.blocked_wait_s,
+             "when no path is left mid-flight, hold this long, s, planning again whenever the map frees cells (a "
+             "passage someone stands in), before the mission fails (0: fail at once; --paper: 0)",
+             Range::closed(0, 3600));
 }
 
 // False, with one line in `why`, for a value out of its range.

@@ -48,6 +48,14 @@ struct SafetyParams {
   double risk_weight = 0.25;
 };
 
+// Evidence of occupancy, log-odds in tenths of a nat (GridMap::evidence).
+struct EvidenceModel {
+  std::int8_t hit = 9;    // a return: log-odds of p = 0.71 (OctoMap: 0.7)
+  std::int8_t miss = 4;   // a beam through: log-odds of p = 0.40 (OctoMap: 0.4)
+  std::int8_t min = -20;  // clamps (p = 0.12 and 0.83): a cell seen occupied for long
+  std::int8_t max = 16;   // is freed by the 4th scan that sees through it
+};
+
 class GridMap {
  public:
   // Sub-cells per cell edge of the obstacle mask.
@@ -116,6 +124,36 @@ class GridMap {
   void add_obstacle_box(double x0, double y0, double x1, double y1);
   const SubMask& mask(int index) const { return mask_[index]; }
 
+  // Evidence: what the sensor has said of each cell, so that the map changes
+  // its mind when the world does (docs/maps.md, "A map that changes its
+  // mind"). Log-odds of occupancy in tenths of a nat, clamped, as OctoMap
+  // keeps them; each scan counts once per cell, a return winning over a beam
+  // that passes (observe in that order: all returns, then all passes). A
+  // return makes its cell occupied at once (from no less than even odds: a new
+  // obstacle is believed at the first sight, a spurious one is cleared by the
+  // next few scans); a beam through a cell lowers its evidence, and an
+  // occupied cell whose evidence falls to even odds is freed: its sub-cell
+  // geometry is cleared and its layers follow at the next update_layers().
+  // Cells no beam reaches keep their state. Obstacles set from a map (set_state,
+  // fill, add_obstacle_box/point) start at the clamp: a map file's wall takes
+  // as many scans seen empty to clear as a wall seen for long.
+  static constexpr EvidenceModel kEvidence{};
+  // What the evidence costs a map of this board (budget bytes.evidence):
+  // one byte of evidence and one of which scan last saw the cell.
+  static constexpr std::size_t kEvidenceBytes = 2 * kMaxCells;
+  std::int8_t evidence(int index) const { return evidence_[index]; }
+  // Starts the observations of one scan.
+  void begin_scan();
+  // A return at p in this scan: its sub-cell is marked and its cell occupied;
+  // the cell's evidence rises once per scan. A point outside the map is ignored.
+  Added observe_return(const Vec3& p);
+  // A beam of this scan passed through cell c (not ending there), entering
+  // at `in` and leaving at `out`. An occupied cell's evidence falls only when
+  // the beam crosses its obstacle (a marked sub-cell): one that passes beside
+  // a thin wall in the same cell says nothing against the wall.
+  enum class Passed : std::uint8_t { kNothing, kSeenFree, kFreed };
+  Passed observe_pass(const CellCoord& c, const Vec3& in, const Vec3& out);
+
   // Recomputes the safety layers where cells changed since the last call.
   void update_layers();
   bool layers_current() const { return !stale_.valid; }
@@ -174,6 +212,10 @@ class GridMap {
   double clearance_cap() const;
   int window_cells() const;
   void mark_stale(const CellCoord& c);
+  // Marks the sub-cell of p in cell c (inside the map); what was new.
+  Added mark_point(const CellCoord& c, const Vec3& p);
+  // True when segment a-b (within cell c) crosses a marked sub-cell of it.
+  bool crosses_mask(const CellCoord& c, const Vec3& a, const Vec3& b) const;
   // Clearance and flags of cell i from its distance to the nearest obstacle.
   void set_layers(int i, double distance);
   void update_layers_2d(const CellCoord& lo, const CellCoord& hi, int k, double cap);
@@ -200,6 +242,11 @@ class GridMap {
   std::uint16_t moves_[kMaxCells]{};  // bit move_bit(d) set: the move d from this cell is clear
   float clearance_[kMaxCells]{};
   SubMask mask_[kMaxCells]{};  // all zero unless the cell is occupied
+  std::int8_t evidence_[kMaxCells]{};
+  // Which scan last observed each cell: its number (1..127) times two, plus
+  // one when that was a return.
+  std::uint8_t observed_[kMaxCells]{};
+  std::uint8_t scan_number_ = 0;
   // update_layers' scratch in 2D, in sub-cell units: the least squared
   // distance so far of each cell, and one sub-row's x distances.
   std::int64_t best_sq_[kMaxCells]{};

@@ -27,14 +27,17 @@ struct ScanUpdate {
   int new_occupied = 0;   // cells that became occupied
   int new_obstacle_points = 0;  // returns that marked a new sub-cell (in a new cell or an occupied one)
   int new_free = 0;       // unknown cells seen free
+  int freed = 0;          // occupied cells the scan saw through often enough to free them
 };
 
 class GridMap;
-// Ray-casts every beam into the map: cells the beam crossed become free
-// (unless already occupied: obstacles are static, a stray return must not
-// erase one), the point of a return becomes an obstacle (its sub-cell; its
-// cell becomes occupied). Then updates the safety
-// layers where anything changed.
+// Ray-casts every beam into the map as evidence (GridMap::observe_return,
+// observe_pass): the point of a return becomes an obstacle (its sub-cell; its
+// cell becomes occupied), cells a beam crossed are seen free, and an occupied
+// one seen through in enough scans is freed. A beam with no return (a range
+// at or beyond range_max) sees free up to range_max and no further; a dropout
+// sees nothing. Then updates the safety layers where anything changed.
+// Cost: two walks of each beam through the grid (returns, then passes).
 ScanUpdate integrate_scan(GridMap& map, const Scan& scan);
 
 }  // namespace dqp

@@ -38,6 +38,10 @@ struct MissionParams {
   // is the comfortable braking of the speed governor).
   double brake_decel = 3.0;       // m/s^2
   int max_plan_attempts = 3;      // a failed plan is retried with a new seed before the mission fails
+  // No path left mid-flight: the vehicle holds where its trajectory stops and
+  // plans again whenever a scan frees cells (the map changes its mind: a
+  // passage someone stood in), for this long before the mission fails. 0: fail at once.
+  double blocked_wait_s = 10.0;   // s
   // The robot's own radius, when the map's (the planning radius) adds a
   // margin to it: a plan that finds no path keeping the margin (or starts or
   // ends within it) is made again at this radius, so a passage the robot
@@ -129,6 +133,9 @@ class Mission {
   void start_plan(double t, const Vec3& position, const Vec3& velocity, std::size_t blocked);
   // Takes the finished job's result: a pending trajectory, a retry, or failure.
   void finish_plan();
+  // After a plan found no path at mission time t: true while the mission
+  // holds for a passage to open (MissionParams::blocked_wait_s).
+  bool hold_for_passage(double t);
   // Polls the executor; true when a job has just finished and was taken.
   bool collect_plan();
   // Index of the first sample of t[from + 1 .. end) that the vehicle cannot
@@ -165,6 +172,10 @@ class Mission {
   Vec3 job_velocity_ = Vec3::Zero();       // the vehicle's velocity then
   std::size_t job_commits_[PlanJob::kMaxStarts]{};  // sample of each start (kFromVehicle: the vehicle)
   bool plan_requested_ = false;            // plan even if nothing blocks (new goal, retry)
+  // No path: since when the mission holds for one (< 0: it does not), and
+  // whether a scan freed cells since the last try.
+  double blocked_since_ = -1.0;
+  bool freed_since_try_ = false;
   int deadline_overruns_ = 0;
   std::size_t end_ = 0;
   Vec3 goal_ = Vec3::Zero();

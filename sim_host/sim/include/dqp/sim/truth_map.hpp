@@ -53,6 +53,16 @@ class TruthMap {
   // grid would exceed the core's capacity.
   void to_grid(double resolution, const SafetyParams& safety, GridMap& grid) const;
 
+  // How a planning grid's obstacles agree with the truth: its occupied
+  // cells, and of them those whose square, grown by a sub-cell, holds no
+  // occupied pixel (obstacles that are not there: LIDAR noise, or something
+  // that has gone).
+  struct ObstacleAgreement {
+    int obstacle_cells = 0;
+    int free_in_truth = 0;
+  };
+  ObstacleAgreement obstacle_agreement(const GridMap& grid) const;
+
  private:
   int width_ = 0;
   int height_ = 0;
