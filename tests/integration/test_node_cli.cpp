@@ -138,6 +138,10 @@ TEST(KeyFiles, AreCheckedBeforeTheBusAndRefusedWithOneLine) {
     EXPECT_EQ(r.err.find("--key"), std::string::npos) << r.err;
   }
   expect_one_line_refusal(kSim + " fly --world indoor --bus dqpnone0 --insecure --bus-attack 5", "needs --key");
+  // NaN passes CLI11's own range check: the options are held to theirs.
+  expect_one_line_refusal(kSim + " fly --world indoor --bus dqpnone0 --key " + key + " --bus-attack nan", "--bus-attack: nan");
+  expect_one_line_refusal(kSim + " fly --world indoor --bus dqpnone0 --key " + key + " --clock-skew-ms nan", "--clock-skew-ms: nan");
+  expect_one_line_refusal(kReplay + " --replay " + key + " --clock-skew-ms nan --area 0,0,30,30", "--clock-skew-ms: nan");
 }
 
 TEST(KeyFiles, DecodeWithTheKeyMarksEachFrame) {

@@ -548,10 +548,10 @@ void register_fly(CLI::App& app, int& exit_code) {
                   "only authentic, fresh setpoints and heartbeats");
   cmd->add_flag("--insecure", args->insecure, "--bus: no key: CRC-only frames, obeyed from anyone on the bus");
   cmd->add_option("--clock-skew-ms", args->clock_skew_ms, "--bus --key: how far apart the vehicle's and the node's clocks may be")
-      ->capture_default_str()->check(CLI::Range(1.0, 60000.0));
+      ->capture_default_str()->check(host::in_range(Range::closed(1, 60000)));
   cmd->add_option("--bus-attack", args->bus_attack,
                   "--bus --key: T: a rogue sender from T s: forged go-to, state and scan, a second of forged states at the "
-                  "bus's full rate, then a replayed start and land (attack test)")->check(CLI::Range(0.0, 1e6));
+                  "bus's full rate, then a replayed start and land (attack test)")->check(host::in_range(Range::closed(0, 1e6)));
   cmd->callback([args, &exit_code]() {
     nlohmann::json report;
     RunResult result;

@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", c.quiet, "no summary on stderr");
   app.add_option("--key", c.key, "the flight's bus key file: inputs verified and setpoints sealed as in flight");
   app.add_flag("--insecure", c.insecure, "the flight had no key (dqp-node --insecure): the default without --key");
-  app.add_option("--clock-skew-ms", c.clock_skew_ms, "the flight's --clock-skew-ms")->capture_default_str()->check(CLI::Range(1.0, 60000.0));
+  app.add_option("--clock-skew-ms", c.clock_skew_ms, "the flight's --clock-skew-ms")->capture_default_str()->check(host::in_range(Range::closed(1, 60000)));
   app.add_option("--can", c.can, "(refused: a replay runs without a bus)");
   int exit_code = 0;
   app.callback([&] { exit_code = run_replay(c); });
