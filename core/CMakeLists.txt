@@ -18,6 +18,7 @@ add_library(dqp_core STATIC
   src/mission/mission.cpp
   src/mission/plan_job.cpp
   src/node/node_loop.cpp
+  src/node/reflex.cpp
   src/protocol/messages.cpp
   src/protocol/scan_transfer.cpp
   src/protocol/authentication.cpp

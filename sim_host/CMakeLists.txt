@@ -38,7 +38,7 @@ target_compile_options(dqp_replay PRIVATE -Wall -Wextra -Werror)
 
 # The map sources (files and built-in worlds): their own library, so the
 # fuzz build (which builds no simulator) fuzzes the very loaders dqp-sim uses.
-add_library(dqp_maps STATIC sim/src/truth_map.cpp sim/src/world.cpp sim/src/map_io.cpp ${DQP_WORLDS_CPP})
+add_library(dqp_maps STATIC sim/src/truth_map.cpp sim/src/movers.cpp sim/src/world.cpp sim/src/map_io.cpp ${DQP_WORLDS_CPP})
 target_include_directories(dqp_maps PUBLIC sim/include)
 target_link_libraries(dqp_maps PUBLIC dqp_core dqp_host yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(dqp_maps PRIVATE -Wall -Wextra -Werror)
@@ -65,6 +65,7 @@ add_library(dqp_sim STATIC
   sim/src/outputs.cpp
   sim/src/quadrotor.cpp
   sim/src/lidar.cpp
+  sim/src/moving_world.cpp
   sim/src/bus_vehicle.cpp
   sim/src/node_end.cpp
   sim/src/cmd_fly.cpp

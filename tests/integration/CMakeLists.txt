@@ -10,6 +10,7 @@ add_executable(dqp_integration_tests
   test_map_fidelity.cpp
   test_dynamic_window.cpp
   test_bus_authentication.cpp
+  test_movers.cpp
 )
 if(DQP_WITH_OMPL)
   target_sources(dqp_integration_tests PRIVATE test_ompl_peers.cpp)

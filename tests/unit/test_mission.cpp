@@ -374,10 +374,20 @@ TEST(Mission, AWalledOffGoalFailsWithAReason) {
   MissionRig rig;
   auto& mission = rig.mission;
   rig.planners->q.params() = QParams::recommended();
-  EXPECT_EQ(rig.begin(*map, "dynamic-q", {2, 2, 0}, {11, 11, 0}), Status::kNoPath);
+  MissionParams at_once;
+  at_once.blocked_wait_s = 0.0;  // the default holds for the map to open a way first (below)
+  EXPECT_EQ(rig.begin(*map, "dynamic-q", {2, 2, 0}, {11, 11, 0}, at_once), Status::kNoPath);
   EXPECT_EQ(mission->state(), MissionState::kFailed);
   EXPECT_NE(std::string(mission->failure_reason()).find("no path"), std::string::npos);
   EXPECT_EQ(mission->plans(), MissionParams{}.max_plan_attempts);
+  // With --blocked-wait the first plan's failure holds at the start, and
+  // fails once the wait is over.
+  (void)rig.begin(*map, "dynamic-q", {2, 2, 0}, {11, 11, 0});
+  EXPECT_EQ(mission->state(), MissionState::kFlying);
+  const double wait = MissionParams{}.blocked_wait_s;
+  for (double t = 0.0; t <= wait + 1.0 && mission->state() == MissionState::kFlying; t += 0.5)
+    (void)mission->update(t, {2, 2, 0}, Vec3::Zero());
+  EXPECT_EQ(mission->state(), MissionState::kFailed);
 }
 
 }  // namespace dqp

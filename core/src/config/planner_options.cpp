@@ -117,9 +117,14 @@ NodeParams make_node_params(const PlannerChoice& choice, const FlightOptions& f,
   p.mission.plan_deadline_ms = f.plan_deadline_ms;
   p.mission.seed = seed;
   p.mission.blocked_wait_s = f.blocked_wait_s;
-  if (choice.paper) {  // the paper plans once; a failed plan fails the mission
+  p.reflex.robot_radius = choice.safety.robot_radius;
+  p.reflex.stop_gap = f.reflex_gap == FlightOptions::kRobotRadius ? choice.safety.robot_radius : f.reflex_gap;
+  p.reflex.decel = p.mission.brake_decel;
+  p.reflex.enabled = f.reflex_gap != 0.0;
+  if (choice.paper) {  // the paper plans once; a failed plan fails the mission; it has no reflex
     p.mission.max_plan_attempts = 1;
     p.mission.blocked_wait_s = 0.0;
+    p.reflex.enabled = false;
   }
   if (flight_margin(choice, f) > 0.0) p.mission.tight_radius = choice.safety.robot_radius;  // planning_safety adds the margin
   return p;

@@ -218,7 +218,7 @@ void Mission::finish_plan() {
 }
 
 bool Mission::hold_for_passage(double t) {
-  if (params_.blocked_wait_s <= 0.0 || active_.empty()) return false;  // nothing to hold on: the first plan
+  if (params_.blocked_wait_s <= 0.0) return false;
   if (blocked_since_ < 0.0) blocked_since_ = t;
   freed_since_try_ = false;
   return t - blocked_since_ < params_.blocked_wait_s;

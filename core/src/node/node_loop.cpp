@@ -38,6 +38,9 @@ void NodeLoop::configure(NodeStorage& storage, Planner& planner, PathRefiner& re
   setpoint_now_ = false;
   heartbeats_ = 0;
   scans_ = setpoints_ = 0;
+  storage.reflex.configure(params.reflex);
+  reflex_brakes_ = 0;
+  braking_ = false;
   refused_seen_ = 0;
   refused_at_ = -1e9;
 }
@@ -97,6 +100,7 @@ void NodeLoop::take(const NodeInput& in) {
     case NodeInput::Kind::kScan:
       if (started_) storage_->mission.on_scan(storage_->scan);
       else integrate_scan(storage_->map, storage_->scan);  // the map grows before the mission starts too
+      storage_->reflex.take_scan(storage_->scan);
       scan_at_ = in.time_s;
       ++scans_;
       break;
@@ -261,9 +265,11 @@ protocol::SetpointMsg NodeLoop::next_setpoint(double now) {
       out.velocity = sp.velocity;
       out.yaw = sp.yaw;
       out.plans_taken = static_cast<std::uint8_t>(m.plans_taken());
+      apply_reflex(out);
       return out;
     }
   }
+  braking_ = false;
   out.plans_taken = static_cast<std::uint8_t>(started_ ? storage_->mission.plans_taken() : 0);
   out.position = hold_point_;
   out.velocity = Vec3::Zero();
@@ -274,6 +280,15 @@ protocol::SetpointMsg NodeLoop::next_setpoint(double now) {
     if (z > 0) out.velocity.z() = -params_.land_speed;
   }
   return out;
+}
+
+void NodeLoop::apply_reflex(protocol::SetpointMsg& out) {
+  const bool braking = storage_->reflex.limit(state_.position, state_.velocity, out.position, out.velocity);
+  if (braking && !braking_) {
+    ++reflex_brakes_;
+    storage_->mission.request_replan();
+  }
+  braking_ = braking;
 }
 
 void NodeLoop::send_status(double now, VehicleLink& vehicle) {
@@ -306,6 +321,7 @@ void NodeLoop::send_status(double now, VehicleLink& vehicle) {
   s.lost_frames = link.lost_frames;
   s.unauthentic_frames = link.unauthentic_frames;
   s.stale_frames = link.stale_frames;
+  s.reflex_brakes = static_cast<std::uint16_t>(reflex_brakes_);
   vehicle.send_status(s);
 }
 

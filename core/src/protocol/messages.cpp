@@ -104,7 +104,8 @@ constexpr const char* kModeValues = "0 idle 1 flying 2 holding 3 failsafe 4 land
   X(sig("scans", 20, 2, false, 1, "", "complete scans taken (wraps)"), scans, 1)                                           \
   X(sig("lost_frames", 22, 4, false, 1, "", "frames lost to full receive queues (flood or stall)"), lost_frames, 1)      \
   X(sig("unauthentic_frames", 28, 4, false, 1, "", "frames refused: MAC missing or wrong (forged, or no key)"), unauthentic_frames, 1) \
-  X(sig("stale_frames", 32, 4, false, 1, "", "frames refused: authentic but not fresh (replayed)"), stale_frames, 1)
+  X(sig("stale_frames", 32, 4, false, 1, "", "frames refused: authentic but not fresh (replayed)"), stale_frames, 1)   \
+  X(sig("reflex_brakes", 36, 2, false, 1, "", "times the reflex began to brake for an obstacle the latest scan showed ahead (wraps)"), reflex_brakes, 1)
 
 #define DQP_HEARTBEAT_LIST(X)                                                                  \
   X(sig("time", 0, 4, false, 0.001, "s", "node clock"), time_s, 1)                             \

@@ -174,7 +174,8 @@ std::string flight_options_changed(const FlightOptions& f) {
   std::string out;
   char buf[64];
   for (const auto& [name, v, dv] : {std::tuple{"speed", f.speed, d.speed}, {"height", f.flight_height, d.flight_height},
-                                    {"margin", f.margin, d.margin}, {"plan-deadline-ms", f.plan_deadline_ms, d.plan_deadline_ms}}) {
+                                    {"margin", f.margin, d.margin}, {"plan-deadline-ms", f.plan_deadline_ms, d.plan_deadline_ms},
+                                    {"blocked-wait", f.blocked_wait_s, d.blocked_wait_s}, {"reflex-gap", f.reflex_gap, d.reflex_gap}}) {
     if (v == dv) continue;
     std::snprintf(buf, sizeof buf, " %s=%g", name, v);
     out += buf;

@@ -323,7 +323,9 @@ struct RunColumns {
   std::vector<double> instructions;        // --instructions: every counted plan's
   int counted_elsewhere = 0;               // counted runs whose run under valgrind ended elsewhere
   int no_greedy_path = 0;
+  std::vector<double> mission_s;           // fly: of the successful runs
   int successes = 0, collisions = 0, fallbacks = 0;
+  int mover_collisions_uav = 0, mover_collisions_mover = 0;  // fly
 
   void add(const RunResult& r);
 };
@@ -345,6 +347,8 @@ void RunColumns::add(const RunResult& r) {
     ++no_greedy_path;
   }
   collisions += r.collisions;
+  mover_collisions_uav += r.mover_collisions_uav;
+  mover_collisions_mover += r.mover_collisions_mover;
   plan_ms.push_back(r.plan_ms_mean);
   plan_ms_max.push_back(r.plan_ms_max);
   replans.push_back(r.replans);
@@ -355,6 +359,7 @@ void RunColumns::add(const RunResult& r) {
   }
   if (!ok) return;
   lengths.push_back(r.length_m);
+  mission_s.push_back(r.mission_s);
   clearance.push_back(r.min_clearance_m);
   fallbacks += r.from_best_episode;
 }
@@ -387,8 +392,10 @@ void print_summary_line(const BenchArgs& a, const std::string& world, const std:
     if (a.reference > 0) std::printf(" (worst %+.1f%% of %.2f)", (worst / a.reference - 1.0) * 100.0, a.reference);
   }
   if (fly) {
-    std::printf(", plan ms mean-of-means %.1f max %.1f, replans mean %.1f, collisions %d", mean(c.plan_ms),
-                max_of(c.plan_ms_max), mean(c.replans), c.collisions);
+    std::printf(", mission time mean %.1f s, plan ms mean-of-means %.1f max %.1f, replans mean %.1f, collisions %d",
+                mean(c.mission_s), mean(c.plan_ms), max_of(c.plan_ms_max), mean(c.replans), c.collisions);
+    if (c.mover_collisions_uav + c.mover_collisions_mover > 0)
+      std::printf(", with movers %d (the UAV's doing) + %d (a mover's)", c.mover_collisions_uav, c.mover_collisions_mover);
   } else {
     std::printf(", plan ms median %.1f max %.1f, episodes mean %.0f", median(c.plan_ms), max_of(c.plan_ms), mean(c.episodes));
     if (c.fallbacks > 0) std::printf(", best-episode paths %d", c.fallbacks);
@@ -421,7 +428,11 @@ nlohmann::json summary_json(const BenchArgs& a, const std::string& world, const 
                     {"max", fly ? max_of(c.plan_ms_max) : max_of(c.plan_ms)},
                     {"every_plan", {{"mean", mean(c.every_plan_ms)}, {"sd", stddev(c.every_plan_ms)}, {"best", min_of(c.every_plan_ms)}}}};
   doc["episodes_per_plan"] = mean(c.episodes);
-  if (fly) doc["replans_mean"] = mean(c.replans);
+  if (fly) {
+    doc["replans_mean"] = mean(c.replans);
+    doc["mission_s"] = {{"mean", mean(c.mission_s)}, {"sd", stddev(c.mission_s)}, {"worst", max_of(c.mission_s)}};
+    doc["mover_collisions"] = {{"uav_fault", c.mover_collisions_uav}, {"mover_fault", c.mover_collisions_mover}};
+  }
   if (!c.cpu_ms.empty()) doc["plan_cpu_ms"] = {{"mean", mean(c.cpu_ms)}, {"sd", stddev(c.cpu_ms)}};
   if (!c.instructions.empty())
     doc["instructions_per_plan"] = {{"mean", mean(c.instructions)}, {"sd", stddev(c.instructions)},

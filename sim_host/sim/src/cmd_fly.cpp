@@ -12,6 +12,7 @@
 #include <numeric>
 #include <random>
 #include <thread>
+#include <tuple>
 
 #include <algorithm>
 #include <chrono>
@@ -30,6 +31,7 @@
 #include <dqp/node/node_loop.hpp>
 #include <dqp/protocol/scan_transfer.hpp>
 #include <dqp/sim/lidar.hpp>
+#include <dqp/sim/moving_world.hpp>
 #include <dqp/host/input_error.hpp>
 #include <dqp/sim/mission_picture.hpp>
 #include <dqp/sim/outputs.hpp>
@@ -43,17 +45,6 @@ namespace {
 
 constexpr double kPhysicsHz = 400.0;   // RK4 step
 constexpr double kControlHz = 50.0;    // mission update and trace rows
-
-class TruthCaster final : public RayCaster {
- public:
-  explicit TruthCaster(const TruthMap& t) : truth_(t) {}
-  double cast(double x, double y, double angle, double max_range) const override {
-    return truth_.raycast(x, y, angle, max_range);
-  }
-
- private:
-  const TruthMap& truth_;
-};
 
 class QuadPose final : public PoseSource {
  public:
@@ -91,12 +82,17 @@ LidarParams lidar_params(const FlyArgs& a, const TruthMap& truth) {
   return lp;
 }
 
+// How far --movers keep their walks from the start and the goal: a mover
+// that meets the UAV hovering there tests nothing but the count.
+constexpr double kMoversKeepClear = 2.0;
+
 // What a flight is flown with, checked before anything runs.
 struct Flight {
   MapSource src;
   Vec3 start, goal;
   host::PlannerSetup setup;
   SafetyParams safety;  // the planner's: the robot radius plus --margin
+  std::vector<Mover> movers;  // the world's, then --movers
   double unplug_at = -1.0, unplug_for = 0.0;
   bool on_bus = false;
   std::size_t static_bytes = 0;  // the planner's, the map's and the output's storage
@@ -125,6 +121,12 @@ void check_flight(const FlyArgs& a, Flight& f) {
     throw host::InputError("--start is closer than robot radius + margin to an obstacle");
   if (f.src.truth.clearance(f.goal.x(), f.goal.y(), 5.0) < f.safety.robot_radius)
     throw host::InputError("--goal is closer than robot radius + margin to an obstacle");
+  f.movers = f.src.movers;
+  if (a.movers > 0) {
+    const std::vector<Mover> more = random_movers(f.src.truth, a.movers, a.mover_speed, a.planner.seed, f.start.head<2>(),
+                                                  f.goal.head<2>(), kMoversKeepClear);
+    f.movers.insert(f.movers.end(), more.begin(), more.end());
+  }
   f.on_bus = !a.bus.empty();
   if (f.setup.external && (f.on_bus || a.node_args))
     throw host::InputError("--planner " + std::string(a.planner.planner.c_str()) +
@@ -199,7 +201,7 @@ BusNodeOptions bus_options(const FlyArgs& a, const GridMap& map, const Vec3& goa
 // The vehicle side: quadrotor, controller, wind, LIDAR over the truth.
 struct SimVehicle {
   SimVehicle(const FlyArgs& a, const Flight& f)
-      : controller(gains(a)), wind(a.wind, a.planner.seed), caster(f.src.truth), pose(quad),
+      : controller(gains(a)), wind(a.wind, a.planner.seed), caster(f.src.truth, f.movers), pose(quad),
         lidar(lidar_params(a, f.src.truth), caster, pose) {
     quad.hover_at(Eigen::Vector3d(f.start.x(), f.start.y(), a.flight.flight_height));
   }
@@ -211,7 +213,7 @@ struct SimVehicle {
   Quadrotor quad;
   Controller controller;
   Wind wind;
-  TruthCaster caster;
+  WorldCaster caster;
   QuadPose pose;
   SimulatedLidar lidar;
 };
@@ -219,9 +221,12 @@ struct SimVehicle {
 // What a flight did: the track the report, the picture and the summary show.
 struct Track {
   double t = 0.0, flown = 0.0, peak_speed = 0.0, min_clearance = 1e9, wall_s = 0.0;
-  int collisions = 0;
+  int collisions = 0;  // with the static world: each ends the flight
+  MoverContacts mover_contacts;
   bool reached = false;
   std::vector<Vec3> flown_path, setpoint_trail;
+  std::vector<Vec3> reflex_points;  // where the vehicle was when the reflex began to brake
+  std::uint32_t reflex_seen = 0;
   std::vector<PlanRecord> plans;
   PlanTimes times;  // of `plans`, once the mission is over
   std::string end_reason;
@@ -292,6 +297,7 @@ void fly_mission(const FlyArgs& a, const Flight& f, SimVehicle& v, NodeEnd& node
       const QuadState& s = v.quad.state();
       node.control(track.t, s, track.t >= f.unplug_at && track.t < f.unplug_at + f.unplug_for, sp);
       node.collect_plans(track.t, s.p, track.plans);
+      for (; track.reflex_seen < node.reflex_brakes(); ++track.reflex_seen) track.reflex_points.push_back(s.p);
       if (step % (control_every * 5) == 0) track.setpoint_trail.push_back(sp.position);
       record_tick(a, f, node, s, tty, trace, next_progress, track);
     }
@@ -300,12 +306,27 @@ void fly_mission(const FlyArgs& a, const Flight& f, SimVehicle& v, NodeEnd& node
     track.t += dt;
     node.after_step(track.t);
     if (crashed(f, v.quad.state().p, track)) break;
+    if (!f.movers.empty())
+      track.mover_contacts.check(f.movers, track.t, v.quad.state().p, v.quad.state().v, f.setup.safety.robot_radius);
   }
   if (tty) std::fprintf(stderr, "\n");
   track.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   track.reached = node.took_mission() && node.mode() == protocol::NodeMode::kReached;
   track.times = node.plan_times(track.plans);
   if (track.end_reason.empty() && node.mode() == protocol::NodeMode::kFailed) track.end_reason = node.failure();
+  if (track.end_reason.empty() && track.mover_contacts.uav_fault() > 0) {
+    const MoverContact& c = *std::find_if(track.mover_contacts.list().begin(), track.mover_contacts.list().end(),
+                                          [](const MoverContact& k) { return k.uav_fault; });
+    char why[200];
+    std::snprintf(why, sizeof why, "the UAV ran into %s %d at t = %.2f s, (%.2f, %.2f), at %.2f m/s toward it",
+                  c.kind.c_str(), c.mover, c.t_s, c.where.x(), c.where.y(), c.closing_mps);
+    track.end_reason = why;
+  }
+}
+
+// The goal reached with no collision of the UAV's doing.
+bool succeeded(const Track& track) {
+  return track.reached && track.collisions == 0 && track.mover_contacts.uav_fault() == 0;
 }
 
 nlohmann::json fly_report(const FlyArgs& a, const Flight& f, const Track& track, const NodeEnd& node) {
@@ -316,9 +337,11 @@ nlohmann::json fly_report(const FlyArgs& a, const Flight& f, const Track& track,
   report["seed"] = a.planner.seed;
   report["resolution"] = a.planner.resolution;
   report["reached_goal"] = track.reached;
-  report["success"] = track.reached && track.collisions == 0;
+  report["success"] = succeeded(track);
   report["end_reason"] = track.end_reason;
   report["collisions"] = track.collisions;
+  report["movers"] = f.movers.size();
+  report["mover_collisions"] = track.mover_contacts.to_json();
   report["min_clearance_m"] = track.min_clearance;
   report["flown_length_m"] = track.flown;
   report["peak_speed_mps"] = track.peak_speed;  // horizontal, sampled at the control rate
@@ -345,8 +368,11 @@ nlohmann::json fly_report(const FlyArgs& a, const Flight& f, const Track& track,
 RunResult fly_result(const Flight& f, const Track& track) {
   const PlanTimes& times = track.times;
   RunResult r;
-  r.exit_code = track.reached && track.collisions == 0 ? 0 : 1;
+  r.exit_code = succeeded(track) ? 0 : 1;
   r.planned = true;
+  r.mission_s = track.t;
+  r.mover_collisions_uav = track.mover_contacts.uav_fault();
+  r.mover_collisions_mover = track.mover_contacts.mover_fault();
   r.length_m = track.flown;
   r.min_clearance_m = track.min_clearance;
   r.collisions = track.collisions;
@@ -371,6 +397,8 @@ void draw_flight(const FlyArgs& a, const Flight& f, const GridMap& map, const Tr
   pic.plans = &track.plans;
   pic.setpoint_trail = &track.setpoint_trail;
   pic.flown_path = &track.flown_path;
+  pic.movers = &f.movers;
+  pic.reflex_points = &track.reflex_points;
   pic.start = f.start;
   pic.goal = f.goal;
   pic.collision = track.collisions > 0;
@@ -392,6 +420,9 @@ void print_summary(const FlyArgs& a, const Track& track, const NodeEnd& node) {
               a.world.c_str(), track.reached ? "goal reached" : "mission failed", track.flown, track.t, track.wall_s,
               std::max(0, static_cast<int>(track.plans.size()) - 1), times.min_ms, times.mean_ms, times.max_ms,
               track.min_clearance, track.collisions);
+  if (!track.mover_contacts.list().empty())
+    std::printf("contacts with movers: %d of the UAV's doing, %d a mover's\n", track.mover_contacts.uav_fault(),
+                track.mover_contacts.mover_fault());
   std::fputs(node.summary(track.t).c_str(), stdout);
 }
 
@@ -462,6 +493,7 @@ constexpr VehicleOption kVehicleOptions[] = {
     {"lidar-rate", &FlyArgs::lidar_rate, "LIDAR sweeps per second", Range::above(0, kControlHz)},
     {"lidar-noise", &FlyArgs::lidar_noise, "LIDAR range noise (sigma), m", Range::closed(0, 1)},
     {"lidar-dropout", &FlyArgs::lidar_dropout, "probability a beam returns nothing", Range::below(0, 1)},
+    {"mover-speed", &FlyArgs::mover_speed, "speed of the --movers, m/s", Range::above(0, 50)},
     {"plan-latency", &FlyArgs::plan_latency,
      "a new plan takes effect this many simulated seconds after it started, on top of --charge-plan-time "
      "(in-process only: the same flight every run, as a slower planner would fly it)",
@@ -478,6 +510,7 @@ constexpr VehicleOption kBusOptions[] = {
      Range::closed(0, 0.5)},
 };
 constexpr Range kBeamsRange = Range::closed(1, Scan::kMaxBeams);
+constexpr Range kMoversRange = Range::closed(0, 200);
 
 }  // namespace
 
@@ -489,16 +522,22 @@ void check_vehicle_options(const FlyArgs& a) {
         (void)refuse_out_of_range((std::string("--") + o.name).c_str(), a.*o.field, o.range, false, why, sizeof why);
         throw host::InputError(why);
       }
-  if (!kBeamsRange.contains(a.beams)) {
-    (void)refuse_out_of_range("--beams", a.beams, kBeamsRange, true, why, sizeof why);
-    throw host::InputError(why);
-  }
+  for (const auto& [name, value, range] : {std::tuple{"--beams", a.beams, kBeamsRange}, {"--movers", a.movers, kMoversRange}})
+    if (!range.contains(value)) {
+      (void)refuse_out_of_range(name, value, range, true, why, sizeof why);
+      throw host::InputError(why);
+    }
 }
 
 void add_vehicle_options(CLI::App& cmd, FlyArgs& a) {
   for (const VehicleOption& o : kVehicleOptions)
     cmd.add_option(std::string("--") + o.name, a.*o.field, o.help)->capture_default_str()->check(host::in_range(o.range));
   cmd.add_option("--beams", a.beams, "LIDAR beams per sweep")->capture_default_str()->check(host::in_range(kBeamsRange, true));
+  cmd.add_option("--movers", a.movers,
+                 "add this many moving obstacles (0.3 m discs walking back and forth, placed by --seed, kept 2 m from "
+                 "start and goal) to the world's own")
+      ->capture_default_str()
+      ->check(host::in_range(kMoversRange, true));
   cmd.add_option("--sensor", a.sensor,
                  "lidar: the LIDAR above; paper: the paper framework's sensor, every obstacle in line of sight with no "
                  "range limit (2048 beams to the world's far corner, no noise)")
@@ -517,6 +556,7 @@ std::string vehicle_options_changed(const FlyArgs& a) {
     out += buf;
   }
   if (a.beams != defaults.beams) out += " beams=" + std::to_string(a.beams);
+  if (a.movers != defaults.movers) out += " movers=" + std::to_string(a.movers);
   if (a.sensor != defaults.sensor) out += " sensor=" + a.sensor;
   out += host::flight_options_changed(a.flight);
   return out;

@@ -5,7 +5,7 @@
 
 namespace dqp::sim {
 
-SimulatedLidar::SimulatedLidar(const LidarParams& params, const RayCaster& world, const PoseSource& pose)
+SimulatedLidar::SimulatedLidar(const LidarParams& params, RayCaster& world, const PoseSource& pose)
     : params_(params), world_(world), pose_(pose), rng_(params.seed, 0x11da5ULL) {
   params_.beams = std::clamp(params_.beams, 1, Scan::kMaxBeams);
 }
@@ -21,6 +21,7 @@ bool SimulatedLidar::poll(double t, Scan& scan) {
   if (t + 1e-9 < next_scan_t_) return false;
   next_scan_t_ = t + 1.0 / params_.rate_hz;
   const Vec3 p = pose_.position();
+  world_.set_time(t);
   scan.stamp_s = t;
   scan.origin = p;
   scan.yaw = pose_.yaw();

@@ -88,6 +88,37 @@ void draw_plan_times(Svg& svg, double left, double top, double w, double h, cons
   svg.text(left, top + h + 34, "The trajectories and reward curves stay in the node: fly in-process to see them.", 12);
 }
 
+constexpr const char* kMoverColour = "#b000b0";
+
+// Each mover's track over the mission, a dot with its time every 5 s, and
+// its outline where it was at the end.
+void draw_movers(Svg& svg, const Svg::Frame& f, const std::vector<Mover>& movers, double mission_s) {
+  constexpr double kStep = 0.1, kMarkEvery = 5.0;
+  for (const Mover& m : movers) {
+    std::vector<Vec3> track;
+    for (double t = 0.0; t <= mission_s + 1e-9; t += kStep) {
+      const Vec2 c = m.pose_at(t).centre;
+      track.emplace_back(c.x(), c.y(), 0.0);
+    }
+    svg.polyline(f, track, kMoverColour, 1.0, "stroke-opacity=\"0.45\"");
+    for (double t = kMarkEvery; t <= mission_s; t += kMarkEvery) {
+      const Vec2 c = m.pose_at(t).centre;
+      svg.circle(f, Vec3(c.x(), c.y(), 0.0), 2.0, kMoverColour);
+      svg.text(f.px(c.x()) + 3, f.py(c.y()) - 3, std::to_string(static_cast<int>(t)) + " s", 8, "fill=\"#b000b0\"");
+    }
+    const Vec2 end = m.pose_at(mission_s).centre;
+    if (m.shape == MoverShape::kDisc) {
+      svg.circle(f, Vec3(end.x(), end.y(), 0.0), m.radius * f.scale, "none", "stroke=\"#b000b0\" stroke-width=\"1.5\"");
+    } else {
+      char box[200];
+      std::snprintf(box, sizeof box, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" stroke=\"%s\" stroke-width=\"1.5\"/>",
+                    f.px(end.x() - m.half_size.x()), f.py(end.y() + m.half_size.y()), 2 * m.half_size.x() * f.scale,
+                    2 * m.half_size.y() * f.scale, kMoverColour);
+      svg.raw(box);
+    }
+  }
+}
+
 }  // namespace
 
 void draw_mission(const MissionPicture& p, const std::string& svg_path) {
@@ -111,8 +142,13 @@ void draw_mission(const MissionPicture& p, const std::string& svg_path) {
   const std::vector<PlanRecord>& plans = *p.plans;
   for (std::size_t i = 0; i < plans.size(); ++i) svg.polyline(f, plans[i].trajectory, colour(i), 1.2, "stroke-opacity=\"0.8\"");
   if (p.over_bus && p.setpoint_trail != nullptr) svg.polyline(f, *p.setpoint_trail, "#ff9900", 1.0, "stroke-dasharray=\"3,2\"");
+  const bool movers = p.movers != nullptr && !p.movers->empty();
+  if (movers) draw_movers(svg, f, *p.movers, p.mission_s);
   svg.polyline(f, *p.flown_path, "#1040ff", 2.5);
   for (const auto& r : plans) svg.circle(f, r.event.from, 4, "#ff9900", "stroke=\"#000\" stroke-width=\"0.5\"");
+  const bool reflex = p.reflex_points != nullptr && !p.reflex_points->empty();
+  if (reflex)
+    for (const Vec3& at : *p.reflex_points) svg.cross(f, at, 5, "#e00070");
   svg.circle(f, p.start, 6, "#119944");
   svg.cross(f, p.goal, 7, "#d01010");
   if (p.collision && !p.flown_path->empty()) {
@@ -126,6 +162,10 @@ void draw_mission(const MissionPicture& p, const std::string& svg_path) {
               {"#e2e2f2", "space no scan has seen"}});
   svg.legend(250, map_h + 80,
              {{"#1040ff", "flown path"}, {"#ff9900", p.over_bus ? p.setpoint_label : "(re)plan points, coloured lines: each plan"}});
+  std::vector<std::pair<std::string, std::string>> extra;
+  if (movers) extra.push_back({kMoverColour, "movers: tracks, a dot every 5 s, outline at the end"});
+  if (reflex) extra.push_back({"#e00070", "x: the reflex began to brake"});
+  if (!extra.empty()) svg.legend(560, map_h + 80, extra);
   if (p.over_bus) draw_plan_times(svg, map_w + 105, 50, 470, std::min(260.0, map_h - 80), plans, p.mission_s);
   else {
     const double rewards_h = 0.62 * (map_h - 40);

@@ -153,6 +153,7 @@ void InProcessNode::report(double, nlohmann::json& report) const {
   report["node"] = "in-process";
   report["new_obstacle_cells"] = node_.mission_started() ? node_.mission().new_obstacle_cells() : 0;
   report["failsafe_holds"] = node_.failsafe_entries();
+  report["reflex_brakes"] = node_.reflex_brakes();
 }
 
 bool InProcessNode::goal_refused() const {
@@ -249,6 +250,7 @@ std::string BusNode::failure() const {
 
 void BusNode::report(double t, nlohmann::json& report) const {
   report["node"] = "dqp-node over CAN bus " + options_.interface;
+  report["reflex_brakes"] = bus_->status.reflex_brakes;
   nlohmann::json b = bus_->statistics(std::max(t, 1e-3));
   b["interface"] = options_.interface;
   b["vehicle_holds"] = holds_;  // times setpoints or heartbeat stopped for 500 ms

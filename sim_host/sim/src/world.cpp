@@ -75,9 +75,7 @@ double segment_box_sqdist(const Wall& w, double x0, double y0, double s) {
   return crosses ? 0.0 : best;
 }
 
-}  // namespace
-
-World parse_world_json(const std::string& text, const std::string& origin) {
+json parse_object(const std::string& text, const std::string& origin) {
   json doc;
   try {
     doc = json::parse(text);
@@ -85,6 +83,97 @@ World parse_world_json(const std::string& text, const std::string& origin) {
     fail(origin, std::string("not valid JSON (") + e.what() + ")");
   }
   if (!doc.is_object()) fail(origin, "top level must be an object");
+  return doc;
+}
+
+// A world that names a base: the base's fields, extended by its own (the
+// shape lists appended, anything else replaced). A base has no base.
+json with_base(json doc, const std::string& origin) {
+  if (!doc.contains("base")) return doc;
+  if (!doc["base"].is_string()) fail(origin, "field 'base' must be the name of a built-in world");
+  const std::string name = doc["base"].get<std::string>();
+  const BuiltinWorld* base = nullptr;
+  for (const BuiltinWorld& b : builtin_worlds())
+    if (name == b.name) base = &b;
+  if (base == nullptr) fail(origin, "field 'base': no built-in world '" + name + "'");
+  json merged = parse_object(base->json, std::string("built-in world ") + base->name);
+  if (merged.contains("base")) fail(origin, "field 'base': built-in world '" + name + "' has a base itself");
+  doc.erase("base");
+  for (auto& [key, value] : doc.items()) {
+    const bool list = key == "walls" || key == "trees" || key == "movers";
+    if (list && value.is_array() && merged.contains(key) && merged[key].is_array())
+      for (const json& item : value) merged[key].push_back(item);
+    else
+      merged[key] = value;
+  }
+  return merged;
+}
+
+// Bounds that keep a simulation of movers finite and cheap: every beam of
+// every scan is tested against every mover.
+constexpr std::size_t kMaxMovers = 1000, kMaxMoverWaypoints = 1000;
+constexpr double kMaxMoverSpeed = 100.0, kMaxMoverSize = 100.0;
+
+double positive(const json& v, double most, const std::string& origin, const std::string& field) {
+  const double d = number(v, origin, field);
+  if (!(d > 0.0 && d <= most)) fail(origin, "field '" + field + "' must be above 0 and at most " + std::to_string(static_cast<int>(most)));
+  return d;
+}
+
+Mover parse_mover(const json& v, const std::string& origin, const std::string& field) {
+  if (!v.is_object()) fail(origin, "field '" + field + "' must be an object");
+  for (const auto& [key, value] : v.items()) {
+    static const char* known[] = {"kind", "shape", "radius", "size", "path", "mode", "speed", "start", "stop"};
+    if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return key == k; }) == std::end(known))
+      fail(origin, "field '" + field + "." + key + "' is not a mover field (kind, shape, radius, size, path, mode, speed, start, stop)");
+  }
+  Mover m;
+  auto text = [&](const char* key, std::initializer_list<const char*> allowed) -> std::string {
+    if (!v.contains(key)) return *allowed.begin();
+    const std::string f = field + "." + key;
+    if (!v[key].is_string()) fail(origin, "field '" + f + "' must be a string");
+    const std::string s = v[key].get<std::string>();
+    if (allowed.size() > 1 && std::find(allowed.begin(), allowed.end(), s) == allowed.end()) {
+      std::string list;
+      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      fail(origin, "field '" + f + "' must be one of " + list);
+    }
+    return s;
+  };
+  m.kind = text("kind", {"mover"});
+  if (m.kind.empty() || m.kind.size() > 40) fail(origin, "field '" + field + ".kind' must be 1 to 40 characters");
+  const std::string shape = text("shape", {"disc", "box"});
+  const std::string mode = text("mode", {"loop", "bounce", "once"});
+  m.mode = mode == "loop" ? MoverPathMode::kLoop : mode == "bounce" ? MoverPathMode::kBounce : MoverPathMode::kOnce;
+  if (shape == "disc") {
+    if (v.contains("size")) fail(origin, "field '" + field + ".size' is for a box; a disc has a radius");
+    if (v.contains("radius")) m.radius = positive(v["radius"], kMaxMoverSize, origin, field + ".radius");
+  } else {
+    m.shape = MoverShape::kBox;
+    if (v.contains("radius")) fail(origin, "field '" + field + ".radius' is for a disc; a box has a size");
+    if (!v.contains("size")) fail(origin, "field '" + field + "': a box needs 'size' [width, depth]");
+    const auto size = numbers(v["size"], 2, origin, field + ".size");
+    for (int k = 0; k < 2; ++k)
+      if (!(size[k] > 0.0 && size[k] <= kMaxMoverSize)) fail(origin, "field '" + field + ".size' must be above 0 and at most 100");
+    m.half_size = Vec2(0.5 * size[0], 0.5 * size[1]);
+  }
+  if (!v.contains("path") || !v["path"].is_array() || v["path"].empty() || v["path"].size() > kMaxMoverWaypoints)
+    fail(origin, "field '" + field + ".path' must be an array of 1 to 1000 waypoints [x, y]");
+  for (std::size_t i = 0; i < v["path"].size(); ++i) {
+    const auto p = numbers(v["path"][i], 2, origin, field + ".path[" + std::to_string(i) + "]");
+    m.path.emplace_back(p[0], p[1]);
+  }
+  if (v.contains("speed")) m.speed = positive(v["speed"], kMaxMoverSpeed, origin, field + ".speed");
+  if (v.contains("start")) m.start_s = number(v["start"], origin, field + ".start");
+  if (v.contains("stop")) m.stop_s = number(v["stop"], origin, field + ".stop");
+  if (!(m.stop_s >= m.start_s)) fail(origin, "field '" + field + ".stop' must not be before its start");
+  return m;
+}
+
+}  // namespace
+
+World parse_world_json(const std::string& text, const std::string& origin) {
+  const json doc = with_base(parse_object(text, origin), origin);
   World w;
   w.name = origin;
   if (doc.contains("name")) {
@@ -116,6 +205,12 @@ World parse_world_json(const std::string& text, const std::string& origin) {
       if (!(v[2] > 0)) fail(origin, "trees[" + std::to_string(i) + "] radius must be positive");
       w.trees.push_back({v[0], v[1], v[2]});
     }
+  }
+  if (doc.contains("movers")) {
+    if (!doc["movers"].is_array() || doc["movers"].size() > kMaxMovers)
+      fail(origin, "field 'movers' must be an array of at most 1000 movers");
+    for (std::size_t i = 0; i < doc["movers"].size(); ++i)
+      w.movers.push_back(parse_mover(doc["movers"][i], origin, "movers[" + std::to_string(i) + "]"));
   }
   for (const char* key : {"start", "goal"}) {
     if (!doc.contains(key)) continue;
@@ -239,18 +334,18 @@ MapSource load_map_source(const std::string& spec) {
   for (const BuiltinWorld& b : builtin_worlds()) {
     if (spec == b.name) {
       const World w = parse_world_json(b.json, std::string("built-in world ") + b.name);
-      return {spec, rasterise(w, 0.1, spec), w.start, w.goal};
+      return {spec, rasterise(w, 0.1, spec), w.start, w.goal, w.movers};
     }
   }
   auto ends_with = [&](const char* suffix) {
     const std::string s(suffix);
     return spec.size() >= s.size() && spec.compare(spec.size() - s.size(), s.size(), s) == 0;
   };
-  if (ends_with(".yaml") || ends_with(".yml")) return {spec, load_ros_map(spec), {}, {}};
-  if (ends_with(".map")) return {spec, load_movingai_map(spec), {}, {}};
+  if (ends_with(".yaml") || ends_with(".yml")) return {spec, load_ros_map(spec), {}, {}, {}};
+  if (ends_with(".map")) return {spec, load_movingai_map(spec), {}, {}, {}};
   if (ends_with(".json")) {
     const World w = parse_world_json(host::read_input_file(spec, kMaxTextFileBytes), spec);
-    return {spec, rasterise(w, 0.1, spec), w.start, w.goal};
+    return {spec, rasterise(w, 0.1, spec), w.start, w.goal, w.movers};
   }
   std::string known;
   for (const auto& n : builtin_world_names()) known += n + ", ";

@@ -110,6 +110,12 @@ struct FlightOptions {
   bool charge_plan_time = false;
   double plan_deadline_ms = 0.0; // 0: none
   double blocked_wait_s = 10.0;  // no path left: how long to hold for the map to open one (--paper: 0)
+  // The reflex's stop gap, m between the body and an obstacle it braked for
+  // (kRobotRadius: the robot radius; 0: no reflex, the default until its
+  // corridor follows the trajectory: a straight one holds the vehicle at a
+  // door post its curved path clears; --paper: none).
+  static constexpr double kRobotRadius = -1.0;
+  double reflex_gap = 0.0;
 };
 
 template <class Cmd>
@@ -131,6 +137,10 @@ void declare_flight_options(Cmd& cmd, FlightOptions& f) {
              "when no path is left mid-flight, hold this long, s, planning again whenever the map frees cells (a "
              "passage someone stands in), before the mission fails (0: fail at once; --paper: 0)",
              Range::closed(0, 3600));
+  cmd.number("--reflex-gap", f.reflex_gap,
+             "the reflex brakes, from the latest scan, so the vehicle stops with this much room between its body and "
+             "what lies along its commanded velocity, m (-1: the robot radius; 0: no reflex; --paper: none)",
+             Range::closed_or(-1, 0, 5));
 }
 
 // False, with one line in `why`, for a value out of its range.

@@ -97,6 +97,9 @@ class Mission {
 
   // A scan: map update; the trajectory is re-checked at the next update().
   ScanUpdate on_scan(const Scan& scan);
+  // Plan again from the vehicle at the next update, even if nothing on the
+  // trajectory is blocked (the reflex braked for something off the map's view).
+  void request_replan() { plan_requested_ = true; }
   // Control tick at mission time t with the vehicle's position and velocity:
   // replans when the remaining trajectory collides, returns the setpoint to fly.
   Setpoint update(double t, const Vec3& position, const Vec3& velocity);

@@ -27,6 +27,7 @@
 
 #include <dqp/mission/mission.hpp>
 #include <dqp/node/ports.hpp>
+#include <dqp/node/reflex.hpp>
 
 namespace dqp {
 
@@ -41,6 +42,7 @@ struct NodeParams {
   // timeout: scans come at 10 Hz, and on a lossy bus a scan's META may be lost.
   double scan_timeout_s = 0.5;
   double land_speed = 0.5;           // m/s, descent when landing
+  ReflexParams reflex{};             // braking for what the latest scan shows ahead (reflex.hpp)
 };
 
 // The large objects the node works on; the caller owns them (static storage
@@ -51,6 +53,7 @@ struct NodeStorage {
   PlanOutput work;
   Mission mission;
   Scan scan;
+  Reflex reflex;     // the latest scan's returns
 };
 
 class NodeLoop {
@@ -85,6 +88,10 @@ class NodeLoop {
   void set_clock_origin(std::uint32_t utc_s) { clock_origin_s_ = utc_s; }
   // Times the failsafe hold was entered.
   int failsafe_entries() const { return failsafe_entries_; }
+  // Times the reflex began to brake (each asked for a replan), and whether
+  // the last setpoint braked.
+  std::uint32_t reflex_brakes() const { return reflex_brakes_; }
+  bool braking() const { return braking_; }
 
  private:
   void take_command(double now, const protocol::MissionCommand& c);
@@ -98,6 +105,8 @@ class NodeLoop {
   // When the k-th output of that period is due.
   double grid_time(std::uint64_t k, double period) const;
   protocol::SetpointMsg next_setpoint(double now);
+  // The reflex's say on a flying setpoint (counts a new braking, asks for a replan).
+  void apply_reflex(protocol::SetpointMsg& out);
   void send_status(double now, VehicleLink& vehicle);
 
   NodeStorage* storage_ = nullptr;
@@ -135,6 +144,8 @@ class NodeLoop {
   std::uint16_t heartbeats_ = 0;
   std::uint32_t clock_origin_s_ = 0;
   std::uint32_t scans_ = 0, setpoints_ = 0;
+  std::uint32_t reflex_brakes_ = 0;
+  bool braking_ = false;
   // Frames refused by authentication: the count last seen, and when it last grew.
   std::uint32_t refused_seen_ = 0;
   double refused_at_ = -1e9;

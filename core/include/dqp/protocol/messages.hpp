@@ -191,6 +191,7 @@ struct PlannerStatus {
   std::uint32_t lost_frames = 0;       // frames the node's receive queues overflowed on
   std::uint32_t unauthentic_frames = 0;  // refused: MAC missing or wrong (forged)
   std::uint32_t stale_frames = 0;        // refused: authentic but not fresh (replayed)
+  std::uint16_t reflex_brakes = 0;       // times the reflex began to brake (wraps)
 };
 
 // The node's clock is seconds since `clock_origin_s`, a whole second of UTC

@@ -36,6 +36,8 @@ struct FlyArgs {
   double lidar_rate = 10.0;
   double lidar_noise = 0.02;
   double lidar_dropout = 0.01;
+  int movers = 0;             // random movers added to the world's (placed by the seed)
+  double mover_speed = 1.4;   // m/s, theirs
   double plan_latency = 0.0;  // s of simulated time a new plan takes to take effect (in-process only)
   bool quiet = false;
   // Over a CAN bus: the simulator plays vehicle and LIDAR against a separate

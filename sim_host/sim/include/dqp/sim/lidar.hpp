@@ -8,9 +8,12 @@
 
 namespace dqp::sim {
 
-// What the simulated LIDAR looks at (the simulator's truth map) and where it is.
+// What the simulated LIDAR looks at (the simulator's truth map and its
+// movers) and where it is.
 class RayCaster {
  public:
+  // Called before each scan's rays: the world as it is at time t.
+  virtual void set_time(double t) = 0;
   // Distance from (x, y) along `angle` to the first obstacle, at most max_range.
   virtual double cast(double x, double y, double angle, double max_range) const = 0;
 
@@ -37,7 +40,7 @@ struct LidarParams {
 
 class SimulatedLidar final : public dqp::RangeSensor {
  public:
-  SimulatedLidar(const LidarParams& params, const RayCaster& world, const PoseSource& pose);
+  SimulatedLidar(const LidarParams& params, RayCaster& world, const PoseSource& pose);
   bool poll(double t, Scan& scan) override;
   const LidarParams& params() const { return params_; }
 
@@ -45,7 +48,7 @@ class SimulatedLidar final : public dqp::RangeSensor {
   double gaussian();
 
   LidarParams params_;
-  const RayCaster& world_;
+  RayCaster& world_;
   const PoseSource& pose_;
   Rng rng_;
   double next_scan_t_ = 0.0;

@@ -9,6 +9,7 @@
 #include <dqp/map/grid_map.hpp>
 #include <dqp/mission/mission.hpp>
 #include <dqp/protocol/messages.hpp>
+#include <dqp/sim/movers.hpp>
 #include <dqp/sim/truth_map.hpp>
 
 namespace dqp::sim {
@@ -38,6 +39,8 @@ struct MissionPicture {
   const std::vector<PlanRecord>* plans = nullptr;
   const std::vector<Vec3>* setpoint_trail = nullptr;  // dashed; may be empty
   const std::vector<Vec3>* flown_path = nullptr;
+  const std::vector<Mover>* movers = nullptr;         // their tracks over the mission; may be null
+  const std::vector<Vec3>* reflex_points = nullptr;   // where the reflex began to brake; may be null
   Vec3 start = Vec3::Zero(), goal = Vec3::Zero();
   bool collision = false;
   bool over_bus = false;  // plan-time bars (the bus carries no trajectories) instead of reward curves

@@ -38,6 +38,8 @@ class NodeEnd {
   virtual protocol::NodeMode mode() const = 0;
   // True once the node has the mission (flying it, or ended it).
   virtual bool took_mission() const = 0;
+  // Times the node's reflex began to brake (over the bus: as its status last said).
+  virtual std::uint32_t reflex_brakes() const = 0;
   // Appends a record of each plan the node made since the last call (`t`,
   // `where`: the time and the vehicle's position now).
   virtual void collect_plans(double t, const Vec3& where, std::vector<PlanRecord>& plans) = 0;
@@ -67,6 +69,7 @@ class InProcessNode final : public NodeEnd {
   void control(double t, const QuadState& s, bool unplugged, Setpoint& sp) override;
   protocol::NodeMode mode() const override { return node_.mode(); }
   bool took_mission() const override { return node_.mission_started(); }
+  std::uint32_t reflex_brakes() const override { return node_.reflex_brakes(); }
   void collect_plans(double t, const Vec3& where, std::vector<PlanRecord>& plans) override;
   PlanTimes plan_times(const std::vector<PlanRecord>& plans) const override;
   std::string failure() const override { return node_.failure_reason(); }
@@ -107,6 +110,7 @@ class BusNode final : public NodeEnd {
   void after_step(double t) override;
   protocol::NodeMode mode() const override { return bus_->status.mode; }
   bool took_mission() const override { return took_mission_; }
+  std::uint32_t reflex_brakes() const override { return bus_->status.reflex_brakes; }
   void collect_plans(double t, const Vec3& where, std::vector<PlanRecord>& plans) override;
   PlanTimes plan_times(const std::vector<PlanRecord>& plans) const override;
   std::string failure() const override;

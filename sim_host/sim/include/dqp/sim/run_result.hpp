@@ -37,7 +37,10 @@ struct RunResult {
   bool planned = false;         // false: refused before it planned (the report's end_reason says why)
   double length_m = 0.0;        // the flown (fly) or the trajectory's (plan) length
   double min_clearance_m = 0.0; // of the flown or planned trajectory to the truth
-  int collisions = 0;           // fly
+  int collisions = 0;           // fly: with the static world
+  int mover_collisions_uav = 0;   // fly: with movers, the UAV's doing
+  int mover_collisions_mover = 0; // fly: with movers, a mover ran into it
+  double mission_s = 0.0;       // fly: simulated time to the end
   int replans = 0;              // fly
   bool from_best_episode = false;  // plan: the best training episode, not the greedy walk
   double plan_ms_mean = 0.0, plan_ms_max = 0.0;
@@ -55,7 +58,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(EfficiencySample, measured, gree
                                                 checkpoint_stride)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(InstructionSample, counted, per_plan, same_result)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RunResult, exit_code, planned, length_m, min_clearance_m, collisions,
-                                                replans, from_best_episode, plan_ms_mean, plan_ms_max, plans, plan_jobs,
+                                                mover_collisions_uav, mover_collisions_mover, mission_s, replans, from_best_episode, plan_ms_mean, plan_ms_max, plans, plan_jobs,
                                                 cpu_ms_per_plan, static_bytes, peak_rss_kb, efficiency, instructions)
 
 }  // namespace dqp::sim

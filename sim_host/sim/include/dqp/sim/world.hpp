@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <dqp/geometry.hpp>
+#include <dqp/sim/movers.hpp>
 #include <dqp/sim/truth_map.hpp>
 
 namespace dqp::sim {
@@ -22,7 +23,10 @@ inline constexpr double kMaxWorldCoordinate = 1e6;
 
 // JSON schema (see docs/maps.md): name, size [w, h] (m), wall_thickness (m,
 // default 0.2), border (bool), walls [[x0, y0, x1, y1]...], trees [[x, y, r]...],
-// optional start [x, y] and goal [x, y].
+// optional start [x, y] and goal [x, y], movers [{...}...] (parse_world_json),
+// and base: the name of a built-in world whose fields this file extends (its
+// walls, trees and movers are added to the base's; any other field replaces
+// the base's).
 struct World {
   std::string name;
   double size_x = 0.0;
@@ -31,6 +35,7 @@ struct World {
   bool border = false;
   std::vector<Wall> walls;
   std::vector<Tree> trees;
+  std::vector<Mover> movers;
   std::optional<Vec3> start;
   std::optional<Vec3> goal;
 };
@@ -51,6 +56,7 @@ struct MapSource {
   TruthMap truth;
   std::optional<Vec3> start;
   std::optional<Vec3> goal;
+  std::vector<Mover> movers;  // a JSON world's; none in other map files
 };
 
 // "indoor" / "outdoor" (built in), or a path: *.yaml / *.yml (ROS map_server),
