@@ -122,9 +122,10 @@ double positive(const json& v, double most, const std::string& origin, const std
 
 Mover parse_mover(const json& v, const std::string& origin, const std::string& field) {
   if (!v.is_object()) fail(origin, "field '" + field + "' must be an object");
-  for (const auto& [key, value] : v.items()) {
+  for (auto item = v.begin(); item != v.end(); ++item) {
     static const char* known[] = {"kind", "shape", "radius", "size", "path", "mode", "speed", "start", "stop"};
-    if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return key == k; }) == std::end(known))
+    const std::string& key = item.key();
+    if (std::find_if(std::begin(known), std::end(known), [&key](const char* k) { return key == k; }) == std::end(known))
       fail(origin, "field '" + field + "." + key + "' is not a mover field (kind, shape, radius, size, path, mode, speed, start, stop)");
   }
   Mover m;
