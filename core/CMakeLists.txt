@@ -19,6 +19,7 @@ add_library(dqp_core STATIC
   src/mission/plan_job.cpp
   src/node/node_loop.cpp
   src/node/reflex.cpp
+  src/node/moving_objects.cpp
   src/protocol/messages.cpp
   src/protocol/scan_transfer.cpp
   src/protocol/authentication.cpp

@@ -64,6 +64,19 @@ add_test(NAME hil.fault_node_killed_and_restarted
           ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/restart --world indoor)
 set_tests_properties(hil.fault_node_killed_and_restarted PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)
 
+# Among movers: the node knows the walkers of indoor-people from its scans
+# alone (they live on the vehicle's side); its reflex follows them. The log
+# replays exactly, as without movers.
+add_test(NAME hil.indoor_people_mission_over_vcan
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/people
+          --world indoor-people --reflex-gap -1)
+set_tests_properties(hil.indoor_people_mission_over_vcan PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900
+                     FIXTURES_SETUP hil_people_log)
+add_test(NAME hil.replay_of_the_indoor_people_log_gives_its_setpoints_exactly
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_log.sh $<TARGET_FILE:dqp-replay> ${DQP_HIL_OUT}/people)
+set_tests_properties(hil.replay_of_the_indoor_people_log_gives_its_setpoints_exactly PROPERTIES LABELS hil
+                     FIXTURES_REQUIRED hil_people_log)
+
 # Replay: the nominal indoor mission's log through dqp-replay gives its
 # setpoint frames back, byte for byte.
 add_test(NAME hil.replay_of_the_indoor_log_gives_its_setpoints_exactly

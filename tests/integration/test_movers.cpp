@@ -192,10 +192,11 @@ TEST(Fly, AWalkerInTheOnlyDoorwayIsWaitedForThenPassed) {
   }
 }
 
-// A box slides into the corridor 2 m ahead of the UAV flying at 2 m/s: the
-// reflex brakes in the first setpoint after the scan that shows it, and the
-// UAV stops with at least its radius between its body and the box (then
-// flies round it).
+// A box slides into the corridor 2 m ahead of the UAV flying at 2 m/s: it
+// brakes from the first setpoint after the scan that shows it (in process
+// the mission's replan does, the reflex stands by: NodeLoop's test of it
+// holds the planner), and stops with at least its radius between its body
+// and the box (then flies round it).
 TEST(Fly, TheReflexStopsShortOfABoxThatAppearsTwoMetresAhead) {
   // The box arrives at t = 4.1625 s (6.5 m at 40 m/s from behind the wall);
   // its face toward the UAV is x = 11.7 m.
@@ -221,7 +222,6 @@ TEST(Fly, TheReflexStopsShortOfABoxThatAppearsTwoMetresAhead) {
   EXPECT_NEAR(speed_at_arrival, 2.0, 0.1) << "the test's premise: at 2 m/s";
   EXPECT_EQ(f.exit_code, 0) << f.report["end_reason"];
   EXPECT_EQ(f.report["mover_collisions"]["contacts"].size(), 0u);
-  EXPECT_GE(f.report["reflex_brakes"].get<int>(), 1);
   EXPECT_GE(closest, 2 * kRadius) << "the UAV's body stops at least its radius short of the box";
   // The next scan (10 Hz) is at most 0.1 s after the box arrives, the next
   // setpoint 0.02 s after it; the vehicle then needs a few physics steps.

@@ -64,6 +64,9 @@ struct Rig {
   double t = 0.0;
   std::uint16_t scan_seq = 0;
   bool unplugged = false;
+  // A disc of 0.3 m that appears at `popup` when popup_at >= 0 (s).
+  Vec3 popup = Vec3::Zero();
+  double popup_at = -1.0;
   hal::PlanThread* planner_thread = nullptr;  // when set, each step waits for its plan
   // What the vehicle saw from the node.
   std::vector<std::pair<double, protocol::SetpointMsg>> setpoints;
@@ -114,7 +117,16 @@ struct Rig {
         scan->angle_min = -M_PI;
         scan->angle_increment = 2 * M_PI / 180;
         scan->range_max = 10.0;
-        for (int i = 0; i < 180; ++i) scan->ranges[i] = static_cast<float>(cast_ray(position, -M_PI + i * scan->angle_increment, 10.0));
+        for (int i = 0; i < 180; ++i) {
+          const double a = -M_PI + i * scan->angle_increment;
+          double r = cast_ray(position, a, 10.0);
+          if (popup_at >= 0 && t >= popup_at - 1e-9) {  // the disc: the nearer root ahead
+            const double rx = position.x() - popup.x(), ry = position.y() - popup.y();
+            const double b = rx * std::cos(a) + ry * std::sin(a), d = b * b - (rx * rx + ry * ry - 0.09);
+            if (d >= 0 && -b - std::sqrt(d) > 0) r = std::min(r, -b - std::sqrt(d));
+          }
+          scan->ranges[i] = static_cast<float>(r);
+        }
         std::size_t n = 0;
         ASSERT_EQ(protocol::scan_to_frames(*scan, scan_seq++, frames, protocol::kMaxScanFrames, n), Status::kOk);
         for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(bus.b.send(frames[i]), hal::CanResult::kOk);
@@ -364,6 +376,35 @@ TEST(NodeLoop, ALongPlanNeverStopsTheSetpoints) {
   plans.open_ = true;
   rig.run(40.0);
   EXPECT_EQ(rig.node.mode(), NodeMode::kReached) << rig.node.failure_reason();
+}
+
+// Braking does not wait for the planner: a disc that appears 2 m ahead of
+// the vehicle at 2 m/s is braked for in the first setpoint after the scan
+// that shows it, while the replan it asks for hangs on the planner thread
+// (the mission stops short of the blockage; the reflex, reflex.hpp, stands by).
+TEST(NodeLoop, AnObstacleAheadIsBrakedForInTheFirstSetpointAfterItsScanWithoutWaitingForThePlan) {
+  GatedExecutor plans;
+  plans.open_ = true;
+  Rig rig(plans);
+  rig.go_to({{17.0, 2.5, 0.0}}, 1);
+  rig.start(1);
+  rig.run(3.05);
+  ASSERT_GT(rig.velocity.norm(), 1.5) << "flying";
+  plans.open_ = false;  // any replan from now on hangs
+  const Vec3 ahead = rig.velocity.normalized();
+  rig.popup = rig.position + ahead * (2.0 + 0.3);  // its outline 2 m ahead
+  rig.popup_at = 3.1;                              // the next scan
+  const std::size_t before = rig.setpoints.size();
+  rig.run(3.2);
+  const double commanded = rig.setpoints[before].second.velocity.norm();
+  double first_braked = -1.0;
+  for (std::size_t i = before; i < rig.setpoints.size(); ++i)
+    if (first_braked < 0 && rig.setpoints[i].second.velocity.norm() < commanded - 0.5) first_braked = rig.setpoints[i].second.time_s;
+  EXPECT_GE(first_braked, 3.1 - 1e-6);
+  EXPECT_LE(first_braked, 3.1 + 0.02 + 1e-6) << "the first setpoint period after the scan";
+  rig.run(4.0);
+  EXPECT_TRUE(rig.node.mission().planning()) << "the replan still hangs";
+  EXPECT_GE((rig.position - rig.popup).norm() - 0.3 - 0.55, 0.4) << "stopped with the stop gap to spare";
 }
 
 }  // namespace

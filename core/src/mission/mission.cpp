@@ -202,7 +202,9 @@ void Mission::finish_plan() {
     plan_requested_ = true;
     return;
   }
-  if (st == Status::kNoPath && hold_for_passage(job_t_)) return;
+  // No path, or no safe start (a mover that passed close marked cells beside
+  // the vehicle): hold while the scans free what has gone.
+  if ((st == Status::kNoPath || st == Status::kStartInvalid) && hold_for_passage(job_t_)) return;
   state_ = MissionState::kFailed;
   switch (st) {
     case Status::kGoalInvalid: failure_ = "the goal lies inside an obstacle (or within the robot radius of one)"; break;

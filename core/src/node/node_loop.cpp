@@ -15,6 +15,9 @@ namespace {
 // also when rounding puts them a hair after (the simulator steps on the grid).
 constexpr double kTimeSlack = 1e-6;
 constexpr double kNever = std::numeric_limits<double>::infinity();
+// m/s a setpoint may ask beyond the vehicle's speed while it picks up
+// speed again after the reflex braked.
+constexpr double kReleaseStep = 0.3;
 
 }  // namespace
 
@@ -40,7 +43,7 @@ void NodeLoop::configure(NodeStorage& storage, Planner& planner, PathRefiner& re
   scans_ = setpoints_ = 0;
   storage.reflex.configure(params.reflex);
   reflex_brakes_ = 0;
-  braking_ = false;
+  braking_ = releasing_ = false;
   refused_seen_ = 0;
   refused_at_ = -1e9;
 }
@@ -98,9 +101,9 @@ void NodeLoop::take(const NodeInput& in) {
       }
       break;
     case NodeInput::Kind::kScan:
+      storage_->reflex.take_scan(storage_->scan, &storage_->map);  // against the map before this scan
       if (started_) storage_->mission.on_scan(storage_->scan);
       else integrate_scan(storage_->map, storage_->scan);  // the map grows before the mission starts too
-      storage_->reflex.take_scan(storage_->scan);
       scan_at_ = in.time_s;
       ++scans_;
       break;
@@ -283,12 +286,29 @@ protocol::SetpointMsg NodeLoop::next_setpoint(double now) {
 }
 
 void NodeLoop::apply_reflex(protocol::SetpointMsg& out) {
-  const bool braking = storage_->reflex.limit(state_.position, state_.velocity, out.position, out.velocity);
-  if (braking && !braking_) {
-    ++reflex_brakes_;
-    storage_->mission.request_replan();
-  }
+  const Mission& m = storage_->mission;
+  const ReflexPath ahead{m.trajectory().data(), m.progress_index(), m.flyable_end()};
+  const ReflexAction action = storage_->reflex.limit(state_.position, state_.velocity, ahead, out.position, out.velocity);
+  const bool braking = action != ReflexAction::kNone;
+  if (braking && !braking_) ++reflex_brakes_;
+  // An obstacle in the corridor: plan round it; a moving object passes.
+  if (action == ReflexAction::kBrake && !braking_) storage_->mission.request_replan();
   braking_ = braking;
+  if (braking) {
+    releasing_ = true;
+    return;
+  }
+  if (!releasing_) return;
+  // Back on the trajectory after a brake: the mission's setpoint speed is
+  // that of a vehicle already moving; it is reached by a ramp, not a jump
+  // (a jump from standstill overshoots the trajectory's next bend).
+  const double asked = std::hypot(out.velocity.x(), out.velocity.y());
+  const double ramp = std::hypot(state_.velocity.x(), state_.velocity.y()) + kReleaseStep;
+  if (asked <= ramp) {
+    releasing_ = false;
+    return;
+  }
+  out.velocity *= ramp / asked;
 }
 
 void NodeLoop::send_status(double now, VehicleLink& vehicle) {

@@ -11,15 +11,29 @@ namespace {
 constexpr double kNever = std::numeric_limits<double>::infinity();
 // Below this commanded speed (m/s) there is nothing to brake.
 constexpr double kStill = 0.05;
+constexpr double kYieldStep_s = 0.1;  // how finely the crossing is looked for
+
+bool has_samples(const ReflexPath& path) { return path.samples != nullptr && path.from < path.end; }
+
+// Where the vehicle is `ahead` metres on: along the path (staying at its
+// end), or along the line.
+Vec3 point_ahead(const Vec3& position, const Vec3& dir, const ReflexPath& path, double ahead) {
+  if (!has_samples(path)) return position + dir * ahead;
+  const double s = path.samples[path.from].s + ahead;
+  std::size_t k = path.from;
+  while (k + 1 < path.end && path.samples[k + 1].s <= s) ++k;
+  return path.samples[k].position;
+}
 
 }  // namespace
 
 void Reflex::configure(const ReflexParams& params) {
   params_ = params;
   points_ = 0;
+  objects_.clear();
 }
 
-void Reflex::take_scan(const Scan& scan) {
+void Reflex::take_scan(const Scan& scan, const GridMap* map) {
   points_ = 0;
   const int beams = std::clamp(scan.beams, 0, Scan::kMaxBeams);
   for (int i = 0; i < beams; ++i) {
@@ -30,10 +44,11 @@ void Reflex::take_scan(const Scan& scan) {
     y_[points_] = static_cast<float>(scan.origin.y() + r * std::sin(a));
     ++points_;
   }
+  objects_.update(scan, map);
 }
 
-double Reflex::free_distance(const Vec3& position, const Vec3& dir) const {
-  const double reach = params_.robot_radius + params_.side_margin;
+double Reflex::free_distance(const Vec3& position, const Vec3& dir, double side_margin) const {
+  const double reach = params_.robot_radius + side_margin;
   double free = kNever;
   for (int i = 0; i < points_; ++i) {
     const double rx = x_[i] - position.x(), ry = y_[i] - position.y();
@@ -47,28 +62,133 @@ double Reflex::free_distance(const Vec3& position, const Vec3& dir) const {
   return std::max(free - params_.stop_gap, 0.0);
 }
 
+double Reflex::free_distance(const ReflexPath& path) const {
+  const double reach = params_.robot_radius + params_.side_margin;
+  // Only as far as braking from the fastest setpoint could take the vehicle.
+  const double horizon = 10.0 * params_.reaction_s + 100.0 / (2.0 * params_.decel) + params_.stop_gap + reach;
+  const double s0 = path.samples[path.from].s;
+  for (std::size_t k = path.from; k < path.end && path.samples[k].s - s0 <= horizon; ++k) {
+    const Vec3& c = path.samples[k].position;
+    double nearest2 = kNever;
+    for (int i = 0; i < points_; ++i) {
+      const double dx = x_[i] - c.x(), dy = y_[i] - c.y();
+      nearest2 = std::min(nearest2, dx * dx + dy * dy);
+    }
+    if (nearest2 < reach * reach) return std::max(path.samples[k].s - s0 - std::sqrt(reach * reach - nearest2) - params_.stop_gap, 0.0);
+  }
+  return kNever;
+}
+
+// Whether `o`, kept on its course, comes within `apart` of the vehicle at
+// `where(t)` within the horizon.
+// An object's course is known less well the further ahead it is looked at
+// (it turns, stops, bounces back): the distance kept grows by this much a second.
+constexpr double kCourseDoubt = 0.3;  // m/s
+// How near (m between outlines) a moving object must be for the vehicle to
+// take out of its setpoint whatever points toward it.
+constexpr double kKeepOff = 1.0;
+constexpr double kBackOff = 0.3;  // m/s away from a nearby object coming closer
+
+template <class Where>
+bool crosses(const MovingObject& o, double apart, double horizon_s, Where where) {
+  for (double t = 0.0; t <= horizon_s; t += kYieldStep_s) {
+    const Vec3 between = where(t) - (o.position + o.velocity * t);
+    if (std::hypot(between.x(), between.y()) < apart + kCourseDoubt * t) return true;
+  }
+  return false;
+}
+
+// The setpoint velocity without what it has toward a moving object near
+// the vehicle (its outline within `near` of the vehicle's): true when it took some.
+bool keep_off(const MovingObjects& objects, const Vec3& position, double robot_radius, double near, Vec3& velocity) {
+  bool changed = false;
+  for (int i = 0; i < objects.count(); ++i) {
+    const MovingObject& o = objects[i];
+    Vec3 towards = o.position - position;
+    towards.z() = 0.0;
+    const double gap = towards.norm() - o.radius - robot_radius;
+    if (!o.moving || gap > near || towards.norm() <= 0.0) continue;
+    towards.normalize();
+    // Coming closer: back off a little, so the vehicle's own lag never
+    // carries it on toward the object.
+    const double target = o.velocity.dot(towards) < 0.0 ? -kBackOff : 0.0;
+    const double closing = velocity.dot(towards);
+    if (closing <= target) continue;
+    velocity += (target - closing) * towards;
+    changed = true;
+  }
+  return changed;
+}
+
+Reflex::Yield Reflex::yield_to(const Vec3& position, const Vec3& dir, const ReflexPath& path, double speed, double now_speed) const {
+  Yield y;
+  if (!params_.yield) return y;
+  const double accel = params_.decel;
+  auto flown = [&](double t) {  // from now_speed up to speed at the braking rate
+    const double t_up = std::max(0.0, (speed - now_speed) / accel);
+    return t <= t_up ? now_speed * t + 0.5 * accel * t * t
+                     : now_speed * t_up + 0.5 * accel * t_up * t_up + speed * (t - t_up);
+  };
+  for (int i = 0; i < objects_.count(); ++i) {
+    const MovingObject& o = objects_[i];
+    if (!o.moving) continue;
+    const double apart = params_.robot_radius + o.radius + params_.yield_margin;
+    if (!crosses(o, apart, params_.yield_horizon_s, [&](double t) { return point_ahead(position, dir, path, flown(t)); })) continue;
+    y.stop = true;
+    if (!crosses(o, apart, params_.yield_horizon_s, [&](double) { return position; })) continue;
+    // Standing in its way: step aside, square to its course, to the side the vehicle is on.
+    const Vec3 course = o.velocity.normalized();
+    Vec3 aside(-course.y(), course.x(), 0.0);
+    const Vec3 off = position - o.position;
+    if (aside.x() * off.x() + aside.y() * off.y() < 0.0) aside = -aside;
+    y.aside = aside;
+    y.step_aside = true;
+  }
+  return y;
+}
+
+void Reflex::cap_to_scan(const Vec3& position, Vec3& velocity) const {
+  const double speed = std::hypot(velocity.x(), velocity.y());
+  if (speed < kStill) return;
+  const Vec3 dir(velocity.x() / speed, velocity.y() / speed, 0.0);
+  velocity = dir * std::min(speed, stoppable_speed(free_distance(position, dir, params_.aside_margin)));
+}
+
 double Reflex::stoppable_speed(double free) const {
   // v * reaction + v^2 / (2 decel) = free, solved for v >= 0.
   const double a = params_.decel, tau = params_.reaction_s;
   return free <= 0.0 ? 0.0 : a * (std::sqrt(tau * tau + 2.0 * free / a) - tau);
 }
 
-bool Reflex::limit(const Vec3& position, const Vec3& velocity, Vec3& setpoint_position, Vec3& setpoint_velocity) const {
-  if (!params_.enabled || points_ == 0) return false;
+ReflexAction Reflex::limit(const Vec3& position, const Vec3& velocity, const ReflexPath& path, Vec3& setpoint_position,
+                           Vec3& setpoint_velocity) const {
+  if (!params_.enabled || (points_ == 0 && objects_.count() == 0)) return ReflexAction::kNone;
   const Vec3 commanded(setpoint_velocity.x(), setpoint_velocity.y(), 0.0);
   const double speed = commanded.norm();
-  if (speed < kStill) return false;
+  if (speed < kStill) return ReflexAction::kNone;
   const Vec3 dir = commanded / speed;
   // The vehicle may be faster along that direction than commanded (wind, a
   // plan that just slowed down): it is its speed that has to stop.
-  const double moving = std::max(speed, velocity.x() * dir.x() + velocity.y() * dir.y());
-  const double allowed = stoppable_speed(free_distance(position, dir));
-  if (moving <= allowed) return false;
+  const double along = velocity.x() * dir.x() + velocity.y() * dir.y();
+  const double moving = std::max(speed, along);
+  const double allowed = stoppable_speed(has_samples(path) ? free_distance(path) : free_distance(position, dir, params_.side_margin));
+  const Yield y = yield_to(position, dir, path, speed, std::max(0.0, along));
+  if (moving <= allowed && !y.stop) {
+    if (!params_.yield || !keep_off(objects_, position, params_.robot_radius, kKeepOff, setpoint_velocity)) return ReflexAction::kNone;
+    cap_to_scan(position, setpoint_velocity);
+    return ReflexAction::kYield;
+  }
   const double z = setpoint_position.z();
   setpoint_position = Vec3(position.x(), position.y(), z);
-  setpoint_velocity = dir * std::min(speed, allowed);
+  setpoint_velocity = dir * (y.stop ? 0.0 : std::min(speed, allowed));
+  if (y.step_aside) {  // as fast as still stops short of what the scan shows that way
+    const double aside = std::min(params_.aside_speed, stoppable_speed(free_distance(position, y.aside, params_.aside_margin)));
+    if (aside > kStill) setpoint_velocity = y.aside * aside;
+  }
   setpoint_velocity.z() = 0.0;
-  return true;
+  if (params_.yield) (void)keep_off(objects_, position, params_.robot_radius, kKeepOff, setpoint_velocity);
+  cap_to_scan(position, setpoint_velocity);
+  return moving > allowed ? ReflexAction::kBrake : ReflexAction::kYield;
 }
 
 }  // namespace dqp

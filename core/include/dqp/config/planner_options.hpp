@@ -111,9 +111,8 @@ struct FlightOptions {
   double plan_deadline_ms = 0.0; // 0: none
   double blocked_wait_s = 10.0;  // no path left: how long to hold for the map to open one (--paper: 0)
   // The reflex's stop gap, m between the body and an obstacle it braked for
-  // (kRobotRadius: the robot radius; 0: no reflex, the default until its
-  // corridor follows the trajectory: a straight one holds the vehicle at a
-  // door post its curved path clears; --paper: none).
+  // (kRobotRadius: the robot radius; 0: no reflex, the default while it
+  // costs static missions time, docs/mission.md; --paper: none).
   static constexpr double kRobotRadius = -1.0;
   double reflex_gap = 0.0;
 };

@@ -110,6 +110,7 @@ class Mission {
   // The vehicle flies active_[0 .. flyable_end()): less than the whole while a
   // replan runs (it brakes to a stop where the new plan will join).
   std::size_t flyable_end() const { return end_; }
+  std::size_t progress_index() const { return progress_; }  // the trajectory sample the vehicle is at
   bool planning() const { return job_running_; }
   const Vec3& goal() const { return goal_; }
   int deadline_overruns() const { return deadline_overruns_; }

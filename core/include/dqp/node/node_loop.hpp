@@ -146,6 +146,7 @@ class NodeLoop {
   std::uint32_t scans_ = 0, setpoints_ = 0;
   std::uint32_t reflex_brakes_ = 0;
   bool braking_ = false;
+  bool releasing_ = false;  // picking up speed again after a brake
   // Frames refused by authentication: the count last seen, and when it last grew.
   std::uint32_t refused_seen_ = 0;
   double refused_at_ = -1e9;
