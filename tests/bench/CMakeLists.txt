@@ -16,6 +16,6 @@ set_tests_properties(integration.spline_study_runs PROPERTIES LABELS integration
 # docs/results.md's script runs every campaign and renders the page: a quick
 # run (2 seeds, no OMPL peers) that checks the page, the documented one with 100.
 add_test(NAME integration.results_page_renders
-  COMMAND ${CMAKE_COMMAND} -E env bash -c "rm -rf results-quick && ${DQP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/results.py run $<TARGET_FILE:dqp-sim> $<TARGET_FILE:dqp-micro> results-quick --quick && ${DQP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/results.py render results-quick results-quick.md && test $(grep -c '^## ' results-quick.md) -eq 7"
+  COMMAND ${CMAKE_COMMAND} -E env bash -c "rm -rf results-quick && ${DQP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/results.py run $<TARGET_FILE:dqp-sim> $<TARGET_FILE:dqp-micro> results-quick --quick && ${DQP_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/results.py render results-quick results-quick.md && test $(grep -c '^## ' results-quick.md) -eq 8"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(integration.results_page_renders PROPERTIES LABELS integration TIMEOUT 600)

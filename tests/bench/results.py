@@ -178,7 +178,22 @@ def run_spline(r):
     r.capture("spline/table", [sys.executable, os.path.join(HERE, "spline_study.py"), r.sim, "--reps", str(r.seeds)])
 
 
-CAMPAIGNS = [run_paper_mode, run_ablation, run_reproduction, run_known_maps, run_efficiency, run_micro, run_spline]
+# Among movers: each built-in world with movers beside its static world,
+# plain replanning and with the reflex, the same seeds.
+MOVER_WORLDS = [("indoor-people", "indoor"), ("outdoor-drones", "outdoor")]
+REFLEX = {"plain": "0", "reflex": "-1"}
+
+
+def run_movers(r):
+    for pair in MOVER_WORLDS:
+        for world in pair:
+            for label, gap in REFLEX.items():
+                r.bench(f"movers/{world}-{label}", ["--mode", "fly", "--world", world, "--resolution", "0.5", "--reps",
+                                                    str(r.seeds), "--planners", "dynamic-q,astar", "--reflex-gap", gap])
+
+
+CAMPAIGNS = [run_paper_mode, run_ablation, run_reproduction, run_known_maps, run_efficiency, run_micro, run_spline,
+             run_movers]
 
 
 def run(a):
@@ -653,6 +668,35 @@ the polyline (the paper does not verify its spline).
 {rows}"""
 
 
+def movers_section(work):
+    rows = []
+    for pair in MOVER_WORLDS:
+        for world in pair:
+            for label in REFLEX:
+                for st in load(work, f"movers/{world}-{label}")["planners"]:
+                    movers = st.get("mover_collisions", {"uav_fault": 0, "mover_fault": 0})
+                    shown = st["successes"] > 0
+                    rows.append([f"`{world}`", f"`{st['planner']}`", label, f"{complete(st):.0f} %",
+                                 movers["uav_fault"] if world != pair[1] else "-",
+                                 movers["mover_fault"] if world != pair[1] else "-", st["collisions"],
+                                 f"{st['length_m']['mean']:.1f}" if shown else "-",
+                                 f"{st['mission_s']['mean']:.1f}" if shown else "-"])
+    header_row = ["world", "planner", "replanning", "goal, none of the UAV's doing", "contacts: the UAV's",
+                  "contacts: a mover's", "static collisions", "flown m (mean)", "mission s (mean)"]
+    return f"""## Among movers
+
+`dqp-sim bench --mode fly --resolution 0.5`, the built-in worlds with movers
+(docs/maps.md, "Moving obstacles": walkers at 1.4 m/s indoors, aircraft at
+3 m/s in the forest) beside the same worlds without them, plain replanning
+(`--reflex-gap 0`, the default) and with the node's reflex (`--reflex-gap
+-1`: brake, yield, get out of the way; docs/mission.md), the same seeds.
+A mission succeeds when it reaches the goal with no static collision and no
+contact of the UAV's doing (it moved toward the mover at more than 0.1
+m/s); contacts are counted over all missions, once each.
+
+{table(header_row, rows)}"""
+
+
 def render(a):
     meta_path = os.path.join(a.work, "run.json")
     if not os.path.exists(meta_path):
@@ -662,7 +706,7 @@ def render(a):
     commit = check_one_commit(a.work)
     sections = [header(a.work, meta, commit), paper_mode_section(a.work), ablation_section(a.work),
                 known_maps_section(a.work), reproduction_section(a.work, meta["quick"]), efficiency_section(a.work),
-                micro_section(a.work), spline_section(a.work),
+                micro_section(a.work), spline_section(a.work), movers_section(a.work),
                 "Older measurements, which this page supersedes: docs/history/results-earlier.md."]
     page = "\n\n".join(sections) + "\n"
     for number, line in enumerate(page.splitlines(), 1):

@@ -349,6 +349,10 @@ SCENARIOS = {
     "indoor_0.5m": ("fly", ["--world", "indoor", "--resolution", "0.5"]),
     "outdoor_0.5m": ("fly", ["--world", "outdoor", "--resolution", "0.5"]),
     "forest100_0.5m": ("fly", ["--world", "@SOURCE@/tests/budget/worlds/forest-100x100.json", "--resolution", "0.5"]),
+    # Among movers, with the reflex: the map frees cells, holds for passages
+    # and the reflex asks for replans from where it let the vehicle go.
+    "indoor_people_0.5m": ("fly", ["--world", "indoor-people", "--resolution", "0.5", "--reflex-gap", "-1"]),
+    "outdoor_drones_0.5m": ("fly", ["--world", "outdoor-drones", "--resolution", "0.5", "--reflex-gap", "-1"]),
 }
 PLAN_FUNCTION = "dqp::run_plan_job(dqp::PlanJob&)"  # a mission's plan jobs
 KNOWN_MAP_FUNCTION = "dqp::plan_path(*"  # dqp-sim plan's one plan (run_plan_job calls it too)

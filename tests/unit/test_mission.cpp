@@ -390,4 +390,29 @@ TEST(Mission, AWalledOffGoalFailsWithAReason) {
   EXPECT_EQ(mission->state(), MissionState::kFailed);
 }
 
+// The reflex let the vehicle go 1.2 m beside its trajectory: a replan asked
+// for from the vehicle starts where it is, not back on the old trajectory
+// (where a plain replan starts: its controller would pull it there straight).
+TEST(Mission, AReplanAskedForFromTheVehicleStartsWhereItIs) {
+  auto map = make_map(40, 20, 1, 0.5);
+  MissionRig rig;
+  ASSERT_EQ(rig.begin(*map, "astar", {1, 5, 0}, {19, 5, 0}), Status::kOk);
+  Mission& mission = *rig.mission;
+  mission.update(0.5, {2, 5, 0}, Vec3::Zero());
+  const Vec3 aside(3, 6.2, 0);
+  mission.request_replan();
+  mission.update(1.0, aside, Vec3::Zero());
+  ASSERT_EQ(mission.replans(), 1);
+  EXPECT_NEAR(mission.last_plan_event().from.y(), 5.0, 0.05);  // back on the trajectory
+  mission.request_replan(true);
+  mission.update(1.5, aside, Vec3::Zero());
+  ASSERT_EQ(mission.replans(), 2);
+  EXPECT_NEAR(mission.last_plan_event().from.x(), aside.x(), 1e-9);
+  EXPECT_NEAR(mission.last_plan_event().from.y(), aside.y(), 1e-9);
+  EXPECT_NEAR(mission.trajectory()[0].position.y(), aside.y(), 1e-6);
+  mission.request_replan();  // asked for once: the next plain replan is plain again
+  mission.update(2.0, aside, Vec3::Zero());
+  EXPECT_NEAR(mission.last_plan_event().from.y(), 6.2, 0.05);  // the trajectory now starts here
+}
+
 }  // namespace dqp

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <initializer_list>
 #include <memory>
 
 #include <dqp/node/reflex.hpp>
@@ -25,9 +26,14 @@ std::unique_ptr<Scan> one_return(const Vec3& origin, double angle, double range)
   return scan;
 }
 
+struct Disc {
+  Vec3 centre;
+  double radius;
+};
+
 // A 360-beam scan from `origin` at time t of a 20 m square room (walls on
-// its edges) and, when `disc_r` > 0, a disc of that radius at `disc`.
-std::unique_ptr<Scan> room_scan(const Vec3& origin, double t, const Vec3& disc, double disc_r) {
+// its edges) and the discs in it.
+std::unique_ptr<Scan> room_scan(const Vec3& origin, double t, std::initializer_list<Disc> discs) {
   auto scan = std::make_unique<Scan>();
   scan->origin = origin;
   scan->stamp_s = t;
@@ -42,14 +48,20 @@ std::unique_ptr<Scan> room_scan(const Vec3& origin, double t, const Vec3& disc, 
       if (std::fabs(c) > 1e-9 && (wall - origin.x()) / c > 0) r = std::min(r, (wall - origin.x()) / c);
       if (std::fabs(s) > 1e-9 && (wall - origin.y()) / s > 0) r = std::min(r, (wall - origin.y()) / s);
     }
-    if (disc_r > 0) {
-      const double rx = origin.x() - disc.x(), ry = origin.y() - disc.y();
-      const double b = rx * c + ry * s, k = rx * rx + ry * ry - disc_r * disc_r, d = b * b - k;
+    for (const Disc& disc : discs) {
+      const double rx = origin.x() - disc.centre.x(), ry = origin.y() - disc.centre.y();
+      const double b = rx * c + ry * s, k = rx * rx + ry * ry - disc.radius * disc.radius, d = b * b - k;
       if (d >= 0 && -b - std::sqrt(d) > 0) r = std::min(r, -b - std::sqrt(d));
     }
     scan->ranges[i] = static_cast<float>(r);
   }
   return scan;
+}
+
+// The room with one disc of radius `disc_r` at `disc` (none when 0).
+std::unique_ptr<Scan> room_scan(const Vec3& origin, double t, const Vec3& disc, double disc_r) {
+  if (disc_r <= 0) return room_scan(origin, t, {});
+  return room_scan(origin, t, {Disc{disc, disc_r}});
 }
 
 Reflex reflex_with(const ReflexParams& p) {
@@ -160,6 +172,55 @@ TEST(Reflex, YieldsToAWalkerAboutToCrossAndNotToOneLeaving) {
     const ReflexAction action = reflex.limit(at, flying, ReflexPath{}, sp_position, sp_velocity);
     EXPECT_EQ(action, heading > 0 ? ReflexAction::kYield : ReflexAction::kNone) << "walker heading " << heading;
     if (heading > 0) EXPECT_LT(sp_velocity.y(), 0.1);
+  }
+}
+
+// Two trunks 1.1 m apart in space the map holds free (first seen: nothing
+// returned there before), passed by a vehicle at 2 m/s: the far one's
+// estimated centre wanders as the near one hides its arc and lets it go,
+// but it never counts as moving.
+TEST(MovingObjects, ATrunkPassedAtSpeedNeverCountsAsMoving) {
+  auto map = test::make_map(40, 40, 1, 0.5);
+  MovingObjects objects;
+  const Vec3 trunk(10, 8, 3), behind(9.0, 7.7, 3);  // the nearer trunk hides part of this one, then less
+  int tracked = 0;
+  for (int k = 0; k < 25; ++k) {
+    objects.update(*room_scan(Vec3(7 + 0.2 * k, 6.6, 3), 0.1 * k, {Disc{trunk, 0.5}, Disc{behind, 0.5}}), map.get());
+    for (int i = 0; i < objects.count(); ++i) {
+      if ((objects[i].position - trunk).head<2>().norm() > 1.0) continue;
+      tracked = std::max(tracked, objects[i].hits);
+      EXPECT_FALSE(objects[i].moving) << "scan " << k << " at " << objects[i].position.transpose() << " v "
+                                      << objects[i].velocity.transpose();
+    }
+  }
+  EXPECT_GE(tracked, 20);  // followed all along, and still
+}
+
+// A walker comes up behind the vehicle on its own line at 1.4 m/s: it gets
+// out of the way, to the side the scan shows room on.
+TEST(Reflex, GetsOutOfTheWayOfAWalkerComingStraightAtItToTheFreeSide) {
+  auto map = test::make_map(40, 40, 1, 0.5);
+  for (const double wall_side : {1.0, -1.0}) {
+    Reflex reflex = reflex_with(ReflexParams{});
+    // 0.9 m from the room's north (or south) wall, the walker coming from the west.
+    const Vec3 at(10, wall_side > 0 ? 19.1 : 0.9, 3);
+    for (int k = 0; k < 6; ++k) {
+      const double t = 0.1 * k;
+      reflex.take_scan(*room_scan(at, t, Vec3(6.0 + 1.4 * t, at.y(), 3), 0.3), map.get());
+    }
+    const Vec3 still = Vec3::Zero();
+    Vec3 sp_position = at, sp_velocity(0.5, 0, 0);  // the trajectory asks to go on east, slower than the walker
+    ASSERT_EQ(reflex.limit(at, still, ReflexPath{}, sp_position, sp_velocity), ReflexAction::kYield);
+    EXPECT_LT(sp_velocity.y() * wall_side, -0.3) << "away from the wall: " << sp_velocity.transpose();
+    EXPECT_GE(sp_velocity.x(), -0.05) << "never toward the walker";
+    // Kept up, that velocity lets the walker pass: at 1.4 m/s on its line
+    // it is at least the two radii away all the way.
+    double nearest = 1e9;
+    for (double t = 0.0; t <= 3.0; t += 0.05) {
+      const Vec3 walker(6.0 + 1.4 * (0.5 + t), at.y(), 3);
+      nearest = std::min(nearest, (at + sp_velocity * t - walker).head<2>().norm());
+    }
+    EXPECT_GT(nearest, 0.4 + 0.3) << "wall side " << wall_side;
   }
 }
 

@@ -51,6 +51,7 @@ Status Mission::begin(GridMap& map, Planner& planner, PathRefiner& refiner, Plan
   has_pending_ = false;
   job_running_ = false;
   plan_requested_ = false;
+  from_vehicle_next_ = false;
   progress_ = 0;
   progress_s_ = 0.0;
   map_changed_ = false;
@@ -114,9 +115,11 @@ void Mission::start_plan(double t, const Vec3& position, const Vec3& velocity, s
     job_commits_[job.start_count] = commit;
     job.starts[job.start_count++] = commit == kFromVehicle ? flat(position) : active_[commit].position;
   };
+  if (from_vehicle_next_) add_start(kFromVehicle);
   if (stop != kFromVehicle)
     for (std::size_t k = stop; k < blocked && k < stop + kSafeStartSamples; ++k) add_start(k);
-  add_start(kFromVehicle);
+  if (!from_vehicle_next_) add_start(kFromVehicle);
+  from_vehicle_next_ = false;
   for (std::size_t k = progress_; k < end_ && k < progress_ + kSafeStartSamples; ++k) add_start(k);
   // Until the new trajectory takes effect the vehicle brakes to a stop where
   // it will most likely join (or before the blockage), not into the obstacle.

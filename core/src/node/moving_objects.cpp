@@ -80,23 +80,31 @@ void MovingObjects::match(const Segment& s, double t, bool* taken) {
   if (best < 0) {
     if (count_ == kMaxObjects) return;
     best = count_++;
-    objects_[best] = MovingObject{s.centre, Vec3::Zero(), s.radius, t, 1, s.in_free, false};
+    objects_[best] = MovingObject{s.centre, Vec3::Zero(), s.centre, s.radius, t, 1, s.in_free, false};
     taken[best] = true;
     return;
   }
   MovingObject& o = objects_[best];
   taken[best] = true;
   const double dt = t - o.seen_s;
-  if (dt > 1e-6) {
-    const Vec3 measured = (s.centre - o.position) / dt;
-    o.velocity = o.hits == 1 ? measured : Vec3(0.5 * o.velocity + 0.5 * measured);
+  if (dt > 1e-6 && o.hits == 1) {
+    o.velocity = (s.centre - o.position) / dt;
+    o.position = s.centre;
+  } else if (dt > 1e-6) {
+    // An alpha-beta filter: the centre of a visible arc jumps by a good part
+    // of the body's size from scan to scan, and a velocity from two centres
+    // alone would swing by metres a second.
+    const Vec3 predicted = o.position + o.velocity * dt;
+    const Vec3 residual = s.centre - predicted;
+    o.position = predicted + kTrackAlpha * residual;
+    o.velocity += (kTrackBeta / dt) * residual;
   }
-  o.position = s.centre;
   o.radius = std::max(o.radius, s.radius);
   o.seen_s = t;
   ++o.hits;
   o.entered_free = o.entered_free || s.in_free;
-  o.moving = o.entered_free && o.hits >= kMinHits && o.velocity.head<2>().norm() >= kMinSpeed;
+  o.moving = o.entered_free && o.hits >= kMinHits && o.velocity.head<2>().norm() >= kMinSpeed &&
+             (o.position - o.first_seen).head<2>().norm() >= kMinTravel;
 }
 
 void MovingObjects::update(const Scan& scan, const GridMap* map) {

@@ -18,6 +18,9 @@ constexpr double kNever = std::numeric_limits<double>::infinity();
 // m/s a setpoint may ask beyond the vehicle's speed while it picks up
 // speed again after the reflex braked.
 constexpr double kReleaseStep = 0.3;
+// m from the trajectory beyond which a vehicle the reflex lets go plans
+// again from where it is.
+constexpr double kOffTrajectory = 0.2;
 
 }  // namespace
 
@@ -43,7 +46,7 @@ void NodeLoop::configure(NodeStorage& storage, Planner& planner, PathRefiner& re
   scans_ = setpoints_ = 0;
   storage.reflex.configure(params.reflex);
   reflex_brakes_ = 0;
-  braking_ = releasing_ = false;
+  braking_ = releasing_ = rejoining_ = false;
   refused_seen_ = 0;
   refused_at_ = -1e9;
 }
@@ -296,9 +299,22 @@ void NodeLoop::apply_reflex(protocol::SetpointMsg& out) {
   braking_ = braking;
   if (braking) {
     releasing_ = true;
+    rejoining_ = false;
     return;
   }
   if (!releasing_) return;
+  // Let go off the trajectory (it stepped aside, or braked across a bend):
+  // the controller would pull it straight back, past whatever lies between.
+  // It holds until a plan from where it is has run instead.
+  if (!rejoining_ && off_trajectory()) {
+    storage_->mission.request_replan(true);
+    rejoining_ = true;
+  }
+  if (rejoining_ && (m.planning() || m.replan_requested())) {
+    out.position = Vec3(state_.position.x(), state_.position.y(), out.position.z());
+    out.velocity = Vec3::Zero();
+    return;
+  }
   // Back on the trajectory after a brake: the mission's setpoint speed is
   // that of a vehicle already moving; it is reached by a ramp, not a jump
   // (a jump from standstill overshoots the trajectory's next bend).
@@ -309,6 +325,13 @@ void NodeLoop::apply_reflex(protocol::SetpointMsg& out) {
     return;
   }
   out.velocity *= ramp / asked;
+}
+
+bool NodeLoop::off_trajectory() const {
+  const Mission& m = storage_->mission;
+  if (m.flyable_end() == 0) return false;
+  const Vec3 off = m.trajectory()[m.progress_index()].position - state_.position;
+  return std::hypot(off.x(), off.y()) > kOffTrajectory;
 }
 
 void NodeLoop::send_status(double now, VehicleLink& vehicle) {

@@ -12,6 +12,14 @@ constexpr double kNever = std::numeric_limits<double>::infinity();
 // Below this commanded speed (m/s) there is nothing to brake.
 constexpr double kStill = 0.05;
 constexpr double kYieldStep_s = 0.1;  // how finely the crossing is looked for
+constexpr int kEscapeDirections = 16;  // ways out of a moving object's path tried
+constexpr double kResumeMargin = 0.3;  // m added to the yield margin while yielding
+// m off the trajectory before the line back to it is checked on its own.
+constexpr double kJoinTolerance = 0.1;
+// The way out is judged over this many yield horizons: within one, running
+// ahead of a faster object can keep more room than stepping out of its way.
+constexpr double kEscapeHorizons = 2.0;
+constexpr double kPi = 3.14159265358979323846;
 
 bool has_samples(const ReflexPath& path) { return path.samples != nullptr && path.from < path.end; }
 
@@ -31,6 +39,7 @@ void Reflex::configure(const ReflexParams& params) {
   params_ = params;
   points_ = 0;
   objects_.clear();
+  yielding_ = false;
 }
 
 void Reflex::take_scan(const Scan& scan, const GridMap* map) {
@@ -47,9 +56,8 @@ void Reflex::take_scan(const Scan& scan, const GridMap* map) {
   objects_.update(scan, map);
 }
 
-double Reflex::free_distance(const Vec3& position, const Vec3& dir, double side_margin) const {
-  const double reach = params_.robot_radius + side_margin;
-  double free = kNever;
+double Reflex::corridor_hit(const Vec3& position, const Vec3& dir, double reach) const {
+  double hit = kNever;
   for (int i = 0; i < points_; ++i) {
     const double rx = x_[i] - position.x(), ry = y_[i] - position.y();
     const double ahead = rx * dir.x() + ry * dir.y();
@@ -57,13 +65,26 @@ double Reflex::free_distance(const Vec3& position, const Vec3& dir, double side_
     const double side = std::fabs(rx * dir.y() - ry * dir.x());
     if (side >= reach) continue;
     // Where the corridor's round front first touches the point.
-    free = std::min(free, ahead - std::sqrt(reach * reach - side * side));
+    hit = std::min(hit, ahead - std::sqrt(reach * reach - side * side));
   }
-  return std::max(free - params_.stop_gap, 0.0);
+  return hit;
 }
 
-double Reflex::free_distance(const ReflexPath& path) const {
+double Reflex::free_distance(const Vec3& position, const Vec3& dir, double side_margin) const {
+  return std::max(corridor_hit(position, dir, params_.robot_radius + side_margin) - params_.stop_gap, 0.0);
+}
+
+double Reflex::free_distance(const Vec3& position, const ReflexPath& path) const {
   const double reach = params_.robot_radius + params_.side_margin;
+  // Off the trajectory (a step aside, a gust), the controller pulls the
+  // vehicle straight back to it: that line is the corridor's first part.
+  Vec3 join = path.samples[path.from].position - position;
+  join.z() = 0.0;
+  const double join_length = join.norm();
+  if (join_length > kJoinTolerance) {
+    const double hit = corridor_hit(position, join / join_length, reach);
+    if (hit < join_length) return std::max(hit - params_.stop_gap, 0.0);
+  }
   // Only as far as braking from the fastest setpoint could take the vehicle.
   const double horizon = 10.0 * params_.reaction_s + 100.0 / (2.0 * params_.decel) + params_.stop_gap + reach;
   const double s0 = path.samples[path.from].s;
@@ -74,7 +95,9 @@ double Reflex::free_distance(const ReflexPath& path) const {
       const double dx = x_[i] - c.x(), dy = y_[i] - c.y();
       nearest2 = std::min(nearest2, dx * dx + dy * dy);
     }
-    if (nearest2 < reach * reach) return std::max(path.samples[k].s - s0 - std::sqrt(reach * reach - nearest2) - params_.stop_gap, 0.0);
+    if (nearest2 < reach * reach) {
+      return std::max(join_length + path.samples[k].s - s0 - std::sqrt(reach * reach - nearest2) - params_.stop_gap, 0.0);
+    }
   }
   return kNever;
 }
@@ -85,8 +108,11 @@ double Reflex::free_distance(const ReflexPath& path) const {
 // (it turns, stops, bounces back): the distance kept grows by this much a second.
 constexpr double kCourseDoubt = 0.3;  // m/s
 // How near (m between outlines) a moving object must be for the vehicle to
-// take out of its setpoint whatever points toward it.
+// take out of its setpoint whatever points toward it: a metre, or as far as
+// the object goes in kKeepOff_s (it may turn toward the vehicle: a
+// corner, a bounce), whichever is further.
 constexpr double kKeepOff = 1.0;
+constexpr double kKeepOff_s = 0.6;
 constexpr double kBackOff = 0.3;  // m/s away from a nearby object coming closer
 
 template <class Where>
@@ -107,7 +133,8 @@ bool keep_off(const MovingObjects& objects, const Vec3& position, double robot_r
     Vec3 towards = o.position - position;
     towards.z() = 0.0;
     const double gap = towards.norm() - o.radius - robot_radius;
-    if (!o.moving || gap > near || towards.norm() <= 0.0) continue;
+    const double reach = std::max(near, kKeepOff_s * std::hypot(o.velocity.x(), o.velocity.y()));
+    if (!o.moving || gap > reach || towards.norm() <= 0.0) continue;
     towards.normalize();
     // Coming closer: back off a little, so the vehicle's own lag never
     // carries it on toward the object.
@@ -120,7 +147,51 @@ bool keep_off(const MovingObjects& objects, const Vec3& position, double robot_r
   return changed;
 }
 
-Reflex::Yield Reflex::yield_to(const Vec3& position, const Vec3& dir, const ReflexPath& path, double speed, double now_speed) const {
+// The room (m between outlines, less the course doubt) the vehicle keeps
+// from every moving object over the horizon when it changes its velocity
+// from `now` to `target` at the braking rate.
+double Reflex::room_over_horizon(const Vec3& position, const Vec3& now, const Vec3& target) const {
+  const Vec3 change = target - now;
+  const double t_change = change.norm() / params_.decel;
+  auto where = [&](double t) {
+    const double t1 = std::min(t, t_change);
+    const Vec3 v1 = t_change > 0.0 ? Vec3(now + change * (t1 / t_change)) : target;
+    return Vec3(position + 0.5 * (now + v1) * t1 + target * (t - t1));
+  };
+  double room = kNever;
+  for (int i = 0; i < objects_.count(); ++i) {
+    const MovingObject& o = objects_[i];
+    if (!o.moving) continue;
+    for (double t = 0.0; t <= kEscapeHorizons * params_.yield_horizon_s; t += kYieldStep_s) {
+      const Vec3 between = where(t) - (o.position + o.velocity * t);
+      room = std::min(room, std::hypot(between.x(), between.y()) - o.radius - params_.robot_radius - kCourseDoubt * t);
+    }
+  }
+  return room;
+}
+
+// Of kEscapeDirections directions at the aside speed (each cut to what
+// stops short of the scan's returns that way), and standing still, the
+// velocity that keeps the most room from the moving objects.
+Vec3 Reflex::escape(const Vec3& position, const Vec3& now) const {
+  Vec3 best = Vec3::Zero();
+  double best_room = room_over_horizon(position, now, best);
+  for (int k = 0; k < kEscapeDirections; ++k) {
+    const double a = 2.0 * kPi * k / kEscapeDirections;
+    const Vec3 dir(std::cos(a), std::sin(a), 0.0);
+    const Vec3 target = dir * std::min(params_.aside_speed,
+                                       stoppable_speed(free_distance(position, dir, params_.aside_margin)));
+    const double room = room_over_horizon(position, now, target);
+    if (room > best_room) {
+      best_room = room;
+      best = target;
+    }
+  }
+  return best;
+}
+
+Reflex::Yield Reflex::yield_to(const Vec3& position, const Vec3& dir, const ReflexPath& path, double speed, double now_speed,
+                               double margin) const {
   Yield y;
   if (!params_.yield) return y;
   const double accel = params_.decel;
@@ -132,17 +203,11 @@ Reflex::Yield Reflex::yield_to(const Vec3& position, const Vec3& dir, const Refl
   for (int i = 0; i < objects_.count(); ++i) {
     const MovingObject& o = objects_[i];
     if (!o.moving) continue;
-    const double apart = params_.robot_radius + o.radius + params_.yield_margin;
+    const double apart = params_.robot_radius + o.radius + margin;
     if (!crosses(o, apart, params_.yield_horizon_s, [&](double t) { return point_ahead(position, dir, path, flown(t)); })) continue;
     y.stop = true;
-    if (!crosses(o, apart, params_.yield_horizon_s, [&](double) { return position; })) continue;
-    // Standing in its way: step aside, square to its course, to the side the vehicle is on.
-    const Vec3 course = o.velocity.normalized();
-    Vec3 aside(-course.y(), course.x(), 0.0);
-    const Vec3 off = position - o.position;
-    if (aside.x() * off.x() + aside.y() * off.y() < 0.0) aside = -aside;
-    y.aside = aside;
-    y.step_aside = true;
+    // Standing in its way too: the vehicle gets out of the way.
+    if (crosses(o, apart, params_.yield_horizon_s, [&](double) { return position; })) y.step_aside = true;
   }
   return y;
 }
@@ -161,8 +226,11 @@ double Reflex::stoppable_speed(double free) const {
 }
 
 ReflexAction Reflex::limit(const Vec3& position, const Vec3& velocity, const ReflexPath& path, Vec3& setpoint_position,
-                           Vec3& setpoint_velocity) const {
-  if (!params_.enabled || (points_ == 0 && objects_.count() == 0)) return ReflexAction::kNone;
+                           Vec3& setpoint_velocity) {
+  if (!params_.enabled || (points_ == 0 && objects_.count() == 0)) {
+    yielding_ = false;
+    return ReflexAction::kNone;
+  }
   const Vec3 commanded(setpoint_velocity.x(), setpoint_velocity.y(), 0.0);
   const double speed = commanded.norm();
   if (speed < kStill) return ReflexAction::kNone;
@@ -171,8 +239,20 @@ ReflexAction Reflex::limit(const Vec3& position, const Vec3& velocity, const Ref
   // plan that just slowed down): it is its speed that has to stop.
   const double along = velocity.x() * dir.x() + velocity.y() * dir.y();
   const double moving = std::max(speed, along);
-  const double allowed = stoppable_speed(has_samples(path) ? free_distance(path) : free_distance(position, dir, params_.side_margin));
-  const Yield y = yield_to(position, dir, path, speed, std::max(0.0, along));
+  double allowed = stoppable_speed(has_samples(path) ? free_distance(position, path) : free_distance(position, dir, params_.side_margin));
+  // Where the vehicle itself heads (pulled back to its trajectory after a
+  // step aside, blown by a gust) it must be able to stop too.
+  const double own_speed = std::hypot(velocity.x(), velocity.y());
+  if (own_speed > kStill) {
+    const Vec3 own_dir(velocity.x() / own_speed, velocity.y() / own_speed, 0.0);
+    const double own_allowed = stoppable_speed(free_distance(position, own_dir, params_.side_margin));
+    if (own_speed > own_allowed) allowed = std::min(allowed, own_allowed);
+  }
+  // Once yielding, the vehicle waits for a clearer way than it stopped
+  // for: on the edge of the margin it would go and stop by turns.
+  const Yield y = yield_to(position, dir, path, speed, std::max(0.0, along),
+                           params_.yield_margin + (yielding_ ? kResumeMargin : 0.0));
+  yielding_ = y.stop;
   if (moving <= allowed && !y.stop) {
     if (!params_.yield || !keep_off(objects_, position, params_.robot_radius, kKeepOff, setpoint_velocity)) return ReflexAction::kNone;
     cap_to_scan(position, setpoint_velocity);
@@ -181,10 +261,7 @@ ReflexAction Reflex::limit(const Vec3& position, const Vec3& velocity, const Ref
   const double z = setpoint_position.z();
   setpoint_position = Vec3(position.x(), position.y(), z);
   setpoint_velocity = dir * (y.stop ? 0.0 : std::min(speed, allowed));
-  if (y.step_aside) {  // as fast as still stops short of what the scan shows that way
-    const double aside = std::min(params_.aside_speed, stoppable_speed(free_distance(position, y.aside, params_.aside_margin)));
-    if (aside > kStill) setpoint_velocity = y.aside * aside;
-  }
+  if (y.step_aside) setpoint_velocity = escape(position, Vec3(velocity.x(), velocity.y(), 0.0));
   setpoint_velocity.z() = 0.0;
   if (params_.yield) (void)keep_off(objects_, position, params_.robot_radius, kKeepOff, setpoint_velocity);
   cap_to_scan(position, setpoint_velocity);

@@ -46,6 +46,7 @@ static_assert(sizeof(RrtPlanner) <= board::kBUDGET_BYTES_RRT, "budget bytes.rrt:
 static_assert(sizeof(PsoPlanner) <= board::kBUDGET_BYTES_PSO, "budget bytes.pso: PsoPlanner is over the board's limit");
 static_assert(sizeof(PathRefiner) <= board::kBUDGET_BYTES_REFINER, "budget bytes.refiner: PathRefiner is over the board's limit");
 static_assert(sizeof(Mission) <= board::kBUDGET_BYTES_MISSION, "budget bytes.mission: Mission is over the board's limit");
+static_assert(sizeof(Reflex) <= board::kBUDGET_BYTES_REFLEX, "budget bytes.reflex: Reflex is over the board's limit");
 static_assert(GridMap::kEvidenceBytes <= board::kBUDGET_BYTES_EVIDENCE,
               "budget bytes.evidence: the map's evidence is over the board's limit");
 static_assert(sizeof(NodeStorage) <= board::kBUDGET_BYTES_NODE_STORAGE,
@@ -88,12 +89,13 @@ void print_memory(const BoardInfo& board) {
       "\"max_tree\": %zu},\n"
       " \"bytes\": {\"grid_map\": %zu, \"q_planner\": %zu, \"astar\": %zu, \"rrt\": %zu, \"pso\": %zu, "
       "\"refiner\": %zu, \"mission\": %zu, \"plan_output\": %zu, \"node_storage\": %zu, \"planner_set\": %zu, "
-      "\"evidence\": %zu, "
+      "\"evidence\": %zu, \"reflex\": %zu, "
       "\"planner_stack\": %zu},\n"
       " \"static_total_bytes\": %zu}\n",
       board.name, kMaxCells, kMaxPath, kMaxEpisodes, kMaxEpisodeTrace, kMaxTree, sizeof(GridMap), sizeof(QPlanner),
       sizeof(AStarPlanner), sizeof(RrtPlanner), sizeof(PsoPlanner), sizeof(PathRefiner), sizeof(Mission),
-      sizeof(PlanOutput), sizeof(NodeStorage), sizeof(PlannerSet), GridMap::kEvidenceBytes, sizeof(g_planner_stack),
+      sizeof(PlanOutput), sizeof(NodeStorage), sizeof(PlannerSet), GridMap::kEvidenceBytes, sizeof(Reflex),
+      sizeof(g_planner_stack),
       sizeof(g_storage) + sizeof(g_planners) + sizeof(g_planner_stack));
 }
 

@@ -97,9 +97,15 @@ class Mission {
 
   // A scan: map update; the trajectory is re-checked at the next update().
   ScanUpdate on_scan(const Scan& scan);
-  // Plan again from the vehicle at the next update, even if nothing on the
-  // trajectory is blocked (the reflex braked for something off the map's view).
-  void request_replan() { plan_requested_ = true; }
+  // Plan again at the next update, even if nothing on the trajectory is
+  // blocked (the reflex braked for something off the map's view); with
+  // `from_vehicle`, from where the vehicle is rather than where braking on
+  // the trajectory ends (the reflex took it off the trajectory).
+  void request_replan(bool from_vehicle = false) {
+    plan_requested_ = true;
+    from_vehicle_next_ = from_vehicle_next_ || from_vehicle;
+  }
+  bool replan_requested() const { return plan_requested_; }
   // Control tick at mission time t with the vehicle's position and velocity:
   // replans when the remaining trajectory collides, returns the setpoint to fly.
   Setpoint update(double t, const Vec3& position, const Vec3& velocity);
@@ -176,6 +182,7 @@ class Mission {
   Vec3 job_velocity_ = Vec3::Zero();       // the vehicle's velocity then
   std::size_t job_commits_[PlanJob::kMaxStarts]{};  // sample of each start (kFromVehicle: the vehicle)
   bool plan_requested_ = false;            // plan even if nothing blocks (new goal, retry)
+  bool from_vehicle_next_ = false;         // the next plan starts at the vehicle first
   // No path: since when the mission holds for one (< 0: it does not), and
   // whether a scan freed cells since the last try.
   double blocked_since_ = -1.0;

@@ -107,6 +107,7 @@ class NodeLoop {
   protocol::SetpointMsg next_setpoint(double now);
   // The reflex's say on a flying setpoint (counts a new braking, asks for a replan).
   void apply_reflex(protocol::SetpointMsg& out);
+  bool off_trajectory() const;  // the vehicle is kOffTrajectory or more from where the mission has it
   void send_status(double now, VehicleLink& vehicle);
 
   NodeStorage* storage_ = nullptr;
@@ -147,6 +148,7 @@ class NodeLoop {
   std::uint32_t reflex_brakes_ = 0;
   bool braking_ = false;
   bool releasing_ = false;  // picking up speed again after a brake
+  bool rejoining_ = false;  // let go off the trajectory: holding for a plan from the vehicle
   // Frames refused by authentication: the count last seen, and when it last grew.
   std::uint32_t refused_seen_ = 0;
   double refused_at_ = -1e9;

@@ -8,16 +8,22 @@
 // for a replan. It also yields: when a moving object (moving_objects.hpp),
 // kept on its course, would come within `yield_margin` of the vehicle
 // going on along its trajectory in the next `yield_horizon_s`, the vehicle
-// stops and lets it pass; when it would meet the stopped vehicle too, the
-// vehicle steps aside, square to the object's course, if the scan shows room. Something that steps in front of the vehicle is braked for
-// in the first setpoint after the scan that shows it, before any plan
-// could react.
+// stops and lets it pass, and goes on only once the way is clear by a
+// further margin; when it would meet the stopped vehicle too, the vehicle
+// gets out of the way: of a ring of directions at the aside speed (each
+// within what the scan shows free), the velocity that keeps the most room
+// from every moving object. Where the vehicle itself heads (pulled back to
+// its trajectory, blown by a gust) it must be able to stop too. Something
+// that steps in front of the vehicle is braked for in the first setpoint
+// after the scan that shows it, before any plan could react.
 //
-// Deterministic on the scan and the state it is given (a replayed bus log
-// brakes at the same setpoints). Allocation-free; the returns of one scan
-// are kept (Scan::kMaxBeams points). Cost per setpoint: the returns against
-// the trajectory's samples within the stopping distance, and the moving
-// objects against the trajectory over the horizon.
+// Deterministic on the scans and states it is given (a replayed bus log
+// brakes at the same setpoints); its one memory between setpoints is
+// whether the last one yielded. Allocation-free; the returns of one scan are
+// kept (Scan::kMaxBeams points). Cost per setpoint: the returns against the
+// trajectory's samples within the stopping distance, the moving objects
+// against the trajectory over the horizon, and when getting out of the way
+// 16 directions' corridors and horizons.
 #include <cstdint>
 
 #include <dqp/geometry.hpp>
@@ -69,20 +75,25 @@ class Reflex {
   void take_scan(const Scan& scan, const GridMap* map = nullptr);
 
   // The free distance from `position` along the unit direction `dir` (a
-  // corridor of robot_radius + `side_margin`), or along `path` (robot_radius
-  // + params' side_margin), before the corridor meets a kept return, less
-  // the stop gap (+inf: none; 0: none left).
+  // corridor of robot_radius + `side_margin`), or back to `path` and along
+  // it (robot_radius + params' side_margin), before the corridor meets a
+  // kept return, less the stop gap (+inf: none; 0: none left).
   double free_distance(const Vec3& position, const Vec3& dir, double side_margin) const;
-  double free_distance(const ReflexPath& path) const;
-  // What a moving object asks of the vehicle flying `path` (or from
+  double free_distance(const Vec3& position, const ReflexPath& path) const;
+  // What the moving objects ask of the vehicle flying `path` (or from
   // `position` along `dir`), from `now_speed` up to `speed`: to stop, and
-  // when it would meet the stopped vehicle too, to step `aside`.
+  // when one would meet the stopped vehicle too, to get out of its way.
   struct Yield {
     bool stop = false;
     bool step_aside = false;
-    Vec3 aside = Vec3::Zero();
   };
-  Yield yield_to(const Vec3& position, const Vec3& dir, const ReflexPath& path, double speed, double now_speed) const;
+  // `margin`: the room kept between the outlines (m).
+  Yield yield_to(const Vec3& position, const Vec3& dir, const ReflexPath& path, double speed, double now_speed,
+                 double margin) const;
+  // The velocity (from the vehicle's `now`) that keeps the most room from
+  // the moving objects over two horizons: standing still, or one of a ring
+  // of directions at the aside speed, within the scan's room.
+  Vec3 escape(const Vec3& position, const Vec3& now) const;
   // Cuts `velocity` to what still stops short of the scan's returns along it.
   void cap_to_scan(const Vec3& position, Vec3& velocity) const;
   const MovingObjects& objects() const { return objects_; }
@@ -94,13 +105,18 @@ class Reflex {
   // to the stoppable speed along the same direction (or steps aside) and
   // its position is the vehicle's (so the controller brakes rather than pulls on).
   [[nodiscard]] ReflexAction limit(const Vec3& position, const Vec3& velocity, const ReflexPath& path,
-                                   Vec3& setpoint_position, Vec3& setpoint_velocity) const;
+                                   Vec3& setpoint_position, Vec3& setpoint_velocity);
 
  private:
+  // Metres along `dir` before a corridor `reach` wide meets a kept return.
+  double corridor_hit(const Vec3& position, const Vec3& dir, double reach) const;
+  double room_over_horizon(const Vec3& position, const Vec3& now, const Vec3& target) const;
+
   ReflexParams params_{};
   float x_[Scan::kMaxBeams]{};
   float y_[Scan::kMaxBeams]{};
   int points_ = 0;
+  bool yielding_ = false;  // the last setpoint stopped for a moving object
   MovingObjects objects_;
 };
 
