@@ -55,6 +55,15 @@ function(dqp_read_board board)
   file(CONFIGURE OUTPUT "${CMAKE_BINARY_DIR}/generated/dqp/board.hpp" CONTENT "${header}")
 endfunction()
 
+# The board's link of dqp-node (node_link_flags: -static where the board's
+# own system is older than the toolchain's C library).
+function(dqp_board_node_link target)
+  if(DQP_BOARD_NODE_LINK_FLAGS)
+    separate_arguments(flags UNIX_COMMAND "${DQP_BOARD_NODE_LINK_FLAGS}")
+    target_link_options(${target} PRIVATE ${flags})
+  endif()
+endfunction()
+
 # The stack budget's input: every function's frame (-fstack-usage, *.su) and
 # the compiler's call graph (-fcallgraph-info=su, *.ci) beside each object of
 # `target`. GCC only (the clang fuzz build has no budget tests).

@@ -44,6 +44,7 @@ file(GENERATE OUTPUT ${build_info} CONTENT "{
  \"stack_dirs\": [\"${CMAKE_BINARY_DIR}/core/CMakeFiles/dqp_core.dir\", \"${CMAKE_BINARY_DIR}/hal/CMakeFiles/dqp_hal.dir\",
                 \"${CMAKE_BINARY_DIR}/targets/CMakeFiles/dqp_node_flight.dir\"],
  \"onboard_archives\": [\"$<TARGET_FILE:dqp_core>\", \"$<TARGET_FILE:dqp_hal>\", \"$<TARGET_FILE:dqp_node_flight>\"],
+ \"node_objects\": [\"$<JOIN:$<TARGET_OBJECTS:dqp-node>,\", \">\", \"$<TARGET_FILE:dqp_node_common>\", \"$<TARGET_FILE:dqp_config>\"],
  \"unit_tests\": [\"$<TARGET_FILE:dqp_unit_tests>\"],
  \"heap_test\": \"NodeLoop.AMissionOnThePlannerThreadTakesNoHeap\",
  \"heap_counter\": \"$<TARGET_FILE:dqp_heap_counter>\",
@@ -81,12 +82,26 @@ foreach(line IN LISTS board_lines)
   if(name MATCHES "^heap\\.")
     continue()  # actual 0: proven on planted violations below
   endif()
+  if(name MATCHES "^glibc\\." AND DQP_BOARD_NODE_LINK_FLAGS MATCHES "-static")
+    continue()  # a static dqp-node needs none: proven on a planted dynamic program below
+  endif()
   add_test(NAME budget.${name}.fails_below_its_actual COMMAND ${DQP_PYTHON} ${budget_py} prove ${name} --build-info ${build_info})
   set_tests_properties(budget.${name}.fails_below_its_actual PROPERTIES LABELS budget TIMEOUT 600)
   if(name MATCHES "^(replan_ms|mac)\\.")
     set_tests_properties(budget.${name}.fails_below_its_actual PROPERTIES FIXTURES_REQUIRED dqp_instructions)
   endif()
 endforeach()
+
+# A board whose dqp-node is static: the glibc check on a program of the same
+# toolchain linked dynamically (its C library start-up needs the toolchain's
+# glibc, newer than the board's) must print its OVER line.
+if(DQP_BOARD_NODE_LINK_FLAGS MATCHES "-static")
+  add_test(NAME budget.glibc.newest_symbol.catches_a_planted_dynamic_program
+    COMMAND ${DQP_PYTHON} ${budget_py} check glibc.newest_symbol --build-info ${build_info}
+            "--override=node=\"$<TARGET_FILE:dqp-planted-program>\"")
+  set_tests_properties(budget.glibc.newest_symbol.catches_a_planted_dynamic_program
+                       PROPERTIES LABELS budget TIMEOUT 300 PASS_REGULAR_EXPRESSION "OVER BUDGET")
+endif()
 
 # The heap budgets' planted violations: each check must print its OVER line.
 add_test(NAME budget.heap.symbols.catches_a_planted_allocation

@@ -74,6 +74,42 @@ def static_ram(info):
     return total, "bytes", f"{main} (all writable sections)"
 
 
+def glibc_version(text, where):
+    """'2.27' as 2027: versions compare as numbers (2.4 is older than 2.27)."""
+    m = re.fullmatch(r"\s*(\d+)\.(\d+)\s*", str(text))
+    if not m:
+        sys.exit(f"{where}: '{text}' is not a glibc version (major.minor, e.g. 2.27)")
+    return int(m.group(1)) * 1000 + int(m.group(2))
+
+
+def is_dynamic(info, path):
+    out = run([info["readelf"], "-lW", path])
+    if out.returncode != 0:
+        sys.exit(f"readelf failed on {path}: {out.stderr.strip()}")
+    return "Requesting program interpreter" in out.stdout
+
+
+def glibc_newest(info):
+    """The newest GLIBC_x.y symbol version dqp-node needs from the board's C
+    library (the ELF's version needs); 0 for a static program, which needs
+    none."""
+    node = info["node"]
+    if not is_dynamic(info, node):
+        return 0, "glibc", "statically linked: it needs no C library of the board's"
+    out = run([info["readelf"], "-VW", node])
+    if out.returncode != 0:
+        sys.exit(f"readelf -V failed on {node}: {out.stderr.strip()}")
+    versions = sorted({glibc_version(f"{a}.{b}", node) for a, b in re.findall(r"Name: GLIBC_(\d+)\.(\d+)", out.stdout)})
+    if not versions:
+        return 0, "glibc", "dynamically linked, with no versioned glibc symbol"
+    newest = versions[-1]
+    syms = run([info["objdump"], "-T", node]).stdout
+    needing = sorted({line.split()[-1] for line in syms.splitlines() if f"GLIBC_{newest // 1000}.{newest % 1000})" in line
+                      or f"GLIBC_{newest // 1000}.{newest % 1000} " in line})
+    return newest, "glibc", (f"dynamically linked; {len(versions)} glibc versions needed, the newest by "
+                             f"{', '.join(needing[:5]) or '?'}")
+
+
 def memory_report(info):
     cmd = info["emulator"] + [info["node"], "--memory"]
     out = run(cmd)
@@ -245,12 +281,20 @@ def demangle(sym):
 
 
 def heap_symbols(info):
-    """The onboard objects (core, hal's onboard backends, the flight loop) and
-    the linked dqp-node, whose start-up is as allocation-free as its flight."""
-    refs = heap_symbol_refs(info["nm"], info["onboard_archives"]) + heap_symbol_refs(info["nm"], [info["node"]], dynamic=True)
-    names = ", ".join(os.path.basename(a) for a in info["onboard_archives"] + [info["node"]])
+    """The onboard objects (core, hal's onboard backends, the flight loop),
+    dqp-node's own objects, and the linked dqp-node's imports (a static
+    dqp-node holds the C library's allocator itself: its objects say what
+    it calls), whose start-up is as allocation-free as its flight."""
+    objects = info["onboard_archives"] + info["node_objects"]
+    dynamic = is_dynamic(info, info["node"])
+    refs = heap_symbol_refs(info["nm"], objects)
+    if dynamic:
+        refs += heap_symbol_refs(info["nm"], [info["node"]], dynamic=True)
+    names = ", ".join(os.path.basename(a) for a in objects + [info["node"]])
     if refs:
         return len(refs), "references", "; ".join(refs[:4])
+    if not dynamic:
+        return 0, "references", f"none in {names} (statically linked: its objects checked)"
     imports = len([l for l in run([info["nm"], "-D", "-u", info["node"]]).stdout.splitlines() if l.strip()])
     return 0, "references", f"none in {names} (the ELF's {imports} imports)"
 
@@ -527,6 +571,7 @@ def budgets(entries):
         "heap.symbols": heap_symbols,
         "heap.allocations_after_startup": heap_runtime,
         "mac.instructions_per_frame": mac_instructions,
+        "glibc.newest_symbol": glibc_newest,
     }
     out = {}
     for key in entries:
@@ -564,6 +609,8 @@ def load_info(path):
 def fmt(value, unit):
     if value == float("inf"):
         return "unbounded"
+    if unit == "glibc":
+        return "none" if value <= 0 else f"glibc {int(value) // 1000}.{int(value) % 1000}"
     if unit == "ms":
         return f"{value:.2f} ms" if value < 100 else f"{value:.1f} ms"
     return f"{int(value):,} {unit}"
@@ -575,13 +622,15 @@ def evaluate(info, name, limit=None):
     if measure is None:
         sys.exit(f"{entries['_file']} has no budget.{name}")
     actual, unit, detail = measure(info)
+    where = "--limit"
     if limit is None:
-        limit = number(entries["budget." + name], f"{entries['_file']}: budget.{name}")
+        limit, where = entries["budget." + name], f"{entries['_file']}: budget.{name}"
+    limit = glibc_version(limit, where) if unit == "glibc" else number(limit, where)
     if limit != limit:  # NaN: every comparison would pass
         sys.exit(f"budget {name}: the limit is not a number")
     ok = actual <= limit
     headroom = ""
-    if limit > 0 and actual != float("inf"):
+    if limit > 0 and actual != float("inf") and unit != "glibc":
         share = 100.0 * (limit - actual) / limit
         headroom = f", headroom {share:.1f} %" if abs(share) < 10 else f", headroom {share:.0f} %"
     line = (f"budget {name} [{info['board']}]: actual {fmt(actual, unit)}, limit {fmt(limit, unit)}{headroom}: "
@@ -603,7 +652,7 @@ def apply_overrides(info, overrides):
 def check_main(args):
     info = load_info(args.build_info)
     apply_overrides(info, args.override)
-    ok, line, _ = evaluate(info, args.name, number(args.limit) if args.limit is not None else None)
+    ok, line, _ = evaluate(info, args.name, args.limit)
     print(line)
     return 0 if ok else 1
 
@@ -616,11 +665,12 @@ def prove_main(args):
     if actual is None or actual <= 0:
         sys.exit(f"budget {args.name}: actual {actual}: no limit below it; this budget is proven by a planted violation")
     below = actual - 1 if row["unit"] != "ms" else actual * 0.99
-    cmd = [sys.executable, __file__, "check", args.name, "--build-info", args.build_info, "--limit", repr(below)]
+    shown = f"{int(below) // 1000}.{int(below) % 1000}" if row["unit"] == "glibc" else repr(below)
+    cmd = [sys.executable, __file__, "check", args.name, "--build-info", args.build_info, "--limit", shown]
     out = run(cmd)
     print(out.stdout.strip())
     if out.returncode == 1 and "OVER BUDGET" in out.stdout and f"budget {args.name} " in out.stdout:
-        print(f"proven: with its limit at {below:g}, below the actual {actual:g}, the check fails as it should")
+        print(f"proven: with its limit at {shown}, below the actual, the check fails as it should")
         return 0
     print(f"NOT proven: the check with limit {below:g} exited {out.returncode}: {out.stderr.strip()}")
     return 1

@@ -53,8 +53,12 @@ dump=$!
 planner_cpu=$(( $(nproc) - 1 ))
 # DQP_HIL_HEAP_COUNTER=<libdqp_heap_counter.so>: the node runs under the heap
 # budget's malloc interposer; node-heap.json counts what its flight loop allocated.
+# A static dqp-node (the Jetson boards') has no loader to preload into.
 heap=()
-[ -z "${DQP_HIL_HEAP_COUNTER:-}" ] || heap=(env "LD_PRELOAD=$DQP_HIL_HEAP_COUNTER" "DQP_HEAP_REPORT=$out/node-heap.json")
+if [ -n "${DQP_HIL_HEAP_COUNTER:-}" ]; then
+  file "$node" 2>/dev/null | grep -q 'statically linked' && die "DQP_HIL_HEAP_COUNTER: $node is statically linked: the malloc interposer cannot attach"
+  heap=(env "LD_PRELOAD=$DQP_HIL_HEAP_COUNTER" "DQP_HEAP_REPORT=$out/node-heap.json")
+fi
 start_node() {
   # shellcheck disable=SC2086  # node_args is a word list by design
   "${heap[@]}" "$node" --can "$iface" --key "$scratch/bus.key" $node_args --realtime 20 --cpu 0 --planner-cpu "$planner_cpu" --exit-when-done --report "$out/node.json" > "$1" 2>&1 &
