@@ -6,6 +6,7 @@
 
 #include <dqp/protocol/crc32.hpp>
 #include <dqp/protocol/messages.hpp>
+#include <dqp/protocol/ned.hpp>
 #include <dqp/protocol/scan_transfer.hpp>
 
 namespace dqp::protocol {
@@ -404,5 +405,23 @@ TEST(ScanTransfer, TooFewFramesOrNoBeamsAreRefused) {
 }
 
 }  // namespace
+
+// docs/can-protocol.md's worked example, "The flight controller's frame":
+// the vehicle 10 m east and 5 m north of the origin, 3.2 m up, flying east
+// at 2 m/s and climbing at 0.5 m/s, facing east; then facing north, and
+// south-west.
+TEST(Protocol, TheDocumentedEnuToNedExampleHolds) {
+  const Vec3 position(10, 5, 3.2), velocity(2, 0, 0.5);
+  EXPECT_EQ(protocol::enu_to_ned(position), Vec3(5, 10, -3.2));
+  EXPECT_EQ(protocol::enu_to_ned(velocity), Vec3(0, 2, -0.5));
+  EXPECT_EQ(protocol::ned_to_enu(protocol::enu_to_ned(position)), position);
+  EXPECT_NEAR(protocol::enu_yaw_to_ned(0.0), M_PI / 2, 1e-12);        // east: 90 degrees clockwise from north
+  EXPECT_NEAR(protocol::enu_yaw_to_ned(M_PI / 2), 0.0, 1e-12);        // north
+  EXPECT_NEAR(protocol::enu_yaw_to_ned(-3 * M_PI / 4), -3 * M_PI / 4, 1e-12);  // south-west: 225 = -135 degrees
+  EXPECT_NEAR(protocol::enu_yaw_to_ned(M_PI), -M_PI / 2, 1e-12);      // west
+  EXPECT_NEAR(protocol::enu_yaw_to_ned(-M_PI / 2), M_PI, 1e-12);      // south: pi, not -pi
+  for (double yaw = -M_PI + 0.05; yaw <= M_PI; yaw += 0.1)
+    EXPECT_NEAR(protocol::ned_yaw_to_enu(protocol::enu_yaw_to_ned(yaw)), yaw, 1e-12) << yaw;
+}
 
 }  // namespace dqp::protocol
