@@ -90,6 +90,7 @@ if(DQP_BUILD_SIM AND NOT CMAKE_CROSSCOMPILING)
   # Host-in-the-loop and the microbenchmarks need release binaries: not in sanitized builds.
   if(NOT DQP_SANITIZE)
     add_subdirectory(hil)
+    add_subdirectory(deploy)
     if(DQP_BUILD_BENCH)
       add_subdirectory(bench)
     endif()

@@ -39,6 +39,7 @@ file(GENERATE OUTPUT ${build_info} CONTENT "{
  \"board\": \"${DQP_BOARD}\",
  \"board_file\": \"${DQP_BOARD_FILE}\",
  \"node\": \"$<TARGET_FILE:dqp-node>\",
+ \"bundle\": \"${DQP_BUNDLE}\",
  \"emulator\": ${emulator},
  \"readelf\": \"${CMAKE_READELF}\", \"nm\": \"${CMAKE_NM}\", \"objdump\": \"${CMAKE_OBJDUMP}\",
  \"stack_dirs\": [\"${CMAKE_BINARY_DIR}/core/CMakeFiles/dqp_core.dir\", \"${CMAKE_BINARY_DIR}/hal/CMakeFiles/dqp_hal.dir\",

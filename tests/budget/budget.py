@@ -19,8 +19,10 @@ import glob
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
+import tarfile
 import tempfile
 
 # ---------------------------------------------------------------- board file
@@ -89,25 +91,70 @@ def is_dynamic(info, path):
     return "Requesting program interpreter" in out.stdout
 
 
-def glibc_newest(info):
-    """The newest GLIBC_x.y symbol version dqp-node needs from the board's C
-    library (the ELF's version needs); 0 for a static program, which needs
-    none."""
-    node = info["node"]
-    if not is_dynamic(info, node):
-        return 0, "glibc", "statically linked: it needs no C library of the board's"
-    out = run([info["readelf"], "-VW", node])
+def bundle_programs(info):
+    """The ELF programs of the board's deployment bundle (info["bundle"], a
+    .tar.gz; none for a board without one), unpacked into a temporary folder:
+    [(name in the archive, path)] and the folder to remove."""
+    if not info.get("bundle"):
+        return [], None
+    if not os.path.isfile(info["bundle"]):
+        sys.exit(f"no bundle {info['bundle']}: build the board's dqp-bundle target")
+    folder = tempfile.mkdtemp(prefix="dqp-bundle-")
+    programs = []
+    with tarfile.open(info["bundle"]) as archive:
+        for member in archive.getmembers():
+            if not member.isfile():
+                continue
+            data = archive.extractfile(member).read()
+            if data[:4] == b"\x7fELF":
+                path = os.path.join(folder, f"{len(programs)}-{os.path.basename(member.name)}")
+                with open(path, "wb") as f:
+                    f.write(data)
+                programs.append((member.name, path))
+    return programs, folder
+
+
+def glibc_needed(info, path):
+    """(newest GLIBC_x.y version the ELF needs as a number, the symbols of
+    that version); (0, []) for a static program or one with no versioned
+    glibc symbol."""
+    if not is_dynamic(info, path):
+        return 0, []
+    out = run([info["readelf"], "-VW", path])
     if out.returncode != 0:
-        sys.exit(f"readelf -V failed on {node}: {out.stderr.strip()}")
-    versions = sorted({glibc_version(f"{a}.{b}", node) for a, b in re.findall(r"Name: GLIBC_(\d+)\.(\d+)", out.stdout)})
+        sys.exit(f"readelf -V failed on {path}: {out.stderr.strip()}")
+    versions = sorted({glibc_version(f"{a}.{b}", path) for a, b in re.findall(r"Name: GLIBC_(\d+)\.(\d+)", out.stdout)})
     if not versions:
-        return 0, "glibc", "dynamically linked, with no versioned glibc symbol"
+        return 0, []
     newest = versions[-1]
-    syms = run([info["objdump"], "-T", node]).stdout
-    needing = sorted({line.split()[-1] for line in syms.splitlines() if f"GLIBC_{newest // 1000}.{newest % 1000})" in line
-                      or f"GLIBC_{newest // 1000}.{newest % 1000} " in line})
-    return newest, "glibc", (f"dynamically linked; {len(versions)} glibc versions needed, the newest by "
-                             f"{', '.join(needing[:5]) or '?'}")
+    tag = f"GLIBC_{newest // 1000}.{newest % 1000}"
+    symbols = run([info["objdump"], "-T", path]).stdout.splitlines()
+    return newest, sorted({line.split()[-1] for line in symbols if re.search(rf"\b{tag}\b", line)})
+
+
+def glibc_newest(info):
+    """The newest GLIBC_x.y symbol version that dqp-node and every program of
+    the board's bundle need from the board's C library; 0 where all are
+    static."""
+    programs, folder = bundle_programs(info)
+    try:
+        worst, worst_name, worst_symbols, dynamic = 0, "", [], []
+        for name, path in [("dqp-node", info["node"])] + programs:
+            newest, symbols = glibc_needed(info, path)
+            if is_dynamic(info, path):
+                dynamic.append(name)
+            if newest > worst:
+                worst, worst_name, worst_symbols = newest, name, symbols
+    finally:
+        if folder:
+            shutil.rmtree(folder)
+    count = f"{len(programs)} program{'s' if len(programs) != 1 else ''}"
+    checked = f"dqp-node and the bundle's {count}" if info.get("bundle") else "dqp-node"
+    if not dynamic:
+        return 0, "glibc", f"{checked}: all statically linked, needing no C library of the board's"
+    if worst == 0:
+        return 0, "glibc", f"{checked}: dynamically linked ({', '.join(dynamic)}), with no versioned glibc symbol"
+    return worst, "glibc", f"{checked}: the newest needed by {worst_name}: {', '.join(worst_symbols[:5]) or '?'}"
 
 
 def memory_report(info):

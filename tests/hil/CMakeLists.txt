@@ -84,15 +84,17 @@ add_test(NAME hil.replay_of_the_indoor_log_gives_its_setpoints_exactly
 set_tests_properties(hil.replay_of_the_indoor_log_gives_its_setpoints_exactly PROPERTIES LABELS hil
                      FIXTURES_REQUIRED hil_indoor_log)
 
-# The jetson-nano build of dqp-node (and of dqp-sim) on its own instruction
-# set: an emulated Cortex-A57 machine (qemu-system-aarch64 -M virt, Debian's
-# arm64 kernel), the same mission and checks, but for the node's heap in
+# The jetson-nano bundle's dqp-node (unpacked from the archive a board gets)
+# and the build's dqp-sim on their own instruction set: an emulated
+# Cortex-A57 machine (qemu-system-aarch64 -M virt, Debian's arm64 kernel), the
+# same mission and checks, but for the node's heap in
 # flight: its dqp-node is static (the board file's node_link_flags), where
 # no malloc interposer attaches; the jetson-nano build's
 # budget.heap.allocations_after_startup counts it in the unit tests' flights
 # under qemu-user instead.
 add_test(NAME hil.aarch64_indoor_mission_in_a_cortex_a57_vm
   COMMAND env DQP_HIL_ARCH=aarch64 DQP_HIL_BUILD=${CMAKE_SOURCE_DIR}/build/jetson-nano
+          DQP_HIL_BUNDLE=${CMAKE_SOURCE_DIR}/build/jetson-nano/deploy/dqp-jetson-nano.tar.gz
           bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/aarch64-indoor
           --world indoor)
 set_tests_properties(hil.aarch64_indoor_mission_in_a_cortex_a57_vm PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)

@@ -32,12 +32,26 @@ if [ "${DQP_HIL_THROUGH_LINK:-0}" = 1 ]; then
   ln -sfn "$out" "$out.out-link"
   hil_src="$out.tree-link" hil_out="$out.out-link" copy=(--report "$out/report-copy.json")
 fi
+# DQP_HIL_BUNDLE=<a board's deployment archive>: the node flown is the one of
+# that archive, unpacked into an empty folder of the run (what a board gets).
+if [ -n "${DQP_HIL_BUNDLE:-}" ]; then
+  [ -f "$DQP_HIL_BUNDLE" ] || { echo "run_mission: no bundle $DQP_HIL_BUNDLE (build the board's dqp-bundle)" >&2; exit 1; }
+  mkdir "$out/bundle"
+  tar xzf "$DQP_HIL_BUNDLE" -C "$out/bundle"
+  DQP_HIL_NODE="$out/bundle/$(basename "$DQP_HIL_BUNDLE" .tar.gz)/bin/dqp-node"
+  export DQP_HIL_NODE
+  [ -x "$DQP_HIL_NODE" ] || { echo "run_mission: the bundle has no bin/dqp-node" >&2; exit 1; }
+fi
 set +e
 # DQP_HIL_ARCH=aarch64 with DQP_HIL_BUILD=<the jetson-nano build>: the
-# Cortex-A57 VM with that build's dqp-node and dqp-sim.
+# Cortex-A57 VM with that build's dqp-sim (and dqp-node, unless a bundle's).
 bash "$hil_src/toolchains/vm/hil.sh" "${DQP_HIL_ARCH:-x86_64}" "${DQP_HIL_BUILD:-$build}" "$hil_out" "$@" "${copy[@]}"
 rc=$?
 set -e
+if [ -n "${DQP_HIL_NODE:-}" ] && [ "$(cat "$out/node-binary.txt" 2>/dev/null)" != "$DQP_HIL_NODE" ]; then
+  echo "run_mission: the mission flew $(cat "$out/node-binary.txt" 2>/dev/null || echo 'no node'), not the bundle's $DQP_HIL_NODE" >&2
+  rc=1
+fi
 if [ "${#copy[@]}" -gt 0 ] && ! cmp -s "$out/fly.json" "$out/report-copy.json"; then
   echo "run_mission: the caller's --report is not a copy of the run's fly.json" >&2
   rc=1

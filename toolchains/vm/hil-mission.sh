@@ -6,14 +6,14 @@
 # usage: hil-mission.sh BUILD_DIR OUT_DIR [dqp-sim fly options...]
 # Writes OUT_DIR/bus.log (candump -L: replay it with canplayer), fly.json,
 # fly.svg, trace.csv, fly.txt (the simulator's output), node.json (the node's
-# figures), node.txt, node-args.txt (the node's flight options: what
-# `dqp-replay` needs), bus.key (the run's bus key: `dqp-replay --key`),
+# figures), node.txt, node-binary.txt (the dqp-node flown), node-args.txt
+# (the node's flight options: what `dqp-replay` needs), bus.key (the run's bus key: `dqp-replay --key`),
 # bus-stats.json. Exits with dqp-sim fly's exit code.
 #
 # The bus is authenticated: a new key per run (dqp-can keygen) for the node
 # and the vehicle end.
 #
-# DQP_HIL_HEAP_COUNTER: see start_node below.
+# DQP_HIL_HEAP_COUNTER: see start_node below. DQP_HIL_NODE: see node= below.
 # DQP_HIL_RESTART_NODE_AT=T: kill dqp-node (SIGKILL) T seconds after the start
 # and start it again 1.5 s later, as a supervisor would (the node-crash fault
 # test: the vehicle's own 500 ms hold must act); node.json is then the
@@ -24,7 +24,9 @@ out="${2:?usage: hil-mission.sh BUILD_DIR OUT_DIR [fly options]}"
 shift 2
 iface="${DQP_HIL_IFACE:-vcan0}"
 sim="$build/sim_host/dqp-sim"
-node="$build/targets/host/dqp-node"
+# DQP_HIL_NODE: the dqp-node to fly (the aarch64 test's: the one of the
+# unpacked deployment bundle); else the build's own.
+node="${DQP_HIL_NODE:-$build/targets/host/dqp-node}"
 [ -x "$node" ] || node="$build/targets/jetson/dqp-node"  # the jetson build (aarch64 VM)
 can="$build/sim_host/dqp-can"
 die() { printf 'hil: error: %s\n' "$*" >&2; exit 2; }
@@ -65,6 +67,7 @@ start_node() {
   node_pid=$!
 }
 start_node "$out/node.txt"
+printf '%s\n' "$node" > "$out/node-binary.txt"
 "$sim" fly "$@" --bus "$iface" --key "$scratch/bus.key" --report "$out/fly.json" --svg "$out/fly.svg" --trace "$scratch/trace.csv" \
   --bus-log "$out/bus.log" --quiet > "$out/fly.txt" 2>&1 &
 sim_pid=$!

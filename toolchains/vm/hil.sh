@@ -63,6 +63,7 @@ else
     printf '#!/bin/bash\n# written by hil.sh: the mission inside the VM\n'
     [ -n "${DQP_HIL_RESTART_NODE_AT:-}" ] && printf 'export DQP_HIL_RESTART_NODE_AT=%q\n' "$DQP_HIL_RESTART_NODE_AT"
     [ -n "${DQP_HIL_HEAP_COUNTER:-}" ] && printf 'export DQP_HIL_HEAP_COUNTER=%q\n' "$DQP_HIL_HEAP_COUNTER"
+    [ -n "${DQP_HIL_NODE:-}" ] && printf 'export DQP_HIL_NODE=%q\n' "$DQP_HIL_NODE"
     printf 'exec bash %q %q %q' "$here/hil-mission.sh" "$build" "$out"
     [ $# -eq 0 ] || printf ' %q' "$@"  # printf with no argument would still print ''
     printf '\n'

@@ -5,14 +5,49 @@
 # /run, TMPDIR=/run), then runs the run folder's
 # vm-run.sh in a chroot of the host root, with vcan0 (CAN FD, mtu 72) up.
 # Its exit code goes to vm-exit in the run folder; then the VM powers off.
+# With dqp.systemd=PATH the script runs instead as the default unit of the
+# systemd of that folder, booted as PID 1 (below).
 /bin/busybox --install -s /bin
 mount -t proc proc /proc
 mount -t sysfs sys /sys
 mount -t devtmpfs dev /dev 2>/dev/null
-for m in virtio_pci virtio_mmio 9pnet_virtio 9p can-raw vcan can-isotp; do modprobe "$m" 2>/dev/null; done
+for m in virtio_pci virtio_mmio 9pnet_virtio 9p can-raw vcan can-isotp overlay; do modprobe "$m" 2>/dev/null; done
 run_dir="$(sed -n 's/.*dqp\.run=\([^ ]*\).*/\1/p' /proc/cmdline)"
 fail() { echo "dqp-vm: $*"; poweroff -f; }
 mount -t 9p -o trans=virtio,version=9p2000.L,ro,msize=512000,cache=loose hostroot /host || fail "cannot mount the host root"
+system_root="$(sed -n 's/.*dqp\.systemd=\([^ ]*\).*/\1/p' /proc/cmdline)"
+if [ -n "$system_root" ]; then
+  # Boot the systemd of a root folder of the host's (dqp.systemd=PATH: / for
+  # the host's own, or an emulated board's, board-root.sh) as PID 1 on a
+  # writable copy of it (an overlay: the folder below, a tmpfs above), the
+  # default unit being the run folder's script (dqp-vm-run.service): what a
+  # board's boot does, for the deployment steps that need systemd.
+  # The modules systemd looks for: the host root has none of this kernel's.
+  for m in autofs4 binfmt_misc; do modprobe "$m" 2>/dev/null; done
+  mkdir -p /upper /newroot
+  mount -t tmpfs upper /upper || fail "cannot mount the overlay's tmpfs"
+  mkdir -p /upper/data /upper/work
+  mount -t overlay overlay -o lowerdir="/host${system_root%/}",upperdir=/upper/data,workdir=/upper/work /newroot || fail "cannot mount the overlay root"
+  mkdir -p "/newroot$run_dir"
+  mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 rundir "/newroot$run_dir" || fail "cannot mount the run folder"
+  cat > /newroot/etc/systemd/system/dqp-vm-run.service <<UNIT
+[Unit]
+Description=the run folder's vm-run.sh
+AllowIsolate=yes
+SuccessAction=poweroff-force
+FailureAction=poweroff-force
+[Service]
+Type=oneshot
+Environment=TMPDIR=/run
+WorkingDirectory=$run_dir
+ExecStart=/bin/bash -c './vm-run.sh > vm-run.log 2>&1; echo \$\$? > vm-exit; sync'
+UNIT
+  rm -f /newroot/etc/machine-id; : > /newroot/etc/machine-id
+  # A host that is itself a container has /.dockerenv: systemd would take the
+  # VM for a container and ignore the kernel command line (systemd.unit=).
+  rm -f /newroot/.dockerenv /newroot/run/.containerenv
+  exec switch_root /newroot /lib/systemd/systemd
+fi
 if [ -f /etc/dqp-own-userland ]; then
   # A foreign-architecture VM: its own userland stays the root; the host's
   # folders appear at their own paths beside it (read-only), /tmp included

@@ -20,11 +20,20 @@ case "$arch" in
   aarch64) qemu=(qemu-system-aarch64 -M virt -cpu cortex-a57) console=ttyAMA0 ;;
   *) die "unknown ARCH '$arch'" ;;
 esac
+# DQP_VM_SYSTEM_ROOT=PATH: the VM boots the systemd of that folder of the
+# host's (/: the host's own; an arm64 board's root, board-root.sh, in the
+# aarch64 VM) as PID 1 on a writable overlay of it, and runs the script as
+# its default unit (init.sh); no /etc/fstab is mounted (fstab=0).
+systemd_boot=()
+if [ -n "${DQP_VM_SYSTEM_ROOT:-}" ]; then
+  [ -x "${DQP_VM_SYSTEM_ROOT%/}/lib/systemd/systemd" ] || die "DQP_VM_SYSTEM_ROOT=$DQP_VM_SYSTEM_ROOT has no lib/systemd/systemd"
+  systemd_boot=("dqp.systemd=$DQP_VM_SYSTEM_ROOT" fstab=0 systemd.unit=dqp-vm-run.service systemd.show_status=0)
+fi
 command -v "${qemu[0]}" >/dev/null || die "${qemu[0]} not found (./dqp setup hil installs it)"
 # No KVM here: TCG, one host thread per virtual CPU.
 timeout --foreground -k 10 "$timeout_s" "${qemu[@]}" -accel tcg,thread=multi -smp "${DQP_VM_CPUS:-$(nproc)}" -m 2048 \
   -nographic -no-reboot -kernel "$vm/vmlinuz" -initrd "$vm/initramfs.cpio.gz" \
-  -append "console=$console quiet loglevel=3 panic=-1 dqp.run=$run_dir" \
+  -append "console=$console quiet loglevel=3 panic=-1 dqp.run=$run_dir ${systemd_boot[*]}" \
   -fsdev local,id=hostroot,path=/,security_model=none,readonly=on,multidevs=remap -device virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot \
   -fsdev local,id=rundir,path="$run_dir",security_model=none -device virtio-9p-pci,fsdev=rundir,mount_tag=rundir \
   > "$run_dir/vm-console.log" 2>&1 || { rc=$?; [ "$rc" -ne 124 ] || die "the VM did not finish within ${timeout_s} s (console: $run_dir/vm-console.log)"; }
