@@ -72,8 +72,10 @@ def apply(text, m):
 
 def sync_copy(source, dest):
     """Copies the files git knows (tracked and untracked, not ignored) where
-    their content differs, keeping their times, so the copy's build is
-    incremental; removes what git no longer has."""
+    their content differs, stamped now, so the copy's build is incremental
+    and rebuilds what they feed; removes what git no longer has. (Keeping the
+    source's time once left a header older than an object built from its
+    previous content: the build took the stale object.)"""
     listed = subprocess.run(["git", "-C", source, "ls-files", "-co", "--exclude-standard", "-z"],
                             capture_output=True, check=True).stdout.decode().split("\0")
     wanted = {p for p in listed if p and os.path.isfile(os.path.join(source, p))}
@@ -82,7 +84,8 @@ def sync_copy(source, dest):
         if os.path.exists(dst) and open(src, "rb").read() == open(dst, "rb").read():
             continue
         os.makedirs(os.path.dirname(dst), exist_ok=True)
-        shutil.copy2(src, dst)
+        shutil.copyfile(src, dst)
+        shutil.copymode(src, dst)
     for root, _, files in os.walk(dest):
         for name in files:
             rel = os.path.relpath(os.path.join(root, name), dest)
