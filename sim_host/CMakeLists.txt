@@ -67,6 +67,7 @@ add_library(dqp_sim STATIC
   sim/src/lidar.cpp
   sim/src/moving_world.cpp
   sim/src/bus_vehicle.cpp
+  sim/src/rplidar_device.cpp
   sim/src/node_end.cpp
   sim/src/cmd_fly.cpp
   sim/src/mission_picture.cpp

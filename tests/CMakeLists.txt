@@ -39,6 +39,7 @@ add_executable(dqp_unit_tests
   unit/test_authentication.cpp
   unit/test_evidence.cpp
   unit/test_reflex.cpp
+  unit/test_rplidar.cpp
 )
 target_link_libraries(dqp_unit_tests PRIVATE dqp_core dqp_hal dqp_test_support dqp_board GTest::gtest_main)
 gtest_discover_tests(dqp_unit_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit)

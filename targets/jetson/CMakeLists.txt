@@ -17,3 +17,9 @@ if(CMAKE_CROSSCOMPILING)
   set_tests_properties(deploy.the_unpacked_bundles_node_runs_with_none_of_the_boards_libraries PROPERTIES
                        LABELS integration PASS_REGULAR_EXPRESSION "\"board\": \"${DQP_BOARD}\"")
 endif()
+
+# The user's command for the same archive: ./dqp deploy BOARD builds it (here
+# up to date) and copies it to out/deploy/.
+add_test(NAME deploy.dqp_deploy_writes_the_boards_archive COMMAND ${CMAKE_SOURCE_DIR}/dqp deploy ${DQP_BOARD})
+set_tests_properties(deploy.dqp_deploy_writes_the_boards_archive PROPERTIES LABELS integration
+                     PASS_REGULAR_EXPRESSION "out/deploy/dqp-${DQP_BOARD}.tar.gz [(][0-9]+ KB[)].*bin/dqp-node")

@@ -64,6 +64,21 @@ add_test(NAME hil.fault_node_killed_and_restarted
           ${CMAKE_BINARY_DIR} ${DQP_HIL_OUT}/restart --world indoor)
 set_tests_properties(hil.fault_node_killed_and_restarted PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)
 
+# The LIDAR on the companion computer: dqp-node reads its own RPLIDAR
+# (--lidar rplidar:PTY), which the simulator plays on a pseudo-terminal
+# (dqp-sim fly --rplidar-pty); no scans on the bus.
+add_test(NAME hil.indoor_mission_with_the_nodes_own_rplidar_on_a_pty
+  COMMAND env DQP_HIL_LIDAR=rplidar bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+          ${DQP_HIL_OUT}/rplidar --world indoor)
+set_tests_properties(hil.indoor_mission_with_the_nodes_own_rplidar_on_a_pty PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)
+
+# Or the node ray-casts the world itself (--lidar sim:WORLD.yaml, the ROS
+# map of the world's truth that dqp-sim fly --truth-map writes).
+add_test(NAME hil.indoor_mission_with_the_node_ray_casting_the_world_itself
+  COMMAND env DQP_HIL_LIDAR=sim bash ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+          ${DQP_HIL_OUT}/world-lidar --world indoor)
+set_tests_properties(hil.indoor_mission_with_the_node_ray_casting_the_world_itself PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 900)
+
 # Among movers: the node knows the walkers of indoor-people from its scans
 # alone (they live on the vehicle's side); its reflex follows them. The log
 # replays exactly, as without movers.

@@ -121,6 +121,29 @@ if restarted:
 if "--bus-flood" in args:
     flood = injected.get("flood_frames", 0)
     check(flood > 0, f"{flood} flood frames sent at the bus's full rate")
+# The node's own LIDAR (DQP_HIL_LIDAR=rplidar): its sweeps are the node's
+# scans, about one per turn of the flight (10 Hz), with no garbage on a
+# healthy device, and no scan crossed the bus. No restart in flight: one
+# needs a second of silence, which would have made the node hold (500 ms
+# without a scan); the device that goes when the simulator exits, a second
+# before the node does, may be restarted once.
+if "rplidar" in node:
+    rp = node["rplidar"]
+    turns = fly["mission_time_s"] * 10.0
+    check(rp["sweeps_taken"] == node["scans"] and rp["sweeps_taken"] >= 0.8 * turns and node["failsafe_holds"] == 0
+          and rp["restarts"] <= 1 and rp["bad_samples"] == 0,
+          f"the node's RPLIDAR gave {rp['sweeps_taken']} sweeps in {fly['mission_time_s']:.1f} s of flight, all taken "
+          f"({node['scans']} scans), {node['failsafe_holds']} holds in flight; {rp['restarts']} restarts (after the "
+          f"flight: at most 1), {rp['bad_samples']} bad samples")
+    check(not any(m.startswith("SCAN") for m in stats["messages"]), "no scan on the bus: " + ", ".join(sorted(stats["messages"])))
+# The node's world LIDAR (DQP_HIL_LIDAR=sim): its sweeps at 10 Hz are the
+# node's scans; the vehicle's on the bus are dropped.
+if "world_lidar" in node:
+    wl = node["world_lidar"]
+    turns = fly["mission_time_s"] * 10.0
+    check(wl["sweeps_taken"] == node["scans"] and wl["sweeps_taken"] >= 0.8 * turns and wl["bus_scans_dropped"] > 0,
+          f"the node ray-cast {wl['sweeps_taken']} sweeps in {fly['mission_time_s']:.1f} s of flight, all taken "
+          f"({node['scans']} scans); it dropped the bus's {wl['bus_scans_dropped']}")
 # The bus is authenticated in every run: nothing of the vehicle's own is
 # refused, and the node's report says it checked.
 check(node.get("authenticated") is True, "the node flew with the run's bus key")

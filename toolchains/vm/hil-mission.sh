@@ -13,7 +13,7 @@
 # The bus is authenticated: a new key per run (dqp-can keygen) for the node
 # and the vehicle end.
 #
-# DQP_HIL_HEAP_COUNTER: see start_node below. DQP_HIL_NODE: see node= below.
+# DQP_HIL_HEAP_COUNTER, DQP_HIL_LIDAR: see start_node below. DQP_HIL_NODE: see node= below.
 # DQP_HIL_RESTART_NODE_AT=T: kill dqp-node (SIGKILL) T seconds after the start
 # and start it again 1.5 s later, as a supervisor would (the node-crash fault
 # test: the vehicle's own 500 ms hold must act); node.json is then the
@@ -61,16 +61,40 @@ if [ -n "${DQP_HIL_HEAP_COUNTER:-}" ]; then
   file "$node" 2>/dev/null | grep -q 'statically linked' && die "DQP_HIL_HEAP_COUNTER: $node is statically linked: the malloc interposer cannot attach"
   heap=(env "LD_PRELOAD=$DQP_HIL_HEAP_COUNTER" "DQP_HEAP_REPORT=$out/node-heap.json")
 fi
+# DQP_HIL_LIDAR=rplidar: the node reads its own LIDAR, an RPLIDAR the
+# simulator plays on a pseudo-terminal (dqp-sim fly --rplidar-pty), instead
+# of scans on the bus; the simulator starts first, to make the device.
+# DQP_HIL_LIDAR=sim: the node ray-casts the world itself, from the ROS map
+# of its truth (dqp-sim fly --truth-map), and drops the bus's scans.
+lidar_node=() lidar_sim=()
+case "${DQP_HIL_LIDAR:-bus}" in
+  bus) ;;
+  rplidar) lidar_sim=(--rplidar-pty "$scratch/rplidar") lidar_node=(--lidar "rplidar:$scratch/rplidar") ;;
+  sim)
+    "$sim" fly "$@" --truth-map "$scratch/world.yaml" || die "dqp-sim fly --truth-map failed"
+    lidar_node=(--lidar "sim:$scratch/world.yaml") ;;
+  *) die "DQP_HIL_LIDAR=$DQP_HIL_LIDAR: bus, rplidar or sim" ;;
+esac
 start_node() {
   # shellcheck disable=SC2086  # node_args is a word list by design
-  "${heap[@]}" "$node" --can "$iface" --key "$scratch/bus.key" $node_args --realtime 20 --cpu 0 --planner-cpu "$planner_cpu" --exit-when-done --report "$out/node.json" > "$1" 2>&1 &
+  "${heap[@]}" "$node" --can "$iface" --key "$scratch/bus.key" $node_args "${lidar_node[@]}" --realtime 20 --cpu 0 --planner-cpu "$planner_cpu" --exit-when-done --report "$out/node.json" > "$1" 2>&1 &
   node_pid=$!
 }
-start_node "$out/node.txt"
+start_sim() {
+  "$sim" fly "$@" --bus "$iface" --key "$scratch/bus.key" --report "$out/fly.json" --svg "$out/fly.svg" --trace "$scratch/trace.csv" \
+    --bus-log "$out/bus.log" "${lidar_sim[@]}" --quiet > "$out/fly.txt" 2>&1 &
+  sim_pid=$!
+}
+if [ "${#lidar_sim[@]}" -gt 0 ]; then
+  start_sim "$@"
+  for _ in $(seq 100); do [ -L "$scratch/rplidar" ] && break; sleep 0.1; done
+  [ -L "$scratch/rplidar" ] || die "the simulator made no RPLIDAR device at $scratch/rplidar within 10 s"
+  start_node "$out/node.txt"
+else
+  start_node "$out/node.txt"
+  start_sim "$@"
+fi
 printf '%s\n' "$node" > "$out/node-binary.txt"
-"$sim" fly "$@" --bus "$iface" --key "$scratch/bus.key" --report "$out/fly.json" --svg "$out/fly.svg" --trace "$scratch/trace.csv" \
-  --bus-log "$out/bus.log" --quiet > "$out/fly.txt" 2>&1 &
-sim_pid=$!
 if [ -n "${DQP_HIL_RESTART_NODE_AT:-}" ]; then
   sleep "$DQP_HIL_RESTART_NODE_AT"
   kill -KILL "$node_pid" 2>/dev/null && wait "$node_pid" 2>/dev/null

@@ -64,6 +64,7 @@ else
     [ -n "${DQP_HIL_RESTART_NODE_AT:-}" ] && printf 'export DQP_HIL_RESTART_NODE_AT=%q\n' "$DQP_HIL_RESTART_NODE_AT"
     [ -n "${DQP_HIL_HEAP_COUNTER:-}" ] && printf 'export DQP_HIL_HEAP_COUNTER=%q\n' "$DQP_HIL_HEAP_COUNTER"
     [ -n "${DQP_HIL_NODE:-}" ] && printf 'export DQP_HIL_NODE=%q\n' "$DQP_HIL_NODE"
+    [ -n "${DQP_HIL_LIDAR:-}" ] && printf 'export DQP_HIL_LIDAR=%q\n' "$DQP_HIL_LIDAR"
     printf 'exec bash %q %q %q' "$here/hil-mission.sh" "$build" "$out"
     [ $# -eq 0 ] || printf ' %q' "$@"  # printf with no argument would still print ''
     printf '\n'

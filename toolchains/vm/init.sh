@@ -11,6 +11,8 @@
 mount -t proc proc /proc
 mount -t sysfs sys /sys
 mount -t devtmpfs dev /dev 2>/dev/null
+# Pseudo-terminals: the simulator plays a serial LIDAR on one.
+mkdir -p /dev/pts && mount -t devpts -o ptmxmode=0666 devpts /dev/pts 2>/dev/null
 for m in virtio_pci virtio_mmio 9pnet_virtio 9p can-raw vcan can-isotp overlay; do modprobe "$m" 2>/dev/null; done
 run_dir="$(sed -n 's/.*dqp\.run=\([^ ]*\).*/\1/p' /proc/cmdline)"
 fail() { echo "dqp-vm: $*"; poweroff -f; }
@@ -72,6 +74,7 @@ fi
 mount -t proc proc /host/proc
 mount -t sysfs sys /host/sys
 mount -t devtmpfs dev /host/dev
+mkdir -p /host/dev/pts 2>/dev/null; mount -t devpts -o ptmxmode=0666 devpts /host/dev/pts
 # Scratch space on /run, not over /tmp: the host's /tmp must stay visible,
 # since the checkout (and so the binaries) may live there.
 mount -t tmpfs run /host/run || fail "cannot mount a tmpfs on /run"

@@ -91,8 +91,8 @@ constexpr const char* kModeValues = "0 idle 1 flying 2 holding 3 failsafe 4 land
   X(sig("z", 12, 4, true, 0.001, "m", "goto: waypoint, up"), point[2], 1)
 
 #define DQP_PLANNER_STATUS_LIST(X)                                                                                        \
-  X(enumeration(sig("mode", 0, 1, false, 1, "", "node mode"), 6, kModeValues), mode, 1)                                    \
-  X(sig("faults", 1, 1, false, 1, "", "bit 0 state timeout, 1 scan timeout, 2 plan failed, 3 deadline cut, 4 bus error, 5 frames refused by authentication in the last second"), faults, 1) \
+  X(enumeration(sig("mode", 0, 1, false, 1, "", "node mode; in every mode the flight controller flies SETPOINT (docs/can-protocol.md, what the flight controller does)"), 6, kModeValues), mode, 1)                                    \
+  X(sig("faults", 1, 1, false, 1, "", "bit 0 state timeout, 1 scan timeout, 2 plan failed, 3 deadline cut, 4 bus error, 5 frames refused by authentication in the last second; the node has reacted (its setpoints hold): the flight controller reports them"), faults, 1) \
   X(sig("plans", 2, 2, false, 1, "", "plans started (wraps)"), plans, 1)                                                   \
   X(sig("last_plan_time", 4, 2, false, 0.0001, "s", "duration of the last plan"), last_plan_ms, 1e-3)                      \
   X(sig("last_episodes", 6, 2, false, 1, "", "Q-learning episodes of the last plan"), last_episodes, 1)                    \
@@ -110,7 +110,7 @@ constexpr const char* kModeValues = "0 idle 1 flying 2 holding 3 failsafe 4 land
 #define DQP_HEARTBEAT_LIST(X)                                                                  \
   X(sig("time", 0, 4, false, 0.001, "s", "node clock"), time_s, 1)                             \
   X(sig("counter", 4, 2, false, 1, "", "increments with every heartbeat"), counter, 1)         \
-  X(enumeration(sig("mode", 6, 1, false, 1, "", "node mode"), 6, kModeValues), mode, 1)         \
+  X(enumeration(sig("mode", 6, 1, false, 1, "", "node mode, as in PLANNER_STATUS"), 6, kModeValues), mode, 1)         \
   X(sig("clock_origin", 8, 4, false, 1, "s", "UTC second (since 1970) of node time 0"), clock_origin_s, 1)
 
 #define DQP_SCAN_META_LIST(X)                                                                                        \

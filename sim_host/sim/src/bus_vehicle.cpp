@@ -160,10 +160,11 @@ void BusVehicle::on(const protocol::PlannerStatus& m) {
   ++statuses;
 }
 
-bool BusVehicle::wait_for_node(double seconds) {
+bool BusVehicle::wait_for_node(double seconds, const std::function<void()>& while_waiting) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   CanFrame f;
   while (std::chrono::steady_clock::now() < until) {
+    if (while_waiting) while_waiting();
     if (port_.receive(f, 50'000'000) != hal::CanResult::kOk) continue;
     count(f);
     if (f.id == protocol::kHeartbeatId) return true;

@@ -31,6 +31,7 @@
 #include <dqp/node/node_loop.hpp>
 #include <dqp/protocol/scan_transfer.hpp>
 #include <dqp/sim/lidar.hpp>
+#include <dqp/sim/map_io.hpp>
 #include <dqp/sim/moving_world.hpp>
 #include <dqp/host/input_error.hpp>
 #include <dqp/sim/mission_picture.hpp>
@@ -131,8 +132,11 @@ void check_flight(const FlyArgs& a, Flight& f) {
   if (f.setup.external && (f.on_bus || a.node_args))
     throw host::InputError("--planner " + std::string(a.planner.planner.c_str()) +
                      ": an OMPL peer plans in dqp-sim's process only (dqp-node is built without OMPL)");
-  if (!f.on_bus && !a.node_args && (a.bus_drop > 0 || a.bus_corrupt > 0 || !a.bus_flood.empty() || a.bus_attack >= 0))
-    throw host::InputError("--bus-drop, --bus-corrupt, --bus-flood and --bus-attack act on a bus: they need --bus IFACE");
+  if (!f.on_bus && !a.node_args &&
+      (a.bus_drop > 0 || a.bus_corrupt > 0 || !a.bus_flood.empty() || a.bus_attack >= 0 || a.state_delay_ms > 0))
+    throw host::InputError("--bus-drop, --bus-corrupt, --bus-flood, --bus-attack and --state-delay-ms act on a bus: they need --bus IFACE");
+  if (!f.on_bus && !a.node_args && !a.rplidar_pty.empty())
+    throw host::InputError("--rplidar-pty: the device is for a dqp-node over the bus: it needs --bus IFACE");
   if (f.on_bus && a.key.empty() && !a.insecure)
     throw host::InputError("--bus: no --key: the vehicle obeys only the holder of the bus key (dqp-can keygen writes one); "
                            "--insecure flies without");
@@ -185,7 +189,9 @@ BusNodeOptions bus_options(const FlyArgs& a, const GridMap& map, const Vec3& goa
   o.node_wait_s = a.node_wait_s;
   o.quiet = a.quiet;
   o.log_note = a.bus_log_note;
+  o.rplidar_pty = a.rplidar_pty;
   o.faults.drop = a.bus_drop;
+  o.faults.state_delay_s = a.state_delay_ms * 1e-3;
   o.faults.corrupt = a.bus_corrupt;
   o.faults.seed = a.planner.seed;
   if (!a.bus_flood.empty()) {
@@ -427,7 +433,7 @@ void print_summary(const FlyArgs& a, const Track& track, const NodeEnd& node) {
 }
 
 std::unique_ptr<NodeEnd> make_node_end(const FlyArgs& a, Flight& f, NodeStorage& storage, SimVehicle& v) {
-  if (f.on_bus) return std::make_unique<BusNode>(bus_options(a, storage.map, f.goal), v.lidar, storage.map, f.goal);
+  if (f.on_bus) return std::make_unique<BusNode>(bus_options(a, storage.map, f.goal), v.lidar, v.caster, storage.map, f.goal);
   NodeParams np = make_node_params(f.setup, a.flight, a.planner.seed);
   np.mission.plan_latency_s = a.plan_latency;
   return std::make_unique<InProcessNode>(storage, f.setup, np, v.lidar, f.goal);
@@ -443,6 +449,11 @@ int run_fly(const FlyArgs& a, nlohmann::json& report, RunResult& result, bool pr
   f.src.truth.configure_grid(a.planner.resolution, f.safety, node_storage->map);  // all unknown: the UAV knows nothing
   if (a.node_args) {
     print_node_args(a, node_storage->map);
+    return 0;
+  }
+  if (!a.truth_map.empty()) {
+    host::check_output_files({{"--truth-map", a.truth_map}}, {a.world});
+    write_ros_map(f.src.truth, a.truth_map);
     return 0;
   }
   host::check_output_files({{"--report", a.report_json}, {"--trace", a.trace_csv}, {"--svg", a.svg}}, {a.world});
@@ -504,6 +515,9 @@ constexpr VehicleOption kBusOptions[] = {
     {"node-wait", &FlyArgs::node_wait_s, "--bus: seconds to wait for dqp-node's heartbeat", Range::above(0, 600)},
     {"bus-drop", &FlyArgs::bus_drop, "--bus: lose this share of the frames at random, both ways (fault test)",
      Range::closed(0, 0.5)},
+    {"state-delay-ms", &FlyArgs::state_delay_ms,
+     "--bus: send each vehicle state this long after it was measured, ms (a slow flight-controller link; latency test)",
+     Range::closed(0, 2000)},
     {"bus-corrupt", &FlyArgs::bus_corrupt,
      "--bus: damage this share of the vehicle's frames: a flipped payload or CRC bit, a wrong length, an unknown id "
      "(fault test)",
@@ -582,6 +596,13 @@ void register_fly(CLI::App& app, int& exit_code) {
   for (const VehicleOption& o : kBusOptions)
     cmd->add_option(std::string("--") + o.name, (*args).*o.field, o.help)->capture_default_str()->check(host::in_range(o.range));
   cmd->add_option("--bus-log", args->bus_log_note, "--bus: where the bus log of this run is (recorded in the report)");
+  cmd->add_option("--truth-map", args->truth_map,
+                  "write the world's truth (its static obstacles) as a ROS map, this YAML and a PGM beside it, and exit: "
+                  "the world dqp-node --lidar sim: ray-casts");
+  cmd->add_option("--rplidar-pty", args->rplidar_pty,
+                  "--bus: play the LIDAR as an RPLIDAR A-series on a pseudo-terminal, linked at this path, for a dqp-node "
+                  "reading it (--lidar rplidar:PATH): its standard scan at --lidar-rate with --beams samples a turn, each "
+                  "ray-cast where and when it is measured; no scans go on the bus");
   cmd->add_option("--unplug", args->unplug, "T,D: the vehicle sends no state and no scans from T s for D s (failsafe test)");
   cmd->add_option("--bus-flood", args->bus_flood, "--bus: T,D: unknown frames at the bus's full rate from T s for D s (fault test)");
   cmd->add_option("--key", args->key, "--bus: the bus key file (dqp-can keygen; the node's): seal what the vehicle sends, obey "

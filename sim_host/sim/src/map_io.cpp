@@ -160,6 +160,29 @@ TruthMap load_ros_map(const std::string& yaml_path) {
   return ros_truth(h, host::read_input_file(h.image, kMaxPgmBytes));
 }
 
+void write_ros_map(const TruthMap& truth, const std::string& yaml_path) {
+  const std::filesystem::path yaml(yaml_path);
+  std::filesystem::path pgm = yaml;
+  pgm.replace_extension(".pgm");
+  std::ofstream image(pgm, std::ios::binary);
+  image << "P5\n" << truth.width() << " " << truth.height() << "\n255\n";
+  std::vector<char> row(static_cast<std::size_t>(truth.width()));
+  for (int py = truth.height() - 1; py >= 0; --py) {
+    for (int px = 0; px < truth.width(); ++px) {
+      const Truth t = truth.at(px, py);
+      row[static_cast<std::size_t>(px)] = static_cast<char>(t == Truth::kOccupied ? 0 : t == Truth::kFree ? 254 : 205);
+    }
+    image.write(row.data(), static_cast<std::streamsize>(row.size()));
+  }
+  image.close();
+  std::ofstream header(yaml);
+  header.precision(15);
+  header << "image: " << pgm.filename().string() << "\nresolution: " << truth.resolution() << "\norigin: ["
+         << truth.origin_x() << ", " << truth.origin_y() << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  header.close();
+  if (!image || !header) throw host::InputError("--truth-map " + yaml_path + ": cannot write it (or " + pgm.string() + ")");
+}
+
 TruthMap load_movingai_map(const std::string& path) { return parse_movingai(host::read_input_file(path, kMaxTextFileBytes), path); }
 
 TruthMap parse_movingai(const std::string& text, const std::string& path) {

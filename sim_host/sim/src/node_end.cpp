@@ -161,14 +161,20 @@ bool InProcessNode::goal_refused() const {
          node_.mission().last_plan_event().status == Status::kGoalInvalid;
 }
 
-BusNode::BusNode(const BusNodeOptions& o, SimulatedLidar& lidar, GridMap& map, const Vec3& goal)
+BusNode::BusNode(const BusNodeOptions& o, SimulatedLidar& lidar, RayCaster& world, GridMap& map, const Vec3& goal)
     : options_(o), lidar_(lidar), map_(map), go_to_{1, protocol::CommandAction::kGoto, 0, 1, goal},
       go_{1, protocol::CommandAction::kStart, 0, 0, Vec3::Zero()} {
+  // The device before the wait: the node opens it when it starts.
+  if (!o.rplidar_pty.empty()) rplidar_ = std::make_unique<RplidarDevice>(o.rplidar_pty, lidar.params(), world);
   char why[256];
   if (!port_.open(o.interface.c_str(), why, sizeof why)) throw host::InputError(std::string("--bus: ") + why);
   bus_ = std::make_unique<BusVehicle>(port_, o.faults, o.auth);
   if (!o.quiet) std::fprintf(stderr, "dqp-sim fly: waiting for dqp-node's heartbeat on %s\n", o.interface.c_str());
-  if (!bus_->wait_for_node(o.node_wait_s)) {
+  // The node talks to its device (health, scan start) before the flight begins.
+  const auto serve_device = [this]() {
+    if (rplidar_) rplidar_->serve_requests(0.0);
+  };
+  if (!bus_->wait_for_node(o.node_wait_s, serve_device)) {
     char msg[160];
     std::snprintf(msg, sizeof msg, "--bus %s: no heartbeat from dqp-node within %g s (is it running on this bus?)",
                   o.interface.c_str(), o.node_wait_s);
@@ -183,10 +189,15 @@ bool BusNode::node_has_mission() const {
 
 void BusNode::control(double t, const QuadState& s, bool unplugged, Setpoint& sp) {
   if (t == 0.0) wall0_ = std::chrono::steady_clock::now();
-  if (!unplugged) bus_->send_state({t, s.p, s.v, std::remainder(s.yaw(), 2.0 * M_PI)});
+  if (!unplugged) delayed_states_.push_back({t, s.p, s.v, std::remainder(s.yaw(), 2.0 * M_PI)});
+  while (!delayed_states_.empty() && delayed_states_.front().time_s + options_.faults.state_delay_s <= t + 1e-9) {
+    bus_->send_state(delayed_states_.front());
+    delayed_states_.pop_front();
+  }
+  if (rplidar_ && !unplugged) rplidar_->step(t, s.p, s.yaw());
   if (!unplugged && lidar_.poll(t, *scan_)) {
-    bus_->send_scan(*scan_);
-    integrate_scan(map_, *scan_);  // the picture's map: the same scans the node got
+    if (!rplidar_) bus_->send_scan(*scan_);
+    integrate_scan(map_, *scan_);  // the picture's map: the same scans the node got (the device's, as a sweep)
   }
   // The mission goes out until the node's status shows it taken, and again
   // whenever a node shows up without it (one that restarted).

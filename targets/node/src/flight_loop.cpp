@@ -6,7 +6,7 @@
 
 namespace dqp::node {
 
-RunFigures run_flight_loop(NodeLoop& node, hal::CanVehicleLink& link, const hal::SteadyClock& clock,
+RunFigures run_flight_loop(NodeLoop& node, hal::PumpedLink& link, const hal::SteadyClock& clock,
                            std::int64_t origin_us, const std::atomic<bool>& stop, const FlightLimits& limits) {
   const hal::HeapWatchScope no_heap_from_here;
   constexpr double kSettle_s = 0.001;

@@ -18,6 +18,10 @@
 #include <dqp/hal/clock.hpp>
 #include <dqp/hal/key_file.hpp>
 #include <dqp/hal/plan_thread.hpp>
+#include <dqp/hal/rplidar_sensor.hpp>
+#include <dqp/hal/sensor_vehicle_link.hpp>
+#include <dqp/hal/serial_port.hpp>
+#include <dqp/hal/world_lidar.hpp>
 #include <dqp/hal/socketcan_port.hpp>
 #include <dqp/node/node_loop.hpp>
 #include <dqp/hal/terminal.hpp>
@@ -62,12 +66,22 @@ struct NodeOptions {
   bool lock_memory = false;
   int cpu = -1, planner_cpu = -1;
   FixedText<256> report;
+  FixedText<256> lidar{"bus"};
   double duration_s = 0.0;
   bool exit_when_done = false;
   bool memory = false;
   bool quiet = false;
 };
 NodeOptions g_options;  // static, like the rest: its text fields are a few hundred bytes
+
+// The node's own LIDAR (--lidar rplidar:DEVICE), static like the rest.
+hal::SerialPort g_lidar_port;
+hal::RplidarSensor g_rplidar{g_lidar_port, hal::RplidarSettings{}};
+// Or the world it ray-casts itself (--lidar sim:WORLD.yaml), in the board
+// file's max_world_pixels: dqp-sim's LIDAR (360 beams, 10 m, 10 Hz).
+std::uint8_t g_world_bits[(board::kMAX_WORLD_PIXELS + 7) / 8];
+hal::RasterWorld g_world{g_world_bits, sizeof g_world_bits};
+hal::WorldLidar g_world_lidar{g_world, 360, 10.0, 10.0};
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
@@ -130,21 +144,41 @@ bool apply_realtime(const NodeOptions& o, hal::PlanThread& planner, char* why, s
   return true;
 }
 
+// The node's own LIDAR's figures in the report (empty for the bus's scans).
+void lidar_figures(const hal::SensorVehicleLink* lidar, bool rplidar, char* out, std::size_t n) {
+  out[0] = '\0';
+  if (lidar == nullptr) return;
+  if (!rplidar) {
+    std::snprintf(out, n, ",\n \"world_lidar\": {\"sweeps_taken\": %u, \"bus_scans_dropped\": %u}", lidar->sweeps_delivered(),
+                  lidar->bus_scans_dropped());
+    return;
+  }
+  const hal::RplidarCounters c = g_rplidar.counters();
+  std::snprintf(out, n,
+                ",\n \"rplidar\": {\"sweeps\": %u, \"sweeps_taken\": %u, \"restarts\": %u, \"health_errors\": %u, "
+                "\"health_warnings\": %u, \"bad_samples\": %u, \"discarded_bytes\": %u, \"write_failures\": %u, "
+                "\"bus_scans_dropped\": %u}",
+                c.sweeps, lidar->sweeps_delivered(), c.restarts, c.health_errors, c.health_warnings, c.bad_samples,
+                c.discarded_bytes, c.write_failures, lidar->bus_scans_dropped());
+}
+
 void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& node, const hal::CanVehicleLink& link,
-                  const hal::SocketCanPort& port, const RunFigures& fig) {
+                  const hal::SocketCanPort& port, const RunFigures& fig, const hal::SensorVehicleLink* lidar, bool rplidar) {
+  char lidar_json[512];
+  lidar_figures(lidar, rplidar, lidar_json, sizeof lidar_json);
   const Mission& m = node.mission();
   const bool started = node.mission_started();
   const LinkCounters c = link.counters();
-  char json[2048];
+  char json[2560];
   std::snprintf(json, sizeof json,
-                "{\"board\": \"%s\", \"can\": \"%s\", \"mode\": \"%s\", \"failure\": \"%s\", \"runtime_s\": %.3f,\n"
+                "{\"board\": \"%s\", \"can\": \"%s\", \"lidar\": \"%s\", \"mode\": \"%s\", \"failure\": \"%s\", \"runtime_s\": %.3f,\n"
                 " \"plans\": %d, \"replans\": %d, \"plan_ms\": {\"min\": %.3f, \"mean\": %.3f, \"max\": %.3f},\n"
                 " \"deadline_overruns\": %d, \"failsafe_holds\": %d, \"scans\": %u, \"setpoints\": %u,\n"
                 " \"largest_setpoint_interval_ms\": %.3f, \"largest_loop_step_ms\": %.3f,\n"
                 " \"rejected_frames\": %u, \"dropped_scans\": %u, \"partial_scans\": %u, \"lost_frames\": %u, \"send_failures\": %u,\n"
                 " \"authenticated\": %s, \"unauthentic_frames\": %u, \"stale_frames\": %u,\n"
-                " \"bus\": {\"state\": \"%s\", \"tx_frames\": %llu, \"rx_frames\": %llu, \"error_frames\": %llu, \"bus_off\": %llu}}\n",
-                board.name, o.can.c_str(), protocol::to_string(node.mode()), node.failure_reason(), fig.runtime_s,
+                " \"bus\": {\"state\": \"%s\", \"tx_frames\": %llu, \"rx_frames\": %llu, \"error_frames\": %llu, \"bus_off\": %llu}%s}\n",
+                board.name, o.can.c_str(), o.lidar.c_str(), protocol::to_string(node.mode()), node.failure_reason(), fig.runtime_s,
                 started ? m.plans() : 0, started ? m.replans() : 0, started ? m.plan_ms_min() : 0.0,
                 started ? m.plan_ms_mean() : 0.0, started ? m.plan_ms_max() : 0.0, started ? m.deadline_overruns() : 0,
                 fig.failsafe_holds >= 0 ? fig.failsafe_holds : node.failsafe_entries(), node.scans_taken(),
@@ -154,13 +188,66 @@ void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& 
                 hal::to_string(port.state()), static_cast<unsigned long long>(port.stats().tx_frames),
                 static_cast<unsigned long long>(port.stats().rx_frames),
                 static_cast<unsigned long long>(port.stats().error_frames),
-                static_cast<unsigned long long>(port.stats().bus_off));
+                static_cast<unsigned long long>(port.stats().bus_off), lidar_json);
   if (!o.quiet) std::fputs(json, stderr);
   if (o.report.empty()) return;
   std::FILE* f = std::fopen(o.report.c_str(), "w");
   const bool written = f != nullptr && std::fputs(json, f) >= 0;
   if (f == nullptr || std::fclose(f) != 0 || !written)
     std::fprintf(stderr, "dqp-node: cannot write the report %s: %s\n", o.report.c_str(), std::strerror(errno));
+}
+
+// --lidar: "bus" (the vehicle sends the scans), "rplidar:DEVICE[@BAUD]"
+// (the node reads its own RPLIDAR; 115200 bit/s unless given) or
+// "sim:WORLD.yaml" (it ray-casts that ROS map). Opens the device and starts
+// an A1's motor (DTR low; a pseudo-terminal has no DTR), or loads the world.
+// `own`: the node's own sensor, or null for the bus's scans.
+bool open_lidar(const char* choice, hal::SweepSource*& own, char* why, int why_size) {
+  own = nullptr;
+  if (std::strcmp(choice, "bus") == 0) return true;
+  constexpr const char kSim[] = "sim:";
+  if (std::strncmp(choice, kSim, sizeof kSim - 1) == 0) {
+    char world_why[280];
+    if (!g_world.load_ros_map(choice + sizeof kSim - 1, world_why, sizeof world_why)) {
+      std::snprintf(why, static_cast<std::size_t>(why_size), "--lidar sim: %s", world_why);
+      return false;
+    }
+    own = &g_world_lidar;
+    return true;
+  }
+  constexpr const char kRplidar[] = "rplidar:";
+  if (std::strncmp(choice, kRplidar, sizeof kRplidar - 1) != 0) {
+    std::snprintf(why, static_cast<std::size_t>(why_size), "--lidar %s: bus, rplidar:DEVICE[@BAUD] or sim:WORLD.yaml", choice);
+    return false;
+  }
+  char device[256];
+  std::snprintf(device, sizeof device, "%s", choice + sizeof kRplidar - 1);
+  int baud = 115200;
+  if (char* at = std::strrchr(device, '@')) {
+    char* end = nullptr;
+    baud = static_cast<int>(std::strtol(at + 1, &end, 10));
+    if (end == at + 1 || *end != '\0') {
+      std::snprintf(why, static_cast<std::size_t>(why_size), "--lidar %s: '%s' is not a bit rate", choice, at + 1);
+      return false;
+    }
+    *at = '\0';
+  }
+  if (device[0] == '\0') {
+    std::snprintf(why, static_cast<std::size_t>(why_size), "--lidar rplidar: needs the device, e.g. rplidar:/dev/ttyUSB0");
+    return false;
+  }
+  char port_why[300];
+  if (!g_lidar_port.open(device, baud, port_why, sizeof port_why)) {
+    std::snprintf(why, static_cast<std::size_t>(why_size), "--lidar: %s", port_why);
+    return false;
+  }
+  (void)g_lidar_port.set_dtr(false);
+  own = &g_rplidar;
+  return true;
+}
+
+double node_time_now(const void* origin_us) {
+  return static_cast<double>(hal::utc_now_us() - *static_cast<const std::int64_t*>(origin_us)) * 1e-6;
 }
 
 int fly(const BoardInfo& board, const NodeOptions& o) {
@@ -175,6 +262,9 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
   if (!o.key.empty() && o.insecure) return refuse("--key and --insecure: give one");
   protocol::BusKey key;
   if (!o.key.empty() && !hal::read_key_file(o.key.c_str(), "--key", key, why, sizeof why)) return refuse(why);
+
+  hal::SweepSource* own_lidar = nullptr;
+  if (!open_lidar(o.lidar.c_str(), own_lidar, why, sizeof why)) return refuse(why);
 
   hal::SocketCanPort port;
   char port_why[256];
@@ -218,8 +308,10 @@ int fly(const BoardInfo& board, const NodeOptions& o) {
   FlightLimits limits;
   limits.duration_s = o.duration_s;
   limits.exit_when_done = o.exit_when_done;
-  const RunFigures fig = run_flight_loop(node, link, clock, origin_us, g_stop, limits);
-  write_report(o, board, node, link, port, fig);
+  hal::SensorVehicleLink lidar_link(link, own_lidar != nullptr ? *own_lidar : g_world_lidar, node_time_now, &origin_us);
+  hal::PumpedLink& inputs = own_lidar != nullptr ? static_cast<hal::PumpedLink&>(lidar_link) : link;
+  const RunFigures fig = run_flight_loop(node, inputs, clock, origin_us, g_stop, limits);
+  write_report(o, board, node, link, port, fig, own_lidar != nullptr ? &lidar_link : nullptr, own_lidar == &g_rplidar);
   return node.mode() == protocol::NodeMode::kFailed ? 1 : 0;
 }
 
@@ -246,6 +338,11 @@ int run(const BoardInfo& board, int argc, char** argv) {
   cmd.integer("--cpu", o.cpu, "pin the node loop to this CPU (-1: no pinning)", Range::closed(-1, CPU_SETSIZE - 1));
   cmd.integer("--planner-cpu", o.planner_cpu, "pin the planner thread to this CPU (-1: no pinning)",
               Range::closed(-1, CPU_SETSIZE - 1));
+  cmd.text("--lidar", o.lidar, "where the scans come from: bus (the vehicle sends them, default); rplidar:DEVICE[@BAUD] "
+           "(the node's own SLAMTEC RPLIDAR A-series on a serial port, 115200 bit/s unless given, at the vehicle's "
+           "centre facing its front); or sim:WORLD.yaml (the node ray-casts that ROS map from the vehicle state it "
+           "receives: 360 beams, 10 m, 10 Hz; dqp-sim fly --truth-map writes one). With its own, scans on the bus are "
+           "dropped");
   cmd.text("--report", o.report, "write the run's figures (JSON) here at exit");
   cmd.number("--duration", o.duration_s, "exit after this many seconds (0: run until SIGINT/SIGTERM)",
              Range::closed(0, 1e7));

@@ -10,13 +10,14 @@
 #include <cstdint>
 
 #include <dqp/hal/can_port.hpp>
+#include <dqp/hal/pumped_link.hpp>
 #include <dqp/node/ports.hpp>
 #include <dqp/protocol/authentication.hpp>
 #include <dqp/protocol/scan_transfer.hpp>
 
 namespace dqp::hal {
 
-class CanVehicleLink final : public VehicleLink {
+class CanVehicleLink final : public PumpedLink {
  public:
   // Frames read but not yet taken by the node loop. A flood beyond it stays
   // in the port's own queue (and is lost there when that fills, counted).
@@ -38,7 +39,7 @@ class CanVehicleLink final : public VehicleLink {
   // Waits up to timeout_ns for the first frame, then reads every frame queued
   // (up to the queue's room). Returns the frames read. poll() only hands out
   // what pump() read: call it before each node-loop step.
-  int pump(std::int64_t timeout_ns);
+  int pump(std::int64_t timeout_ns) override;
 
   bool poll(double up_to, NodeInput& input, Scan& scan) override;
   void send_setpoint(const protocol::SetpointMsg& setpoint) override;

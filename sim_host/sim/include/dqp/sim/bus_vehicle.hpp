@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <random>
@@ -35,6 +36,9 @@ struct BusFaults {
   // start and a captured land.
   double attack_at = -1.0;
   Vec3 attack_goal = Vec3::Zero();
+  // The vehicle state goes out this long after it was measured (a slow
+  // flight-controller link; the state keeps its own time).
+  double state_delay_s = 0.0;
   std::uint64_t seed = 1;
 };
 
@@ -61,8 +65,9 @@ class BusVehicle {
   void pump(double t);
   // The vehicle's failsafe condition: no (authentic) setpoint or heartbeat for 500 ms.
   bool node_silent(double t) const { return t - setpoint_at > 0.5 || t - heartbeat_at > 0.5; }
-  // Waits (wall time) for the node's first heartbeat.
-  [[nodiscard]] bool wait_for_node(double seconds);
+  // Waits (wall time) for the node's first heartbeat; `while_waiting` runs
+  // every 50 ms or sooner (a device the node talks to meanwhile).
+  [[nodiscard]] bool wait_for_node(double seconds, const std::function<void()>& while_waiting = {});
   // Frames per second of each message, the bus load, the largest setpoint
   // gap and the injected faults, over `duration_s` (the report's "bus").
   nlohmann::json statistics(double duration_s) const;

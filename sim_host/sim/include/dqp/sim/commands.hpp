@@ -46,6 +46,8 @@ struct FlyArgs {
   bool node_args = false;
   double node_wait_s = 30.0;  // for the node's first heartbeat
   std::string bus_log_note;   // where the run's candump log is, for the report
+  std::string rplidar_pty;    // the LIDAR played as an RPLIDAR on a pseudo-terminal linked here, not on the bus
+  std::string truth_map;      // write the world's truth here as a ROS map (for dqp-node --lidar sim:), and exit
   std::string unplug;         // "T,D": no vehicle state and no scans from T s for D s
   // Bus faults the vehicle's end injects (--bus only): frames lost at random
   // both ways, its own frames corrupted, a flood of unknown frames.
@@ -53,6 +55,7 @@ struct FlyArgs {
   double bus_corrupt = 0.0;   // probability per frame sent
   std::string bus_flood;      // "T,D": unknown frames at the bus's full rate from T s for D s
   double bus_attack = -1.0;   // the rogue sender from this time on (BusFaults::attack_at)
+  double state_delay_ms = 0.0;  // the vehicle state goes out this late (BusFaults::state_delay_s)
   std::string key;            // the bus key file; with --bus, it or --insecure is needed
   bool insecure = false;
   double clock_skew_ms = 100.0;

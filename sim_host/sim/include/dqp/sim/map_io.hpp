@@ -32,6 +32,10 @@ struct RosMapHeader {
 RosMapHeader parse_ros_yaml(const std::string& text, const std::string& yaml_path);
 TruthMap ros_truth(const RosMapHeader& header, const std::string& pgm_bytes);
 TruthMap load_ros_map(const std::string& yaml_path);
+// Writes `truth` as a ROS map: `yaml_path` and, beside it, the same name with
+// .pgm (occupied 0, free 254, unknown 205; row 0 the north edge). Throws
+// InputError when a file cannot be written.
+void write_ros_map(const TruthMap& truth, const std::string& yaml_path);
 
 // MovingAI benchmark map: "type", "height H", "width W" (1..4096 each),
 // "map", then H rows of W characters; '.', 'G' and 'S' are passable; 1 m

@@ -5,6 +5,7 @@
 // (BusNode, the vehicle's end of the bus).
 #include <nlohmann/json.hpp>
 
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include <dqp/sim/lidar.hpp>
 #include <dqp/sim/mission_picture.hpp>
 #include <dqp/sim/quadrotor.hpp>
+#include <dqp/sim/rplidar_device.hpp>
 
 namespace dqp::sim {
 
@@ -94,6 +96,9 @@ struct BusNodeOptions {
   double node_wait_s = 10.0;
   bool quiet = false;
   std::string log_note;  // the report's bus.log
+  // Non-empty: the node reads its own LIDAR, played by the simulator as an
+  // RPLIDAR on a pseudo-terminal linked here; no scans go on the bus.
+  std::string rplidar_pty;
 };
 
 // dqp-node over a CAN bus: this is the vehicle's end. It sends state, scans
@@ -105,7 +110,8 @@ class BusNode final : public NodeEnd {
  public:
   // Opens the interface and waits for dqp-node's heartbeat; throws
   // host::InputError when either fails.
-  BusNode(const BusNodeOptions& o, SimulatedLidar& lidar, GridMap& map, const Vec3& goal);
+  // `world`: what the RPLIDAR device (--rplidar-pty) ray-casts.
+  BusNode(const BusNodeOptions& o, SimulatedLidar& lidar, RayCaster& world, GridMap& map, const Vec3& goal);
   void control(double t, const QuadState& s, bool unplugged, Setpoint& sp) override;
   void after_step(double t) override;
   protocol::NodeMode mode() const override { return bus_->status.mode; }
@@ -125,6 +131,7 @@ class BusNode final : public NodeEnd {
   hal::SocketCanPort port_;
   std::unique_ptr<BusVehicle> bus_;
   SimulatedLidar& lidar_;
+  std::unique_ptr<RplidarDevice> rplidar_;
   GridMap& map_;
   std::unique_ptr<Scan> scan_ = std::make_unique<Scan>();
   protocol::MissionCommand go_to_, go_;
@@ -133,6 +140,7 @@ class BusNode final : public NodeEnd {
   bool took_mission_ = false, holding_ = false;
   Vec3 hold_point_ = Vec3::Zero();
   int holds_ = 0, plans_seen_ = 0;
+  std::deque<protocol::VehicleState> delayed_states_;  // --state-delay: measured, not yet sent
 };
 
 }  // namespace dqp::sim

@@ -7,7 +7,7 @@
 #include <atomic>
 #include <cstdint>
 
-#include <dqp/hal/can_vehicle_link.hpp>
+#include <dqp/hal/pumped_link.hpp>
 #include <dqp/hal/clock.hpp>
 #include <dqp/node/node_loop.hpp>
 
@@ -28,7 +28,7 @@ struct RunFigures {
 // Node time runs on the frames' receive clock (UTC) from `origin_us` (a whole
 // second); outputs are computed a settling time behind it, so every frame
 // stamped before an output's time is in before it is computed.
-[[gnu::noinline]] RunFigures run_flight_loop(NodeLoop& node, hal::CanVehicleLink& link, const hal::SteadyClock& clock,
+[[gnu::noinline]] RunFigures run_flight_loop(NodeLoop& node, hal::PumpedLink& link, const hal::SteadyClock& clock,
                                              std::int64_t origin_us, const std::atomic<bool>& stop,
                                              const FlightLimits& limits);
 
