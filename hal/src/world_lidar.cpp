@@ -67,7 +67,11 @@ bool RasterWorld::load_ros_map(const char* yaml_path, char* why, int why_size) {
   }
   std::fclose(f);
   if (path_[0] == '\0' || !have_resolution || !have_origin) return fail("not a ROS map (needs image, resolution and origin)");
-  if (!(resolution_ > 0.0 && resolution_ <= 100.0)) return fail("resolution not in (0, 100] m");
+  // Bounds that keep every ray's steps and pixel indices finite and small
+  // (a NaN or huge origin would make them undefined).
+  if (!(resolution_ >= 0.01 && resolution_ <= 100.0)) return fail("resolution not in [0.01, 100] m");
+  if (!(std::fabs(origin_x_) <= 1e6 && std::fabs(origin_y_) <= 1e6)) return fail("origin not within 1e6 m");
+  if (!(occupied_thresh >= 0.0 && occupied_thresh <= 1.0)) return fail("occupied_thresh not in [0, 1]");
   // The image is relative to the YAML's folder unless absolute.
   const char* slash = std::strrchr(yaml_path, '/');
   if (path_[0] != '/' && slash != nullptr) {

@@ -16,6 +16,7 @@
 #include <dqp/hal/rplidar_sensor.hpp>
 #include <dqp/hal/sensor_vehicle_link.hpp>
 #include <dqp/hal/world_lidar.hpp>
+#include <dqp/test/fake_rplidar.hpp>
 
 namespace dqp::hal {
 namespace {
@@ -133,52 +134,13 @@ TEST(Rplidar, ARotationCutShortIsDropped) {
   EXPECT_FALSE(sweep.add({0.0, 3.0, 47, true})) << "60 of 360 bins is no sweep to fly on";
 }
 
-// A device on the other end of the serial line: answers health and scan
-// requests as an RPLIDAR does, and can fall silent or report an error.
-class FakeDevice final : public ByteStream {
- public:
-  int read(std::uint8_t* out, int capacity) override {
-    const int n = std::min<int>(capacity, static_cast<int>(pending.size()));
-    std::copy(pending.begin(), pending.begin() + n, out);
-    pending.erase(pending.begin(), pending.begin() + n);
-    return n;
-  }
-  bool write(const std::uint8_t* bytes, int n) override {
-    requests.push_back(bytes[1]);
-    std::uint8_t d[7];
-    if (bytes[1] == 0x52) {
-      rplidar::encode_descriptor(rplidar::kHealthDescriptor, d);
-      pending.insert(pending.end(), d, d + 7);
-      pending.insert(pending.end(), {health_status, 0x00, 0x00});
-    } else if (bytes[1] == 0x20) {
-      rplidar::encode_descriptor(rplidar::kScanDescriptor, d);
-      pending.insert(pending.end(), d, d + 7);
-      scanning = true;
-    } else if (bytes[1] == 0x25) {
-      scanning = false;
-    }
-    (void)n;
-    return true;
-  }
-  // One rotation of samples, 1 m everywhere, when scanning and not silent.
-  void rotate() {
-    if (!scanning || silent) return;
-    for (int a = 0; a < 360; ++a) {
-      auto s = sample_bytes(a, 1.0, a == 0);
-      pending.insert(pending.end(), s.begin(), s.end());
-    }
-  }
-  std::vector<std::uint8_t> pending;
-  std::vector<std::uint8_t> requests;
-  std::uint8_t health_status = 0;
-  bool scanning = false, silent = false;
-};
+using FakeDevice = test::FakeRplidar;
 
 // Runs the sensor at 100 Hz for `seconds` from t, the device turning at 10 Hz.
 int run(RplidarSensor& sensor, FakeDevice& device, double& t, double seconds) {
   int sweeps = 0;
   for (int i = 0; i < static_cast<int>(seconds * 100); ++i, t += 0.01) {
-    if (i % 10 == 0) device.rotate();
+    if (i % 10 == 0) device.turn([](double) { return 1.0; });
     sweeps += sensor.pump(t, nullptr) ? 1 : 0;
   }
   return sweeps;
@@ -217,14 +179,14 @@ TEST(RplidarSensor, ADeviceThatFallsSilentIsRestartedAndResumes) {
 
 TEST(RplidarSensor, AHealthErrorResetsTheDevice) {
   FakeDevice device;
-  device.health_status = 2;
+  device.health = 2;
   RplidarSensor sensor(device, RplidarSettings{});
   double t = 0.0;
   EXPECT_EQ(run(sensor, device, t, 0.3), 0);
   EXPECT_EQ(sensor.counters().health_errors, 1u);
   ASSERT_GE(device.requests.size(), 3u);
   EXPECT_EQ(device.requests[2], 0x40) << "reset after the error";
-  device.health_status = 0;
+  device.health = 0;
   EXPECT_GT(run(sensor, device, t, 1.5), 5);
 }
 
@@ -302,54 +264,51 @@ TEST(SensorVehicleLink, TakesTheBusStateDropsTheBusScansAndPosesItsOwnSweepAtThe
   EXPECT_EQ(link.sweeps_delivered(), 2u);
 }
 
-// States at 0 and 0.2 s, crossing yaw +-pi between them.
+// A bus with two vehicle states, at 0 and 0.2 s.
 class TwoStates final : public QuietBus {
  public:
+  TwoStates(const Vec3& p0, double yaw0, const Vec3& p1, double yaw1) : position_{p0, p1}, yaw_{yaw0, yaw1} {}
   bool poll(double up_to, NodeInput& input, Scan&) override {
-    if (next >= 2 || up_to < 0.2 * next) return false;
+    if (next_ >= 2 || up_to < 0.2 * next_) return false;
     input = NodeInput{};
     input.kind = NodeInput::Kind::kState;
-    input.time_s = 0.2 * next;
-    input.state.position = Vec3(2.0 * next, 0.0, 3.0);
-    input.state.yaw = next == 0 ? 3.0 : -3.0;
-    ++next;
+    input.time_s = 0.2 * next_;
+    input.state.position = position_[next_];
+    input.state.yaw = yaw_[next_];
+    ++next_;
     return true;
   }
-  int next = 0;
+
+ private:
+  Vec3 position_[2];
+  double yaw_[2];
+  int next_ = 0;
 };
 
+// Takes both states, then the sweep the sensor completes at 0.2 s.
+void sweep_after_two_states(SensorVehicleLink& link, NodeInput& in, Scan& scan) {
+  ASSERT_TRUE(link.poll(0.2, in, scan));
+  ASSERT_TRUE(link.poll(0.2, in, scan));
+  (void)link.pump(0);
+  ASSERT_TRUE(link.poll(0.2, in, scan));
+  ASSERT_EQ(in.kind, NodeInput::Kind::kScan);
+}
+
 TEST(SensorVehicleLink, ASweepIsPosedWhereTheVehicleWasHalfwayThroughIt) {
-  TwoStates bus;
+  // Crossing yaw +-pi between the states.
+  TwoStates bus(Vec3(0.0, 0.0, 3.0), 3.0, Vec3(2.0, 0.0, 3.0), -3.0);
   OneSweep sensor;
   sensor.duration = 0.2;  // measured from 0.0 to 0.2 s
+  sensor.ready = true;
   double now = 0.2;
   SensorVehicleLink link(bus, sensor, clock_at, &now);
   NodeInput in;
   Scan scan;
-  ASSERT_TRUE(link.poll(0.2, in, scan));
-  ASSERT_TRUE(link.poll(0.2, in, scan));
-  sensor.ready = true;
-  (void)link.pump(0);
-  ASSERT_TRUE(link.poll(0.2, in, scan));
-  ASSERT_EQ(in.kind, NodeInput::Kind::kScan);
+  sweep_after_two_states(link, in, scan);
+  if (HasFatalFailure()) return;
   EXPECT_NEAR(scan.origin.x(), 1.0, 1e-12) << "at 0.1 s, between x = 0 and x = 2";
   EXPECT_NEAR(std::abs(std::remainder(scan.yaw, 2 * M_PI)), M_PI, 1e-12) << "the short way from 3 to -3 rad: through pi";
 }
-
-// A vehicle flying east at 2 m/s: states at 0 and 0.2 s.
-class FlyingEast final : public QuietBus {
- public:
-  bool poll(double up_to, NodeInput& input, Scan&) override {
-    if (next >= 2 || up_to < 0.2 * next) return false;
-    input = NodeInput{};
-    input.kind = NodeInput::Kind::kState;
-    input.time_s = 0.2 * next;
-    input.state.position = Vec3(0.4 * next, 0.0, 3.0);
-    ++next;
-    return true;
-  }
-  int next = 0;
-};
 
 // One 360-beam turn of 0.2 s with a single return: 2 m straight north.
 class NorthReturn final : public SweepSource {
@@ -364,17 +323,15 @@ class NorthReturn final : public SweepSource {
 };
 
 TEST(SensorVehicleLink, ATurningHeadsSweepIsDeskewedToItsMiddle) {
-  FlyingEast bus;
+  // Flying east at 2 m/s.
+  TwoStates bus(Vec3(0.0, 0.0, 3.0), 0.0, Vec3(0.4, 0.0, 3.0), 0.0);
   NorthReturn sensor;
   double now = 0.2;
   SensorVehicleLink link(bus, sensor, clock_at, &now);
   NodeInput in;
   Scan scan;
-  ASSERT_TRUE(link.poll(0.2, in, scan));
-  ASSERT_TRUE(link.poll(0.2, in, scan));
-  (void)link.pump(0);
-  ASSERT_TRUE(link.poll(0.2, in, scan));
-  ASSERT_EQ(in.kind, NodeInput::Kind::kScan);
+  sweep_after_two_states(link, in, scan);
+  if (HasFatalFailure()) return;
   // North is 270 degrees into the clockwise turn: measured at 0.15 s, from
   // x = 0.3, so the wall point is (0.3, 2); from the middle (x = 0.2) it is
   // at atan2(2, 0.1) = 87.1 degrees, 2.0025 m.
@@ -443,6 +400,15 @@ TEST(WorldLidar, AMapLargerThanTheMemoryGivenOrNotAMapIsRefusedWithTheReason) {
   std::fclose(f);
   EXPECT_FALSE(world.load_ros_map(yaml.c_str(), why, sizeof why));
   EXPECT_NE(std::strstr(why, "not a ROS map"), nullptr) << why;
+  // Values that would make a ray's steps or pixel indices undefined or endless.
+  for (const char* header : {"resolution: 0.5\norigin: [nan, 0, 0]\n", "resolution: 0.5\norigin: [1e300, 0, 0]\n",
+                             "resolution: 1e-9\norigin: [0, 0, 0]\n", "resolution: nan\norigin: [0, 0, 0]\n",
+                             "resolution: 0.5\norigin: [0, 0, 0]\noccupied_thresh: nan\n"}) {
+    f = std::fopen(yaml.c_str(), "w");
+    std::fprintf(f, "image: w.pgm\n%s", header);
+    std::fclose(f);
+    EXPECT_FALSE(world.load_ros_map(yaml.c_str(), why, sizeof why)) << header;
+  }
   ASSERT_TRUE(world.load_ros_map(write_ros_map("ros-map-negate", 10, true).c_str(), why, sizeof why)) << why;
   // The wall written white with negate: 1 (white is occupied) is the same world.
   EXPECT_TRUE(world.occupied(6, 0));

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -31,7 +32,12 @@ RplidarDevice::RplidarDevice(const std::string& link, const LidarParams& params,
   ::cfmakeraw(&tio);
   ::tcsetattr(slave, TCSANOW, &tio);
   ::close(slave);
-  ::unlink(link_.c_str());  // a stale link of an earlier run
+  // A stale link of an earlier run goes; anything else at the path stays.
+  struct stat st {};
+  if (::lstat(link_.c_str(), &st) == 0) {
+    if (!S_ISLNK(st.st_mode)) throw host::InputError("--rplidar-pty " + link_ + ": exists and is not a symbolic link");
+    ::unlink(link_.c_str());
+  }
   if (::symlink(device, link_.c_str()) != 0)
     throw host::InputError("--rplidar-pty " + link_ + ": cannot link it to " + device + ": " + std::strerror(errno));
 }

@@ -20,7 +20,9 @@ class RasterWorld {
   // Reads the YAML (image, resolution, origin, negate, occupied_thresh) and
   // its P5 PGM; a pixel is occupied when its occupancy, (255 - v) / 255 (v /
   // 255 with negate), exceeds occupied_thresh. False with the reason when a
-  // file is missing or malformed or the map is larger than the memory given.
+  // file is missing or malformed, a value is out of bounds (resolution
+  // 0.01..100 m, origin within 1e6 m, occupied_thresh 0..1, NaN nowhere) or
+  // the map is larger than the memory given.
   [[nodiscard]] bool load_ros_map(const char* yaml_path, char* why, int why_size);
   bool occupied(int px, int py) const;
   // Distance from (x, y) along `angle` (radians, counter-clockwise from
