@@ -14,6 +14,9 @@
 #include <dqp/hal/heap_watch.hpp>
 #include <dqp/test/loopback_can.hpp>
 #include <dqp/hal/plan_thread.hpp>
+#include <dqp/hal/rplidar_sensor.hpp>
+#include <dqp/hal/sensor_vehicle_link.hpp>
+#include <dqp/test/fake_rplidar.hpp>
 #include <dqp/node/node_loop.hpp>
 #include <dqp/protocol/scan_transfer.hpp>
 
@@ -68,6 +71,11 @@ struct Rig {
   Vec3 popup = Vec3::Zero();
   double popup_at = -1.0;
   hal::PlanThread* planner_thread = nullptr;  // when set, each step waits for its plan
+  // When set, the node reads its own RPLIDAR through `own_lidar`, which this
+  // vehicle plays (a turn every 0.1 s, cast from where it is) instead of
+  // sending scans on the bus.
+  test::FakeRplidar* lidar_device = nullptr;
+  hal::SensorVehicleLink* own_lidar = nullptr;
   // What the vehicle saw from the node.
   std::vector<std::pair<double, protocol::SetpointMsg>> setpoints;
   std::vector<double> heartbeats;
@@ -111,7 +119,12 @@ struct Rig {
         ASSERT_EQ(protocol::encode(protocol::VehicleState{t, position, velocity, 0.0}, f), Status::kOk);
         ASSERT_EQ(bus.b.send(f), hal::CanResult::kOk);
       }
-      if (!unplugged && tick % 10 == 0) {
+      if (!unplugged && tick % 10 == 0 && lidar_device != nullptr) {
+        lidar_device->turn([this](double cw_deg) {
+          const double r = cast_ray(position, -cw_deg * M_PI / 180.0, 10.0);
+          return r >= 10.0 ? 0.0 : r;  // the device's "no measurement"
+        });
+      } else if (!unplugged && tick % 10 == 0) {
         scan->beams = 180;
         scan->origin = position;
         scan->angle_min = -M_PI;
@@ -134,8 +147,9 @@ struct Rig {
       {
         // The node's side of a step: the heap budget's interposer counts what it allocates (0).
         const hal::HeapWatchScope node_side;
-        link.pump(0);
-        node.step(t, link);
+        hal::PumpedLink& inputs = own_lidar != nullptr ? static_cast<hal::PumpedLink&>(*own_lidar) : link;
+        inputs.pump(0);
+        node.step(t, inputs);
         while (planner_thread != nullptr && !planner_thread->finished()) sched_yield();  // deterministic plans
       }
       CanFrame f;
@@ -244,6 +258,36 @@ TEST(NodeLoop, LostInputsHoldWithin200msAndTheMissionResumes) {
   for (const auto& [at, s] : rig.statuses) flagged |= at > 3.2 && s.mode == NodeMode::kFailsafe && (s.faults & protocol::kFaultStateTimeout);
   EXPECT_TRUE(flagged);
   rig.unplugged = false;
+  rig.run(40.0);
+  EXPECT_EQ(rig.node.failsafe_entries(), 1);
+  EXPECT_EQ(rig.node.mode(), NodeMode::kReached) << rig.node.failure_reason();
+}
+
+// The node's own RPLIDAR falls silent mid-flight: no sweep comes, so the
+// node holds on its scan timeout as for scans lost on the bus; the driver
+// restarts the device, and the mission resumes with its sweeps.
+TEST(NodeLoop, ASilentRplidarHoldsTheNodeAsALostScanDoesAndItsRestartResumes) {
+  InlineExecutor plans;
+  Rig rig(plans);
+  test::FakeRplidar device;
+  hal::RplidarSensor sensor(device, hal::RplidarSettings{});
+  hal::SensorVehicleLink own(rig.link, sensor, [](const void* t) { return *static_cast<const double*>(t); }, &rig.t);
+  rig.lidar_device = &device;
+  rig.own_lidar = &own;
+  rig.go_to({{17.0, 2.5, 0.0}}, 1);
+  rig.start(1);
+  rig.run(3.0);
+  ASSERT_EQ(rig.node.mode(), NodeMode::kFlying) << rig.node.failure_reason();
+  ASSERT_GT(own.sweeps_delivered(), 20u);
+  device.silent = true;
+  rig.run(3.8);
+  EXPECT_EQ(rig.node.mode(), NodeMode::kFailsafe) << "no sweep for 0.8 s: past the 500 ms scan timeout";
+  bool flagged = false;
+  for (const auto& [at, s] : rig.statuses) flagged |= at > 3.5 && (s.faults & protocol::kFaultScanTimeout);
+  EXPECT_TRUE(flagged);
+  rig.run(4.5);
+  EXPECT_EQ(sensor.counters().restarts, 1u) << "a second of silence restarts the device";
+  device.silent = false;
   rig.run(40.0);
   EXPECT_EQ(rig.node.failsafe_entries(), 1);
   EXPECT_EQ(rig.node.mode(), NodeMode::kReached) << rig.node.failure_reason();
