@@ -18,7 +18,7 @@ RunFigures run_flight_loop(NodeLoop& node, hal::PumpedLink& link, const hal::Ste
   while (!stop.load()) {
     const double wait_s = std::clamp(node.next_event_s() - node_now(), 0.0, 0.005);
     link.pump(static_cast<std::int64_t>(wait_s * 1e9));
-    const std::int64_t before = clock.now_ns();
+    const std::int64_t before = clock.now_ns(), cpu_before = hal::thread_cpu_ns();
     const double now = node_now();
     // Every frame received by `now` is in the socket by now: read them all
     // before the step runs the events up to `now`, so each event sees exactly
@@ -28,6 +28,7 @@ RunFigures run_flight_loop(NodeLoop& node, hal::PumpedLink& link, const hal::Ste
     link.pump(0);
     node.step(now, link);
     fig.largest_step_s = std::max(fig.largest_step_s, static_cast<double>(clock.now_ns() - before) * 1e-9);
+    fig.largest_step_cpu_s = std::max(fig.largest_step_cpu_s, static_cast<double>(hal::thread_cpu_ns() - cpu_before) * 1e-9);
     if (node.setpoints_sent() != setpoints) {
       if (last_setpoint >= 0) fig.largest_setpoint_interval_s = std::max(fig.largest_setpoint_interval_s, now - last_setpoint);
       last_setpoint = now;

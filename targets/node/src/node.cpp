@@ -174,7 +174,7 @@ void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& 
                 "{\"board\": \"%s\", \"can\": \"%s\", \"lidar\": \"%s\", \"mode\": \"%s\", \"failure\": \"%s\", \"runtime_s\": %.3f,\n"
                 " \"plans\": %d, \"replans\": %d, \"plan_ms\": {\"min\": %.3f, \"mean\": %.3f, \"max\": %.3f},\n"
                 " \"deadline_overruns\": %d, \"failsafe_holds\": %d, \"scans\": %u, \"setpoints\": %u,\n"
-                " \"largest_setpoint_interval_ms\": %.3f, \"largest_loop_step_ms\": %.3f,\n"
+                " \"largest_setpoint_interval_ms\": %.3f, \"largest_loop_step_ms\": %.3f, \"largest_loop_step_cpu_ms\": %.3f,\n"
                 " \"rejected_frames\": %u, \"dropped_scans\": %u, \"partial_scans\": %u, \"lost_frames\": %u, \"send_failures\": %u,\n"
                 " \"authenticated\": %s, \"unauthentic_frames\": %u, \"stale_frames\": %u,\n"
                 " \"bus\": {\"state\": \"%s\", \"tx_frames\": %llu, \"rx_frames\": %llu, \"error_frames\": %llu, \"bus_off\": %llu}%s}\n",
@@ -183,7 +183,7 @@ void write_report(const NodeOptions& o, const BoardInfo& board, const NodeLoop& 
                 started ? m.plan_ms_mean() : 0.0, started ? m.plan_ms_max() : 0.0, started ? m.deadline_overruns() : 0,
                 fig.failsafe_holds >= 0 ? fig.failsafe_holds : node.failsafe_entries(), node.scans_taken(),
                 node.setpoints_sent(), fig.largest_setpoint_interval_s * 1e3,
-                fig.largest_step_s * 1e3, c.rejected_frames, c.dropped_scans, c.partial_scans, c.lost_frames, link.send_failures(),
+                fig.largest_step_s * 1e3, fig.largest_step_cpu_s * 1e3, c.rejected_frames, c.dropped_scans, c.partial_scans, c.lost_frames, link.send_failures(),
                 o.key.empty() ? "false" : "true", c.unauthentic_frames, c.stale_frames,
                 hal::to_string(port.state()), static_cast<unsigned long long>(port.stats().tx_frames),
                 static_cast<unsigned long long>(port.stats().rx_frames),

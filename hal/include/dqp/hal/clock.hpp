@@ -14,4 +14,8 @@ class SteadyClock final : public Clock {
 // with, so the node loop's time is taken from it too.
 std::int64_t utc_now_us();
 
+// CPU time the calling thread has used, ns: what its work took, without the
+// time it waited or was preempted (a loaded or emulated machine's share).
+std::int64_t thread_cpu_ns();
+
 }  // namespace dqp::hal

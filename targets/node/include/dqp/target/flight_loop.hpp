@@ -21,7 +21,8 @@ struct FlightLimits {
 struct RunFigures {
   int failsafe_holds = -1;  // during the mission (-1: it has not ended); the hold when the vehicle goes quiet after it does not count
   double largest_setpoint_interval_s = 0.0;
-  double largest_step_s = 0.0;
+  double largest_step_s = 0.0;      // one step of the node loop, wall time
+  double largest_step_cpu_s = 0.0;  // ... and the CPU time it took (its own work: no waits, no preemption)
   double runtime_s = 0.0;
 };
 
