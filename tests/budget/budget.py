@@ -7,7 +7,8 @@ with the limit in the board file, say so in one line.
                                                     below the actual value, must fail
   budget.py table --build-info B [--json OUT]       every budget of the board
   budget.py instructions --sim DQP_SIM --out F      callgrind over the reference
-                                                    scenarios (one dump per plan)
+                                                    scenarios (one dump per plan, and
+                                                    one per scan of the node loop)
 
 B is the build tree's budget/build-info.json (written by CMake): the board
 file, the binaries, the object folders and the tools of that tree's
@@ -446,16 +447,54 @@ SCENARIOS = {
     "outdoor_drones_0.5m": ("fly", ["--world", "outdoor-drones", "--resolution", "0.5", "--reflex-gap", "-1"]),
 }
 PLAN_FUNCTION = "dqp::run_plan_job(dqp::PlanJob&)"  # a mission's plan jobs
+# The node loop's handling of its inputs (a scan into the map, mostly), less
+# the plans an input starts (in-process they run inline; on a board, on the
+# planner thread): collected inside the first only, with a dump before and
+# after each plan to leave the plans out.
+INPUT_FUNCTION = "dqp::NodeLoop::take(dqp::NodeInput const&)"
+SCAN_FUNCTION = "dqp::Mission::on_scan(dqp::Scan const&)"  # one dump per scan: the states between ride along
+LOOP_STEP_SCENARIOS = ["indoor_0.5m", "outdoor_0.5m", "forest100_0.5m", "indoor_people_0.5m"]
 KNOWN_MAP_FUNCTION = "dqp::plan_path(*"  # dqp-sim plan's one plan (run_plan_job calls it too)
 
 
-def count_plan_instructions(sim, source, name):
+def dump_summary(path):
+    """A callgrind dump's instruction count and what triggered it."""
+    with open(path) as f:
+        text = f.read()
+    m = re.search(r"^summary: (\d+)", text, re.M)
+    trigger = re.search(r"^desc: Trigger: (.*)$", text, re.M)
+    return int(m.group(1)) if m else 0, trigger.group(1) if trigger else ""
+
+
+def plan_counts(dumps):
+    return [n for n in (dump_summary(p)[0] for p in dumps) if n > 0]
+
+
+def loop_step_counts(dumps):
+    """One count per scan: what was collected up to a dump after the scan,
+    less the dumps that end with a plan."""
+    counts, pending = [], 0
+    for path in dumps:
+        n, trigger = dump_summary(path)
+        if trigger == f"--dump-after={PLAN_FUNCTION}":
+            continue  # the plan itself
+        pending += n
+        if trigger == f"--dump-after={SCAN_FUNCTION}":
+            counts.append(pending)
+            pending = 0
+    return counts
+
+
+def count_plan_instructions(sim, source, name, loop_steps=False):
     command, scenario_args = SCENARIOS[name]
     args = [a.replace("@SOURCE@", source) for a in scenario_args]
     with tempfile.TemporaryDirectory() as work:
         report = os.path.join(work, "out.json")
         sim = os.path.abspath(sim)
-        if command == "fly":
+        if loop_steps:
+            counting = [f"--toggle-collect={INPUT_FUNCTION}", f"--dump-before={PLAN_FUNCTION}",
+                        f"--dump-after={PLAN_FUNCTION}", f"--dump-after={SCAN_FUNCTION}"]
+        elif command == "fly":
             counting = [f"--toggle-collect={PLAN_FUNCTION}", f"--dump-after={PLAN_FUNCTION}"]
         else:
             counting = [f"--toggle-collect={KNOWN_MAP_FUNCTION}"]  # one plan: the whole count
@@ -467,23 +506,18 @@ def count_plan_instructions(sim, source, name):
             sys.exit(f"{name}: {' '.join(cmd)} failed: {out.stderr.strip()[-400:]}")
         dumps = glob.glob(f"{work}/cg.*.*") if command == "fly" else glob.glob(f"{work}/cg.*")
         dumps.sort(key=lambda p: int(p.rsplit(".", 1)[1]))
-        counts = []
-        for path in dumps:
-            with open(path) as f:
-                m = re.search(r"^summary: (\d+)", f.read(), re.M)
-            if m and int(m.group(1)) > 0:
-                counts.append(int(m.group(1)))
+        counts = loop_step_counts(dumps) if loop_steps else plan_counts(dumps)
         with open(report) as f:
             result = json.load(f)
     if not counts:
-        sys.exit(f"{name}: callgrind counted no plan")
+        sys.exit(f"{name}: callgrind counted no {'scan' if loop_steps else 'plan'}")
     if command == "fly":
         outcome = result.get("end_reason") or ("goal reached" if result.get("reached_goal") else "?")
         length = result.get("flown_length_m")
     else:
         outcome = "planned on the known map" if result.get("ok") else f"no path: {result.get('status')}"
         length = result.get("path_length_m")
-    return {"plans": len(counts), "mean": sum(counts) / len(counts), "max": max(counts), "each": counts,
+    return {("scans" if loop_steps else "plans"): len(counts), "mean": sum(counts) / len(counts), "max": max(counts), "each": counts,
             "outcome": outcome, "length_m": length, "command": f"dqp-sim {command} " + " ".join(scenario_args)}
 
 
@@ -548,16 +582,44 @@ def instructions_main(args):
               file=sys.stderr)
     with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
         futures = {pool.submit(count_plan_instructions, args.sim, args.source, n): n for n in names}
+        steps = {pool.submit(count_plan_instructions, args.sim, args.source, n, True): n
+                 for n in LOOP_STEP_SCENARIOS if n in names}
         for fut in concurrent.futures.as_completed(futures):
             n = futures[fut]
             results[n] = fut.result()
             r = results[n]
             print(f"{n}: {r['plans']} plans, mean {r['mean'] / 1e6:.1f} M, worst {r['max'] / 1e6:.1f} M instructions ({r['outcome']})",
                   file=sys.stderr)
+        loop_steps = {}
+        for fut in concurrent.futures.as_completed(steps):
+            n = steps[fut]
+            loop_steps[n] = r = fut.result()
+            print(f"{n}: node loop, {r['scans']} scans, mean {r['mean'] / 1e6:.2f} M, worst {r['max'] / 1e6:.2f} M instructions",
+                  file=sys.stderr)
     with open(args.out, "w") as f:
         json.dump({"isa": "x86_64", "plan_function": PLAN_FUNCTION, "isa_factors": factors, "mac_cost": mac,
-                   "digest_workload": "dqp-digest " + " ".join(DIGEST_WORKLOAD), "scenarios": results}, f, indent=1)
+                   "digest_workload": "dqp-digest " + " ".join(DIGEST_WORKLOAD), "scenarios": results,
+                   "loop_step_functions": [INPUT_FUNCTION, f"less {PLAN_FUNCTION}", f"a dump after each {SCAN_FUNCTION}"],
+                   "loop_steps": loop_steps}, f, indent=1)
         f.write("\n")
+
+
+def counted_on_board(info, section, scenario):
+    """The scenario's counts of the instructions file's `section`, the
+    board's instruction ratio and its instructions per millisecond."""
+    path = info["instructions"]
+    if not os.path.exists(path):
+        sys.exit(f"no instruction counts at {path}: run the host-release budget tests first (./dqp budget host)")
+    with open(path) as f:
+        counts = json.load(f)
+    if scenario not in counts.get(section, {}):
+        sys.exit(f"{path} has no {section} of scenario {scenario}")
+    factor = counts.get("isa_factors", {}).get(info["board"], {}).get("factor")
+    if factor is None:
+        sys.exit(f"{path} has no instruction ratio for {info['board']}: build that board, then ./dqp budget host")
+    board = info["board_entries"]
+    per_ms = float(board["cpu_mhz"]) * 1e3 * float(board["ipc"])  # instructions per millisecond
+    return counts[section][scenario], factor, per_ms
 
 
 def replan_time(scenario):
@@ -566,18 +628,8 @@ def replan_time(scenario):
     ratio (aarch64 per x86_64 on the same planning work), over the board's
     clock times its assumed instructions per cycle."""
     def measure(info):
-        path = info["instructions"]
-        if not os.path.exists(path):
-            sys.exit(f"no instruction counts at {path}: run the host-release budget tests first (./dqp budget host)")
-        with open(path) as f:
-            counts = json.load(f)
-        if scenario not in counts["scenarios"]:
-            sys.exit(f"{path} has no scenario {scenario}")
-        factor = counts.get("isa_factors", {}).get(info["board"], {}).get("factor")
-        if factor is None:
-            sys.exit(f"{path} has no instruction ratio for {info['board']}: build that board, then ./dqp budget host")
-        r, board = counts["scenarios"][scenario], info["board_entries"]
-        per_ms = float(board["cpu_mhz"]) * 1e3 * float(board["ipc"])  # instructions per millisecond
+        r, factor, per_ms = counted_on_board(info, "scenarios", scenario)
+        board = info["board_entries"]
         worst, mean = r["max"] * factor, r["mean"] * factor
         deadline = float(board["plan_deadline_ms"])
         isa = "x86_64" if factor == 1.0 else f"x86_64 x {factor:.3f} (this board's ratio)"
@@ -585,6 +637,22 @@ def replan_time(scenario):
             f"worst {worst / 1e6:.1f} M instructions, mean {mean / 1e6:.1f} M = {mean / per_ms:.1f} ms over "
             f"{r['plans']} plans ({isa}) at {board['cpu_mhz']} MHz x {board['ipc']} IPC; the deadline {deadline:g} ms "
             f"is {deadline * per_ms / 1e6:.0f} M instructions; {r['outcome']}")
+
+    return measure
+
+
+def loop_step_time(scenario):
+    """Estimated worst step of the node loop on the board: the instructions
+    it takes for one scan (the map update, the reflex, the replan trigger),
+    converted as a replan's are. The setpoint due behind it is that late."""
+    def measure(info):
+        r, factor, per_ms = counted_on_board(info, "loop_steps", scenario)
+        board = info["board_entries"]
+        worst, mean = r["max"] * factor, r["mean"] * factor
+        isa = "x86_64" if factor == 1.0 else f"x86_64 x {factor:.3f} (this board's ratio)"
+        return worst / per_ms, "ms", (
+            f"worst {worst / 1e6:.2f} M instructions, mean {mean / 1e6:.2f} M = {mean / per_ms:.2f} ms over "
+            f"{r['scans']} scans ({isa}) at {board['cpu_mhz']} MHz x {board['ipc']} IPC")
 
     return measure
 
@@ -631,6 +699,8 @@ def budgets(entries):
             out[name] = object_size(name[len("bytes."):])
         elif name.startswith("replan_ms."):
             out[name] = replan_time(name[len("replan_ms."):])
+        elif name.startswith("loop_step_ms."):
+            out[name] = loop_step_time(name[len("loop_step_ms."):])
         else:
             sys.exit(f"{entries['_file']}: unknown budget '{key}' (docs/budgets.md lists them)")
     return out

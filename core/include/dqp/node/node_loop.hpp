@@ -98,7 +98,9 @@ class NodeLoop {
   void start_or_resume(double now);
   void fly_from_here(double now);  // mode kFlying: begin the mission, or replan it from the vehicle
   void hold_here(protocol::NodeMode mode);
-  void take(const NodeInput& in);
+  // Not inlined: the loop-step budget counts the instructions of this
+  // function by its name (docs/budgets.md, loop_step_ms).
+  [[gnu::noinline]] void take(const NodeInput& in);
   void check_inputs(double now);
   void run_due(double t, VehicleLink& vehicle);
   double next_timeout_s() const;
