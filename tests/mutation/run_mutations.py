@@ -3,6 +3,9 @@
 source tree, builds it, runs the unit and then the integration tests against
 it (stopping at the first failure), and puts the code back. A mutant is
 killed when a test fails (or times out), survives when every test passes.
+A mutant's "= TEST" line names the test that caught it before: that one
+runs first, alone, and the suites run only if it passes (a hint only saves
+time: it must be one of the suites' tests, which passed on the unmutated copy).
 Prints one line per mutant, the kill ratio and the survivors; writes the
 report as JSON; exits 1 when the ratio is below --floor, 2 on bad input or
 when the unmutated copy does not build or pass.
@@ -16,6 +19,7 @@ usage: run_mutations.py SOURCE_DIR BUILD_DIR [--floor 0.9] [--only N,...] [--jso
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -34,21 +38,23 @@ def die(msg):
 
 
 def parse_mutations(path):
-    """Blocks of '@ FILE | why', '- old' lines, '+ new' lines."""
+    """Blocks of '@ FILE | why', '- old' lines, '+ new' lines, an optional '= TEST'."""
     mutations, cur = [], None
     with open(path) as f:
         for number, raw in enumerate(f, 1):
             line = raw.rstrip("\n")
             if line.startswith("@ "):
                 file, _, why = line[2:].partition(" | ")
-                cur = {"file": file.strip(), "why": why.strip(), "old": [], "new": [], "line": number}
+                cur = {"file": file.strip(), "why": why.strip(), "old": [], "new": [], "line": number, "hint": ""}
                 mutations.append(cur)
             elif line.startswith("- ") and cur is not None:
                 cur["old"].append(line[2:])
             elif line.startswith("+ ") and cur is not None:
                 cur["new"].append(line[2:])
+            elif line.startswith("= ") and cur is not None:
+                cur["hint"] = line[2:].strip()
             elif line.strip() and not line.startswith("#"):
-                die(f"{path}:{number}: expected '@ FILE | why', '- old', '+ new' or a comment")
+                die(f"{path}:{number}: expected '@ FILE | why', '- old', '+ new', '= TEST' or a comment")
     for m in mutations:
         if not m["old"] or len(m["old"]) != len(m["new"]):
             die(f"{path}:{m['line']}: a mutation needs as many '+' lines as '-' lines (at least one)")
@@ -98,8 +104,12 @@ def run(cmd, log):
         return subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT).returncode
 
 
+def failed_log(build):
+    return os.path.join(build, "Testing", "Temporary", "LastTestsFailed.log")
+
+
 def first_failure(build):
-    path = os.path.join(build, "Testing", "Temporary", "LastTestsFailed.log")
+    path = failed_log(build)
     if not os.path.exists(path):
         return "?"
     with open(path) as f:
@@ -107,11 +117,33 @@ def first_failure(build):
     return names[0] if names else "?"
 
 
+def suite_args(label):
+    return ["-L", f"^{label}$", "-E", EXCLUDED]
+
+
+def suite_tests(build):
+    """The names of the tests the suites run."""
+    names = set()
+    for label in ("unit", "integration"):
+        out = subprocess.run(["ctest", "--test-dir", build, "-N", *suite_args(label)], capture_output=True, text=True)
+        names.update(re.findall(r"^\s*Test\s+#\d+: (\S+)$", out.stdout, re.M))
+    return names
+
+
+def run_hint(build, hint, log):
+    """True when the hinted test fails on the mutant."""
+    if os.path.exists(failed_log(build)):
+        os.remove(failed_log(build))
+    rc = run(["ctest", "--test-dir", build, "-R", f"^{re.escape(hint)}$", "--timeout", str(TEST_TIMEOUT_S),
+              "--no-tests=error"], log)
+    return rc != 0 and first_failure(build) == hint
+
+
 def run_suites(build, log_dir, tag):
     """None when every test passed; else the first failing test's name."""
     jobs = str(os.cpu_count() or 2)
     for label in ("unit", "integration"):
-        rc = run(["ctest", "--test-dir", build, "-L", f"^{label}$", "-E", EXCLUDED, "-j", jobs, "--stop-on-failure",
+        rc = run(["ctest", "--test-dir", build, *suite_args(label), "-j", jobs, "--stop-on-failure",
                   "--timeout", str(TEST_TIMEOUT_S), "--no-tests=error"], os.path.join(log_dir, f"{tag}-{label}.log"))
         if rc != 0:
             return first_failure(build)
@@ -174,6 +206,11 @@ def main():
     failed = run_suites(build, logs, "original")
     if failed:
         die(f"the unmutated copy fails {failed} ({logs}/original-*.log): fix the tests before judging them")
+    passed = suite_tests(build)
+    for n in chosen:
+        hint = mutations[n - 1]["hint"]
+        if hint and hint not in passed:
+            die(f"mutant {n} ({spec}:{mutations[n - 1]['line']}): its '= {hint}' is not a test of the suites")
 
     results = []
     for n in chosen:
@@ -188,7 +225,9 @@ def main():
             if run(["cmake", "--build", build], os.path.join(logs, f"mutant-{n}-build.log")) != 0:
                 verdict, by = "does not build", ""
             else:
-                by = run_suites(build, logs, f"mutant-{n}")
+                hint = m["hint"]
+                by = hint if hint and run_hint(build, hint, os.path.join(logs, f"mutant-{n}-hint.log")) else None
+                by = by or run_suites(build, logs, f"mutant-{n}")
                 verdict = "killed" if by else "SURVIVED"
         finally:
             with open(path, "w") as f:
