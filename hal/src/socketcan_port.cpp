@@ -65,8 +65,11 @@ bool SocketCanPort::open(const char* iface, char* why, std::size_t why_size) {
     return give_up();
   }
   if (::ioctl(fd, SIOCGIFMTU, &ifr) == 0 && ifr.ifr_mtu != CANFD_MTU) {
-    fail(why, why_size, "CAN interface '%s' is not CAN FD (mtu %d, needs %d): ip link set %s mtu %d", iface,
-         ifr.ifr_mtu, static_cast<int>(CANFD_MTU), iface, static_cast<int>(CANFD_MTU));
+    // Either fix, since the port cannot tell a virtual bus from a controller.
+    fail(why, why_size,
+         "CAN interface '%s' is not CAN FD (mtu %d, needs %d): a vcan takes ip link set %s mtu %d, a controller "
+         "dqp-can-up %s (fd on; a classic controller cannot)",
+         iface, ifr.ifr_mtu, static_cast<int>(CANFD_MTU), iface, static_cast<int>(CANFD_MTU), iface);
     return give_up();
   }
   const int on = 1;

@@ -5,3 +5,14 @@
 add_test(NAME deploy.the_documented_steps_work
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_deploy_doc.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/deploy-doc)
 set_tests_properties(deploy.the_documented_steps_work PROPERTIES LABELS "hil;deploy" RUN_SERIAL TRUE TIMEOUT 900)
+
+# dqp-can-up and dqp-node against a classic controller's real driver (QEMU's
+# Kvaser PCI card, an SJA1000, in the x86_64 VM): the refusal a user whose
+# adapter cannot do CAN FD meets, with the driver's reason.
+if(DQP_BOARD STREQUAL "host")
+  add_test(NAME deploy.dqp_can_up_meets_a_classic_controllers_driver
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_can_controller.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+            ${CMAKE_BINARY_DIR}/deploy-can-controller)
+  set_tests_properties(deploy.dqp_can_up_meets_a_classic_controllers_driver PROPERTIES
+                       LABELS "hil;deploy" RUN_SERIAL TRUE TIMEOUT 600)
+endif()

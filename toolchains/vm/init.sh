@@ -13,7 +13,8 @@ mount -t sysfs sys /sys
 mount -t devtmpfs dev /dev 2>/dev/null
 # Pseudo-terminals: the simulator plays a serial LIDAR on one.
 mkdir -p /dev/pts && mount -t devpts -o ptmxmode=0666 devpts /dev/pts 2>/dev/null
-for m in virtio_pci virtio_mmio 9pnet_virtio 9p can-raw vcan can-isotp overlay; do modprobe "$m" 2>/dev/null; done
+# kvaser_pci: the emulated SJA1000 controller, when the VM has one (can0).
+for m in virtio_pci virtio_mmio 9pnet_virtio 9p can-raw vcan can-isotp kvaser_pci overlay; do modprobe "$m" 2>/dev/null; done
 run_dir="$(sed -n 's/.*dqp\.run=\([^ ]*\).*/\1/p' /proc/cmdline)"
 fail() { echo "dqp-vm: $*"; poweroff -f; }
 mount -t 9p -o trans=virtio,version=9p2000.L,ro,msize=512000,cache=loose hostroot /host || fail "cannot mount the host root"

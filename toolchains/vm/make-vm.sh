@@ -58,8 +58,9 @@ kver="$(ls "$work/kernel/lib/modules")"
 # The modules the VM needs, with what they depend on (from depmod's list).
 depmod -b "$work/kernel" "$kver"
 moddir="lib/modules/$kver"
-# overlay, autofs4 and binfmt_misc: the systemd boot of init.sh (dqp.systemd=1).
-wanted=(vcan can-raw can-dev can-isotp 9p 9pnet_virtio virtio_pci virtio_mmio overlay autofs4 binfmt_misc)
+# overlay, autofs4 and binfmt_misc: the systemd boot of init.sh (dqp.systemd=1);
+# kvaser_pci: the emulated SJA1000 of run-in-vm.sh (DQP_VM_CAN_CONTROLLER).
+wanted=(vcan can-raw can-dev can-isotp kvaser_pci 9p 9pnet_virtio virtio_pci virtio_mmio overlay autofs4 binfmt_misc)
 mkdir -p "$work/root/$moddir"
 declare -A seen=()
 add_module() {

@@ -29,9 +29,18 @@ if [ -n "${DQP_VM_SYSTEM_ROOT:-}" ]; then
   [ -x "${DQP_VM_SYSTEM_ROOT%/}/lib/systemd/systemd" ] || die "DQP_VM_SYSTEM_ROOT=$DQP_VM_SYSTEM_ROOT has no lib/systemd/systemd"
   systemd_boot=("dqp.systemd=$DQP_VM_SYSTEM_ROOT" fstab=0 systemd.unit=dqp-vm-run.service systemd.show_status=0)
 fi
+# DQP_VM_CAN_CONTROLLER=kvaser_pci: the VM also has an emulated Kvaser PCI
+# card (an SJA1000: a classic CAN controller with a real driver, can0) on a
+# QEMU CAN bus of its own.
+controller=()
+case "${DQP_VM_CAN_CONTROLLER:-}" in
+  '') ;;
+  kvaser_pci) controller=(-object "can-bus,id=canbus0" -device "kvaser_pci,canbus=canbus0") ;;
+  *) die "DQP_VM_CAN_CONTROLLER=$DQP_VM_CAN_CONTROLLER: only kvaser_pci is known" ;;
+esac
 command -v "${qemu[0]}" >/dev/null || die "${qemu[0]} not found (./dqp setup hil installs it)"
 # No KVM here: TCG, one host thread per virtual CPU.
-timeout --foreground -k 10 "$timeout_s" "${qemu[@]}" -accel tcg,thread=multi -smp "${DQP_VM_CPUS:-$(nproc)}" -m 2048 \
+timeout --foreground -k 10 "$timeout_s" "${qemu[@]}" -accel tcg,thread=multi -smp "${DQP_VM_CPUS:-$(nproc)}" -m 2048 "${controller[@]}" \
   -nographic -no-reboot -kernel "$vm/vmlinuz" -initrd "$vm/initramfs.cpio.gz" \
   -append "console=$console quiet loglevel=3 panic=-1 dqp.run=$run_dir ${systemd_boot[*]}" \
   -fsdev local,id=hostroot,path=/,security_model=none,readonly=on,multidevs=remap -device virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot \
