@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <vector>
 
 #include <dqp/rng.hpp>
 #include <dqp/map/scan.hpp>
@@ -299,6 +300,72 @@ TEST(GridMap, ScansFromOutsideTheMapAddNothing) {
   EXPECT_EQ(integrate_scan(*map, *scan).new_free, 0);
   scan->yaw = 0.0;
   EXPECT_GT(integrate_scan(*map, *scan).new_free, 0);
+}
+
+namespace {
+
+// Range along a beam from `from` to the nearest of some discs, or `none`.
+double disc_range(const Vec3& from, double angle, const std::vector<Vec3>& discs, double radius, double none) {
+  const double dx = std::cos(angle), dy = std::sin(angle);
+  double best = none;
+  for (const Vec3& c : discs) {
+    const double ox = from.x() - c.x(), oy = from.y() - c.y();
+    const double b = ox * dx + oy * dy, disc = b * b - (ox * ox + oy * oy - radius * radius);
+    if (disc < 0.0) continue;
+    const double t = -b - std::sqrt(disc);
+    if (t > 0.0) best = std::min(best, t);
+  }
+  return best;
+}
+
+}  // namespace
+
+// update_layers redoes only the cells within reach of a scan's changes; a
+// map whose layers are redone whole (a new robot radius marks every cell)
+// must come out the same, bit for bit: clearance, flags and moves, after
+// every scan of noisy returns among discs, one of which moves away (so
+// cells are freed too), at two resolutions and with and without a risk zone.
+TEST(GridMap, CellByCellLayersEqualTheWholeMapsAfterEveryScan) {
+  for (const double resolution : {0.5, 0.25}) {
+    for (const double risk : {0.0, 1.0}) {
+      Rng rng(7);
+      const int n = static_cast<int>(20 / resolution);
+      auto map = test::make_map(n, n, 1, resolution, 0.4, risk);
+      ASSERT_NE(map, nullptr);
+      map->fill(CellState::kUnknown);
+      map->update_layers();
+      std::vector<Vec3> discs;
+      for (int d = 0; d < 12; ++d) discs.emplace_back(rng.uniform(2, 18), rng.uniform(2, 18), 0);
+      auto scan = std::make_unique<Scan>();
+      scan->beams = 360;
+      scan->range_max = 8.0;
+      scan->angle_min = -M_PI;
+      scan->angle_increment = 2 * M_PI / 360;
+      auto whole = std::make_unique<GridMap>();
+      int freed = 0, grew = 0;
+      for (int step = 0; step < 60; ++step) {
+        discs[0].x() = 3.0 + 0.25 * step;  // walks away: its old cells are freed
+        scan->origin = Vec3(rng.uniform(1, 19), rng.uniform(1, 19), 0);
+        for (int i = 0; i < scan->beams; ++i) {
+          const double range = disc_range(scan->origin, scan->angle_min + i * scan->angle_increment, discs, 0.6, 8.0);
+          scan->ranges[i] = static_cast<float>(range < 8.0 ? range + rng.uniform(-0.05, 0.05) : 8.0);
+        }
+        const ScanUpdate u = integrate_scan(*map, *scan);
+        freed += u.freed;
+        grew += u.new_obstacle_points;
+        *whole = *map;
+        ASSERT_EQ(whole->set_robot_radius(0.4), Status::kOk);
+        whole->update_layers();
+        for (int i = 0; i < map->cell_count(); ++i) {
+          ASSERT_EQ(map->clearance(i), whole->clearance(i)) << "cell " << i << " scan " << step << " at " << resolution;
+          ASSERT_EQ(map->flags(i), whole->flags(i)) << "cell " << i << " scan " << step;
+          ASSERT_EQ(map->clear_moves(i), whole->clear_moves(i)) << "cell " << i << " scan " << step;
+        }
+      }
+      EXPECT_GT(freed, 0) << "no cell was freed: the removals went untested";
+      EXPECT_GT(grew, 1000);
+    }
+  }
 }
 
 }  // namespace dqp

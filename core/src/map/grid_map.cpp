@@ -170,6 +170,8 @@ GridMap& GridMap::operator=(const GridMap& other) {
   count_ = other.count_;
   occupied_ = other.occupied_;
   stale_ = other.stale_;
+  changed_count_ = other.changed_count_;
+  std::copy(other.changed_, other.changed_ + std::min(changed_count_, kMaxChangedCells), changed_);
   const int n = count_;
   std::copy(other.state_, other.state_ + n, state_);
   std::copy(other.flags_, other.flags_ + n, flags_);
@@ -203,9 +205,7 @@ Status GridMap::configure(const GridGeometry& geometry, const SafetyParams& safe
 Status GridMap::set_robot_radius(double radius) {
   if (!(radius >= 0.0) || radius > kMaxSafetyDistance) return Status::kInvalidArgument;
   safety_.robot_radius = std::max(radius, kMinRobotRadius);
-  stale_ = Box{};
-  stale_.add({0, 0, 0});
-  stale_.add({geo_.nx - 1, geo_.ny - 1, geo_.nz - 1});
+  mark_all_stale();
   return Status::kOk;
 }
 
@@ -226,9 +226,7 @@ void GridMap::fill(CellState s) {
   if (s == CellState::kOccupied) std::fill(m.rows, m.rows + kSub, kFullRow);
   std::fill(mask_, mask_ + count_, m);
   occupied_ = s == CellState::kOccupied ? count_ : 0;
-  stale_ = Box{};
-  stale_.add({0, 0, 0});
-  stale_.add({geo_.nx - 1, geo_.ny - 1, geo_.nz - 1});
+  mark_all_stale();
 }
 
 bool GridMap::contains(const Vec3& p) const {
@@ -253,7 +251,23 @@ Vec3 GridMap::cell_center(const CellCoord& c) const {
           is_3d() ? geo_.origin.z() + (c.z + 0.5) * r : geo_.origin.z()};
 }
 
-void GridMap::mark_stale(const CellCoord& c) { stale_.add(c); }
+void GridMap::mark_stale(const CellCoord& c, bool grew) {
+  stale_.add(c);
+  if (changed_count_ > kMaxChangedCells) return;
+  if (changed_count_ > 0) {  // a cell's run of sub-cells, one beam after another: one entry
+    const ChangedCell& last = changed_[changed_count_ - 1];
+    if (last.cell == c && last.grew == grew) return;
+  }
+  if (changed_count_ < kMaxChangedCells) changed_[changed_count_] = {c, grew};
+  ++changed_count_;
+}
+
+void GridMap::mark_all_stale() {
+  stale_ = Box{};
+  stale_.add({0, 0, 0});
+  stale_.add({geo_.nx - 1, geo_.ny - 1, geo_.nz - 1});
+  changed_count_ = kMaxChangedCells + 1;
+}
 
 void GridMap::set_state(const CellCoord& c, CellState s) {
   if (!in_bounds(c)) return;
@@ -262,13 +276,13 @@ void GridMap::set_state(const CellCoord& c, CellState s) {
   if (s == CellState::kOccupied) {
     if (!is_full(mask_[i])) {
       std::fill(mask_[i].rows, mask_[i].rows + kSub, kFullRow);
-      mark_stale(c);
+      mark_stale(c, true);
     }
     if (!was_occupied) ++occupied_;
   } else if (was_occupied) {
     mask_[i] = SubMask{};
     --occupied_;
-    mark_stale(c);
+    mark_stale(c, false);
   }
   state_[i] = static_cast<std::uint8_t>(s);
   evidence_[i] = evidence_of(s);
@@ -290,7 +304,7 @@ GridMap::Added GridMap::mark_point(const CellCoord& c, const Vec3& p) {
   const bool was_occupied = state_[i] == static_cast<std::uint8_t>(CellState::kOccupied);
   if (was_occupied && (mask_[i].rows[v] & bit)) return Added::kNothing;
   mask_[i].rows[v] = static_cast<SubRow>(mask_[i].rows[v] | bit);
-  mark_stale(c);
+  mark_stale(c, true);
   if (was_occupied) return Added::kSubCell;
   state_[i] = static_cast<std::uint8_t>(CellState::kOccupied);
   ++occupied_;
@@ -385,7 +399,7 @@ void GridMap::add_obstacle_box(double x0, double y0, double x1, double y1) {
           state_[i] = static_cast<std::uint8_t>(CellState::kOccupied);
           ++occupied_;
         }
-        mark_stale({cx, cy, z});
+        mark_stale({cx, cy, z}, true);
       }
     }
   }
@@ -433,6 +447,15 @@ double GridMap::cell_sqdist(const CellCoord& cell, const Vec3& p, double best) c
 
 void GridMap::update_layers() {
   if (!stale_.valid) return;
+  // Cell by cell, the layers come out bit for bit as the box's do (each
+  // cell's clearance and moves are a function of the obstacles near it).
+  if (is_3d() || changed_count_ > kMaxChangedCells) update_stale_box();
+  else update_changed_cells();
+  stale_ = Box{};
+  changed_count_ = 0;
+}
+
+void GridMap::update_stale_box() {
   const int k = window_cells();
   const int kz = is_3d() ? k : 0;
   const double cap = clearance_cap();
@@ -454,7 +477,84 @@ void GridMap::update_layers() {
   // A move's clearance changes where one of its ends' clearance can: one cell further out.
   update_moves({clampi(lo.x - 1, 0, geo_.nx - 1), clampi(lo.y - 1, 0, geo_.ny - 1), clampi(lo.z - 1, 0, geo_.nz - 1)},
                {clampi(hi.x + 1, 0, geo_.nx - 1), clampi(hi.y + 1, 0, geo_.ny - 1), clampi(hi.z + 1, 0, geo_.nz - 1)});
-  stale_ = Box{};
+}
+
+// A scan changes a few dozen cells along the walls it sees, but their box
+// spans the whole view: only the cells within reach of a change are redone.
+void GridMap::update_changed_cells() {
+  const int k = window_cells();
+  const double cap = clearance_cap();
+  for (int n = 0; n < changed_count_; ++n) {
+    const CellCoord& at = changed_[n].cell;
+    if (changed_[n].grew) {
+      lower_clearance_near(at, k, cap);
+    } else {
+      update_layers_2d({clampi(at.x - k, 0, geo_.nx - 1), clampi(at.y - k, 0, geo_.ny - 1), 0},
+                       {clampi(at.x + k, 0, geo_.nx - 1), clampi(at.y + k, 0, geo_.ny - 1), 0}, k, cap);
+    }
+  }
+  update_moves_near_changes(k + 1);  // as the box's: one cell beyond the clearance's reach
+}
+
+// The same integer distances as update_layers_2d's: a cell centre sits on a
+// sub-cell corner, so each axis's part is a whole number of sub-cells.
+void GridMap::lower_clearance_near(const CellCoord& at, int k, double cap) {
+  const SubMask& m = mask_[index(at)];
+  const double s = geo_.resolution / kSub;
+  for (int y = std::max(0, at.y - k); y <= std::min(geo_.ny - 1, at.y + k); ++y) {
+    const int centre_y = y * kSub + kSub / 2;
+    for (int x = std::max(0, at.x - k); x <= std::min(geo_.nx - 1, at.x + k); ++x) {
+      const int centre_x = x * kSub + kSub / 2;
+      std::int64_t best = std::numeric_limits<std::int64_t>::max();
+      for (int j = 0; j < kSub; ++j) {
+        const unsigned bits = m.rows[j];
+        if (!bits) continue;
+        const int sub_row = at.y * kSub + j;
+        const std::int64_t dy = sub_row < centre_y ? centre_y - (sub_row + 1) : sub_row - centre_y;
+        // The set sub-column nearest the centre: the cell's last one left of
+        // it, its first one right of it, or either side within the cell.
+        const int base = at.x * kSub;
+        const unsigned left = x > at.x ? bits : (x == at.x ? bits & 0x00FFU : 0U);
+        const unsigned right = x < at.x ? bits : (x == at.x ? bits & 0xFF00U : 0U);
+        std::int64_t dx = std::numeric_limits<std::int32_t>::max();
+        if (left) dx = centre_x - (base + highest_bit(left) + 1);
+        if (right) dx = std::min<std::int64_t>(dx, base + lowest_bit(right) - centre_x);
+        best = std::min(best, dx * dx + dy * dy);
+      }
+      if (best == std::numeric_limits<std::int64_t>::max()) return;  // no obstacle left in the cell
+      const double distance = std::min(std::sqrt(static_cast<double>(best)) * s, cap);
+      const int i = geo_.nx * y + x;
+      if (static_cast<float>(distance) < clearance_[i]) set_layers(i, distance);
+    }
+  }
+}
+
+// Row by row, the changed cells' reaches merged into runs (the cells in x
+// order), so no cell's moves are worked out twice.
+void GridMap::update_moves_near_changes(int reach) {
+  // A heap sort: std::sort recurses, which the flight loop's stack budget refuses.
+  const auto by_x = [](const ChangedCell& a, const ChangedCell& b) { return a.cell.x < b.cell.x; };
+  std::make_heap(changed_, changed_ + changed_count_, by_x);
+  std::sort_heap(changed_, changed_ + changed_count_, by_x);
+  int y_lo = geo_.ny, y_hi = -1;
+  for (int n = 0; n < changed_count_; ++n) {
+    y_lo = std::min(y_lo, changed_[n].cell.y);
+    y_hi = std::max(y_hi, changed_[n].cell.y);
+  }
+  for (int y = std::max(0, y_lo - reach); y <= std::min(geo_.ny - 1, y_hi + reach); ++y) {
+    int run_lo = 0, run_hi = -2;  // empty
+    for (int n = 0; n < changed_count_; ++n) {
+      const CellCoord& at = changed_[n].cell;
+      if (at.y < y - reach || at.y > y + reach) continue;
+      const int lo = std::max(0, at.x - reach), hi = std::min(geo_.nx - 1, at.x + reach);
+      if (lo > run_hi + 1) {
+        if (run_hi >= run_lo) update_moves({run_lo, y, 0}, {run_hi, y, 0});
+        run_lo = lo;
+      }
+      run_hi = std::max(run_hi, hi);
+    }
+    if (run_hi >= run_lo) update_moves({run_lo, y, 0}, {run_hi, y, 0});
+  }
 }
 
 void GridMap::set_layers(int i, double distance) {

@@ -209,9 +209,31 @@ class GridMap {
   static constexpr std::uint8_t kForbidden = 1;
   static constexpr std::uint8_t kRisky = 2;
 
+  // A cell whose obstacle changed since the layers were last computed:
+  // `grew` when sub-cells were only added (its neighbours' clearance can
+  // only fall, which is cheap to apply), else anything (recomputed).
+  struct ChangedCell {
+    CellCoord cell{};
+    bool grew = false;
+  };
+  // The changes update_layers applies cell by cell; more than this in one
+  // update (or a change of the whole map) and it recomputes the stale box.
+  static constexpr int kMaxChangedCells = 512;
+
   double clearance_cap() const;
   int window_cells() const;
-  void mark_stale(const CellCoord& c);
+  void mark_stale(const CellCoord& c, bool grew);
+  void mark_all_stale();
+  // update_layers over the whole box of the changes (the stale box grown by
+  // the clearance window), or only around each changed cell.
+  void update_stale_box();
+  void update_changed_cells();
+  // Lowers the clearance of the cells within k of changed cell `at` to their
+  // distance from its obstacle, where that is nearer: exact for sub-cells
+  // that were only added.
+  void lower_clearance_near(const CellCoord& at, int k, double cap);
+  // update_moves on every cell within `reach` of a changed cell, each once.
+  void update_moves_near_changes(int reach);
   // Marks the sub-cell of p in cell c (inside the map); what was new.
   Added mark_point(const CellCoord& c, const Vec3& p);
   // True when segment a-b (within cell c) crosses a marked sub-cell of it.
@@ -237,6 +259,8 @@ class GridMap {
   int count_ = 0;
   int occupied_ = 0;
   Box stale_{};
+  ChangedCell changed_[kMaxChangedCells]{};
+  int changed_count_ = 0;  // above kMaxChangedCells: too many, the box is recomputed
   std::uint8_t state_[kMaxCells]{};
   std::uint8_t flags_[kMaxCells]{};
   std::uint16_t moves_[kMaxCells]{};  // bit move_bit(d) set: the move d from this cell is clear
