@@ -143,7 +143,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     (void)feed(bus->b, rig->link, f, t_us, rig->scan);
     // And behind authentication: unsealed, it can only be refused or ignored.
     const LinkCounters before = rig->keyed.counters();
-    if (replay && rig->have_sealed) {
+    // A replay needs a frame sealed before this one: without one, a frame
+    // marked for both is sealed here, the original, and may be taken.
+    const bool replayed = replay && rig->have_sealed;
+    if (replayed) {
       f = rig->last_sealed;
     } else if (seal && rig->sealer.seal(f, t_us) == Status::kOk) {
       rig->last_sealed = f;
@@ -153,7 +156,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const LinkCounters after = rig->keyed.counters();
     require(after.unauthentic_frames + after.stale_frames <= before.unauthentic_frames + before.stale_frames + 1,
             "one frame refused twice");
-    if (replay && rig->have_sealed && f.id != kScanDataId) require(made == 0, "a replayed frame was taken");
+    if (replayed && f.id != kScanDataId) require(made == 0, "a replayed frame was taken");
     if (!seal && !replay) require(made == 0 || find_message(f.id) == nullptr || !find_message(f.id)->authenticated(),
                                   "an unsealed frame was taken");
   }
