@@ -3,9 +3,15 @@
 for "this change alters no decision": every report field except times and
 sizes, hashed per run.
 
-    report_digests.py DQP_SIM OUT.json            runs the matrix, writes {run: digest}
+    report_digests.py DQP_SIM OUT.json            runs the matrix, writes {run: {digest,
+                                                  length_m, min_clearance_m, success}}
     report_digests.py --compare A.json B.json     exit 0 when every run agrees,
                                                   else 1 and the runs that differ
+    report_digests.py --no-worse A.json B.json    for a change that may alter decisions:
+                                                  exit 0 when no run of B fails where A
+                                                  succeeded or is longer than A's (1 mm);
+                                                  prints every run that differs and how
+                                                  its length and clearance moved
 
 The matrix: plan on both paper worlds at 1, 0.5 and 0.25 m with every core
 planner, recommended and paper mode, two seeds, and dynamic-q's switches;
@@ -73,16 +79,24 @@ def decisions(value):
 
 
 def digest(sim, args):
+    """The run's digest and what says how good its path is: the plan's
+    trajectory length (a mission's flown length), its least clearance and
+    whether it succeeded."""
     with tempfile.TemporaryDirectory() as tmp:
         report = os.path.join(tmp, "report.json")
         quiet = ["--quiet"] if args[0] == "fly" else []
         done = subprocess.run([sim] + args + ["--report", report] + quiet, stdout=subprocess.DEVNULL,
                               stderr=subprocess.PIPE, text=True, timeout=600)
         if not os.path.exists(report):
-            return f"no report (exit {done.returncode}: {done.stderr.strip()[:200]})"
+            return {"digest": f"no report (exit {done.returncode}: {done.stderr.strip()[:200]})", "success": False}
         with open(report) as f:
-            text = json.dumps(decisions(json.load(f)), sort_keys=True)
-    return f"exit {done.returncode} " + hashlib.sha256(text.encode()).hexdigest()[:16]
+            fields = json.load(f)
+    text = json.dumps(decisions(fields), sort_keys=True)
+    fly = args[0] == "fly"
+    return {"digest": f"exit {done.returncode} " + hashlib.sha256(text.encode()).hexdigest()[:16],
+            "length_m": fields.get("flown_length_m" if fly else "path_length_m"),
+            "min_clearance_m": fields.get("min_clearance_m"),
+            "success": bool(fields.get("success" if fly else "ok"))}
 
 
 def run_matrix(sim, out_path):
@@ -100,18 +114,58 @@ def run_matrix(sim, out_path):
     return 0
 
 
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
 def compare(a_path, b_path):
-    a, b = (json.load(open(p)) for p in (a_path, b_path))
-    differ = [k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
+    a, b = load(a_path), load(b_path)
+    differ = [k for k in sorted(set(a) | set(b)) if (a.get(k) or {}).get("digest") != (b.get(k) or {}).get("digest")]
     for k in differ:
-        print(f"differs: {k}: {a.get(k)} / {b.get(k)}")
+        print(f"differs: {k}: {(a.get(k) or {}).get('digest')} / {(b.get(k) or {}).get('digest')}")
     print(f"{len(a) - len(differ)} of {len(a)} runs agree" + ("" if not differ else f", {len(differ)} differ"))
     return 1 if differ else 0
 
 
+def no_worse(a_path, b_path):
+    """How the runs whose decisions changed moved: length, clearance, success."""
+    a, b = load(a_path), load(b_path)
+    if set(a) != set(b):
+        print("the two files hold different runs", file=sys.stderr)
+        return 2
+    worse, shorter, longer, closer, same = [], 0, 0, 0, 0
+    for k in sorted(a):
+        old, new = a[k], b[k]
+        if old["digest"] == new["digest"]:
+            same += 1
+            continue
+        if old["success"] and not new["success"]:
+            worse.append(f"fails now: {k}")
+            continue
+        if not (old["success"] and new["success"]):
+            print(f"{k}: success {old['success']} -> {new['success']}")
+            continue
+        dl = new["length_m"] - old["length_m"]
+        dc = new["min_clearance_m"] - old["min_clearance_m"]
+        shorter += dl < 0
+        longer += dl > 0
+        closer += dc < 0
+        print(f"{k}: length {old['length_m']:.4f} -> {new['length_m']:.4f} m ({dl:+.4f}), "
+              f"clearance {old['min_clearance_m']:.4f} -> {new['min_clearance_m']:.4f} m ({dc:+.4f})")
+        if dl > 1e-3:
+            worse.append(f"longer by {dl:.4f} m: {k}")
+    changed = len(a) - same
+    print(f"{same} of {len(a)} runs agree; of the {changed} that differ {shorter} are shorter, {longer} longer, "
+          f"{closer} nearer an obstacle")
+    for w in worse:
+        print(w)
+    return 1 if worse else 0
+
+
 def main():
-    if len(sys.argv) == 4 and sys.argv[1] == "--compare":
-        return compare(sys.argv[2], sys.argv[3])
+    if len(sys.argv) == 4 and sys.argv[1] in ("--compare", "--no-worse"):
+        return (compare if sys.argv[1] == "--compare" else no_worse)(sys.argv[2], sys.argv[3])
     if len(sys.argv) == 3 and not sys.argv[1].startswith("-"):
         return run_matrix(sys.argv[1], sys.argv[2])
     print(__doc__, file=sys.stderr)

@@ -195,34 +195,40 @@ TEST(Fly, AWalkerInTheOnlyDoorwayIsWaitedForThenPassed) {
 // A box slides into the corridor 2 m ahead of the UAV flying at 2 m/s: it
 // brakes from the first setpoint after the scan that shows it (in process
 // the mission's replan does, the reflex stands by: NodeLoop's test of it
-// holds the planner), and stops with at least its radius between its body
-// and the box (then flies round it).
+// holds the planner), and keeps at least its radius between its body and
+// the box until it turns, then flies round it at the clearance it plans with.
 TEST(Fly, TheReflexStopsShortOfABoxThatAppearsTwoMetresAhead) {
   // The box arrives at t = 4.1625 s (6.5 m at 40 m/s from behind the wall);
   // its face toward the UAV is x = 11.7 m.
   const std::string world = R"({"size": [30, 10], "border": true, "walls": [[0, 8, 30, 8]], "start": [2, 4], "goal": [28, 4],
       "movers": [{"kind": "box", "shape": "box", "size": [0.6, 3], "speed": 40, "mode": "once",
                   "path": [[12, 11], [12, 4.5]], "start": 4.0}]})";
-  constexpr double kArrives = 4.0 + 6.5 / 40.0, kFace = 11.7, kRadius = 0.4;
+  constexpr double kArrives = 4.0 + 6.5 / 40.0, kFace = 11.7, kRadius = 0.4, kMargin = 0.15;  // fly's default --margin
   auto box_distance = [](double x, double y) {  // to the box's outline, x 11.7 to 12.3, y 3 to 6
     const double dx = std::max({11.7 - x, 0.0, x - 12.3}), dy = std::max({3.0 - y, 0.0, y - 6.0});
     return std::hypot(dx, dy);
   };
   const Flown f = fly("reflex", world, "--robot-radius 0.4 --reflex-gap -1");
-  double gap_at_arrival = 0.0, closest = 1e9, slowing_from = -1.0, speed_at_arrival = 0.0;
+  // Braking, it holds its line (y = 4) until the replan turns it round the box.
+  double gap_at_arrival = 0.0, braking_gap = 1e9, closest = 1e9, slowing_from = -1.0, speed_at_arrival = 0.0;
+  bool turned = false;
   for (const auto& [t, x, y, vx] : f.rows) {
     if (std::fabs(t - kArrives) < 0.011) {
       gap_at_arrival = kFace - x;
       speed_at_arrival = vx;
     }
-    if (t > kArrives && x < kFace && std::fabs(y - 4.5) < 1.5) closest = std::min(closest, box_distance(x, y));  // before it flies round
+    if (t <= kArrives) continue;
+    turned = turned || std::fabs(y - 4.0) >= 0.05;
+    if (!turned) braking_gap = std::min(braking_gap, kFace - x);
+    closest = std::min(closest, box_distance(x, y));
     if (t > kArrives && slowing_from < 0 && vx < speed_at_arrival - 0.05) slowing_from = t;
   }
   EXPECT_NEAR(gap_at_arrival, 2.0, 0.2) << "the test's premise: the box appears 2 m ahead";
   EXPECT_NEAR(speed_at_arrival, 2.0, 0.1) << "the test's premise: at 2 m/s";
   EXPECT_EQ(f.exit_code, 0) << f.report["end_reason"];
   EXPECT_EQ(f.report["mover_collisions"]["contacts"].size(), 0u);
-  EXPECT_GE(closest, 2 * kRadius) << "the UAV's body stops at least its radius short of the box";
+  EXPECT_GE(braking_gap, 2 * kRadius) << "braking, the UAV's body stays at least its radius short of the box";
+  EXPECT_GE(closest, kRadius + kMargin) << "flying round, the UAV keeps the clearance it plans with";
   // The next scan (10 Hz) is at most 0.1 s after the box arrives, the next
   // setpoint 0.02 s after it; the vehicle then needs a few physics steps.
   EXPECT_GT(slowing_from, kArrives);

@@ -171,6 +171,62 @@ TEST(Refine, TightensToNearTheShortestPathAndNeverCollides) {
   EXPECT_TRUE(traj->back().position.isApprox(g));
 }
 
+// A grid path around a block's two lower corners turns a cell's diagonal
+// away from each: a greedy prune keeps those turns (from either neighbour the
+// next leg is out of sight); the tightening cuts them down onto the corners.
+TEST(Refine, TighteningCutsTheCornersAGreedyPruneKeeps) {
+  auto map = make_map(26, 28, 1, 0.5, 0.4, 1.0);  // 13 m x 14 m
+  for (int y = 8; y < 28; ++y)
+    for (int x = 8; x < 16; ++x) occupy(*map, x, y);  // block x in [4, 8), y in [4, 14): up to the top edge
+  map->update_layers();
+  map->set_risk_weight(0.0);
+  Polyline raw;
+  CellCoord c{6, 20, 0};
+  EXPECT_TRUE(raw.push_back(map->cell_center(c)));
+  while (c.y > 6) { --c.y; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
+  while (c.x < 17) { ++c.x; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
+  while (c.y < 20) { ++c.y; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
+  RefineParams params;
+  auto refiner = std::make_unique<PathRefiner>();
+  auto pruned = std::make_unique<Polyline>();
+  auto traj = std::make_unique<Trajectory>();
+  RefineReport report;
+  ASSERT_EQ(refiner->refine(*map, raw, params, *pruned, *traj, report), Status::kOk);
+  // Below the block every point of a path with this clearance has y <= 4 - r,
+  // so it passes x = 4 and x = 8 there. Without the cuts the tightening stops
+  // about 6 % over this bound.
+  const double r = map->safety().robot_radius + params.prune_margin_m;
+  const Vec3 s = raw[0], g = raw.back();
+  const Vec3 left(4.0, 4.0 - r, 0), right(8.0, 4.0 - r, 0);
+  const double lower_bound = (left - s).norm() + (right - left).norm() + (g - right).norm();
+  EXPECT_GE(report.pruned_length_m, lower_bound);
+  EXPECT_LT(report.pruned_length_m, lower_bound * 1.04);
+  for (std::size_t k = 1; k < pruned->size(); ++k)
+    EXPECT_TRUE(map->segment_clear((*pruned)[k - 1], (*pruned)[k], r)) << "edge " << k;
+}
+
+// Along a densified L (east, then north) a wall hides the second leg from the
+// start beyond y = 4: the tightening's prune keeps the last node in sight
+// there, found by halving the leg, not the corner.
+TEST(Prune, ADensifiedLegIsSearchedForItsLastNodeInSight) {
+  auto map = make_map(12, 12);
+  for (int y = 4; y < 12; ++y) occupy(*map, 6, y);  // wall x in [6, 7), y in [4, 12)
+  map->update_layers();
+  map->set_risk_weight(0.0);
+  Polyline in;
+  StaticVector<int, 64> leg_end;
+  for (int k = 0; k <= 16; ++k) EXPECT_TRUE(in.push_back(Vec3(1.0 + 0.5 * k, 1.0, 0)));  // corner: index 16
+  for (int k = 1; k <= 16; ++k) EXPECT_TRUE(in.push_back(Vec3(9.0, 1.0 + 0.5 * k, 0)));  // end: index 32
+  for (int j = 0; j < 33; ++j) EXPECT_TRUE(leg_end.push_back(j < 16 ? 16 : 32));
+  auto refiner = std::make_unique<PathRefiner>();
+  Polyline out;
+  ASSERT_EQ(refiner->prune(*map, in, leg_end.data(), RefineParams{}, out), Status::kOk);
+  ASSERT_GE(out.size(), 3u);
+  // (9, 4) clears the wall's corner (7, 4) by 0.70 m, (9, 4.5) by 0.35 m: less than 0.45.
+  EXPECT_TRUE(out[1].isApprox(Vec3(9.0, 4.0, 0))) << out[1].transpose();
+  EXPECT_TRUE(out.back().isApprox(in.back()));
+}
+
 // The pruning's question, answered with the risk counted only as far as
 // needed, is always segment_cost <= bound: on random segments of cluttered
 // 2D and 3D maps, with bounds at, just around and far from the cost.

@@ -15,6 +15,11 @@ double polyline_cost(const GridMap& map, const Vector<Vec3>& p) {
   return c;
 }
 
+// What a shortcut (pruned edge or cut corner) keeps from every obstacle.
+double shortcut_radius(const GridMap& map, const RefineParams& params) {
+  return map.safety().robot_radius + params.prune_margin_m;
+}
+
 }  // namespace
 
 double PathRefiner::segment_cost(const GridMap& map, const Vec3& a, const Vec3& b) {
@@ -40,6 +45,11 @@ bool PathRefiner::segment_cost_at_most(const GridMap& map, const Vec3& a, const 
 }
 
 Status PathRefiner::prune(const GridMap& map, const Vector<Vec3>& in, const RefineParams& params, Vector<Vec3>& out) {
+  return prune(map, in, nullptr, params, out);
+}
+
+Status PathRefiner::prune(const GridMap& map, const Vector<Vec3>& in, const int* leg_end, const RefineParams& params,
+                          Vector<Vec3>& out) {
   out.clear();
   const std::size_t n = in.size();
   if (n <= 2) return out.assign(in) ? Status::kOk : Status::kCapacityExceeded;
@@ -51,47 +61,81 @@ Status PathRefiner::prune(const GridMap& map, const Vector<Vec3>& in, const Refi
   for (std::size_t k = 1; k < n; ++k)
     (void)cost_prefix_.push_back(cost_prefix_[k - 1] + segment_cost(map, in[k - 1], in[k]));
 
-  const double radius = map.safety().robot_radius + params.prune_margin_m;
+  const double radius = shortcut_radius(map, params);
   auto shortcut_ok = [&](std::size_t from, std::size_t to) {
     if (!map.segment_clear(in[from], in[to], radius)) return false;
     if (!params.prune_risk_cost) return true;
     return segment_cost_at_most(map, in[from], in[to], cost_prefix_[to] - cost_prefix_[from] + kCostEpsilon);
   };
 
+  // Algorithm 2's inner loop: every later node until `lookahead` blocked in a row.
   const std::size_t lookahead = params.prune_lookahead > 0 ? static_cast<std::size_t>(params.prune_lookahead) : n;
-  (void)out.push_back(in[0]);
-  std::size_t anchor = 0;
-  while (anchor + 1 < n) {
+  auto furthest_probed_node = [&](std::size_t anchor) {
     std::size_t keep = anchor + 1;
-    std::size_t probe = keep + 1;
-    std::size_t misses = 0;
-    while (probe < n && misses <= lookahead) {
+    for (std::size_t probe = keep + 1, misses = 0; probe < n && misses <= lookahead; ++probe) {
       if (shortcut_ok(anchor, probe)) {
         keep = probe;
         misses = 0;
       } else {
         ++misses;
       }
-      ++probe;
     }
-    (void)out.push_back(in[keep]);
-    anchor = keep;
+    return keep;
+  };
+  // Along a densified path, leg by leg: the rest of the anchor's own leg is a
+  // piece of a segment checked before, so every probe along it would pass; a
+  // later leg whose end is in sight is taken whole, else its last node in
+  // sight is found by halving (the nodes in sight along one straight leg
+  // are, but for rare shapes, the ones up to a point; a shortcut taken is
+  // always one checked).
+  auto furthest_node_by_legs = [&](std::size_t anchor) {
+    std::size_t keep = std::max(anchor + 1, static_cast<std::size_t>(leg_end[anchor]));
+    while (keep + 1 < n) {
+      const std::size_t leg_last = static_cast<std::size_t>(leg_end[keep]);
+      if (shortcut_ok(anchor, leg_last)) {
+        keep = leg_last;
+        continue;
+      }
+      for (std::size_t blocked = leg_last; blocked - keep > 1;) {
+        const std::size_t mid = keep + (blocked - keep) / 2;
+        (shortcut_ok(anchor, mid) ? keep : blocked) = mid;
+      }
+      break;
+    }
+    return keep;
+  };
+
+  (void)out.push_back(in[0]);
+  for (std::size_t anchor = 0; anchor + 1 < n;) {
+    anchor = leg_end ? furthest_node_by_legs(anchor) : furthest_probed_node(anchor);
+    (void)out.push_back(in[anchor]);
   }
   return Status::kOk;
 }
 
-bool PathRefiner::densify(const Vector<Vec3>& in, double spacing, Vector<Vec3>& out) const {
+bool PathRefiner::densify(const Vector<Vec3>& in, double spacing, Vector<Vec3>& out) {
   out.clear();
   if (in.empty()) return true;
   (void)out.push_back(in[0]);  // out is empty
+  is_vertex_[0] = true;
   for (std::size_t i = 1; i < in.size(); ++i) {
     const Vec3 d = in[i] - in[i - 1];
     const int steps = std::max(1, static_cast<int>(std::ceil(d.norm() / spacing)));
     for (int k = 1; k <= steps; ++k) {
       if (!out.push_back(in[i - 1] + d * (static_cast<double>(k) / steps))) return false;
+      is_vertex_[out.size() - 1] = k == steps;
     }
   }
   return true;
+}
+
+void PathRefiner::find_leg_ends(std::size_t n, bool reversed) {
+  if (reversed) std::reverse(is_vertex_, is_vertex_ + n);
+  int next_vertex = static_cast<int>(n) - 1;
+  for (std::size_t j = n; j-- > 0;) {
+    leg_end_[j] = next_vertex;
+    if (is_vertex_[j]) next_vertex = static_cast<int>(j);
+  }
 }
 
 bool CubicSpline::fit(const Vector<Vec3>& knots) {
@@ -215,18 +259,45 @@ Status PathRefiner::prune_and_tighten(const GridMap& map, const Vector<Vec3>& ra
     const bool backward = round % 2 == 0;
     if (!densify(pruned, dense_spacing, scratch_a_)) break;
     if (backward) reverse(scratch_a_);
-    (void)prune(map, scratch_a_, params, scratch_b_);  // both hold kMaxPath: it fits
+    find_leg_ends(scratch_a_.size(), backward);
+    (void)prune(map, scratch_a_, leg_end_, params, scratch_b_);  // both hold kMaxPath: it fits
     if (backward) reverse(scratch_b_);
-    const double cost = polyline_cost(map, scratch_b_);
+    if (!cut_corners(map, params, scratch_b_, scratch_a_)) break;
+    const double cost = polyline_cost(map, scratch_a_);
     if (cost >= best_cost - 1e-4) {
       ++idle_rounds;
       continue;
     }
     idle_rounds = 0;
     best_cost = cost;
-    if (!pruned.assign(scratch_b_)) return Status::kCapacityExceeded;
+    if (!pruned.assign(scratch_a_)) return Status::kCapacityExceeded;
   }
   return Status::kOk;
+}
+
+bool PathRefiner::cut_corners(const GridMap& map, const RefineParams& params, const Vector<Vec3>& in,
+                              Vector<Vec3>& out) const {
+  out.clear();
+  if (in.empty()) return true;
+  (void)out.push_back(in[0]);  // out is empty
+  const double radius = shortcut_radius(map, params);
+  const double shortest_cut = 0.25 * map.resolution();
+  for (std::size_t i = 1; i + 1 < in.size(); ++i) {
+    const Vec3 &before = in[i - 1], &corner = in[i], &after = in[i + 1];
+    const double leg_in = (corner - before).norm(), leg_out = (after - corner).norm();
+    // At most half of either leg: the cuts of two neighbouring corners never cross.
+    bool cut = false;
+    for (double d = 0.5 * std::min(leg_in, leg_out); d >= shortest_cut && !cut; d *= 0.5) {
+      const Vec3 p = corner + (before - corner) * (d / leg_in);
+      const Vec3 q = corner + (after - corner) * (d / leg_out);
+      cut = map.segment_clear(p, q, radius) &&
+            (!params.prune_risk_cost ||
+             segment_cost_at_most(map, p, q, segment_cost(map, p, corner) + segment_cost(map, corner, q)));
+      if (cut && !(out.push_back(p) && out.push_back(q))) return false;
+    }
+    if (!cut && !out.push_back(corner)) return false;
+  }
+  return out.push_back(in.back());
 }
 
 Status PathRefiner::place_knots(const Vector<Vec3>& pruned, const RefineParams& params) {

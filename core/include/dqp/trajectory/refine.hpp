@@ -86,6 +86,11 @@ class PathRefiner {
   // kCapacityExceeded when `in` holds more points than the refiner's scratch
   // (kMaxPath) or than `out` can hold.
   [[nodiscard]] Status prune(const GridMap& map, const Vector<Vec3>& in, const RefineParams& params, Vector<Vec3>& out);
+  // The tightening's pruning of a densified path, where in[j]..in[leg_end[j]]
+  // lie on one straight leg of a path pruned before: those probes pass
+  // unchecked, and on a later leg the last node in sight is found by halving.
+  [[nodiscard]] Status prune(const GridMap& map, const Vector<Vec3>& in, const int* leg_end, const RefineParams& params,
+                             Vector<Vec3>& out);
   // Cost used by pruning: length plus SafetyParams::risk_weight times the length in the risk zone.
   static double segment_cost(const GridMap& map, const Vec3& a, const Vec3& b);
   // segment_cost(map, a, b) <= bound, the same answer, sampling the risk zone
@@ -109,7 +114,18 @@ class PathRefiner {
   // More knots where the spline strays: the midpoints of the offending
   // intervals, which lie on the collision-free pruned polyline.
   [[nodiscard]] Status add_repair_knots();
-  [[nodiscard]] bool densify(const Vector<Vec3>& in, double spacing, Vector<Vec3>& out) const;
+  // Points at most `spacing` apart along `in`; is_vertex_ marks the points of `in`.
+  [[nodiscard]] bool densify(const Vector<Vec3>& in, double spacing, Vector<Vec3>& out);
+  // A greedy prune keeps a vertex on an obstacle's corner wherever its anchor
+  // sees no further; tightening moves it only if the corner is cut: each
+  // vertex of `in` becomes two points on its legs (at most halfway along
+  // each) where the segment between them is clear and costs no more than the
+  // corner, the longest such cut of the ones halving from there. False when
+  // `out` is full.
+  [[nodiscard]] bool cut_corners(const GridMap& map, const RefineParams& params, const Vector<Vec3>& in,
+                                 Vector<Vec3>& out) const;
+  // leg_end_ of the n points densify wrote (after their reversal when `reversed`).
+  void find_leg_ends(std::size_t n, bool reversed);
   [[nodiscard]] bool sample(const GridMap& map, const Vector<Vec3>& knots, const bool* straight, double spacing, Vector<TrajectorySample>& out,
               StaticVector<int, kMaxPath>& interval_of_sample) const;
 
@@ -121,6 +137,8 @@ class PathRefiner {
   StaticVector<int, kMaxPath> sample_interval_;
   bool straight_[kMaxPath]{};
   bool interval_bad_[kMaxPath]{};
+  bool is_vertex_[kMaxPath]{};
+  int leg_end_[kMaxPath]{};
 };
 
 }  // namespace dqp
