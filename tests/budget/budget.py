@@ -455,6 +455,14 @@ INPUT_FUNCTION = "dqp::NodeLoop::take(dqp::NodeInput const&)"
 SCAN_FUNCTION = "dqp::Mission::on_scan(dqp::Scan const&)"  # one dump per scan: the states between ride along
 LOOP_STEP_SCENARIOS = ["indoor_0.5m", "outdoor_0.5m", "forest100_0.5m", "indoor_people_0.5m"]
 KNOWN_MAP_FUNCTION = "dqp::plan_path(*"  # dqp-sim plan's one plan (run_plan_job calls it too)
+# The refinement every planner's path goes through (pruning, tightening,
+# spline, verification), on A*'s path of the known map: the path dqp-micro's
+# refine/ benchmarks refine.
+REFINE_FUNCTION = "dqp::PathRefiner::refine(*"
+REFINE_SCENARIOS = {
+    "indoor_0.5m_known": ["--world", "indoor", "--resolution", "0.5", "--planner", "astar"],
+    "outdoor_0.5m_known": ["--world", "outdoor", "--resolution", "0.5", "--planner", "astar"],
+}
 
 
 def dump_summary(path):
@@ -519,6 +527,22 @@ def count_plan_instructions(sim, source, name, loop_steps=False):
         length = result.get("path_length_m")
     return {("scans" if loop_steps else "plans"): len(counts), "mean": sum(counts) / len(counts), "max": max(counts), "each": counts,
             "outcome": outcome, "length_m": length, "command": f"dqp-sim {command} " + " ".join(scenario_args)}
+
+
+def count_refine_instructions(sim, name):
+    args = REFINE_SCENARIOS[name]
+    with tempfile.TemporaryDirectory() as work:
+        report = os.path.join(work, "out.json")
+        cmd = ["valgrind", "--tool=callgrind", "--collect-atstart=no", f"--toggle-collect={REFINE_FUNCTION}",
+               f"--callgrind-out-file={work}/cg.%p", os.path.abspath(sim), "plan", *args, "--seed", "1", "--report", report]
+        out = run(cmd, cwd=work)
+        counts = plan_counts(glob.glob(f"{work}/cg.*"))
+        if out.returncode != 0 or len(counts) != 1:
+            sys.exit(f"{name}: {' '.join(cmd)}: exit {out.returncode}, {len(counts)} counts: {out.stderr.strip()[-400:]}")
+        with open(report) as f:
+            result = json.load(f)
+    return {"refinements": 1, "mean": counts[0], "max": counts[0], "length_m": result.get("path_length_m"),
+            "command": "dqp-sim plan " + " ".join(args)}
 
 
 # The planning workload whose instruction count is compared across
@@ -590,6 +614,7 @@ def instructions_main(args):
             r = results[n]
             print(f"{n}: {r['plans']} plans, mean {r['mean'] / 1e6:.1f} M, worst {r['max'] / 1e6:.1f} M instructions ({r['outcome']})",
                   file=sys.stderr)
+        refinements = {n: pool.submit(count_refine_instructions, args.sim, n) for n in REFINE_SCENARIOS}
         loop_steps = {}
         for fut in concurrent.futures.as_completed(steps):
             n = steps[fut]
@@ -600,7 +625,8 @@ def instructions_main(args):
         json.dump({"isa": "x86_64", "plan_function": PLAN_FUNCTION, "isa_factors": factors, "mac_cost": mac,
                    "digest_workload": "dqp-digest " + " ".join(DIGEST_WORKLOAD), "scenarios": results,
                    "loop_step_functions": [INPUT_FUNCTION, f"less {PLAN_FUNCTION}", f"a dump after each {SCAN_FUNCTION}"],
-                   "loop_steps": loop_steps}, f, indent=1)
+                   "loop_steps": loop_steps, "refine_function": REFINE_FUNCTION,
+                   "refinements": {n: fut.result() for n, fut in refinements.items()}}, f, indent=1)
         f.write("\n")
 
 
@@ -657,6 +683,20 @@ def loop_step_time(scenario):
     return measure
 
 
+def refine_time(scenario):
+    """Estimated refinement of the scenario's path on the board: callgrind's
+    x86_64 instructions inside PathRefiner::refine, converted as a replan's."""
+    def measure(info):
+        r, factor, per_ms = counted_on_board(info, "refinements", scenario)
+        board = info["board_entries"]
+        isa = "x86_64" if factor == 1.0 else f"x86_64 x {factor:.3f} (this board's ratio)"
+        return r["max"] * factor / per_ms, "ms", (
+            f"{r['max'] * factor / 1e6:.2f} M instructions ({isa}) at {board['cpu_mhz']} MHz x {board['ipc']} IPC; "
+            f"{r['command']}")
+
+    return measure
+
+
 def mac_instructions(info):
     """Instructions to seal and verify one frame on this board's instruction
     set (dqp-mac-cost, counted by the host-release budget tests)."""
@@ -701,6 +741,8 @@ def budgets(entries):
             out[name] = replan_time(name[len("replan_ms."):])
         elif name.startswith("loop_step_ms."):
             out[name] = loop_step_time(name[len("loop_step_ms."):])
+        elif name.startswith("refine_ms."):
+            out[name] = refine_time(name[len("refine_ms."):])
         else:
             sys.exit(f"{entries['_file']}: unknown budget '{key}' (docs/budgets.md lists them)")
     return out

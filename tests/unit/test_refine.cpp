@@ -19,13 +19,14 @@ Polyline line(std::initializer_list<Vec3> pts) {
   return p;
 }
 
-// A staircase through free cells of `map` from a to b (x first, then y).
-Polyline staircase(const GridMap& map, CellCoord a, CellCoord b) {
+// Cell centres from `from` through each turn in turn, one axis at a time.
+Polyline grid_walk(const GridMap& map, CellCoord from, std::initializer_list<CellCoord> turns) {
   Polyline p;
-  CellCoord c = a;
-  EXPECT_TRUE(p.push_back(map.cell_center(c)));
-  while (c.x != b.x) { c.x += b.x > c.x ? 1 : -1; EXPECT_TRUE(p.push_back(map.cell_center(c))); }
-  while (c.y != b.y) { c.y += b.y > c.y ? 1 : -1; EXPECT_TRUE(p.push_back(map.cell_center(c))); }
+  EXPECT_TRUE(p.push_back(map.cell_center(from)));
+  for (const CellCoord& to : turns) {
+    while (from.x != to.x) { from.x += to.x > from.x ? 1 : -1; EXPECT_TRUE(p.push_back(map.cell_center(from))); }
+    while (from.y != to.y) { from.y += to.y > from.y ? 1 : -1; EXPECT_TRUE(p.push_back(map.cell_center(from))); }
+  }
   return p;
 }
 
@@ -63,7 +64,7 @@ TEST(Prune, StaircaseInFreeSpaceBecomesOneSegment) {
   map->update_layers();
   auto refiner = std::make_unique<PathRefiner>();
   Polyline out;
-  ASSERT_EQ(refiner->prune(*map, staircase(*map, {1, 1, 0}, {10, 8, 0}), RefineParams{}, out), Status::kOk);
+  ASSERT_EQ(refiner->prune(*map, grid_walk(*map, {1, 1, 0}, {{10, 8, 0}}), RefineParams{}, out), Status::kOk);
   ASSERT_EQ(out.size(), 2u);
   EXPECT_TRUE(out[0].isApprox(map->cell_center({1, 1, 0})));
   EXPECT_TRUE(out[1].isApprox(map->cell_center({10, 8, 0})));
@@ -140,12 +141,7 @@ TEST(Refine, TightensToNearTheShortestPathAndNeverCollides) {
   for (int y = 0; y < 14; ++y) occupy(*map, 20, y);  // wall x in [10, 10.5), y in [0, 7)
   map->update_layers();
   // A wasteful raw path: up to the top edge, across, back down.
-  Polyline raw;
-  CellCoord c{4, 4, 0};
-  EXPECT_TRUE(raw.push_back(map->cell_center(c)));
-  while (c.y < 19) { ++c.y; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
-  while (c.x < 36) { ++c.x; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
-  while (c.y > 4) { --c.y; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
+  const Polyline raw = grid_walk(*map, {4, 4, 0}, {{4, 19, 0}, {36, 19, 0}, {36, 4, 0}});
   map->set_risk_weight(0.0);
   RefineParams params;
   auto refiner = std::make_unique<PathRefiner>();
@@ -180,12 +176,7 @@ TEST(Refine, TighteningCutsTheCornersAGreedyPruneKeeps) {
     for (int x = 8; x < 16; ++x) occupy(*map, x, y);  // block x in [4, 8), y in [4, 14): up to the top edge
   map->update_layers();
   map->set_risk_weight(0.0);
-  Polyline raw;
-  CellCoord c{6, 20, 0};
-  EXPECT_TRUE(raw.push_back(map->cell_center(c)));
-  while (c.y > 6) { --c.y; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
-  while (c.x < 17) { ++c.x; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
-  while (c.y < 20) { ++c.y; EXPECT_TRUE(raw.push_back(map->cell_center(c))); }
+  const Polyline raw = grid_walk(*map, {6, 20, 0}, {{6, 6, 0}, {17, 6, 0}, {17, 20, 0}});
   RefineParams params;
   auto refiner = std::make_unique<PathRefiner>();
   auto pruned = std::make_unique<Polyline>();

@@ -219,15 +219,22 @@ bool PathRefiner::sample(const GridMap& map, const Vector<Vec3>& knots, const bo
       const double t = h * k / sub;
       Vec3 d1, d2;
       Vec3 p;
+      // Most sub-steps emit no sample: a spline's derivatives are evaluated
+      // only for one that does.
+      bool have_derivatives = straight[i];
       if (straight[i]) {
         p = knots[i] + (knots[i + 1] - knots[i]) * (static_cast<double>(k) / sub);
         d1 = knots[i + 1] - knots[i];
         d2 = Vec3::Zero();
       } else {
-        p = spline_.eval(i, t, &d1, &d2);
+        p = spline_.eval(i, t);
       }
       const double step = (p - prev).norm();
       while (arc + step >= next_target && step > 0.0) {
+        if (!have_derivatives) {
+          (void)spline_.eval(i, t, &d1, &d2);
+          have_derivatives = true;
+        }
         const double f = (next_target - arc) / step;
         const Vec3 q = prev + (p - prev) * f;
         if (!emit(q, d1, d2, next_target, static_cast<int>(i))) return false;
