@@ -474,16 +474,16 @@ def dump_summary(path):
     return int(m.group(1)) if m else 0, trigger.group(1) if trigger else ""
 
 
-def plan_counts(dumps):
-    return [n for n in (dump_summary(p)[0] for p in dumps) if n > 0]
+def plan_counts(counted):
+    """The counts of the dumps (dump_summary's) that counted anything."""
+    return [n for n, _ in counted if n > 0]
 
 
-def loop_step_counts(dumps):
+def loop_step_counts(counted):
     """One count per scan: what was collected up to a dump after the scan,
     less the dumps that end with a plan."""
     counts, pending = [], 0
-    for path in dumps:
-        n, trigger = dump_summary(path)
+    for n, trigger in counted:
         if trigger == f"--dump-after={PLAN_FUNCTION}":
             continue  # the plan itself
         pending += n
@@ -493,30 +493,41 @@ def loop_step_counts(dumps):
     return counts
 
 
+def callgrind_run(sim, command, args, counting):
+    """`dqp-sim COMMAND ARGS --seed 1` under callgrind with `counting` (its
+    collection options): the dumps (in order) of the run, its exit code and
+    stderr, and its report (JSON)."""
+    with tempfile.TemporaryDirectory() as work:
+        report = os.path.join(work, "out.json")
+        quiet = ["--quiet"] if command == "fly" else []
+        cmd = ["valgrind", "--tool=callgrind", "--collect-atstart=no", *counting, f"--callgrind-out-file={work}/cg.%p",
+               os.path.abspath(sim), command, *args, "--seed", "1", *quiet, "--report", report]
+        out = run(cmd, cwd=work)
+        # With --dump-after a file per dump (cg.PID.K, in order; cg.PID holds
+        # what is left at the exit); without, the one count in cg.PID.
+        dumps = sorted(glob.glob(f"{work}/cg.*.*"), key=lambda p: int(p.rsplit(".", 1)[1])) or glob.glob(f"{work}/cg.*")
+        counted = [dump_summary(p) for p in dumps]
+        result = {}
+        if os.path.exists(report):
+            with open(report) as f:
+                result = json.load(f)
+    return counted, out, result, " ".join(cmd)
+
+
 def count_plan_instructions(sim, source, name, loop_steps=False):
     command, scenario_args = SCENARIOS[name]
     args = [a.replace("@SOURCE@", source) for a in scenario_args]
-    with tempfile.TemporaryDirectory() as work:
-        report = os.path.join(work, "out.json")
-        sim = os.path.abspath(sim)
-        if loop_steps:
-            counting = [f"--toggle-collect={INPUT_FUNCTION}", f"--dump-before={PLAN_FUNCTION}",
-                        f"--dump-after={PLAN_FUNCTION}", f"--dump-after={SCAN_FUNCTION}"]
-        elif command == "fly":
-            counting = [f"--toggle-collect={PLAN_FUNCTION}", f"--dump-after={PLAN_FUNCTION}"]
-        else:
-            counting = [f"--toggle-collect={KNOWN_MAP_FUNCTION}"]  # one plan: the whole count
-        quiet = ["--quiet"] if command == "fly" else []
-        cmd = ["valgrind", "--tool=callgrind", "--collect-atstart=no", *counting, f"--callgrind-out-file={work}/cg.%p",
-               sim, command, *args, "--seed", "1", *quiet, "--report", report]
-        out = run(cmd, cwd=work)
-        if out.returncode not in (0, 1):  # 1: the mission failed, its plans still count
-            sys.exit(f"{name}: {' '.join(cmd)} failed: {out.stderr.strip()[-400:]}")
-        dumps = glob.glob(f"{work}/cg.*.*") if command == "fly" else glob.glob(f"{work}/cg.*")
-        dumps.sort(key=lambda p: int(p.rsplit(".", 1)[1]))
-        counts = loop_step_counts(dumps) if loop_steps else plan_counts(dumps)
-        with open(report) as f:
-            result = json.load(f)
+    if loop_steps:
+        counting = [f"--toggle-collect={INPUT_FUNCTION}", f"--dump-before={PLAN_FUNCTION}",
+                    f"--dump-after={PLAN_FUNCTION}", f"--dump-after={SCAN_FUNCTION}"]
+    elif command == "fly":
+        counting = [f"--toggle-collect={PLAN_FUNCTION}", f"--dump-after={PLAN_FUNCTION}"]
+    else:
+        counting = [f"--toggle-collect={KNOWN_MAP_FUNCTION}"]  # one plan: the whole count
+    counted, out, result, cmd = callgrind_run(sim, command, args, counting)
+    if out.returncode not in (0, 1):  # 1: the mission failed, its plans still count
+        sys.exit(f"{name}: {cmd} failed: {out.stderr.strip()[-400:]}")
+    counts = loop_step_counts(counted) if loop_steps else plan_counts(counted)
     if not counts:
         sys.exit(f"{name}: callgrind counted no {'scan' if loop_steps else 'plan'}")
     if command == "fly":
@@ -531,16 +542,10 @@ def count_plan_instructions(sim, source, name, loop_steps=False):
 
 def count_refine_instructions(sim, name):
     args = REFINE_SCENARIOS[name]
-    with tempfile.TemporaryDirectory() as work:
-        report = os.path.join(work, "out.json")
-        cmd = ["valgrind", "--tool=callgrind", "--collect-atstart=no", f"--toggle-collect={REFINE_FUNCTION}",
-               f"--callgrind-out-file={work}/cg.%p", os.path.abspath(sim), "plan", *args, "--seed", "1", "--report", report]
-        out = run(cmd, cwd=work)
-        counts = plan_counts(glob.glob(f"{work}/cg.*"))
-        if out.returncode != 0 or len(counts) != 1:
-            sys.exit(f"{name}: {' '.join(cmd)}: exit {out.returncode}, {len(counts)} counts: {out.stderr.strip()[-400:]}")
-        with open(report) as f:
-            result = json.load(f)
+    counted, out, result, cmd = callgrind_run(sim, "plan", args, [f"--toggle-collect={REFINE_FUNCTION}"])
+    counts = plan_counts(counted)
+    if out.returncode != 0 or len(counts) != 1:
+        sys.exit(f"{name}: {cmd}: exit {out.returncode}, {len(counts)} counts: {out.stderr.strip()[-400:]}")
     return {"refinements": 1, "mean": counts[0], "max": counts[0], "length_m": result.get("path_length_m"),
             "command": "dqp-sim plan " + " ".join(args)}
 

@@ -20,6 +20,17 @@ double shortcut_radius(const GridMap& map, const RefineParams& params) {
   return map.safety().robot_radius + params.prune_margin_m;
 }
 
+// Whether a straight shortcut from a to b may replace a route: it keeps
+// shortcut_radius from every obstacle and, with prune_risk_cost, costs no
+// more than the route (`route_cost()`, asked only when the segment is clear).
+// The one rule for pruned edges and cut corners alike.
+template <class RouteCost>
+bool shortcut_allowed(const GridMap& map, const RefineParams& params, const Vec3& a, const Vec3& b,
+                      RouteCost&& route_cost) {
+  if (!map.segment_clear(a, b, shortcut_radius(map, params))) return false;
+  return !params.prune_risk_cost || PathRefiner::segment_cost_at_most(map, a, b, route_cost());
+}
+
 }  // namespace
 
 double PathRefiner::segment_cost(const GridMap& map, const Vec3& a, const Vec3& b) {
@@ -61,11 +72,9 @@ Status PathRefiner::prune(const GridMap& map, const Vector<Vec3>& in, const int*
   for (std::size_t k = 1; k < n; ++k)
     (void)cost_prefix_.push_back(cost_prefix_[k - 1] + segment_cost(map, in[k - 1], in[k]));
 
-  const double radius = shortcut_radius(map, params);
   auto shortcut_ok = [&](std::size_t from, std::size_t to) {
-    if (!map.segment_clear(in[from], in[to], radius)) return false;
-    if (!params.prune_risk_cost) return true;
-    return segment_cost_at_most(map, in[from], in[to], cost_prefix_[to] - cost_prefix_[from] + kCostEpsilon);
+    return shortcut_allowed(map, params, in[from], in[to],
+                            [&] { return cost_prefix_[to] - cost_prefix_[from] + kCostEpsilon; });
   };
 
   // Algorithm 2's inner loop: every later node until `lookahead` blocked in a row.
@@ -287,7 +296,6 @@ bool PathRefiner::cut_corners(const GridMap& map, const RefineParams& params, co
   out.clear();
   if (in.empty()) return true;
   (void)out.push_back(in[0]);  // out is empty
-  const double radius = shortcut_radius(map, params);
   const double shortest_cut = 0.25 * map.resolution();
   for (std::size_t i = 1; i + 1 < in.size(); ++i) {
     const Vec3 &before = in[i - 1], &corner = in[i], &after = in[i + 1];
@@ -297,9 +305,8 @@ bool PathRefiner::cut_corners(const GridMap& map, const RefineParams& params, co
     for (double d = 0.5 * std::min(leg_in, leg_out); d >= shortest_cut && !cut; d *= 0.5) {
       const Vec3 p = corner + (before - corner) * (d / leg_in);
       const Vec3 q = corner + (after - corner) * (d / leg_out);
-      cut = map.segment_clear(p, q, radius) &&
-            (!params.prune_risk_cost ||
-             segment_cost_at_most(map, p, q, segment_cost(map, p, corner) + segment_cost(map, corner, q)));
+      cut = shortcut_allowed(map, params, p, q,
+                             [&] { return segment_cost(map, p, corner) + segment_cost(map, corner, q); });
       if (cut && !(out.push_back(p) && out.push_back(q))) return false;
     }
     if (!cut && !out.push_back(corner)) return false;
