@@ -2,8 +2,9 @@
 // worlds as the simulator rasterises them. `./dqp bench --micro` runs them;
 // each prints its rate as a counter (per second of CPU time on one core):
 //   q_training_steps   Q-learning training steps, one TD update each (the
-//                      recommended mode's episode replay and sweeps on top)
-//   q_updates          Q-values written: training steps, replayed steps and
+//                      recommended mode's episode replay and sweeps on top);
+//                      not the steps of repeated episodes (repeated_steps)
+//   q_updates          Q-values computed: training steps, replayed steps and
 //                      sweep backups (paper mode: the training steps alone)
 //   astar_expansions   A* node expansions
 //   segment_checks     exact segment-versus-sub-cell clearance checks
@@ -76,7 +77,7 @@ void q_training(benchmark::State& state, const char* name, double resolution, bo
     Rng rng(seed++);
     out->report.clear();
     benchmark::DoNotOptimize(planner->find_path(in, rng, out->raw, out->report));
-    steps += out->report.training_steps;
+    steps += out->report.training_steps - out->report.repeated_steps;
     updates += out->report.q_updates;
   }
   state.counters["q_training_steps"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);

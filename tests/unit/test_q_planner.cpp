@@ -96,6 +96,9 @@ TEST(QPlanner, CollisionCostsOneAndTheAgentStays) {
   p.init = QInit::kPotential;  // points straight at the obstacle first
   p.policy = IterationPolicy::kFixed;
   p.fixed_episodes = 1;
+  // The path the agent flew (one episode of plain Q-learning need not leave
+  // a table whose greedy walk reaches the goal).
+  p.best_episode_fallback = true;
   ASSERT_EQ(f.plan(*map, {0.5, 1.5, 0}, {2.5, 1.5, 0}, 3), Status::kOk);
   const float r = f.out->report.rewards[0];
   // k bumps (-1 each, no progress) then the 4-step detour: -k + 100 / (k + 4).
@@ -154,6 +157,86 @@ TEST(QPlanner, SweepingLeavesTheCorridorAtItsFixedPointAfterOneEpisode) {
     for (int x = 0; x < 7; ++x) worst = std::max(worst, std::fabs(q.q(x, 0) / (into_goal * std::pow(0.9, 7 - x)) - 1.0));
     if (sweeping) EXPECT_LT(worst, 1e-5);
     else EXPECT_GT(worst, 1e-2);
+  }
+}
+
+// The potential start is the table the model's backups leave on a map with
+// no obstacle: every move's value is its discount times the best value of
+// the cell it leads to (the goal reward for a move into the goal), so a
+// sweep has nothing to change there. With the diagonals (octile time) and
+// with the axis moves (Manhattan).
+TEST(QPlanner, ThePotentialIsTheModelsOwnValueOnAnEmptyMap) {
+  auto map = make_map(17, 11, 1, 1.0, 0.4, 0.0);
+  map->update_layers();
+  for (const bool diagonal : {true, false}) {
+    Fixture f;
+    QParams& p = f.planners->q.params();
+    p = QParams::recommended();
+    p.diagonal_moves = diagonal;
+    p.policy = IterationPolicy::kFixed;
+    p.fixed_episodes = 0;  // the table as initialised, and the rollout's own backups on its way
+    (void)f.plan(*map, {2.5, 8.5, 0}, {13.5, 3.5, 0}, 1);
+    const QPlanner& q = f.planners->q;
+    const int goal = map->index({13, 3, 0});
+    const double goal_reward = q.q(map->index({12, 3, 0}), 0);  // +x into the goal
+    ASSERT_GT(goal_reward, 1.0);
+    double worst = 0.0;
+    for (int cell = 0; cell < map->cell_count(); ++cell) {
+      if (cell == goal) continue;
+      const CellCoord c = map->coord(cell);
+      for (int a = 0; a < q.action_count(); ++a) {
+        const int dx = a == 0 || a == 4 || a == 5 ? 1 : (a == 1 || a == 6 || a == 7 ? -1 : 0);
+        const int dy = a == 2 || a == 4 || a == 6 ? 1 : (a == 3 || a == 5 || a == 7 ? -1 : 0);
+        const CellCoord n{c.x + dx, c.y + dy, 0};
+        if (!map->in_bounds(n)) continue;
+        const int next = map->index(n);
+        double model = goal_reward;
+        if (next != goal) {
+          double best = 0.0;
+          for (int b = 0; b < q.action_count(); ++b) best = std::max(best, static_cast<double>(q.q(next, b)));
+          model = std::pow(0.9, dx != 0 && dy != 0 ? std::sqrt(2.0) : 1.0) * best;
+        }
+        worst = std::max(worst, std::fabs(q.q(cell, a) / model - 1.0));
+      }
+    }
+    EXPECT_LT(worst, 1e-6) << (diagonal ? "8 moves" : "4 moves");
+  }
+}
+
+// Repeating an episode that changed nothing by its draws alone decides
+// exactly what running it would: the same path, rewards and table, in the
+// recommended mode, in the paper's, and with an epsilon that never decays
+// (so that repeated episodes meet exploring draws), with fewer values computed.
+TEST(QPlanner, RepeatedEpisodesDecideExactlyWhatRunningThemWould) {
+  auto map = make_map(24, 24);
+  Rng boxes(4);
+  test::scatter_boxes(*map, boxes, 30, {1, 1, 0}, {22, 22, 0});
+  QParams exploring = QParams::recommended();
+  exploring.epsilon = 0.01;
+  exploring.epsilon_decay = 1.0;
+  for (const QParams& mode : {QParams::recommended(), QParams::paper(), exploring}) {
+    const bool paper = !mode.prioritised_sweeping;
+    Fixture run, repeat;
+    for (Fixture* f : {&run, &repeat}) {
+      f->planners->q.params() = mode;
+      f->planners->q.params().repeat_unchanging_episodes = f == &repeat;
+    }
+    ASSERT_EQ(run.plan(*map, {1.5, 1.5, 0}, {22.5, 22.5, 0}, 3), Status::kOk);
+    ASSERT_EQ(repeat.plan(*map, {1.5, 1.5, 0}, {22.5, 22.5, 0}, 3), Status::kOk);
+    const PlanReport &a = run.out->report, &b = repeat.out->report;
+    EXPECT_EQ(a.repeated_steps, 0);
+    EXPECT_GT(b.repeated_steps, 0) << (paper ? "paper" : "recommended") << " epsilon " << mode.epsilon;  // exercised
+    EXPECT_LT(b.q_updates, a.q_updates);
+    EXPECT_EQ(a.training_steps, b.training_steps);
+    ASSERT_EQ(a.episodes, b.episodes);
+    for (int i = 0; i < a.episodes; ++i) ASSERT_EQ(a.rewards[i], b.rewards[i]) << "episode " << i;
+    ASSERT_EQ(run.out->raw.size(), repeat.out->raw.size());
+    for (std::size_t i = 0; i < run.out->raw.size(); ++i) EXPECT_EQ(run.out->raw[i], repeat.out->raw[i]);
+    int differ = 0;
+    for (int cell = 0; cell < map->cell_count(); ++cell)
+      for (int act = 0; act < run.planners->q.action_count(); ++act)
+        differ += run.planners->q.q(cell, act) != repeat.planners->q.q(cell, act);
+    EXPECT_EQ(differ, 0);
   }
 }
 

@@ -1,5 +1,8 @@
 #include <dqp/planners/q_moves.hpp>
 
+#include <algorithm>
+#include <cstdlib>
+
 #include <dqp/detmath.hpp>
 
 namespace dqp {
@@ -33,6 +36,16 @@ void QMoves::configure(const GridMap& map, bool diagonal_moves, double gamma, do
     gamma_free_[a] = is_diagonal ? detmath::pow(gamma, kSqrt2) : gamma;
     gamma_risky_[a] = detmath::pow(gamma, length_[a] * (1.0 + risk_weight));
   }
+}
+
+double QMoves::free_time_before_goal(const CellCoord& from, const CellCoord& goal) const {
+  constexpr double kSqrt2 = 1.41421356237309504880;
+  const int dx = std::abs(from.x - goal.x), dy = std::abs(from.y - goal.y), dz = std::abs(from.z - goal.z);
+  if (count_ != 8) return std::max(0, dx + dy + dz - 1);
+  // The quickest empty-grid route ends with a diagonal whenever it has one.
+  const int diagonal = std::min(dx, dy), straight = std::max(dx, dy) - diagonal;
+  if (diagonal == 0) return std::max(0, straight - 1);
+  return kSqrt2 * (diagonal - 1) + straight;
 }
 
 template <int N>

@@ -51,32 +51,33 @@ void QPlanner::update(int state, int action, double reward, int next_state, bool
 }
 
 template <int N>
-void QPlanner::td_update(int state, int action, double reward, int next_state, bool terminal, bool risky_next) {
+bool QPlanner::td_update(int state, int action, double reward, int next_state, bool terminal, bool risky_next) {
   const double discount = moves_.discount(action, risky_next);
   const double future = terminal ? 0.0 : discount * max_q<N>(next_state);
-  const double old = q_[state][action];
-  q_[state][action] = static_cast<float>(old + params_.alpha * (reward + future - old));
+  const float old = q_[state][action];
+  const float written = static_cast<float>(old + params_.alpha * (reward + future - old));
+  q_[state][action] = written;
+  return std::bit_cast<std::uint32_t>(written) != std::bit_cast<std::uint32_t>(old);
 }
 
 void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, const std::uint8_t* only) {
   const int goal = map.index(in.goal_cell);
-  // Potential: what the goal reward would be worth from a cell if no obstacle
-  // stood in the way, R0 * gamma^(straight distance in cells). Optimistic, so
-  // greedy training still explores; never aware of obstacles (that would be a
-  // graph search in disguise).
-  const CellCoord s = in.start_cell, g = in.goal_cell;
-  const int manhattan = std::abs(s.x - g.x) + std::abs(s.y - g.y) + std::abs(s.z - g.z);
-  // The goal reward it is scaled to: what an episode as long as the start's
-  // Manhattan distance earns; on a warm start with sweeping the table's own
-  // (train), so a re-initialised cell is no likelier to draw the agent than
-  // the table around it.
-  const bool table_scale = only != nullptr && params_.prioritised_sweeping && table_.goal_time() > 0.0;
-  const double r0 = params_.max_reward / (table_scale ? table_.goal_time() : std::max(1, manhattan));
+  // Potential: each cell's value on an empty grid, R0 * gamma^(free-space
+  // time before the move into the goal), and a move's value its discount
+  // times the potential of the cell it leads to: the table the model's
+  // backups leave on a map with no obstacle. Optimistic (an obstacle only
+  // lowers a value), so greedy training still explores, but towards the goal;
+  // never aware of obstacles (that would be a graph search in disguise).
+  // Being the model's own free-space value, a sweep changes only the values
+  // an obstacle or the risk zone lowers, not every cell of a big map.
+  // R0: the table's goal reward when it has one (with sweeping, fixed when
+  // the table is made: find_path), else what an episode as long as the
+  // start's Manhattan distance earns.
+  const CellCoord g = in.goal_cell;
+  const bool table_scale = params_.prioritised_sweeping && table_.goal_time() > 0.0;
+  const double r0 = params_.max_reward / (table_scale ? table_.goal_time() : std::max(1, manhattan_distance(in.start_cell, g)));
   const double log_gamma = detmath::log(params_.gamma);
-  auto potential = [&](const CellCoord& c) {
-    const double dx = c.x - g.x, dy = c.y - g.y, dz = c.z - g.z;
-    return r0 * detmath::exp(std::sqrt(dx * dx + dy * dy + dz * dz) * log_gamma);
-  };
+  auto potential = [&](const CellCoord& c) { return r0 * detmath::exp(moves_.free_time_before_goal(c, g) * log_gamma); };
   const GridGeometry& geo = map.geometry();
   // A cold start needs every cell's potential, each up to once per move into
   // it: computed once per cell (an exp each) into the plan's scratch, free
@@ -108,7 +109,9 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
           const CellCoord next{x + moves_.step(a)[0], y + moves_.step(a)[1], z + moves_.step(a)[2]};
           if (!map.in_bounds(next)) q_[cell][a] = 0.0f;
           else if (moves_.next_of(cell, a) == goal) q_[cell][a] = static_cast<float>(r0);
-          else q_[cell][a] = every_cell ? scratch_.potential[moves_.next_of(cell, a)] : static_cast<float>(potential(next));
+          else
+            q_[cell][a] = static_cast<float>(
+                moves_.discount(a, false) * (every_cell ? scratch_.potential[moves_.next_of(cell, a)] : potential(next)));
         }
       }
     }
@@ -131,7 +134,7 @@ void QPlanner::replay_backward(const GridMap& map, int goal, int steps, double e
     // The reward depends on the episode's length only at the goal, which is
     // always the last step: replayed with the length the episode had.
     const Transition t = step(s, a, goal);
-    td_update<N>(s, a, reward_of(t, elapsed), t.next, t.terminal, map.risky(t.next));
+    changed_writes_ += td_update<N>(s, a, reward_of(t, elapsed), t.next, t.terminal, map.risky(t.next));
   }
   replayed_and_swept_ += kept;
 }
@@ -151,10 +154,10 @@ int QPlanner::sweep_pop() { return sweep_.pop().state; }
 
 template <int N>
 long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, long long budget) {
-  // The model's goal reward is the quickest episode's (`quickest`: train's
-  // model_time): it changes only when a quicker way is found, and not at all
-  // on a warm start, so sweeps settle instead of chasing each episode's.
-  // Before any episode has arrived there is none: the moves into the goal
+  // The model's goal reward (`quickest`: train's model_time) is the table's,
+  // fixed when the table was made, so sweeps settle instead of chasing each
+  // episode's. A table that has none (one a plan without sweeping left) takes
+  // the quickest episode's: until one has arrived the moves into the goal
   // wait (the goal is queued again after every episode), the rest spread.
   const double goal_reward = quickest > 0.0 ? params_.max_reward / quickest : 0.0;
   const auto cells = static_cast<unsigned>(map.cell_count());
@@ -175,6 +178,7 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, l
       const float replaced = q_[p][a];
       const float written = static_cast<float>(target);
       q_[p][a] = written;  // a full backup: the model is deterministic
+      changed_writes_ += std::bit_cast<std::uint32_t>(written) != std::bit_cast<std::uint32_t>(replaced);
       --budget;
       ++replayed_and_swept_;
       // The new max without a second pass unless the max itself was lowered.
@@ -265,6 +269,7 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
   // The step count and epsilon in locals for the loop, written back at its end.
   long long total_steps = tr.total_steps;
   double epsilon = tr.epsilon;
+  long long changed = 0;  // values whose bits changed, added to changed_writes_ at the end
   for (int steps = 1; steps <= params_.max_steps_per_episode; ++steps) {
     if ((steps & 4095) == 0 && in.deadline_expired()) {
       report.deadline_cut = true;  // this episode is cut short and not counted as stable
@@ -276,6 +281,7 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
     }
     Move move;
     if (rng.uniform() < epsilon) {
+      e.explored = true;
       const int explored = static_cast<int>(rng.below(static_cast<std::uint32_t>(N)));
       move = {explored, moves_.next_of(s, explored)};
     } else {
@@ -301,12 +307,12 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
       // learns it is one while it is still in it.
       const double value_before = max_q<N>(s);
       const double learned = tr.goal_time_fixed ? reward_of(t, tr.model_time) : reward;
-      td_update<N>(s, a, learned, t.next, t.terminal, map.risky(t.next));
+      changed += td_update<N>(s, a, learned, t.next, t.terminal, map.risky(t.next));
       const double value_after = max_q<N>(s);
       if (value_changed(value_before, value_after)) sweep_push(s, static_cast<float>(std::max(value_before, value_after)));
       sweep_drain<N>(map, goal, tr.model_time, params_.sweep_backups_per_step);
     } else {
-      td_update<N>(s, a, reward, t.next, t.terminal, map.risky(t.next));
+      changed += td_update<N>(s, a, reward, t.next, t.terminal, map.risky(t.next));
     }
     trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
     e.steps = steps;
@@ -317,6 +323,7 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
   }
   tr.total_steps = total_steps;
   tr.epsilon = epsilon;
+  changed_writes_ += changed;
   return e;
 }
 
@@ -339,6 +346,7 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
   best_.clear();
   sweep_clear();
   replayed_and_swept_ = 0;
+  repeated_steps_ = 0;
   report.rewards.clear();
   report.converged = false;
   report.deadline_cut = false;
@@ -358,17 +366,26 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
   // tolerance, the last of them reaching the goal.
   int stable_run = 0;
   double stable_value = 0.0;
+  Episode last;
+  bool last_left_all_as_it_was = false;
   for (int episode = 0; episode < episode_budget && !report.deadline_cut && !report.step_cap; ++episode) {
     if (in.deadline_expired()) {
       report.deadline_cut = true;
       break;
     }
-    const Episode e = run_episode<N>(map, in, rng, start, goal, tr, report);
-    if (!e.reached && e.steps == params_.max_steps_per_episode && params_.abandon_at_step_limit) {
-      report.abandoned = true;
-      break;
+    if (!(last_left_all_as_it_was && repeat_episode(last, rng, tr))) {
+      const LearningState before = learning_state(tr);
+      last = run_episode<N>(map, in, rng, start, goal, tr, report);
+      if (!last.reached && last.steps == params_.max_steps_per_episode && params_.abandon_at_step_limit) {
+        report.abandoned = true;
+        break;
+      }
+      learn_from_episode<N>(map, goal, last, tr);
+      // More than one state queued: the sweeps are at work, whatever they wrote.
+      last_left_all_as_it_was = params_.repeat_unchanging_episodes && !last.explored && !report.deadline_cut &&
+                                !report.step_cap && before.queued <= 1 && learning_state(tr) == before;
     }
-    learn_from_episode<N>(map, goal, e, tr);
+    const Episode& e = last;
     (void)report.rewards.push_back(static_cast<float>(e.total));  // episodes <= kMaxEpisodes (the budget's clamp)
     report.episodes = episode + 1;
     if (params_.policy != IterationPolicy::kDynamic) continue;
@@ -388,7 +405,29 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
   if (params_.prioritised_sweeping) settle<N>(map, in, goal, tr.model_time, report);
   if (params_.prioritised_sweeping) table_.set_goal_time(tr.model_time);  // kept (warm starts, the rollout); 0: none reached yet
   report.training_steps = std::min(tr.total_steps, params_.max_total_steps);
-  report.q_updates = report.training_steps + replayed_and_swept_;
+  report.repeated_steps = repeated_steps_;
+  report.q_updates = report.training_steps - repeated_steps_ + replayed_and_swept_;
+}
+
+QPlanner::LearningState QPlanner::learning_state(const Training& tr) const {
+  LearningState st{tr.epsilon, tr.quickest, tr.model_time, tr.best_elapsed, changed_writes_, 0, -1, 0.0f};
+  st.queued = sweep_.size();
+  if (sweep_.size() == 1) {
+    st.queue_top = sweep_.top().state;
+    st.top_priority = sweep_.top().priority;
+  }
+  return st;
+}
+
+bool QPlanner::repeat_episode(const Episode& last, Rng& rng, Training& tr) {
+  if (last.steps <= 0 || tr.total_steps + last.steps > params_.max_total_steps) return false;
+  Rng draws = rng;
+  for (int k = 0; k < last.steps; ++k)
+    if (draws.uniform() < tr.epsilon) return false;
+  rng = draws;
+  tr.total_steps += last.steps;
+  repeated_steps_ += last.steps;
+  return true;
 }
 
 Status QPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, PlanReport& report) {
@@ -409,7 +448,11 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, Pla
     table_.mark_changed(map, visited_);
     initialise(map, in, rng, visited_);
   } else {
-    table_.set_goal_time(0.0);
+    // A new table. With sweeping its goal reward is one value, fixed now and
+    // kept while the table lives (train): the potential and every backup pay
+    // the same, so no sweep has to rescale the whole table once the first
+    // episode arrives. The scale is free: the greedy walk does not depend on it.
+    table_.set_goal_time(params_.prioritised_sweeping ? std::max(1, manhattan_distance(in.start_cell, in.goal_cell)) : 0.0);
     initialise(map, in, rng, nullptr);
   }
 

@@ -27,6 +27,7 @@ nlohmann::json plan_report_json(const PlanReport& r, double plan_ms) {
   j["abandoned"] = r.abandoned;
   j["training_steps"] = r.training_steps;
   j["q_updates"] = r.q_updates;
+  j["repeated_steps"] = r.repeated_steps;
   j["deadline_cut"] = r.deadline_cut;
   j["complexity"] = r.complexity.complexity;
   j["from_best_episode"] = r.from_best_episode;

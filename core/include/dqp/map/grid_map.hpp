@@ -13,6 +13,7 @@
 //              radius clear of every obstacle (the planners' graph edges).
 // Unknown cells count as free (the paper's optimistic assumption).
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 
@@ -30,6 +31,11 @@ struct CellCoord {
   int z = 0;
   friend bool operator==(const CellCoord&, const CellCoord&) = default;
 };
+
+// Moves along the axes from one cell to another.
+inline int manhattan_distance(const CellCoord& a, const CellCoord& b) {
+  return std::abs(a.x - b.x) + std::abs(a.y - b.y) + std::abs(a.z - b.z);
+}
 
 struct GridGeometry {
   int nx = 0;

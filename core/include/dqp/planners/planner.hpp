@@ -30,7 +30,8 @@ struct PlanReport : RefineReport {
   bool step_cap = false;          // Q: training ended at QParams::max_total_steps
   bool abandoned = false;         // Q: an episode reached its step limit and training was given up (paper mode)
   long long training_steps = 0;   // Q: moves made in training, all episodes (not counting replay)
-  long long q_updates = 0;        // Q: values written: one per training step, replayed step and sweep backup
+  long long q_updates = 0;        // Q: values computed: one per training step, replayed step and sweep backup, but for repeated_steps
+  long long repeated_steps = 0;   // Q: of training_steps, those of episodes repeated without recomputing (QPlanner::repeat_episode)
   StaticVector<float, kMaxEpisodes> rewards;  // total reward of every episode
   // A*, RRT, PSO
   int expanded_nodes = 0;
@@ -51,6 +52,7 @@ struct PlanReport : RefineReport {
     abandoned = false;
     training_steps = 0;
     q_updates = 0;
+    repeated_steps = 0;
     complexity = ComplexityTerms{};
     rewards.clear();
     expanded_nodes = tree_size = iterations = 0;

@@ -42,6 +42,12 @@ class QMoves {
   int tag(int action) const { return tag_[action]; }
   // In steps: 1, or sqrt(2) for a diagonal.
   double length(int action) const { return length_[action]; }
+  // The time, in steps, of the quickest route with these moves on an empty
+  // grid from `from` to a cell beside `goal` (0 there and at the goal): the
+  // discounting the value of `from` pays in free space, the move into the
+  // goal being paid by the goal reward itself. Octile with the diagonals,
+  // Manhattan with the axis moves.
+  double free_time_before_goal(const CellCoord& from, const CellCoord& goal) const;
   double discount(int action, bool risky_next) const { return risky_next ? gamma_risky_[action] : gamma_free_[action]; }
   // Every action's discount for a move into `next`: the same for every move
   // into one cell, so a sweep looks it up once per cell.

@@ -81,12 +81,12 @@ struct QParams {
   // a step learns spreads to the states around it at once, above all where
   // an optimistic start overrated them (a dead end is known as one while
   // the agent is still in it), so episodes are short and big maps settle in
-  // far fewer of them. With it: the goal reward, in training too, is the
-  // quickest episode's so far (one value for the whole table, so a slow
-  // episode does not mark its own route worse than unexplored ones) in the
-  // plan that built the table, and stays that on its warm starts, and
-  // with the potential start, moves the model shows blocked start at the
-  // collision reward (the agent need not find each obstacle by bumping into it).
+  // far fewer of them. With it: the goal reward the table learns, in
+  // training too, is one value for the whole table (so a slow episode does
+  // not mark its own route worse than unexplored ones), fixed when the table
+  // is made and kept by its warm starts, and with the potential start, moves
+  // the model shows blocked start at the collision reward (the agent need
+  // not find each obstacle by bumping into it).
   bool prioritised_sweeping = false;
   int sweep_backups_per_step = 4;
   // A move into a risk-zone cell discounts the future as if it were
@@ -95,6 +95,10 @@ struct QParams {
   // planned trajectory (here: the refinement's risk-weighted pruning cost).
   bool risk_discount = false;
 
+  // An episode that changed nothing is repeated by its draws alone
+  // (QPlanner::repeat_episode): the same decisions, bit for bit, in every
+  // mode; off only to compare against.
+  bool repeat_unchanging_episodes = true;
   // Exactly the paper / Plannie algorithm: no cap of ours on the training's
   // steps (Plannie's own: 3000 episodes of 100,000 steps), and an episode at
   // its step limit ends the training (docs/q-learning.md, paper mode).
@@ -232,7 +236,8 @@ class QPlanner final : public Planner {
   bool value_changed(double before, double after) const;
   // update for the plan's action count N.
   template <int N>
-  void td_update(int state, int action, double reward, int next_state, bool terminal, bool risky_next);
+  // Returns whether the value's bits changed (counted in changed_writes_ by the caller).
+  bool td_update(int state, int action, double reward, int next_state, bool terminal, bool risky_next);
   // Sets the Q-values of every cell, or of the cells marked in `only` (one
   // byte per cell), to their initial values (params_.init).
   void initialise(const GridMap& map, const PlanInput& in, Rng& rng, const std::uint8_t* only);
@@ -253,9 +258,29 @@ class QPlanner final : public Planner {
   struct Episode {
     double total = 0.0;    // reward
     bool reached = false;
+    bool explored = false;  // some step took the exploring draw
     int steps = 0;
     double elapsed = 0.0;  // episode time in steps (equals the step count without diagonals)
   };
+  // All that decides how the next episode runs, but for the random draws:
+  // when an episode and what it learnt leave it as it found it (no Q-value
+  // changed a bit, epsilon at its floor, at most the goal queued), the next
+  // episode walks the same steps and changes nothing either, unless one of
+  // its draws explores.
+  struct LearningState {
+    double epsilon, quickest, model_time, best_elapsed;
+    long long changed_writes;
+    int queued, queue_top;  // the sweep queue's size, and its one state
+    float top_priority;
+    friend bool operator==(const LearningState&, const LearningState&) = default;
+  };
+  LearningState learning_state(const Training& tr) const;
+  // The episode `last` once more, when learning_state was the same before and
+  // after it: only its draws are made, and if none of them explores, the
+  // steps are counted (report.repeated_steps) and true returned; otherwise
+  // the draws are taken back, nothing has changed, and false returned. The
+  // converged episodes a dynamic window asks for cost a draw a step.
+  bool repeat_episode(const Episode& last, Rng& rng, Training& tr);
   // One episode from `start`, learning as it goes; it stops at the goal, at
   // max_steps_per_episode, or with report.deadline_cut or report.step_cap.
   template <int N>
@@ -341,6 +366,8 @@ class QPlanner final : public Planner {
   };
   IndexedHeap<QueuedState, kMaxCells, StateKey, HigherPriority> sweep_;
   long long replayed_and_swept_ = 0;  // this plan's Q-values written besides the training steps
+  long long repeated_steps_ = 0;      // this plan's training steps in repeated episodes
+  long long changed_writes_ = 0;      // Q-value writes that changed the value's bits (training, replay, sweeps)
 };
 
 }  // namespace dqp
