@@ -430,6 +430,29 @@ TEST(QPlanner, SweepingAfterEveryStepGetsTheFirstEpisodeOutOfADeadEndQuickly) {
   EXPECT_LE(f.out->report.training_steps, 2LL * map->cell_count());
 }
 
+// A table a plan without sweeping left has no goal time (its goal reward
+// followed each episode's length); a plan with sweeping starts afresh from
+// it rather than sweeping with no goal reward, and leaves a table of finite
+// values with the scale it fixed.
+TEST(QPlanner, ASweepingPlanDoesNotWarmStartFromATableWithoutAGoalTime) {
+  auto map = make_map(20, 12);
+  map->update_layers();
+  Fixture f;
+  QParams& p = f.planners->q.params();
+  p = QParams::recommended();
+  p.prioritised_sweeping = false;
+  const Vec3 s{1.5, 5.5, 0}, g{18.5, 5.5, 0};
+  ASSERT_EQ(f.plan(*map, s, g, 3), Status::kOk);
+  for (int y = 0; y < 9; ++y) occupy(*map, 10, y);
+  map->update_layers();
+  p.prioritised_sweeping = true;
+  ASSERT_EQ(f.plan(*map, s, g, 3), Status::kOk);
+  const QPlanner& q = f.planners->q;
+  for (int cell = 0; cell < map->cell_count(); ++cell)
+    for (int a = 0; a < q.action_count(); ++a) ASSERT_TRUE(std::isfinite(q.q(cell, a))) << cell << " " << a;
+  EXPECT_FLOAT_EQ(q.q(map->index({17, 5, 0}), 0), 100.0f / 17);  // +x into the goal: 100 / Manhattan(start, goal)
+}
+
 TEST(QPlanner, WarmStartReplansAfterANewObstacle) {
   auto map = make_map(20, 12);
   map->update_layers();

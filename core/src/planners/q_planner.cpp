@@ -153,17 +153,13 @@ void QPlanner::sweep_push(int state, float priority) {
 int QPlanner::sweep_pop() { return sweep_.pop().state; }
 
 template <int N>
-long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, long long budget) {
-  // The model's goal reward (`quickest`: train's model_time) is the table's,
-  // fixed when the table was made, so sweeps settle instead of chasing each
-  // episode's. A table that has none (one a plan without sweeping left) takes
-  // the quickest episode's: until one has arrived the moves into the goal
-  // wait (the goal is queued again after every episode), the rest spread.
-  const double goal_reward = quickest > 0.0 ? params_.max_reward / quickest : 0.0;
+long long QPlanner::sweep_drain(const GridMap& map, int goal, double goal_time, long long budget) {
+  // The model's goal reward is the table's, fixed when the table was made,
+  // so sweeps settle instead of chasing each episode's.
+  const double goal_reward = params_.max_reward / goal_time;
   const auto cells = static_cast<unsigned>(map.cell_count());
   while (!sweep_.empty() && budget > 0) {
     const int s = sweep_pop();
-    if (s == goal && quickest <= 0.0) continue;
     const double value = max_q<N>(s);
     const double* discounts = moves_.discounts_into(map, s);
     // Every move that leads into s, from the cell it starts in (all of them,
@@ -196,7 +192,7 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double quickest, l
 }
 
 template <int N>
-void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double quickest, PlanReport& report) {
+void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double goal_time, PlanReport& report) {
   // Until no queued value the greedy walk could meet is left to pass on: a
   // value left stale can keep the walk on a route that is no longer the
   // quickest (docs/q-learning.md).
@@ -213,7 +209,7 @@ void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double 
     // cannot draw the walk (in a mission most of it is unknown space).
     if (sweep_.top().priority < max_q<N>(start)) break;
     const long long chunk = std::min(left, kChunk);
-    left -= chunk - sweep_drain<N>(map, goal, quickest, chunk);
+    left -= chunk - sweep_drain<N>(map, goal, goal_time, chunk);
   }
   sweep_clear();
 }
@@ -223,13 +219,12 @@ void QPlanner::settle(const GridMap& map, const PlanInput& in, int goal, double 
 // sweeps have not reached yet (still at its optimistic start) cannot send
 // the walk in circles.
 template <int N>
-void QPlanner::back_up_moves(const GridMap& map, int state, int goal, double quickest) {
-  if (quickest <= 0.0) return;
+void QPlanner::back_up_moves(const GridMap& map, int state, int goal, double goal_time) {
   for (int a = 0; a < N; ++a) {
     if (!moves_.allowed(state, a)) continue;
     const int next = moves_.next_of(state, a);
     q_[state][a] = static_cast<float>(
-        model_value(moves_.discounts_into(map, next), a, next == goal, params_.max_reward / quickest, max_q<N>(next)));
+        model_value(moves_.discounts_into(map, next), a, next == goal, params_.max_reward / goal_time, max_q<N>(next)));
   }
 }
 
@@ -297,17 +292,17 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
     if (epsilon > Rng::kUniformResolution) epsilon *= params_.epsilon_decay;
     const Transition t = step(s, move, goal);
     e.elapsed += moves_.length(a);
-    // With sweeping the goal pays what the quickest episode earned (this one
-    // if it is quicker): one goal reward for the whole table, so a slow
-    // episode does not mark its own route as worse than unexplored ones.
-    const double goal_time = params_.prioritised_sweeping && tr.quickest > 0.0 ? std::min(tr.quickest, e.elapsed) : e.elapsed;
-    const double reward = reward_of(t, goal_time);
+    // The episode's reward (its total is what the dynamic window compares;
+    // without sweeping also what the table learns). With sweeping the goal
+    // pays what the quickest episode earned (this one if it is quicker), and
+    // the table learns its own fixed goal reward (model_time).
+    const double paid_time = params_.prioritised_sweeping && tr.quickest > 0.0 ? std::min(tr.quickest, e.elapsed) : e.elapsed;
+    const double reward = reward_of(t, paid_time);
     if (params_.prioritised_sweeping) {
       // Pass a change on at once, so an episode that runs into a dead end
       // learns it is one while it is still in it.
       const double value_before = max_q<N>(s);
-      const double learned = tr.goal_time_fixed ? reward_of(t, tr.model_time) : reward;
-      changed += td_update<N>(s, a, learned, t.next, t.terminal, map.risky(t.next));
+      changed += td_update<N>(s, a, reward_of(t, tr.model_time), t.next, t.terminal, map.risky(t.next));
       const double value_after = max_q<N>(s);
       if (value_changed(value_before, value_after)) sweep_push(s, static_cast<float>(std::max(value_before, value_after)));
       sweep_drain<N>(map, goal, tr.model_time, params_.sweep_backups_per_step);
@@ -330,7 +325,6 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
 template <int N>
 void QPlanner::learn_from_episode(const GridMap& map, int goal, const Episode& e, Training& tr) {
   if (e.reached && (tr.quickest == 0.0 || e.elapsed < tr.quickest)) tr.quickest = e.elapsed;
-  if (!tr.goal_time_fixed) tr.model_time = tr.quickest;
   if (params_.backward_replay)
     replay_backward<N>(map, goal, e.steps, params_.prioritised_sweeping && e.reached ? tr.model_time : e.elapsed);
   if (params_.prioritised_sweeping) sweep_push(goal, static_cast<float>(params_.max_reward));  // its reward may be new
@@ -353,15 +347,14 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
   report.step_cap = false;
   Training tr;
   tr.epsilon = params_.epsilon;
-  // The time the model's goal reward pays for (the sweeps, the replay and,
-  // with sweeping, training's own goal reward): the quickest episode's in the
-  // plan that built the table, then fixed while the table lives (warm starts
-  // keep it; QWarmStart::goal_time). The greedy walk does not depend on that
-  // scale, but every value does: a replan from nearer the goal would make its
-  // episodes quicker, and the new reward would have to be swept into every
-  // cell of the table while the agent walks in a half-rescaled one.
-  tr.goal_time_fixed = params_.prioritised_sweeping && table_.goal_time() > 0.0;
-  tr.model_time = tr.goal_time_fixed ? table_.goal_time() : 0.0;
+  // With sweeping, the time the model's goal reward pays for (the sweeps,
+  // the replay and training's own updates): the table's, fixed when it was
+  // made and kept while it lives (QWarmStart::goal_time, find_path). The
+  // greedy walk does not depend on that scale, but every value does: a goal
+  // reward taken from this plan's episodes (quicker from nearer the goal)
+  // would have to be swept into every cell of the table while the agent
+  // walks in a half-rescaled one.
+  tr.model_time = params_.prioritised_sweeping ? table_.goal_time() : 0.0;
   // Dynamic iterations: W episodes in a row whose rewards agree within the
   // tolerance, the last of them reaching the goal.
   int stable_run = 0;
@@ -403,14 +396,13 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
   }
 
   if (params_.prioritised_sweeping) settle<N>(map, in, goal, tr.model_time, report);
-  if (params_.prioritised_sweeping) table_.set_goal_time(tr.model_time);  // kept (warm starts, the rollout); 0: none reached yet
   report.training_steps = std::min(tr.total_steps, params_.max_total_steps);
   report.repeated_steps = repeated_steps_;
   report.q_updates = report.training_steps - repeated_steps_ + replayed_and_swept_;
 }
 
 QPlanner::LearningState QPlanner::learning_state(const Training& tr) const {
-  LearningState st{tr.epsilon, tr.quickest, tr.model_time, tr.best_elapsed, changed_writes_, 0, -1, 0.0f};
+  LearningState st{tr.epsilon, tr.quickest, tr.best_elapsed, changed_writes_, 0, -1, 0.0f};
   st.queued = sweep_.size();
   if (sweep_.size() == 1) {
     st.queue_top = sweep_.top().state;
@@ -442,7 +434,9 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, Pla
   // start, every cell, goal: no path of this many moves fits `raw`.
   if (distance + 3 > static_cast<int>(raw.capacity())) return Status::kCapacityExceeded;
 
-  if (params_.warm_start && table_.possible(map, goal)) {
+  // With sweeping a table is reused only with its goal time (one a plan
+  // without sweeping left has none).
+  if (params_.warm_start && table_.possible(map, goal) && (!params_.prioritised_sweeping || table_.goal_time() > 0.0)) {
     // Re-initialise only the cells whose safety flags changed, and the cells
     // next to them (their actions lead into the changed cells), each once.
     table_.mark_changed(map, visited_);

@@ -251,8 +251,7 @@ class QPlanner final : public Planner {
     double epsilon = 0.0;
     long long total_steps = 0;
     double quickest = 0.0;     // the shortest time of an episode that reached the goal, 0: none yet
-    bool goal_time_fixed = false;
-    double model_time = 0.0;   // the time the model's goal reward pays for
+    double model_time = 0.0;   // with sweeping: the time the model's goal reward pays for (the table's)
     double best_elapsed = 0.0;  // of the kept best episode
   };
   struct Episode {
@@ -268,7 +267,7 @@ class QPlanner final : public Planner {
   // episode walks the same steps and changes nothing either, unless one of
   // its draws explores.
   struct LearningState {
-    double epsilon, quickest, model_time, best_elapsed;
+    double epsilon, quickest, best_elapsed;
     long long changed_writes;
     int queued, queue_top;  // the sweep queue's size, and its one state
     float top_priority;
@@ -312,20 +311,20 @@ class QPlanner final : public Planner {
   template <int N>
   void replay_backward(const GridMap& map, int goal, int steps, double elapsed);
   // Prioritised sweeping: backs up the moves into what is queued, highest
-  // value first, at most `budget` backups; `quickest`: the shortest episode
-  // time to the goal so far (0: none yet, the moves into the goal wait);
-  // returns the budget left, which may be below zero by less than one
-  // state's moves (what it could not reach stays queued).
+  // value first, at most `budget` backups; `goal_time`: the table's (the
+  // goal reward is max_reward / goal_time); returns the budget left, which
+  // may be below zero by less than one state's moves (what it could not
+  // reach stays queued).
   template <int N>
-  long long sweep_drain(const GridMap& map, int goal, double quickest, long long budget);
+  long long sweep_drain(const GridMap& map, int goal, double goal_time, long long budget);
   // Before the greedy rollout: drains the queue down to the start's value
   // (or to the end), unless the deadline expires first (then
   // report.deadline_cut) or max_total_steps backups are spent.
   template <int N>
-  void settle(const GridMap& map, const PlanInput& in, int goal, double quickest, PlanReport& report);
+  void settle(const GridMap& map, const PlanInput& in, int goal, double goal_time, PlanReport& report);
   void sweep_clear();
   template <int N>
-  void back_up_moves(const GridMap& map, int state, int goal, double quickest);
+  void back_up_moves(const GridMap& map, int state, int goal, double goal_time);
   void sweep_push(int state, float priority);
   int sweep_pop();
 
