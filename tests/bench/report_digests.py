@@ -3,8 +3,13 @@
 for "this change alters no decision": every report field except times and
 sizes, hashed per run.
 
-    report_digests.py DQP_SIM OUT.json            runs the matrix, writes {run: {digest,
-                                                  length_m, min_clearance_m, success}}
+    report_digests.py DQP_SIM OUT.json [--ignore FIELD ...]
+                                                  runs the matrix, writes {run: {digest,
+                                                  length_m, min_clearance_m, success,
+                                                  ignored}}; --ignore also leaves out
+                                                  each report field named FIELD (for a
+                                                  change that alters a work count but
+                                                  no decision: q_updates)
     report_digests.py --compare A.json B.json     exit 0 when every run agrees,
                                                   else 1 and the runs that differ
     report_digests.py --no-worse A.json B.json    for a change that may alter decisions:
@@ -13,6 +18,9 @@ sizes, hashed per run.
                                                   prints every run that differs and how
                                                   its length and clearance moved
 
+Two files compare only when they left out the same fields; a file this
+version did not write is refused (exit 2), as is a bad command line.
+
 The matrix: plan on both paper worlds at 1, 0.5 and 0.25 m with every core
 planner, recommended and paper mode, two seeds, and dynamic-q's switches;
 fly on both worlds at 1 and 0.5 m with both sensors and every core planner;
@@ -20,6 +28,7 @@ dynamic-q's refinement switches, ten more seeds, and missions with a noisy
 LIDAR, wind, 4 moves, no sweeping, no margin, another speed; the forest and
 the office at 1 and 0.5 m.
 """
+import argparse
 import concurrent.futures
 import hashlib
 import json
@@ -70,15 +79,18 @@ def runs():
     return out
 
 
-def decisions(value):
+def decisions(value, ignored=()):
+    """The report without the fields that measure the machine (any key holding
+    one of MACHINE_FIELDS) and without the fields named in `ignored`."""
     if isinstance(value, dict):
-        return {k: decisions(v) for k, v in value.items() if not any(f in k for f in MACHINE_FIELDS)}
+        return {k: decisions(v, ignored) for k, v in value.items()
+                if not any(f in k for f in MACHINE_FIELDS) and k not in ignored}
     if isinstance(value, list):
-        return [decisions(v) for v in value]
+        return [decisions(v, ignored) for v in value]
     return value
 
 
-def digest(sim, args):
+def digest(sim, args, ignored=()):
     """The run's digest and what says how good its path is: the plan's
     trajectory length (a mission's flown length), its least clearance and
     whether it succeeded."""
@@ -88,22 +100,26 @@ def digest(sim, args):
         done = subprocess.run([sim] + args + ["--report", report] + quiet, stdout=subprocess.DEVNULL,
                               stderr=subprocess.PIPE, text=True, timeout=600)
         if not os.path.exists(report):
-            return {"digest": f"no report (exit {done.returncode}: {done.stderr.strip()[:200]})", "success": False}
+            return {"digest": f"no report (exit {done.returncode}: {done.stderr.strip()[:200]})", "success": False,
+                    "ignored": sorted(ignored)}
         with open(report) as f:
             fields = json.load(f)
-    text = json.dumps(decisions(fields), sort_keys=True)
+    text = json.dumps(decisions(fields, ignored), sort_keys=True)
     fly = args[0] == "fly"
     return {"digest": f"exit {done.returncode} " + hashlib.sha256(text.encode()).hexdigest()[:16],
             "length_m": fields.get("flown_length_m" if fly else "path_length_m"),
             "min_clearance_m": fields.get("min_clearance_m"),
-            "success": bool(fields.get("success" if fly else "ok"))}
+            "success": bool(fields.get("success" if fly else "ok")), "ignored": sorted(ignored)}
 
 
-def run_matrix(sim, out_path):
+def run_matrix(sim, out_path, ignored=()):
+    if not os.access(sim, os.X_OK):
+        print(f"report_digests.py: {sim} is not an executable dqp-sim", file=sys.stderr)
+        return 2
     matrix = runs()
     results = {}
     with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
-        futures = {pool.submit(digest, sim, args): " ".join(args) for args in matrix}
+        futures = {pool.submit(digest, sim, args, ignored): " ".join(args) for args in matrix}
         for n, future in enumerate(concurrent.futures.as_completed(futures), 1):
             results[futures[future]] = future.result()
             if n % 20 == 0 or n == len(matrix):
@@ -114,13 +130,33 @@ def run_matrix(sim, out_path):
     return 0
 
 
+class RefusedFile(Exception):
+    pass
+
+
 def load(path):
-    with open(path) as f:
-        return json.load(f)
+    """A file run_matrix wrote: {run: {digest, length_m, min_clearance_m,
+    success, ignored}}."""
+    try:
+        with open(path) as f:
+            data = json.load(f)
+    except (OSError, ValueError) as e:
+        raise RefusedFile(f"{path}: {e}")
+    if not isinstance(data, dict) or not data or not all(isinstance(v, dict) and "ignored" in v for v in data.values()):
+        raise RefusedFile(f"{path}: not a digest file of this version of report_digests.py (run the matrix again)")
+    return data
+
+
+def load_pair(a_path, b_path):
+    a, b = load(a_path), load(b_path)
+    ignored = {json.dumps(v["ignored"]) for v in list(a.values()) + list(b.values())}
+    if len(ignored) > 1:
+        raise RefusedFile(f"{a_path} and {b_path} left out different fields ({', '.join(sorted(ignored))})")
+    return a, b
 
 
 def compare(a_path, b_path):
-    a, b = load(a_path), load(b_path)
+    a, b = load_pair(a_path, b_path)
     differ = [k for k in sorted(set(a) | set(b)) if (a.get(k) or {}).get("digest") != (b.get(k) or {}).get("digest")]
     for k in differ:
         print(f"differs: {k}: {(a.get(k) or {}).get('digest')} / {(b.get(k) or {}).get('digest')}")
@@ -130,7 +166,7 @@ def compare(a_path, b_path):
 
 def no_worse(a_path, b_path):
     """How the runs whose decisions changed moved: length, clearance, success."""
-    a, b = load(a_path), load(b_path)
+    a, b = load_pair(a_path, b_path)
     if set(a) != set(b):
         print("the two files hold different runs", file=sys.stderr)
         return 2
@@ -164,12 +200,23 @@ def no_worse(a_path, b_path):
 
 
 def main():
-    if len(sys.argv) == 4 and sys.argv[1] in ("--compare", "--no-worse"):
-        return (compare if sys.argv[1] == "--compare" else no_worse)(sys.argv[2], sys.argv[3])
-    if len(sys.argv) == 3 and not sys.argv[1].startswith("-"):
-        return run_matrix(sys.argv[1], sys.argv[2])
-    print(__doc__, file=sys.stderr)
-    return 2
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--compare", nargs=2, metavar=("A", "B"))
+    p.add_argument("--no-worse", nargs=2, metavar=("A", "B"))
+    p.add_argument("--ignore", action="append", default=[], metavar="FIELD")
+    p.add_argument("files", nargs="*", metavar="DQP_SIM OUT.json")
+    args = p.parse_args()
+    try:
+        if args.compare and not (args.no_worse or args.files or args.ignore):
+            return compare(*args.compare)
+        if args.no_worse and not (args.compare or args.files or args.ignore):
+            return no_worse(*args.no_worse)
+    except RefusedFile as e:
+        print(f"report_digests.py: {e}", file=sys.stderr)
+        return 2
+    if len(args.files) == 2 and not (args.compare or args.no_worse):
+        return run_matrix(args.files[0], args.files[1], tuple(args.ignore))
+    p.error("give DQP_SIM OUT.json [--ignore FIELD ...], --compare A B or --no-worse A B")
 
 
 if __name__ == "__main__":
