@@ -463,6 +463,14 @@ REFINE_SCENARIOS = {
     "indoor_0.5m_known": ["--world", "indoor", "--resolution", "0.5", "--planner", "astar"],
     "outdoor_0.5m_known": ["--world", "outdoor", "--resolution", "0.5", "--planner", "astar"],
 }
+# Q-learning's update loop: instructions inside QPlanner::train (episodes,
+# repeats, replay, sweeps, settle) per Q-value it computed (the plan's
+# q_updates), on the known map, in paper mode and in the recommended mode.
+TRAIN_FUNCTION = "void dqp::QPlanner::train<*"
+UPDATE_SCENARIOS = {
+    "paper_indoor_1m_known": ["--world", "indoor", "--resolution", "1", "--paper"],
+    "indoor_0.5m_known": ["--world", "indoor", "--resolution", "0.5"],
+}
 
 
 def dump_summary(path):
@@ -540,13 +548,29 @@ def count_plan_instructions(sim, source, name, loop_steps=False):
             "outcome": outcome, "length_m": length, "command": f"dqp-sim {command} " + " ".join(scenario_args)}
 
 
-def count_refine_instructions(sim, name):
-    args = REFINE_SCENARIOS[name]
-    counted, out, result, cmd = callgrind_run(sim, "plan", args, [f"--toggle-collect={REFINE_FUNCTION}"])
+def count_inside_known_map_plan(sim, name, args, function):
+    """The instructions inside `function` in one `dqp-sim plan ARGS`, and the plan's report."""
+    counted, out, result, cmd = callgrind_run(sim, "plan", args, [f"--toggle-collect={function}"])
     counts = plan_counts(counted)
     if out.returncode != 0 or len(counts) != 1:
         sys.exit(f"{name}: {cmd}: exit {out.returncode}, {len(counts)} counts: {out.stderr.strip()[-400:]}")
-    return {"refinements": 1, "mean": counts[0], "max": counts[0], "length_m": result.get("path_length_m"),
+    return counts[0], result
+
+
+def count_refine_instructions(sim, name):
+    args = REFINE_SCENARIOS[name]
+    count, result = count_inside_known_map_plan(sim, name, args, REFINE_FUNCTION)
+    return {"refinements": 1, "mean": count, "max": count, "length_m": result.get("path_length_m"),
+            "command": "dqp-sim plan " + " ".join(args)}
+
+
+def count_update_instructions(sim, name):
+    args = UPDATE_SCENARIOS[name]
+    count, result = count_inside_known_map_plan(sim, name, args, TRAIN_FUNCTION)
+    updates = result.get("q_updates", 0)
+    if updates <= 0:
+        sys.exit(f"{name}: dqp-sim plan {' '.join(args)} reported {updates} Q-updates")
+    return {"instructions": count, "q_updates": updates, "per_update": count / updates,
             "command": "dqp-sim plan " + " ".join(args)}
 
 
@@ -620,6 +644,7 @@ def instructions_main(args):
             print(f"{n}: {r['plans']} plans, mean {r['mean'] / 1e6:.1f} M, worst {r['max'] / 1e6:.1f} M instructions ({r['outcome']})",
                   file=sys.stderr)
         refinements = {n: pool.submit(count_refine_instructions, args.sim, n) for n in REFINE_SCENARIOS}
+        updates = {n: pool.submit(count_update_instructions, args.sim, n) for n in UPDATE_SCENARIOS}
         loop_steps = {}
         for fut in concurrent.futures.as_completed(steps):
             n = steps[fut]
@@ -631,7 +656,9 @@ def instructions_main(args):
                    "digest_workload": "dqp-digest " + " ".join(DIGEST_WORKLOAD), "scenarios": results,
                    "loop_step_functions": [INPUT_FUNCTION, f"less {PLAN_FUNCTION}", f"a dump after each {SCAN_FUNCTION}"],
                    "loop_steps": loop_steps, "refine_function": REFINE_FUNCTION,
-                   "refinements": {n: fut.result() for n, fut in refinements.items()}}, f, indent=1)
+                   "refinements": {n: fut.result() for n, fut in refinements.items()},
+                   "train_function": TRAIN_FUNCTION,
+                   "updates": {n: fut.result() for n, fut in updates.items()}}, f, indent=1)
         f.write("\n")
 
 
@@ -702,6 +729,20 @@ def refine_time(scenario):
     return measure
 
 
+def update_instructions(scenario):
+    """x86_64 instructions per Q-value update of the scenario's plan: callgrind's
+    count inside QPlanner::train over the plan's q_updates (the host's ISA,
+    measured, not converted: the update loop is not the workload the board
+    ratios are measured on)."""
+    def measure(info):
+        r, _, _ = counted_on_board(info, "updates", scenario)
+        return r["per_update"], "instructions", (
+            f"{r['instructions'] / 1e6:.2f} M x86_64 instructions inside QPlanner::train for "
+            f"{r['q_updates']} Q-updates; {r['command']}")
+
+    return measure
+
+
 def mac_instructions(info):
     """Instructions to seal and verify one frame on this board's instruction
     set (dqp-mac-cost, counted by the host-release budget tests)."""
@@ -748,6 +789,8 @@ def budgets(entries):
             out[name] = loop_step_time(name[len("loop_step_ms."):])
         elif name.startswith("refine_ms."):
             out[name] = refine_time(name[len("refine_ms."):])
+        elif name.startswith("update_instructions."):
+            out[name] = update_instructions(name[len("update_instructions."):])
         else:
             sys.exit(f"{entries['_file']}: unknown budget '{key}' (docs/budgets.md lists them)")
     return out

@@ -316,6 +316,24 @@ TEST(QPlanner, PaperModeGivesUpTheTrainingAtAnEpisodesStepLimit) {
   EXPECT_EQ(f.out->report.training_steps, 5);
 }
 
+// Every plan ends at max_total_steps training steps, in the middle of an
+// episode if need be, and says so.
+TEST(QPlanner, TrainingEndsAtTheStepCapAndSaysSo) {
+  auto map = make_map(30, 30);
+  map->update_layers();
+  Fixture f;
+  QParams& p = f.planners->q.params();
+  p = QParams::paper();
+  p.max_total_steps = 20;  // the goal is 54 steps away: the first episode is cut
+  (void)f.plan(*map, {1.5, 1.5, 0}, {28.5, 28.5, 0}, 3);
+  const PlanReport& r = f.out->report;
+  EXPECT_TRUE(r.step_cap);
+  EXPECT_FALSE(r.abandoned);
+  EXPECT_EQ(r.training_steps, 20);
+  EXPECT_EQ(r.q_updates, 20);  // paper mode: one update a step, no replay or sweeps
+  EXPECT_EQ(r.episodes, 1);
+}
+
 // Paper mode has no step cap of ours: only Plannie's 3000 x 100,000 steps.
 TEST(QPlanner, PaperModeKeepsOnlyPlanniesCaps) {
   const QParams paper = QParams::paper();

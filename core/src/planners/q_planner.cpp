@@ -75,7 +75,7 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
   // start's Manhattan distance earns.
   const CellCoord g = in.goal_cell;
   const bool table_scale = params_.prioritised_sweeping && table_.goal_time() > 0.0;
-  const double r0 = params_.max_reward / (table_scale ? table_.goal_time() : std::max(1, manhattan_distance(in.start_cell, g)));
+  const double r0 = params_.max_reward / (table_scale ? table_.goal_time() : cold_goal_time(in));
   const double log_gamma = detmath::log(params_.gamma);
   auto potential = [&](const CellCoord& c) { return r0 * detmath::exp(moves_.free_time_before_goal(c, g) * log_gamma); };
   const GridGeometry& geo = map.geometry();
@@ -119,14 +119,15 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
 }
 
 // Collision -1, goal max_reward / time (time in steps: diagonals count sqrt 2), else 0.
-double QPlanner::reward_of(const Transition& t, double elapsed) const {
-  if (t.collided) return params_.collision_reward;
-  return t.terminal ? params_.max_reward / elapsed : 0.0;
+double QPlanner::reward_of(bool collided, bool terminal, double elapsed) const {
+  if (collided) return params_.collision_reward;
+  return terminal ? params_.max_reward / elapsed : 0.0;
 }
 
 template <int N>
 void QPlanner::replay_backward(const GridMap& map, int goal, int steps, double elapsed) {
   const int kept = std::min(steps, static_cast<int>(kMaxEpisodeTrace));
+  long long changed = 0;  // added to changed_writes_ once, as in run_episode
   for (int k = steps - 1; k >= steps - kept; --k) {
     const std::uint32_t packed = trace_[static_cast<std::size_t>(k) % kMaxEpisodeTrace];
     const int s = static_cast<int>(packed >> 3);
@@ -134,8 +135,9 @@ void QPlanner::replay_backward(const GridMap& map, int goal, int steps, double e
     // The reward depends on the episode's length only at the goal, which is
     // always the last step: replayed with the length the episode had.
     const Transition t = step(s, a, goal);
-    changed_writes_ += td_update<N>(s, a, reward_of(t, elapsed), t.next, t.terminal, map.risky(t.next));
+    changed += td_update<N>(s, a, reward_of(t.collided, t.terminal, elapsed), t.next, t.terminal, map.risky(t.next));
   }
+  changed_writes_ += changed;
   replayed_and_swept_ += kept;
 }
 
@@ -158,6 +160,8 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double goal_time, 
   // so sweeps settle instead of chasing each episode's.
   const double goal_reward = params_.max_reward / goal_time;
   const auto cells = static_cast<unsigned>(map.cell_count());
+  const long long given = budget;
+  long long changed = 0;  // added to changed_writes_ once, as in run_episode
   while (!sweep_.empty() && budget > 0) {
     const int s = sweep_pop();
     const double value = max_q<N>(s);
@@ -174,9 +178,8 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double goal_time, 
       const float replaced = q_[p][a];
       const float written = static_cast<float>(target);
       q_[p][a] = written;  // a full backup: the model is deterministic
-      changed_writes_ += std::bit_cast<std::uint32_t>(written) != std::bit_cast<std::uint32_t>(replaced);
+      changed += std::bit_cast<std::uint32_t>(written) != std::bit_cast<std::uint32_t>(replaced);
       --budget;
-      ++replayed_and_swept_;
       // The new max without a second pass unless the max itself was lowered.
       const double after = written >= before ? written : (replaced < before ? before : max_q<N>(p));
       // Queued by the higher of its old and new value: one that fell from
@@ -185,6 +188,8 @@ long long QPlanner::sweep_drain(const GridMap& map, int goal, double goal_time, 
       if (value_changed(before, after)) sweep_push(p, static_cast<float>(std::max(before, after)));
     }
   }
+  changed_writes_ += changed;
+  replayed_and_swept_ += given - budget;  // one backup per unit of the budget
   // What the budget left stays queued for the next sweep: a value that fell
   // and was not yet passed on to the moves into it would leave those moves
   // overrated, and a greedy walk could circle between them.
@@ -256,17 +261,20 @@ int QPlanner::goal_distance(const GridMap& map, int start, int goal) {
   return -1;
 }
 
-template <int N>
+template <int N, bool Sweeping>
 QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in, Rng& rng, int start, int goal,
                                         Training& tr, PlanReport& report) {
   Episode e;
   int s = start;
-  // The step count and epsilon in locals for the loop, written back at its end.
+  // What the loop carries in locals (registers), written back at its end.
   long long total_steps = tr.total_steps;
   double epsilon = tr.epsilon;
+  double elapsed = 0.0, total = 0.0;
+  int steps = 0;  // taken
+  bool reached = false, explored = false;
   long long changed = 0;  // values whose bits changed, added to changed_writes_ at the end
-  for (int steps = 1; steps <= params_.max_steps_per_episode; ++steps) {
-    if ((steps & 4095) == 0 && in.deadline_expired()) {
+  while (steps < params_.max_steps_per_episode) {
+    if (((steps + 1) & 4095) == 0 && in.deadline_expired()) {
       report.deadline_cut = true;  // this episode is cut short and not counted as stable
       break;
     }
@@ -276,9 +284,9 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
     }
     Move move;
     if (rng.uniform() < epsilon) {
-      e.explored = true;
-      const int explored = static_cast<int>(rng.below(static_cast<std::uint32_t>(N)));
-      move = {explored, moves_.next_of(s, explored)};
+      explored = true;
+      const int explored_action = static_cast<int>(rng.below(static_cast<std::uint32_t>(N)));
+      move = {explored_action, moves_.next_of(s, explored_action)};
     } else {
       move = greedy_move<N>(map, s);
     }
@@ -290,32 +298,42 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
     // there: the same draws explore as if it went on (for any decay above
     // 0.5; below, it would reach 0).
     if (epsilon > Rng::kUniformResolution) epsilon *= params_.epsilon_decay;
-    const Transition t = step(s, move, goal);
-    e.elapsed += moves_.length(a);
+    // The move's outcome (step()) in plain locals: as a Transition, GCC keeps
+    // the three packed in one register and unpacks them by masks at every use.
+    const bool collided = !moves_.allowed(s, a);
+    const int next = collided ? s : move.to;
+    const bool terminal = !collided && move.to == goal;
+    elapsed += moves_.length(a);
     // The episode's reward (its total is what the dynamic window compares;
     // without sweeping also what the table learns). With sweeping the goal
     // pays what the quickest episode earned (this one if it is quicker), and
-    // the table learns its own fixed goal reward (model_time).
-    const double paid_time = params_.prioritised_sweeping && tr.quickest > 0.0 ? std::min(tr.quickest, e.elapsed) : e.elapsed;
-    const double reward = reward_of(t, paid_time);
-    if (params_.prioritised_sweeping) {
+    // the table learns its own fixed goal reward (model_goal_time).
+    if constexpr (Sweeping) {
+      const double reward = reward_of(collided, terminal, tr.quickest > 0.0 ? std::min(tr.quickest, elapsed) : elapsed);
       // Pass a change on at once, so an episode that runs into a dead end
       // learns it is one while it is still in it.
       const double value_before = max_q<N>(s);
-      changed += td_update<N>(s, a, reward_of(t, tr.model_time), t.next, t.terminal, map.risky(t.next));
+      changed += td_update<N>(s, a, reward_of(collided, terminal, model_goal_time()), next, terminal, map.risky(next));
       const double value_after = max_q<N>(s);
       if (value_changed(value_before, value_after)) sweep_push(s, static_cast<float>(std::max(value_before, value_after)));
-      sweep_drain<N>(map, goal, tr.model_time, params_.sweep_backups_per_step);
+      sweep_drain<N>(map, goal, model_goal_time(), params_.sweep_backups_per_step);
+      total += reward;
     } else {
-      changed += td_update<N>(s, a, reward, t.next, t.terminal, map.risky(t.next));
+      const double reward = reward_of(collided, terminal, elapsed);
+      changed += td_update<N>(s, a, reward, next, terminal, map.risky(next));
+      total += reward;
     }
-    trace_[static_cast<std::size_t>(steps - 1) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
-    e.steps = steps;
-    e.total += reward;
-    s = t.next;
-    e.reached = t.terminal;
-    if (e.reached) break;
+    trace_[static_cast<std::size_t>(steps) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
+    ++steps;
+    s = next;
+    reached = terminal;
+    if (reached) break;
   }
+  e.total = total;
+  e.reached = reached;
+  e.explored = explored;
+  e.steps = steps;
+  e.elapsed = elapsed;
   tr.total_steps = total_steps;
   tr.epsilon = epsilon;
   changed_writes_ += changed;
@@ -326,7 +344,7 @@ template <int N>
 void QPlanner::learn_from_episode(const GridMap& map, int goal, const Episode& e, Training& tr) {
   if (e.reached && (tr.quickest == 0.0 || e.elapsed < tr.quickest)) tr.quickest = e.elapsed;
   if (params_.backward_replay)
-    replay_backward<N>(map, goal, e.steps, params_.prioritised_sweeping && e.reached ? tr.model_time : e.elapsed);
+    replay_backward<N>(map, goal, e.steps, params_.prioritised_sweeping && e.reached ? model_goal_time() : e.elapsed);
   if (params_.prioritised_sweeping) sweep_push(goal, static_cast<float>(params_.max_reward));  // its reward may be new
   if (params_.best_episode_fallback && e.reached && (tr.best_elapsed == 0.0 || e.elapsed < tr.best_elapsed)) {
     best_.keep(trace_, kMaxEpisodeTrace, e.steps, goal);
@@ -347,14 +365,6 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
   report.step_cap = false;
   Training tr;
   tr.epsilon = params_.epsilon;
-  // With sweeping, the time the model's goal reward pays for (the sweeps,
-  // the replay and training's own updates): the table's, fixed when it was
-  // made and kept while it lives (QWarmStart::goal_time, find_path). The
-  // greedy walk does not depend on that scale, but every value does: a goal
-  // reward taken from this plan's episodes (quicker from nearer the goal)
-  // would have to be swept into every cell of the table while the agent
-  // walks in a half-rescaled one.
-  tr.model_time = params_.prioritised_sweeping ? table_.goal_time() : 0.0;
   // Dynamic iterations: W episodes in a row whose rewards agree within the
   // tolerance, the last of them reaching the goal.
   int stable_run = 0;
@@ -368,7 +378,8 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
     }
     if (!(last_left_all_as_it_was && repeat_episode(last, rng, tr))) {
       const LearningState before = learning_state(tr);
-      last = run_episode<N>(map, in, rng, start, goal, tr, report);
+      last = params_.prioritised_sweeping ? run_episode<N, true>(map, in, rng, start, goal, tr, report)
+                                          : run_episode<N, false>(map, in, rng, start, goal, tr, report);
       if (!last.reached && last.steps == params_.max_steps_per_episode && params_.abandon_at_step_limit) {
         report.abandoned = true;
         break;
@@ -395,7 +406,7 @@ void QPlanner::train(const GridMap& map, const PlanInput& in, Rng& rng, int star
     }
   }
 
-  if (params_.prioritised_sweeping) settle<N>(map, in, goal, tr.model_time, report);
+  if (params_.prioritised_sweeping) settle<N>(map, in, goal, model_goal_time(), report);
   report.training_steps = std::min(tr.total_steps, params_.max_total_steps);
   report.repeated_steps = repeated_steps_;
   report.q_updates = report.training_steps - repeated_steps_ + replayed_and_swept_;
@@ -443,10 +454,8 @@ Status QPlanner::find_path(const PlanInput& in, Rng& rng, Vector<Vec3>& raw, Pla
     initialise(map, in, rng, visited_);
   } else {
     // A new table. With sweeping its goal reward is one value, fixed now and
-    // kept while the table lives (train): the potential and every backup pay
-    // the same, so no sweep has to rescale the whole table once the first
-    // episode arrives. The scale is free: the greedy walk does not depend on it.
-    table_.set_goal_time(params_.prioritised_sweeping ? std::max(1, manhattan_distance(in.start_cell, in.goal_cell)) : 0.0);
+    // kept while the table lives (model_goal_time).
+    table_.set_goal_time(params_.prioritised_sweeping ? cold_goal_time(in) : 0.0);
     initialise(map, in, rng, nullptr);
   }
 

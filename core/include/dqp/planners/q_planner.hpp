@@ -2,6 +2,7 @@
 // Tabular Q-learning path planner (paper Sec. 3.3 and 4.2; Plannie rl.py):
 // state = grid cell, 4 actions in 2D (+x -x +y -y), 6 in 3D (+z -z); optionally
 // 8 in 2D (the diagonals too).
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -251,7 +252,6 @@ class QPlanner final : public Planner {
     double epsilon = 0.0;
     long long total_steps = 0;
     double quickest = 0.0;     // the shortest time of an episode that reached the goal, 0: none yet
-    double model_time = 0.0;   // with sweeping: the time the model's goal reward pays for (the table's)
     double best_elapsed = 0.0;  // of the kept best episode
   };
   struct Episode {
@@ -274,6 +274,16 @@ class QPlanner final : public Planner {
     friend bool operator==(const LearningState&, const LearningState&) = default;
   };
   LearningState learning_state(const Training& tr) const;
+  // With sweeping, the time the model's goal reward (max_reward / it) pays
+  // for, in the sweeps, the replay and training's own updates: the table's,
+  // fixed when the table was made (find_path) and kept by its warm starts.
+  // The greedy walk does not depend on that scale, but every value does: a
+  // goal reward taken from a plan's episodes (quicker from nearer the goal)
+  // would have to be swept into every cell while the agent walks in a
+  // half-rescaled table.
+  double model_goal_time() const { return table_.goal_time(); }
+  // A new table's goal time: the start's Manhattan distance in cells, at least 1.
+  static double cold_goal_time(const PlanInput& in) { return std::max(1, manhattan_distance(in.start_cell, in.goal_cell)); }
   // The episode `last` once more, when learning_state was the same before and
   // after it: only its draws are made, and if none of them explores, the
   // steps are counted (report.repeated_steps) and true returned; otherwise
@@ -282,7 +292,9 @@ class QPlanner final : public Planner {
   bool repeat_episode(const Episode& last, Rng& rng, Training& tr);
   // One episode from `start`, learning as it goes; it stops at the goal, at
   // max_steps_per_episode, or with report.deadline_cut or report.step_cap.
-  template <int N>
+  // Sweeping: params_.prioritised_sweeping, fixed for the plan (paper mode's
+  // loop carries none of the sweeps' work).
+  template <int N, bool Sweeping>
   Episode run_episode(const GridMap& map, const PlanInput& in, Rng& rng, int start, int goal, Training& tr,
                       PlanReport& report);
   // After an episode: the replay backwards, the goal's sweep, the best episode.
@@ -307,7 +319,7 @@ class QPlanner final : public Planner {
     if (!moves_.allowed(state, move.action)) return {state, true, false};
     return {move.to, false, move.to == goal};
   }
-  double reward_of(const Transition& t, double elapsed) const;
+  double reward_of(bool collided, bool terminal, double elapsed) const;
   template <int N>
   void replay_backward(const GridMap& map, int goal, int steps, double elapsed);
   // Prioritised sweeping: backs up the moves into what is queued, highest
