@@ -10,14 +10,28 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <vector>
 #include <sys/wait.h>
 
 namespace dqp::test {
 
+// A new, empty folder of its own for each call (mkdtemp): a name made of the
+// pid alone is met again once pids wrap, with a dead run's files in it (a
+// fifo that exists already, an old report). Removed when the test process
+// ends with its tests passed; kept for a look when one failed.
 inline std::filesystem::path temp_dir(const std::string& tag) {
-  auto base = std::filesystem::temp_directory_path() / ("dqp-test-" + tag + "-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(base);
-  return base;
+  static std::vector<std::filesystem::path> made;
+  if (made.empty())
+    std::atexit([] {
+      if (!::testing::UnitTest::GetInstance()->Passed()) return;
+      std::error_code ignored;
+      for (const auto& dir : made) std::filesystem::remove_all(dir, ignored);
+    });
+  std::string name = (std::filesystem::temp_directory_path() / ("dqp-test-" + tag + "-XXXXXX")).string();
+  if (::mkdtemp(name.data()) == nullptr) ADD_FAILURE() << "mkdtemp " << name << " failed";
+  made.emplace_back(name);
+  return made.back();
 }
 
 inline void write_file(const std::filesystem::path& p, const std::string& content) {
