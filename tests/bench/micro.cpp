@@ -13,6 +13,8 @@
 //                      table, greedy path, refinement), as plan_path runs them
 //   scans              360-beam LIDAR scans integrated into the map (rays,
 //                      obstacle sub-cells, safety layers where they changed)
+//   layer_updates      a 3D map's safety layers (clearance, flags, moves)
+//                      worked out for every cell
 // Timings are never asserted: machines here are noisy; the budgets that fail
 // CI are instruction counts (docs/budgets.md).
 #include <benchmark/benchmark.h>
@@ -211,6 +213,50 @@ void scan_update(benchmark::State& state, const char* name, double resolution) {
 }
 BENCHMARK_CAPTURE(scan_update, indoor_05m, "indoor", 0.5)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(scan_update, outdoor_05m, "outdoor", 0.5)->Unit(benchmark::kMicrosecond);
+
+// A 40 x 40 x 10 m room at 0.5 m (128,000 cells): walls to the ceiling, a
+// table, pillars; every cell's layers from scratch (update_layers), robot
+// radius 0.4 m, risk zone 1 m.
+void layers_3d(benchmark::State& state) {
+  GridGeometry g;
+  g.nx = 80;
+  g.ny = 80;
+  g.nz = 20;
+  g.resolution = 0.5;
+  SafetyParams safety;
+  safety.robot_radius = 0.4;
+  safety.risk_zone = 1.0;
+  auto fresh = std::make_unique<GridMap>();
+  if (fresh->configure(g, safety) != Status::kOk) {
+    state.SkipWithError("configure");
+    return;
+  }
+  auto box = [&](int x0, int y0, int z0, int x1, int y1, int z1) {
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) fresh->set_state({x, y, z}, CellState::kOccupied);
+  };
+  box(0, 0, 0, 79, 0, 19);     // the walls
+  box(0, 79, 0, 79, 79, 19);
+  box(0, 0, 0, 0, 79, 19);
+  box(79, 0, 0, 79, 79, 19);
+  box(30, 10, 0, 31, 60, 19);  // a wall with a door ...
+  box(30, 34, 0, 31, 40, 4);   // ... under a lintel above 2.5 m
+  box(50, 50, 3, 60, 60, 3);   // a table top at 1.5 m
+  for (int k = 0; k < 8; ++k) box(10 + 8 * k, 70, 0, 11 + 8 * k, 71, 19);  // pillars
+  auto map = std::make_unique<GridMap>();
+  long long updates = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    *map = *fresh;  // every cell stale
+    state.ResumeTiming();
+    map->update_layers();
+    benchmark::DoNotOptimize(map->clearance(0));
+    ++updates;
+  }
+  state.counters["layer_updates"] = benchmark::Counter(static_cast<double>(updates), benchmark::Counter::kIsRate);
+}
+BENCHMARK(layers_3d)->Name("layers_3d/room_40x40x10m_05m")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace dqp

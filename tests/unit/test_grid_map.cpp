@@ -242,6 +242,30 @@ TEST(GridMap, ThreeDimensionalClearanceUsesHeight) {
   EXPECT_FALSE(map->segment_clear({0.5, 2.5, 0.5}, {5.5, 2.5, 0.5}, 0.4));
 }
 
+// The 3D layers (each layer's planar distance, then the least over the
+// layers) give exactly the clearance of the search over the whole window
+// cube, with whole cells and single sub-cells occupied.
+TEST(GridMap, ThreeDimensionalLayersEqualTheFullWindowSearch) {
+  Rng rng(12);
+  for (const double risk : {0.0, 1.0, 3.0}) {
+    auto map = test::make_map(17, 13, 9, 0.25, 0.4, risk);
+    ASSERT_NE(map, nullptr);
+    for (int k = 0; k < 12; ++k)
+      map->set_state({static_cast<int>(rng.below(17)), static_cast<int>(rng.below(13)), static_cast<int>(rng.below(9))},
+                     CellState::kOccupied);
+    for (int k = 0; k < 12; ++k) {
+      const double x = rng.uniform(0.0, 17 * 0.25), y = rng.uniform(0.0, 13 * 0.25), z = rng.uniform(0.0, 9 * 0.25);
+      (void)map->add_obstacle_point({x, y, z});
+    }
+    map->update_layers();
+    const double cap = std::max(0.4, risk) + 0.25;
+    for (int i = 0; i < map->cell_count(); ++i) {
+      const double full = std::min(map->point_clearance(map->cell_center(i), cap), cap);
+      ASSERT_EQ(map->clearance(i), static_cast<float>(full)) << "cell " << i << " risk " << risk;
+    }
+  }
+}
+
 // Found by fuzz_scan: a safety distance whose square overflows a float
 // clearance. Refused, like every value that is not finite.
 TEST(GridMap, RefusesSafetyDistancesBeyondTheirLimit) {

@@ -464,16 +464,8 @@ void GridMap::update_stale_box() {
                      clampi(stale_.lo.z - kz, 0, geo_.nz - 1)};
   const CellCoord hi{clampi(stale_.hi.x + k, 0, geo_.nx - 1), clampi(stale_.hi.y + k, 0, geo_.ny - 1),
                      clampi(stale_.hi.z + kz, 0, geo_.nz - 1)};
-  if (is_3d()) {
-    for (int z = lo.z; z <= hi.z; ++z)
-      for (int y = lo.y; y <= hi.y; ++y)
-        for (int x = lo.x; x <= hi.x; ++x) {
-          const CellCoord c{x, y, z};
-          set_layers(index(c), std::sqrt(nearest_obstacle_sqdist(cell_center(c), c, k, cap * cap)));
-        }
-  } else {
-    update_layers_2d(lo, hi, k, cap);
-  }
+  if (is_3d()) update_layers_3d(lo, hi, k, cap);
+  else update_layers_2d(lo, hi, k, cap);
   // A move's clearance changes where one of its ends' clearance can: one cell further out.
   update_moves({clampi(lo.x - 1, 0, geo_.nx - 1), clampi(lo.y - 1, 0, geo_.ny - 1), clampi(lo.z - 1, 0, geo_.nz - 1)},
                {clampi(hi.x + 1, 0, geo_.nx - 1), clampi(hi.y + 1, 0, geo_.ny - 1), clampi(hi.z + 1, 0, geo_.nz - 1)});
@@ -566,6 +558,40 @@ void GridMap::set_layers(int i, double distance) {
   flags_[i] = f;
 }
 
+void GridMap::update_layers_2d(const CellCoord& lo, const CellCoord& hi, int k, double cap) {
+  nearest_sq_in_layer(lo, hi, k, 0);
+  const double s = geo_.resolution / kSub;
+  for (int y = lo.y; y <= hi.y; ++y)
+    for (int x = lo.x; x <= hi.x; ++x) {
+      const int i = geo_.nx * y + x;
+      set_layers(i, std::min(std::sqrt(static_cast<double>(best_sq_[i])) * s, cap));
+    }
+}
+
+// A 3D map's cells hold their sub-cells as a 2D mask over the cell's whole
+// height, so the distance from a cell centre to layer zz's obstacles is the
+// layer's planar distance (nearest_sq_in_layer, exact) and a z part that
+// depends on zz alone: half a cell short of the layers between, in sub-cells.
+// The least over the layers within k is the whole window's search,
+// O(cells x (16 x k + k)) instead of O(cells x k^3).
+void GridMap::update_layers_3d(const CellCoord& lo, const CellCoord& hi, int k, double cap) {
+  const int z0 = std::max(0, lo.z - k), z1 = std::min(geo_.nz - 1, hi.z + k);
+  for (int zz = z0; zz <= z1; ++zz) nearest_sq_in_layer(lo, hi, k, zz);
+  const double s = geo_.resolution / kSub;
+  const int layer = geo_.nx * geo_.ny;
+  for (int z = lo.z; z <= hi.z; ++z)
+    for (int y = lo.y; y <= hi.y; ++y)
+      for (int x = lo.x; x <= hi.x; ++x) {
+        const int column = geo_.nx * y + x;
+        std::int64_t best = std::numeric_limits<std::int64_t>::max();
+        for (int zz = std::max(z0, z - k); zz <= std::min(z1, z + k); ++zz) {
+          const std::int64_t dz = zz == z ? 0 : (zz > z ? zz - z : z - zz) * kSub - kSub / 2;
+          best = std::min(best, best_sq_[layer * zz + column] + dz * dz);
+        }
+        set_layers(layer * z + column, std::min(std::sqrt(static_cast<double>(best)) * s, cap));
+      }
+}
+
 // In sub-cell units (s = resolution / 16) a cell centre sits on a sub-cell
 // corner, so the distance from it to a sub-cell splits into an x and a y part,
 // each a whole number of sub-cells. For each sub-row J in the window, pass 1
@@ -573,19 +599,30 @@ void GridMap::set_layers(int i, double distance) {
 // sub-cell of that sub-row (row_dx_); pass 2 adds the y part for every cell
 // row within the window and keeps the least (best_sq_). All in integers, so
 // the result is the exact distance to the nearest sub-cell, O(cells x 16 x k).
-void GridMap::update_layers_2d(const CellCoord& lo, const CellCoord& hi, int k, double cap) {
+void GridMap::nearest_sq_in_layer(const CellCoord& lo, const CellCoord& hi, int k, int z) {
   const int x0 = std::max(0, lo.x - k), x1 = std::min(geo_.nx - 1, hi.x + k);
+  const int layer = geo_.nx * geo_.ny * z;
   // Farther than k cells in x is beyond the cap: such distances saturate here.
   const std::int32_t far = (k + 1) * kSub;
   const std::int64_t far2 = static_cast<std::int64_t>(far) * far * 2;
   for (int y = lo.y; y <= hi.y; ++y)
-    std::fill(best_sq_ + geo_.nx * y + lo.x, best_sq_ + geo_.nx * y + hi.x + 1, far2);
+    std::fill(best_sq_ + layer + geo_.nx * y + lo.x, best_sq_ + layer + geo_.nx * y + hi.x + 1, far2);
+  // Whether sub-rows j and j2 are the same in every cell of the window's row.
+  auto sub_rows_alike = [&](int row, int j, int j2) {
+    for (int x = x0; x <= x1; ++x)
+      if (mask_[row + x].rows[j] != mask_[row + x].rows[j2]) return false;
+    return true;
+  };
   for (int yy = std::max(0, lo.y - k); yy <= std::min(geo_.ny - 1, hi.y + k); ++yy) {
-    const int row = geo_.nx * yy;
+    const int row = layer + geo_.nx * yy;
     bool any = false;
     for (int x = x0; x <= x1 && !any; ++x) any = state(row + x) == CellState::kOccupied;
     if (!any) continue;
-    for (int j = 0; j < kSub; ++j) {
+    for (int j = 0, run_end = 1; j < kSub; j = run_end, run_end = j + 1) {
+      // Sub-rows j..run_end-1 alike in every cell of the window (a wall of
+      // whole cells is one run of 16): one row_dx_ serves them all, and each
+      // centre row takes the run's sub-row nearest to it.
+      while (run_end < kSub && sub_rows_alike(row, j, run_end)) ++run_end;
       auto bits_at = [&](int x) -> unsigned { return mask_[row + x].rows[j]; };  // zero unless occupied
       // Pass 1, left to right: the nearest set sub-column at or left of each centre.
       int last = -1;  // global sub-column, -1: none yet
@@ -615,12 +652,13 @@ void GridMap::update_layers_2d(const CellCoord& lo, const CellCoord& hi, int k, 
         if (bits) last = x * kSub + lowest_bit(bits);
       }
       if (!found) continue;
-      // Pass 2: this sub-row's distance to every cell centre of the rows within the window.
-      const int sub_row = yy * kSub + j;
+      // Pass 2: the run's distance to every cell centre of the rows within the window.
+      const int first = yy * kSub + j, last_row = yy * kSub + run_end - 1;  // global sub-rows
       for (int y = std::max(lo.y, yy - k); y <= std::min(hi.y, yy + k); ++y) {
         const int centre = y * kSub + kSub / 2;
-        const std::int64_t dy = sub_row < centre ? centre - (sub_row + 1) : sub_row - centre;
-        std::int64_t* best = best_sq_ + geo_.nx * y;
+        // Sub-row s is centre - (s + 1) below the centre, s - centre above.
+        const std::int64_t dy = last_row < centre ? centre - (last_row + 1) : first >= centre ? first - centre : 0;
+        std::int64_t* best = best_sq_ + layer + geo_.nx * y;
         for (int x = lo.x; x <= hi.x; ++x) {
           const std::int64_t dx = row_dx_[x];
           best[x] = std::min(best[x], dx * dx + dy * dy);
@@ -628,12 +666,6 @@ void GridMap::update_layers_2d(const CellCoord& lo, const CellCoord& hi, int k, 
       }
     }
   }
-  const double s = geo_.resolution / kSub;
-  for (int y = lo.y; y <= hi.y; ++y)
-    for (int x = lo.x; x <= hi.x; ++x) {
-      const int i = geo_.nx * y + x;
-      set_layers(i, std::min(std::sqrt(static_cast<double>(best_sq_[i])) * s, cap));
-    }
 }
 
 void GridMap::update_moves(const CellCoord& lo, const CellCoord& hi) {
