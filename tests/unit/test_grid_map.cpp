@@ -202,17 +202,53 @@ TEST(GridMap, PlanarRiskLengthIsClearanceAtSampled) {
   Rng rng(3);
   test::scatter_boxes(*map, rng, 20, {1, 1, 0}, {28, 18, 0});
   int risky = 0;
-  for (int k = 0; k < 500; ++k) {
-    const Vec3 a(15.0 * rng.uniform(), 10.0 * rng.uniform(), 0.0), b(15.0 * rng.uniform(), 10.0 * rng.uniform(), 0.0);
+  auto expect_sampled = [&](const Vec3& a, const Vec3& b) {
     const double len = (b - a).norm();
     const int steps = static_cast<int>(std::max(1.0, std::ceil(len / (0.25 * 0.5))));
     double expected = 0.0;
     for (int i = 0; i < steps; ++i)
       if (map->clearance_at(a + (b - a) * ((i + 0.5) / steps)) < 1.0) expected += len / steps;
-    ASSERT_EQ(map->segment_risk_length(a, b), expected) << k;
+    EXPECT_EQ(map->segment_risk_length(a, b), expected) << a.transpose() << " -> " << b.transpose();
     risky += expected > 0.0;
+  };
+  for (int k = 0; k < 500; ++k)
+    expect_sampled({15.0 * rng.uniform(), 10.0 * rng.uniform(), 0.0}, {15.0 * rng.uniform(), 10.0 * rng.uniform(), 0.0});
+  // Whole numbers of quarter cells long, where the count of samples has no
+  // fraction to round up.
+  for (int k = 0; k < 200; ++k) {
+    const Vec3 a(0.125 * static_cast<int>(100 * rng.uniform()), 0.125 * static_cast<int>(80 * rng.uniform()), 0.0);
+    expect_sampled(a, a + Vec3(k % 2 ? 0.0 : 0.125 * (1 + k % 37), k % 2 ? 0.125 * (1 + k % 29) : 0.0, 0.0));
   }
-  EXPECT_GT(risky, 100);
+  EXPECT_GT(risky, 150);
+}
+
+// clearance_at against the plain bilinear blend of the cell centres' values
+// (std::floor, clamped to the grid), at random points and at the centres and
+// edges where the blend changes cells.
+TEST(GridMap, ClearanceAtIsTheBlendOfTheCentresAround) {
+  auto map = make_map(12, 9, 1, 0.5, 0.4, 1.0);
+  Rng rng(11);
+  test::scatter_boxes(*map, rng, 6, {1, 1, 0}, {10, 7, 0});
+  auto axis = [](double v, int n, int& lo, int& hi, double& f) {
+    const double fl = std::floor(v);
+    lo = static_cast<int>(std::clamp(fl, 0.0, n - 1.0));
+    f = lo == n - 1 ? 0.0 : std::clamp(v - fl, 0.0, 1.0);
+    hi = std::min(lo + 1, n - 1);
+  };
+  auto reference = [&](const Vec3& p) {
+    int x0, x1, y0, y1;
+    double fx, fy;
+    axis(p.x() / 0.5 - 0.5, 12, x0, x1, fx);
+    axis(p.y() / 0.5 - 0.5, 9, y0, y1, fy);
+    auto at = [&](int x, int y) { return static_cast<double>(map->clearance(map->index({x, y, 0}))); };
+    const double low = at(x0, y0) * (1 - fx) + at(x1, y0) * fx, high = at(x0, y1) * (1 - fx) + at(x1, y1) * fx;
+    return low * (1 - fy) + high * fy;
+  };
+  std::vector<Vec3> points;
+  for (int k = 0; k < 400; ++k) points.emplace_back(-1.0 + 8.0 * rng.uniform(), -1.0 + 6.5 * rng.uniform(), 0.0);
+  for (const double x : {-0.25, 0.0, 0.25, 0.5, 2.75, 5.25, 5.5, 5.75, 6.0})
+    for (const double y : {-0.25, 0.0, 0.25, 1.0, 4.0, 4.25, 4.5, 4.75}) points.emplace_back(x, y, 0.0);
+  for (const Vec3& p : points) EXPECT_EQ(map->clearance_at(p), reference(p)) << p.transpose();
 }
 
 // Far outside the grid (a hostile or broken caller) the interpolation holds

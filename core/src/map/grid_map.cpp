@@ -15,10 +15,20 @@ constexpr GridMap::SubRow kFullRow = 0xFFFF;
 int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 // floor(v) as an int, clamped to [lo, hi] in floating point first: a value of
-// any size (or NaN, which goes to lo) overflows no int.
+// any size (or NaN, which goes to lo) overflows no int. Compared before it is
+// rounded (floor(v) >= lo exactly when v >= lo, floor(v) > hi exactly when
+// v >= hi + 1), then truncated: cheaper than std::floor's general path.
 int floor_index(double v, int lo, int hi) {
-  const double f = std::floor(v);
-  return !(f >= lo) ? lo : (f > hi ? hi : static_cast<int>(f));
+  if (!(v >= lo)) return lo;
+  if (v >= hi + 1.0) return hi;
+  const int truncated = static_cast<int>(v);
+  return v < truncated ? truncated - 1 : truncated;
+}
+
+// std::ceil(v) for 0 <= v <= INT_MAX, by truncation: cheaper than its general path.
+int ceil_count(double v) {
+  const int truncated = static_cast<int>(v);
+  return truncated < v ? truncated + 1 : truncated;
 }
 
 int highest_bit(unsigned bits) { return std::bit_width(bits) - 1; }
@@ -55,11 +65,17 @@ struct Lerp {
   double f;
 };
 inline Lerp lerp_axis(double v, int n) {
+  Lerp s;
+  if (v >= 0.0 && v < n - 1) {  // between two centres, as most are: the floor is the truncation
+    s.lo = static_cast<int>(v);
+    s.f = v - s.lo;
+    s.hi = s.lo + 1;
+    return s;
+  }
   // std::floor(v), cheaper than std::floor's general path (a sixth of a
   // plan's pruning): below 2^52 by truncation, above it v is whole already.
   const double truncated = std::fabs(v) < 0x1p52 ? static_cast<double>(static_cast<long long>(v)) : v;
   const double fl = truncated > v ? truncated - 1.0 : truncated;
-  Lerp s;
   s.lo = !(fl >= 0.0) ? 0 : (fl > n - 1 ? n - 1 : static_cast<int>(fl));  // clamped as a double: no int overflow
   s.f = s.lo == n - 1 ? 0.0 : std::clamp(v - fl, 0.0, 1.0);
   s.hi = std::min(s.lo + 1, n - 1);
@@ -237,11 +253,11 @@ bool GridMap::contains(const Vec3& p) const {
 bool GridMap::world_to_cell(const Vec3& p, CellCoord& out) const {
   if (!p.allFinite()) return false;
   const Vec3 local = (p - geo_.origin) / geo_.resolution;
-  const double fx = std::floor(local.x());
-  const double fy = std::floor(local.y());
-  const double fz = is_3d() ? std::floor(local.z()) : 0.0;
-  if (fx < 0 || fy < 0 || fz < 0 || fx >= geo_.nx || fy >= geo_.ny || fz >= geo_.nz) return false;
-  out = {static_cast<int>(fx), static_cast<int>(fy), static_cast<int>(fz)};
+  // A coordinate's floor is in [0, n) exactly when it is: then truncating is flooring.
+  auto inside = [](double v, int n) { return v >= 0.0 && v < n; };
+  if (!inside(local.x(), geo_.nx) || !inside(local.y(), geo_.ny) || (is_3d() && !inside(local.z(), geo_.nz)))
+    return false;
+  out = {static_cast<int>(local.x()), static_cast<int>(local.y()), is_3d() ? static_cast<int>(local.z()) : 0};
   return true;
 }
 
@@ -809,8 +825,9 @@ double GridMap::segment_risk_length(const Vec3& a, const Vec3& b, double enough)
   if (!(len > 0.0) || !std::isfinite(len)) return 0.0;
   // Quarter-cell samples; a segment longer than the grid is sampled no finer
   // than one across the grid (the bound also keeps the count an int).
-  const double most = 4.0 * (geo_.nx + geo_.ny + geo_.nz);
-  const int steps = static_cast<int>(std::clamp(std::ceil(len / (0.25 * geo_.resolution)), 1.0, most));
+  const int most = 4 * (geo_.nx + geo_.ny + geo_.nz);
+  const double quarter_cells = len / (0.25 * geo_.resolution);  // > 0
+  const int steps = quarter_cells > most ? most : ceil_count(quarter_cells);
   const double step_len = len / steps;
   const double zone = safety_.risk_zone;
   double risk = 0.0;
@@ -842,21 +859,26 @@ double GridMap::segment_risk_length(const Vec3& a, const Vec3& b, double enough)
                         between_centres(b.x(), geo_.origin.x(), geo_.nx) &&
                         between_centres(a.y(), geo_.origin.y(), geo_.ny) && between_centres(b.y(), geo_.origin.y(), geo_.ny);
   const double vouch_step = 1.41421356237309504880 * step_len;  // sqrt 2 * the samples' spacing
-  for (int i = 0; i < steps;) {
-    const double t = (i + 0.5) / steps;
-    const Lerp x = lerp_axis((a.x() + dx * t - geo_.origin.x()) / r - 0.5, geo_.nx);
-    const Lerp y = lerp_axis((a.y() + dy * t - geo_.origin.y()) / r - 0.5, geo_.ny);
-    const double c = blend_plane(clearance_, geo_.nx, x, y);
-    int alike = 1;  // this sample and the ones after it known to be on its side
-    if (vouching) {
-      const double gap = std::fabs(c - zone) - 1e-6 * (1.0 + std::fabs(c) + zone);
-      if (gap > vouch_step) alike += static_cast<int>(std::min<double>(gap / vouch_step, steps - i - 1));
+  // The samples looked at are a chain (where the next is depends on this
+  // one's clearance) only through a branch: the processor goes on to the
+  // next one while this one's clearance is still being worked out.
+  int vouched_until = 0;  // samples before it lie on the side of the last one looked at
+  bool in_zone = false;
+  for (int i = 0; i < steps; ++i) {
+    if (i >= vouched_until) {
+      const double t = (i + 0.5) / steps;
+      const Lerp x = lerp_axis((a.x() + dx * t - geo_.origin.x()) / r - 0.5, geo_.nx);
+      const Lerp y = lerp_axis((a.y() + dy * t - geo_.origin.y()) / r - 0.5, geo_.ny);
+      const double c = blend_plane(clearance_, geo_.nx, x, y);
+      int alike = 1;  // this sample and the ones after it known to be on its side
+      if (vouching) {
+        const double gap = std::fabs(c - zone) - 1e-6 * (1.0 + std::fabs(c) + zone);
+        if (gap > vouch_step) alike += static_cast<int>(std::min<double>(gap / vouch_step, steps - i - 1));
+      }
+      vouched_until = i + alike;
+      in_zone = c < zone;
     }
-    if (c < zone) {
-      for (int k = 0; k < alike; ++k)
-        if ((risk += step_len) > enough) return risk;
-    }
-    i += alike;
+    if (in_zone && (risk += step_len) > enough) return risk;
   }
   return risk;
 }
