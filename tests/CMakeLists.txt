@@ -22,6 +22,7 @@ include(GoogleTest)
 # they run on every board (aarch64 under qemu-user).
 add_executable(dqp_unit_tests
   unit/test_static_vector_rng.cpp
+  unit/test_indexed_heap.cpp
   unit/test_grid_map.cpp
   unit/test_subcell_geometry.cpp
   unit/test_refine.cpp

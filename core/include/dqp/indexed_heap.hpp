@@ -4,8 +4,9 @@
 // for N keys; no allocation.
 //
 // `Order` says which entry comes out first: order(a, b) is true when a comes
-// out before b (it may read its owner's arrays: A* orders by f and g). `KeyOf`
-// gives an entry's key in [0, N). Ties come out in a fixed order for a fixed
+// out before b, a strict order (order(a, a) is false; it may read its
+// owner's arrays: A* orders by f and g). `KeyOf` gives an entry's key in
+// [0, N). Ties come out in a fixed order for a fixed
 // sequence of calls: plans stay deterministic.
 //
 // Cost: push, raise and pop O(log size) comparisons; clear O(size).
@@ -13,6 +14,16 @@
 #include <cstdint>
 
 namespace dqp {
+
+// Which of two children comes out first is often a coin toss that a branch
+// predictor loses. An order that says `static constexpr bool
+// kPickWithoutBranch = true` (one compare of two numbers: Q-learning's sweep
+// queue) has the choice taken as a number instead. An order whose compare
+// branches itself (A*'s f, then g, then the cell) keeps the branch: there the
+// processor's guess lets it go on to the next level meanwhile, where a
+// number would make it wait for the compare.
+template <class Order>
+inline constexpr bool kPicksWithoutBranch = requires { requires Order::kPickWithoutBranch; };
 
 template <class Entry, std::size_t N, class KeyOf, class Order>
 class IndexedHeap {
@@ -71,7 +82,14 @@ class IndexedHeap {
     for (;;) {
       int child = 2 * at + 1;
       if (child >= size_) break;
-      if (child + 1 < size_ && order_(heap_[child + 1], heap_[child])) ++child;
+      if constexpr (kPicksWithoutBranch<Order>) {
+        // Without a right child the left one is compared with itself (false:
+        // the order is strict).
+        const int right = child + 1 < size_ ? child + 1 : child;
+        child += static_cast<int>(order_(heap_[right], heap_[child]));
+      } else if (child + 1 < size_ && order_(heap_[child + 1], heap_[child])) {
+        ++child;
+      }
       if (!order_(heap_[child], e)) break;
       put(at, heap_[child]);
       at = child;

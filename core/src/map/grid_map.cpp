@@ -480,8 +480,7 @@ void GridMap::update_stale_box() {
                      clampi(stale_.lo.z - kz, 0, geo_.nz - 1)};
   const CellCoord hi{clampi(stale_.hi.x + k, 0, geo_.nx - 1), clampi(stale_.hi.y + k, 0, geo_.ny - 1),
                      clampi(stale_.hi.z + kz, 0, geo_.nz - 1)};
-  if (is_3d()) update_layers_3d(lo, hi, k, cap);
-  else update_layers_2d(lo, hi, k, cap);
+  update_layers_in(lo, hi, k, cap);
   // A move's clearance changes where one of its ends' clearance can: one cell further out.
   update_moves({clampi(lo.x - 1, 0, geo_.nx - 1), clampi(lo.y - 1, 0, geo_.ny - 1), clampi(lo.z - 1, 0, geo_.nz - 1)},
                {clampi(hi.x + 1, 0, geo_.nx - 1), clampi(hi.y + 1, 0, geo_.ny - 1), clampi(hi.z + 1, 0, geo_.nz - 1)});
@@ -497,14 +496,14 @@ void GridMap::update_changed_cells() {
     if (changed_[n].grew) {
       lower_clearance_near(at, k, cap);
     } else {
-      update_layers_2d({clampi(at.x - k, 0, geo_.nx - 1), clampi(at.y - k, 0, geo_.ny - 1), 0},
+      update_layers_in({clampi(at.x - k, 0, geo_.nx - 1), clampi(at.y - k, 0, geo_.ny - 1), 0},
                        {clampi(at.x + k, 0, geo_.nx - 1), clampi(at.y + k, 0, geo_.ny - 1), 0}, k, cap);
     }
   }
   update_moves_near_changes(k + 1);  // as the box's: one cell beyond the clearance's reach
 }
 
-// The same integer distances as update_layers_2d's: a cell centre sits on a
+// The same integer distances as update_layers_in's: a cell centre sits on a
 // sub-cell corner, so each axis's part is a whole number of sub-cells.
 void GridMap::lower_clearance_near(const CellCoord& at, int k, double cap) {
   const SubMask& m = mask_[index(at)];
@@ -574,23 +573,14 @@ void GridMap::set_layers(int i, double distance) {
   flags_[i] = f;
 }
 
-void GridMap::update_layers_2d(const CellCoord& lo, const CellCoord& hi, int k, double cap) {
-  nearest_sq_in_layer(lo, hi, k, 0);
-  const double s = geo_.resolution / kSub;
-  for (int y = lo.y; y <= hi.y; ++y)
-    for (int x = lo.x; x <= hi.x; ++x) {
-      const int i = geo_.nx * y + x;
-      set_layers(i, std::min(std::sqrt(static_cast<double>(best_sq_[i])) * s, cap));
-    }
-}
-
-// A 3D map's cells hold their sub-cells as a 2D mask over the cell's whole
-// height, so the distance from a cell centre to layer zz's obstacles is the
-// layer's planar distance (nearest_sq_in_layer, exact) and a z part that
-// depends on zz alone: half a cell short of the layers between, in sub-cells.
-// The least over the layers within k is the whole window's search,
-// O(cells x (16 x k + k)) instead of O(cells x k^3).
-void GridMap::update_layers_3d(const CellCoord& lo, const CellCoord& hi, int k, double cap) {
+// Each layer's planar distance (nearest_sq_in_layer, exact), and in 3D the
+// least over the layers within k cells: a cell holds its sub-cells as a 2D
+// mask over its whole height, so the distance from a centre to layer zz's
+// obstacles is that layer's planar distance and a z part that depends on zz
+// alone (half a cell short of the layers between, in sub-cells). That is
+// the whole window's search, O(cells x (16 x k + k)) instead of
+// O(cells x k^3). A 2D map is its one layer, with no z part.
+void GridMap::update_layers_in(const CellCoord& lo, const CellCoord& hi, int k, double cap) {
   const int z0 = std::max(0, lo.z - k), z1 = std::min(geo_.nz - 1, hi.z + k);
   for (int zz = z0; zz <= z1; ++zz) nearest_sq_in_layer(lo, hi, k, zz);
   const double s = geo_.resolution / kSub;

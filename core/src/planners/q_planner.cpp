@@ -118,7 +118,8 @@ void QPlanner::initialise(const GridMap& map, const PlanInput& in, Rng& rng, con
   }
 }
 
-// Collision -1, goal max_reward / time (time in steps: diagonals count sqrt 2), else 0.
+// A collision pays collision_reward (the paper's -1), the goal max_reward / time
+// (time in steps: diagonals count sqrt 2), any other move 0.
 double QPlanner::reward_of(bool collided, bool terminal, double elapsed) const {
   if (collided) return params_.collision_reward;
   return terminal ? params_.max_reward / elapsed : 0.0;
@@ -308,8 +309,10 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
     // without sweeping also what the table learns). With sweeping the goal
     // pays what the quickest episode earned (this one if it is quicker), and
     // the table learns its own fixed goal reward (model_goal_time).
+    const double reward =
+        reward_of(collided, terminal, Sweeping && tr.quickest > 0.0 ? std::min(tr.quickest, elapsed) : elapsed);
+    total += reward;
     if constexpr (Sweeping) {
-      const double reward = reward_of(collided, terminal, tr.quickest > 0.0 ? std::min(tr.quickest, elapsed) : elapsed);
       // Pass a change on at once, so an episode that runs into a dead end
       // learns it is one while it is still in it.
       const double value_before = max_q<N>(s);
@@ -317,11 +320,8 @@ QPlanner::Episode QPlanner::run_episode(const GridMap& map, const PlanInput& in,
       const double value_after = max_q<N>(s);
       if (value_changed(value_before, value_after)) sweep_push(s, static_cast<float>(std::max(value_before, value_after)));
       sweep_drain<N>(map, goal, model_goal_time(), params_.sweep_backups_per_step);
-      total += reward;
     } else {
-      const double reward = reward_of(collided, terminal, elapsed);
       changed += td_update<N>(s, a, reward, next, terminal, map.risky(next));
-      total += reward;
     }
     trace_[static_cast<std::size_t>(steps) % kMaxEpisodeTrace] = static_cast<std::uint32_t>(s) * 8u + static_cast<std::uint32_t>(a);
     ++steps;

@@ -247,8 +247,7 @@ class GridMap {
   // Clearance and flags of cell i from its distance to the nearest obstacle.
   void set_layers(int i, double distance);
   // The layers of the cells in box lo-hi from the obstacles within k cells.
-  void update_layers_2d(const CellCoord& lo, const CellCoord& hi, int k, double cap);
-  void update_layers_3d(const CellCoord& lo, const CellCoord& hi, int k, double cap);
+  void update_layers_in(const CellCoord& lo, const CellCoord& hi, int k, double cap);
   // best_sq_ of layer z's cells in the x-y box lo-hi: the squared distance,
   // in sub-cells, from each centre to the nearest set sub-cell of layer z
   // within k cells in x and y (saturated beyond).

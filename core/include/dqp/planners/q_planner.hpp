@@ -373,6 +373,7 @@ class QPlanner final : public Planner {
     int operator()(const QueuedState& q) const { return q.state; }
   };
   struct HigherPriority {
+    static constexpr bool kPickWithoutBranch = true;  // one float compare (IndexedHeap)
     bool operator()(const QueuedState& a, const QueuedState& b) const { return a.priority > b.priority; }
   };
   IndexedHeap<QueuedState, kMaxCells, StateKey, HigherPriority> sweep_;
